@@ -1,0 +1,242 @@
+"""Commands: init, point, experiment park, run."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+from .. import analysis
+from ..io import DesignError, write_design, write_json
+from . import app, experiment_app
+from .common import (
+    DesignOption,
+    JsonOption,
+    MagnetModelOption,
+    UserError,
+    console,
+    emit_json,
+    parse_angle,
+    parse_length,
+    robot_from,
+)
+
+
+def _magnet_model(name: str) -> str:
+    if name not in ("dipole", "finite"):
+        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
+    return name
+
+
+@app.command()
+def init(
+    file: Path = typer.Argument(..., help="where to write the design (TOML)", dir_okay=False),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing file"),
+) -> None:
+    """Write the built-in prototype design as a commented TOML file to edit."""
+    from ..design import prototype
+
+    if file.exists() and not force:
+        raise UserError(f"{file} exists; use --force to overwrite it")
+    try:
+        write_design(prototype(), file)
+    except OSError as err:
+        raise UserError(f"cannot write {file}: {err.strerror}") from None
+    typer.echo(f"wrote the prototype design to {file}")
+
+
+_FIELD_LABELS = [
+    ("traction_margin", "traction margin T_mu", "", 1.0),
+    ("master_wheel_normal_N", "master wheel normal R_perp0r", "N", 1.0),
+    ("master_skid_normal_N", "master skid normal R_perp1r", "N", 1.0),
+    ("master_skid_friction_N", "master skid friction F_mu1r", "N", 1.0),
+    ("wheel_traction_N", "wheel traction R_mu0r", "N", 1.0),
+    ("wheel_torque_Nm", "wheel torque", "N·m", 1.0),
+    ("slave_offset_m", "slave offset (along its track)", "mm", 1e3),
+    ("slave_angle_rad", "slave misalignment angle alpha", "deg", 180 / math.pi),
+    ("slave_wheel_normal_N", "slave wheel normal F_perp0f", "N", 1.0),
+    ("slave_skid_normal_N", "slave skid normal F_perp1f", "N", 1.0),
+    ("slave_virtual_force_N", "slave virtual force F_eps_f (bumper when parked)", "N", 1.0),
+    ("magnetic_force_x_N", "magnetic force on master, x", "N", 1.0),
+    ("magnetic_force_y_N", "magnetic force on master, y", "N", 1.0),
+]
+
+
+def print_point(result: dict, title: str) -> None:
+    """A readable table of one operating point."""
+    from rich.table import Table
+
+    table = Table(title=title, show_header=True)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    for key, label, unit, scale in _FIELD_LABELS:
+        value = result.get(key)
+        if value is None and key == "slave_angle_rad":
+            continue
+        shown = "undefined" if value is None else f"{value * scale:.4g}"
+        table.add_row(label, shown, unit)
+    out = console()
+    out.print(table)
+    if result["ok"]:
+        out.print("[bold green]works[/]: every operating condition holds")
+    else:
+        out.print("[bold red]fails[/]:")
+        for name, text in zip(result["failures"], result["explanations"], strict=True):
+            out.print(f"  - {name}: {text}")
+
+
+@app.command()
+def point(
+    t: str = typer.Option(None, "--t", help="sheet thickness (m, or with unit: 3mm)"),
+    theta: str = typer.Option(
+        "-90", "--theta", help="gravity angle in degrees: -90 floor, 0 wall, 90 ceiling"
+    ),
+    surface: str = typer.Option("flat", "--surface", help="flat or cylinder"),
+    rho: str = typer.Option(None, "--rho", help="bend radius of the master face (cylinder), m"),
+    face: str = typer.Option(None, "--face", help="concave (default) or convex (cylinder)"),
+    gamma: str = typer.Option("0", "--gamma", help="ramp angle, degrees (flat)"),
+    travel: str = typer.Option("0", "--travel", help="travel L along the ramp, m (flat)"),
+    park_offset: str = typer.Option(
+        None, "--park-offset", help="park: master this far ahead of the parked slave, m"
+    ),
+    design: Path = DesignOption,
+    magnet_model: str = MagnetModelOption,
+    json_out: bool = JsonOption,
+) -> None:
+    """Solve one operating point: slave equilibrium, master contact forces, conditions."""
+    robot = robot_from(design)
+    thickness = None if t is None else parse_length(t, "--t")
+    theta_rad = parse_angle(theta, "--theta", -180, 180)
+    if surface not in ("flat", "cylinder"):
+        raise UserError(f"--surface: expected 'flat' or 'cylinder', got {surface!r}")
+    if face is not None and face not in ("concave", "convex"):
+        raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
+    gamma_rad = parse_angle(gamma, "--gamma", -89, 89)
+    travel_m = parse_length(travel, "--travel", allow_zero=True)
+    offset = (
+        None if park_offset is None else parse_length(park_offset, "--park-offset", allow_zero=True)
+    )
+    if surface == "cylinder" and (offset is not None or gamma_rad != 0 or travel_m != 0):
+        raise UserError("--park-offset, --gamma and --travel apply to flat sheets only")
+    if surface == "flat" and (rho is not None or face is not None):
+        raise UserError("--rho and --face apply to --surface cylinder only")
+    if offset is not None and (gamma_rad != 0 or travel_m != 0):
+        raise UserError("--park-offset (parking) cannot be combined with --gamma/--travel")
+    rho_m = None if rho is None else parse_length(rho, "--rho")
+    try:
+        result = analysis.operating_point(
+            robot,
+            theta_rad,
+            thickness_m=thickness,
+            surface=surface,
+            bend_radius_m=rho_m,
+            face=face,
+            ramp_angle_rad=gamma_rad,
+            travel_m=travel_m,
+            park_offset_m=offset,
+            magnet_model=_magnet_model(magnet_model),
+        ).to_dict()
+    except (ValueError, DesignError) as err:
+        raise UserError(str(err)) from None
+    if json_out:
+        emit_json(result)
+    else:
+        inputs = result["inputs"]
+        title = ", ".join(
+            f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in inputs.items()
+        )
+        print_point(result, title)
+
+
+@experiment_app.command("park")
+def experiment_park(
+    design: Path = DesignOption,
+    magnet_model: str = MagnetModelOption,
+    json_out: bool = JsonOption,
+) -> None:
+    """Experiment 1: minimum parking gap at which the master breaks free of the slave."""
+    robot = robot_from(design)
+    points = analysis.experiment_park(robot, magnet_model=_magnet_model(magnet_model))
+    if json_out:
+        emit_json({"points": points, "master_wheel_friction": robot.master.wheel_friction})
+        return
+    from rich.table import Table
+
+    table = Table(title="Experiment 1 (model): break-free sheet thickness in parking")
+    for col in ("master mass (kg)", "t_min (mm)", "index t/mu_0r (mm)"):
+        table.add_column(col, justify="right")
+    for p in points:
+        t_min = "never" if p["t_min_m"] is None else f"{p['t_min_m'] * 1e3:.3f}"
+        index = "-" if p["index"] is None else f"{p['index'] * 1e3:.3f}"
+        table.add_row(f"{p['master_mass_kg']:g}", t_min, index)
+    console().print(table)
+
+
+def _phase_table(verdicts, title: str) -> None:
+    from rich.table import Table
+
+    table = Table(title=title)
+    table.add_column("phase")
+    table.add_column("verdict")
+    table.add_column("worst T_mu", justify="right")
+    table.add_column("where / what")
+    for v in verdicts:
+        verdict = "[green]works[/]" if v.works else "[red]FAILS[/]"
+        margin = "undefined" if v.worst_margin is None else f"{v.worst_margin:.3f}"
+        what = v.where + ("" if v.works else ": " + ", ".join(v.failures))
+        table.add_row(v.phase, verdict, margin, what)
+    console().print(table)
+
+
+def run_analyses(robot, magnet_model: str) -> dict:
+    """Everything ``upsidedown run`` computes, as plain data. Extended by later commands."""
+    verdicts = analysis.flat_phases(robot, magnet_model=magnet_model)
+    park = analysis.experiment_park(robot, magnet_model=magnet_model)
+    return {"phases": [v.to_dict() for v in verdicts], "experiment_park": park}
+
+
+@app.command()
+def run(
+    design: Path = DesignOption,
+    out: Path = typer.Option(Path("upsidedown-report"), "--out", "-o", help="output folder"),
+    magnet_model: str = MagnetModelOption,
+    json_out: bool = JsonOption,
+) -> None:
+    """The main job: analyse the design over every phase and write the report data."""
+    robot = robot_from(design)
+    data = run_analyses(robot, _magnet_model(magnet_model))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        write_json({"design": robot, **data}, out / "summary.json")
+        _write_phase_csv(data["phases"], out / "phases.csv")
+    except OSError as err:
+        raise UserError(f"cannot write to {out}: {err.strerror}") from None
+    if json_out:
+        emit_json(data)
+        return
+    from .. import analysis as _a  # noqa: F401
+
+    verdicts = [analysis.PhaseVerdict(**v) for v in data["phases"]]
+    _phase_table(verdicts, f"{robot.name}: operating conditions by phase")
+    failing = [v for v in verdicts if not v.works]
+    out_console = console()
+    for v in failing:
+        out_console.print(f"[red]{v.phase}[/]: {v.description}; {v.where}.")
+        for text in v.explanations:
+            out_console.print(f"    {text}")
+    out_console.print(f"data written to {out}/")
+
+
+def _write_phase_csv(phases: list[dict], path: Path) -> None:
+    import csv
+
+    from ..io import atomic_write
+
+    with atomic_write(path) as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["phase", "works", "worst_traction_margin", "where", "failures"])
+        for v in phases:
+            margin = "" if v["worst_margin"] is None else f"{v['worst_margin']:.6g}"
+            writer.writerow([v["phase"], v["works"], margin, v["where"], ";".join(v["failures"])])

@@ -1,0 +1,118 @@
+"""Shared pieces of the command line: units, design loading, errors, output. No physics."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+import typer
+
+from ..design import Robot, prototype
+from ..io import DesignError, load_design, to_jsonable
+
+__all__ = [
+    "UserError",
+    "parse_length",
+    "parse_angle",
+    "parse_number",
+    "robot_from",
+    "emit_json",
+    "DesignOption",
+    "JsonOption",
+    "MagnetModelOption",
+    "console",
+]
+
+
+class UserError(click.ClickException):
+    """A mistake in what the user typed or gave us: message to stderr, exit status 2."""
+
+    exit_code = 2
+
+    def show(self, file=None) -> None:  # no traceback, one clear line
+        click.echo(f"error: {self.format_message()}", err=True)
+
+
+_LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "in": 0.0254}
+_ANGLE_UNITS = {"deg": 1.0, "°": 1.0, "rad": 180.0 / math.pi}
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def parse_number(text: str, what: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise UserError(f"{what}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise UserError(f"{what}: {text!r} is not a finite number")
+    return value
+
+
+def _split_unit(text: str, what: str, units: dict[str, float], default: str) -> float:
+    match = re.fullmatch(rf"\s*({_NUMBER})\s*([^\d\s]*)\s*", str(text))
+    if not match:
+        raise UserError(f"{what}: {text!r} is not a number (with an optional unit)")
+    number, unit = match.groups()
+    unit = unit or default
+    if unit not in units:
+        raise UserError(f"{what}: unknown unit {unit!r} in {text!r}; use one of {', '.join(units)}")
+    return parse_number(number, what) * units[unit]
+
+
+def parse_length(text: str, what: str, positive: bool = True, allow_zero: bool = False) -> float:
+    """Metres from ``"0.003"``, ``"3mm"``, ``"0.3 m"``, ``"30cm"``."""
+    value = _split_unit(text, what, _LENGTH_UNITS, "m")
+    if positive and (value < 0 or (value == 0 and not allow_zero)):
+        raise UserError(f"{what}: must be {'>= 0' if allow_zero else '> 0'}, got {text!r}")
+    if positive and value > 10:
+        raise UserError(
+            f"{what}: {text!r} is {value:g} m; lengths are in metres unless a unit is given "
+            "(did you mean millimetres? write e.g. '3mm')"
+        )
+    return value
+
+
+def parse_angle(text: str, what: str, lo: float = -360.0, hi: float = 360.0) -> float:
+    """Radians from degrees (``"90"``, ``"90deg"``) or radians (``"1.2rad"``)."""
+    degrees = _split_unit(text, what, _ANGLE_UNITS, "deg")
+    if not lo <= degrees <= hi:
+        raise UserError(f"{what}: {text!r} is out of range [{lo:g}, {hi:g}] degrees")
+    return math.radians(degrees)
+
+
+def robot_from(design: Path | None) -> Robot:
+    """The design in ``design`` (TOML), or the built-in prototype."""
+    if design is None:
+        return prototype()
+    try:
+        return load_design(design)
+    except DesignError as err:
+        raise UserError(str(err)) from None
+
+
+def emit_json(data: Any) -> None:
+    sys.stdout.write(json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n")
+
+
+DesignOption = typer.Option(
+    None,
+    "--design",
+    "-d",
+    help="TOML design file (default: the built-in prototype)",
+    dir_okay=False,
+)
+JsonOption = typer.Option(False, "--json", help="print JSON for machines instead of a table")
+MagnetModelOption = typer.Option(
+    "dipole", "--magnet-model", help="dipole (the paper's point dipoles) or finite (Magpylib)"
+)
+
+
+def console():
+    from rich.console import Console
+
+    return Console()

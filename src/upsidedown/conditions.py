@@ -1,0 +1,80 @@
+"""Operating conditions (paper Eq. 19-20, Section 3.4) and named failure modes.
+
+A failure is a result, not an exception: every evaluated configuration carries an integer
+bit-set of :class:`Failure` flags, and these helpers turn it into names and plain words.
+"""
+
+from __future__ import annotations
+
+import enum
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["Failure", "traction_margin", "failure_names", "explain", "EXPLANATIONS"]
+
+
+class Failure(enum.IntFlag):
+    """Why a configuration does not work. Combined as bit flags."""
+
+    NO_SLAVE_EQUILIBRIUM = 1
+    SLAVE_WHEEL_LIFTED = 2
+    SLAVE_SKID_LIFTED = 4
+    MASTER_WHEEL_LIFTED = 8
+    MASTER_SKID_LIFTED = 16
+    WHEEL_SLIP = 32
+    MOTOR_TORQUE = 64
+    CANNOT_DRIVE_AWAY = 128
+    SLAVE_NOT_PULLED = 256
+    NOT_CONVERGED = 512
+    MAGNETS_TOUCH = 1024
+
+
+EXPLANATIONS: dict[Failure, str] = {
+    Failure.NO_SLAVE_EQUILIBRIUM: "the slave finds no stable position under the master: it is "
+    "left behind (magnetic pull weaker than its friction and weight)",
+    Failure.SLAVE_WHEEL_LIFTED: "the slave's wheel loses contact with the slave surface",
+    Failure.SLAVE_SKID_LIFTED: "the slave's skid loses contact with the slave surface",
+    Failure.MASTER_WHEEL_LIFTED: "the master's driven wheel lifts off the master surface",
+    Failure.MASTER_SKID_LIFTED: "the master's skid lifts off the master surface",
+    Failure.WHEEL_SLIP: "the driven wheel slips: the traction it must transmit exceeds "
+    "friction times its normal force (traction margin <= 0)",
+    Failure.MOTOR_TORQUE: "the wheel torque needed exceeds the motor's limit",
+    Failure.CANNOT_DRIVE_AWAY: "in the park slot the master cannot break free of the parked "
+    "slave: its wheel slips while the magnets still pull it back",
+    Failure.SLAVE_NOT_PULLED: "before the bumper the slave is not pulled along at the parking "
+    "gap (no stable equilibrium or it loses its surface)",
+    Failure.NOT_CONVERGED: "the equilibrium solver did not converge",
+    Failure.MAGNETS_TOUCH: "the magnets would overlap or touch",
+}
+
+_NAMES = {flag: flag.name.lower() for flag in Failure}
+
+
+def traction_margin(
+    wheel_traction: ArrayLike, wheel_normal: ArrayLike, wheel_friction: ArrayLike
+) -> NDArray[np.float64]:
+    """Traction margin ``T_mu = 1 - |R_mu0r| / (mu_0r R_perp0r)``, Eq. 19.
+
+    1 means no traction is needed, ``<= 0`` that the wheel slips. Where the wheel carries no
+    load (``R_perp0r <= 0``) the margin is undefined and returned as NaN; the caller flags
+    those points as ``MASTER_WHEEL_LIFTED``.
+    """
+    traction = np.abs(np.asarray(wheel_traction, dtype=float))
+    capacity = np.asarray(wheel_friction, dtype=float) * np.asarray(wheel_normal, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        margin = 1.0 - traction / capacity
+    margin = np.where(capacity > 0, margin, np.where(traction == 0, 1.0, -np.inf))
+    return np.where(np.asarray(wheel_normal) > 0, margin, np.nan)
+
+
+def failure_names(flags: int) -> list[str]:
+    """Names (snake_case) of the failures in one flag set, most fundamental first."""
+    flags = int(flags)
+    return [_NAMES[f] for f in Failure if flags & f]
+
+
+def explain(flags: int) -> list[str]:
+    """Plain-word explanations of the failures in one flag set."""
+    flags = int(flags)
+    return [EXPLANATIONS[f] for f in Failure if flags & f]

@@ -1,0 +1,217 @@
+"""Frames, contact points and slave poses (paper Eq. 4-7 and Eq. 14), batched.
+
+Every function works on NumPy arrays that broadcast against each other, in SI units.
+
+A cart's contact geometry is computed in the cart's own frame (origin at its magnet centre,
+``y`` from the sheet into the cart). It does not depend on where the cart sits along the
+sheet, only on the cart and the surface: on a flat sheet the contacts are ``(x, -h)`` with
+normal ``(0, 1)``; on a circle of radius ``rho`` the point-like skid lies on the circle and the
+wheel of radius ``R`` is tangent to it (Section 3.3), which fixes the projection ``Omega`` of
+the cylinder axis in the cart frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "CartContacts",
+    "cart_contacts",
+    "gravity_direction",
+    "rotate",
+    "planar_slave_pose",
+    "cylinder_slave_pose",
+    "aligned_slave_angle",
+]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class CartContacts:
+    """Contact geometry of a cart in its own frame (arrays broadcast over design batches).
+
+    Attributes
+    ----------
+    wheel, skid : tuple (x, y) of arrays, m
+        Contact points ``P_0`` (wheel) and ``P_1`` (skid).
+    wheel_normal, skid_normal : tuple (x, y) of arrays
+        Unit normals of the surface at the contacts, pointing from the sheet into the cart.
+    wheel_tangent, skid_tangent : tuple (x, y) of arrays
+        Unit tangents at the contacts pointing along the cart's own +x.
+    axis : tuple (x, y) of arrays, m, or None
+        Projection ``Omega`` of the cylinder axis (None on a flat sheet).
+    """
+
+    wheel: tuple[Array, Array]
+    skid: tuple[Array, Array]
+    wheel_normal: tuple[Array, Array]
+    skid_normal: tuple[Array, Array]
+    wheel_tangent: tuple[Array, Array]
+    skid_tangent: tuple[Array, Array]
+    axis: tuple[Array, Array] | None
+
+
+def rotate(x: ArrayLike, y: ArrayLike, angle: ArrayLike) -> tuple[Array, Array]:
+    """Rotate the vector(s) ``(x, y)`` counter-clockwise by ``angle`` (rad)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return c * x - s * y, s * x + c * y
+
+
+def gravity_direction(theta: ArrayLike) -> tuple[Array, Array]:
+    """World-down unit vector in the master frame for the path angle ``theta`` (rad).
+
+    ``theta = -pi/2``: master upright on a floor, gravity ``(0, -1)``; ``theta = 0``: vertical
+    wall, master climbing, gravity ``(-1, 0)``; ``theta = +pi/2``: ceiling, gravity ``(0, 1)``.
+    """
+    theta = np.asarray(theta, dtype=float)
+    return -np.cos(theta), np.sin(theta)
+
+
+def _tangent(nx: Array, ny: Array) -> tuple[Array, Array]:
+    return ny, -nx
+
+
+def cart_contacts(
+    wheel_x: ArrayLike,
+    skid_x: ArrayLike,
+    height: ArrayLike,
+    wheel_radius: ArrayLike,
+    surface_radius: ArrayLike = np.inf,
+    concave: bool = True,
+) -> CartContacts:
+    """Contact points and normals of a cart on a flat or circular surface (own frame).
+
+    Parameters
+    ----------
+    wheel_x, skid_x : arrays, m
+        x of the wheel axle / contact and of the point-like skid, as on a flat sheet.
+    height : array, m
+        Magnet centre height ``h`` above the flat surface; the skid is at ``(skid_x, -h)`` and
+        the wheel axle at ``(wheel_x, -h + R)``.
+    wheel_radius : array, m
+    surface_radius : array, m
+        Radius of the surface the cart touches; ``inf`` for a flat sheet.
+    concave : bool
+        True when the centre of curvature is on the cart's side (the cart rides inside the
+        cylinder), False when the cart rides on the outside.
+    """
+    wheel_x, skid_x, height, wheel_radius, radius = np.broadcast_arrays(
+        *(
+            np.asarray(a, dtype=float)
+            for a in (wheel_x, skid_x, height, wheel_radius, surface_radius)
+        )
+    )
+    one = np.ones_like(height)
+    zero = np.zeros_like(height)
+    if np.all(np.isinf(radius)):
+        tangent = (one, zero)
+        normal = (zero, one)
+        return CartContacts(
+            wheel=(wheel_x, -height),
+            skid=(skid_x, -height),
+            wheel_normal=normal,
+            skid_normal=normal,
+            wheel_tangent=tangent,
+            skid_tangent=tangent,
+            axis=None,
+        )
+    if np.any(np.isinf(radius)):
+        raise ValueError("surface_radius must be all finite or all infinite in one call")
+
+    # Skid on the circle: |P1 - Omega| = rho. Wheel tangent to it: |H - Omega| = rho -/+ R.
+    skid_px, skid_py = skid_x, -height
+    axle_x, axle_y = wheel_x, -height + wheel_radius
+    r1 = radius
+    r2 = radius - wheel_radius if concave else radius + wheel_radius
+    dx, dy = axle_x - skid_px, axle_y - skid_py
+    dist = np.hypot(dx, dy)
+    # distance from the skid, along skid->axle, to the chord of the two intersections
+    a = ((r1 - r2) * (r1 + r2) + dist * dist) / (2 * dist)
+    half_chord = np.sqrt(np.maximum((r1 - a) * (r1 + a), 0.0))
+    ex, ey = dx / dist, dy / dist
+    mid_x, mid_y = skid_px + a * ex, skid_py + a * ey
+    # perpendicular to skid->axle; pick the intersection on the cart side (+y) if concave
+    px, py = -ey, ex
+    side = np.where(py >= 0, 1.0, -1.0) * (1.0 if concave else -1.0)
+    ox = mid_x + side * half_chord * px
+    oy = mid_y + side * half_chord * py
+    # contact of the wheel: from Omega through the axle, at distance rho
+    ax, ay = axle_x - ox, axle_y - oy
+    alen = np.hypot(ax, ay)
+    wheel_cx = ox + radius * ax / alen
+    wheel_cy = oy + radius * ay / alen
+    sign = 1.0 if concave else -1.0  # normal points towards the axis when concave
+    wn = (sign * (ox - wheel_cx) / radius, sign * (oy - wheel_cy) / radius)
+    sn = (sign * (ox - skid_px) / radius, sign * (oy - skid_py) / radius)
+    return CartContacts(
+        wheel=(wheel_cx, wheel_cy),
+        skid=(skid_px, skid_py),
+        wheel_normal=wn,
+        skid_normal=sn,
+        wheel_tangent=_tangent(*wn),
+        skid_tangent=_tangent(*sn),
+        axis=(ox, oy),
+    )
+
+
+def planar_slave_pose(
+    s: ArrayLike,
+    thickness: ArrayLike,
+    master_height: ArrayLike,
+    slave_height: ArrayLike,
+    travel: ArrayLike = 0.0,
+    ramp_angle: ArrayLike = 0.0,
+) -> tuple[Array, Array, Array]:
+    """Slave magnet centre and frame rotation on flat sheets (Eq. 4-6, signs of MODEL.md).
+
+    ``Q_f = Xi* + s (cos g, -sin g)`` with ``Xi* = (-L, -(h_r + t + h_f / cos g))``; the slave
+    frame is the master frame turned by ``pi - g``. The paper prints ``+h_f/cos g`` and
+    ``pi + g`` with its own sign of ``g``; MODEL.md fixes them as used here.
+
+    Returns ``(Q_fx, Q_fy, phi)`` in m, m, rad.
+    """
+    gamma = np.asarray(ramp_angle, dtype=float)
+    s = np.asarray(s, dtype=float)
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    xi_x = -np.asarray(travel, dtype=float)
+    xi_y = -(np.asarray(master_height) + np.asarray(thickness) + np.asarray(slave_height) / cg)
+    return xi_x + s * cg, xi_y - s * sg, np.pi - gamma + np.zeros_like(s)
+
+
+def cylinder_slave_pose(
+    alpha: ArrayLike,
+    master_axis: tuple[ArrayLike, ArrayLike],
+    slave_axis: tuple[ArrayLike, ArrayLike],
+    concave: bool = True,
+) -> tuple[Array, Array, Array]:
+    """Slave pose on a cylinder, Eq. 14: ``T = Trans(Omega_r) Rot(beta) Trans(-Omega_f)``.
+
+    ``beta = pi + alpha`` for a master on the concave face and ``pi - alpha`` on the convex
+    face, so that a positive misalignment ``alpha`` always puts the slave ahead (+x) of where
+    it would be at ``alpha = 0`` (slave frame turned by exactly ``pi``).
+
+    Returns ``(Q_fx, Q_fy, beta)``: the slave magnet centre in the master frame and the slave
+    frame rotation.
+    """
+    alpha = np.asarray(alpha, dtype=float)
+    beta = np.pi + (alpha if concave else -alpha)
+    ox_f, oy_f = (np.asarray(c, dtype=float) for c in slave_axis)
+    qx, qy = rotate(-ox_f, -oy_f, beta)
+    return np.asarray(master_axis[0]) + qx, np.asarray(master_axis[1]) + qy, beta
+
+
+def aligned_slave_angle(
+    master_axis: tuple[ArrayLike, ArrayLike],
+    slave_axis: tuple[ArrayLike, ArrayLike],
+    concave: bool = True,
+) -> Array:
+    """Misalignment ``alpha`` (rad) at which both magnet centres lie on one radius of the axis."""
+    ang_r = np.arctan2(-np.asarray(master_axis[1]), -np.asarray(master_axis[0]))
+    ang_f = np.arctan2(-np.asarray(slave_axis[1]), -np.asarray(slave_axis[0]))
+    beta = ang_r - ang_f
+    alpha = (beta - np.pi) if concave else (np.pi - beta)
+    return (alpha + np.pi) % (2 * np.pi) - np.pi

@@ -1,0 +1,218 @@
+"""Point-dipole magnetics (paper Section 3.1, Eq. 1-3), batched over leading axes.
+
+Layers, from the bottom up:
+
+1. ``dipole_field``, ``dipole_force``, ``dipole_torque``: the public 3-D contract, arrays of
+   shape ``(..., 3)`` in SI units (A·m² moments, metres, tesla, newtons, newton-metres).
+2. ``planar_dipole_interaction``: the same physics specialised to moments and offsets in the
+   plane of motion (the model is 2-D), written component by component because the statics
+   evaluate it millions of times. Tests check it against layer 1.
+3. ``MagneticModel``: what the statics call. ``DipoleModel`` is the paper's model; a
+   finite-magnet model (Magpylib) can stand in its place with the same method.
+
+Sign conventions: ``r`` is the offset of the *target* dipole from the *source* dipole,
+``r = Q_target - Q_source``. Forces and torques returned are those acting on the target
+(the source receives ``-F`` by Newton's third law, and its own torque from the target's field).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "MU0",
+    "dipole_field",
+    "dipole_force",
+    "dipole_torque",
+    "dipole_energy",
+    "planar_dipole_interaction",
+    "MagneticModel",
+    "DipoleModel",
+]
+
+#: Vacuum permeability used by the paper (Table 1), N/A².
+MU0 = 1.257e-6
+
+
+def _as3(a: ArrayLike, name: str) -> NDArray[np.float64]:
+    arr = np.asarray(a, dtype=float)
+    if arr.shape[-1:] != (3,):
+        raise ValueError(f"{name} must have a last axis of length 3, got shape {arr.shape}")
+    return arr
+
+
+def dipole_field(moment: ArrayLike, r: ArrayLike, mu0: float = MU0) -> NDArray[np.float64]:
+    """Flux density of a point dipole, Eq. 2.
+
+    Parameters
+    ----------
+    moment : array (..., 3), A·m²
+        Dipole moment of the source.
+    r : array (..., 3), m
+        Offset of the field point from the dipole. Must be non-zero.
+    mu0 : float, N/A²
+        Permeability.
+
+    Returns
+    -------
+    B : array (..., 3), T
+        ``mu0/(4 pi) (3 r_hat (m . r_hat) - m) / |r|^3``.
+    """
+    m = _as3(moment, "moment")
+    r = _as3(r, "r")
+    dist = np.linalg.norm(r, axis=-1, keepdims=True)
+    r_hat = r / dist
+    m_dot_r = np.sum(m * r_hat, axis=-1, keepdims=True)
+    return mu0 / (4 * np.pi) * (3 * r_hat * m_dot_r - m) / dist**3
+
+
+def dipole_force(
+    m_source: ArrayLike, m_target: ArrayLike, r: ArrayLike, mu0: float = MU0
+) -> NDArray[np.float64]:
+    """Force on ``m_target`` at offset ``r`` from ``m_source``, Eq. 3.
+
+    The paper's Eq. 3 (after Yung et al.) lost a bracket in print; this is the exact
+    point-dipole force, as restated in MODEL.md::
+
+        F = 3 mu0 / (4 pi |r|^4) [ (r_hat x m_s) x m_t + (r_hat x m_t) x m_s
+                                   - 2 r_hat (m_s . m_t) + 5 r_hat ((r_hat x m_s) . (r_hat x m_t)) ]
+
+    Parameters
+    ----------
+    m_source, m_target : arrays (..., 3), A·m²
+    r : array (..., 3), m
+        ``Q_target - Q_source``.
+
+    Returns
+    -------
+    F : array (..., 3), N — force on the target. The source feels ``-F``.
+    """
+    ms = _as3(m_source, "m_source")
+    mt = _as3(m_target, "m_target")
+    r = _as3(r, "r")
+    dist = np.linalg.norm(r, axis=-1, keepdims=True)
+    r_hat = r / dist
+    rxs = np.cross(r_hat, ms)
+    rxt = np.cross(r_hat, mt)
+    bracket = (
+        np.cross(rxs, mt)
+        + np.cross(rxt, ms)
+        - 2 * r_hat * np.sum(ms * mt, axis=-1, keepdims=True)
+        + 5 * r_hat * np.sum(rxs * rxt, axis=-1, keepdims=True)
+    )
+    return 3 * mu0 / (4 * np.pi * dist**4) * bracket
+
+
+def dipole_torque(
+    m_source: ArrayLike, m_target: ArrayLike, r: ArrayLike, mu0: float = MU0
+) -> NDArray[np.float64]:
+    """Torque on ``m_target`` about its own centre, ``tau = m_target x B_source(r)`` (Eq. 1).
+
+    Returns an array (..., 3) in N·m.
+    """
+    return np.cross(_as3(m_target, "m_target"), dipole_field(m_source, r, mu0))
+
+
+def dipole_energy(
+    m_source: ArrayLike, m_target: ArrayLike, r: ArrayLike, mu0: float = MU0
+) -> NDArray[np.float64]:
+    """Interaction energy ``U = -m_target . B_source(r)`` in joules, shape (...)."""
+    return -np.sum(_as3(m_target, "m_target") * dipole_field(m_source, r, mu0), axis=-1)
+
+
+def planar_dipole_interaction(
+    m_source_xy: tuple[ArrayLike, ArrayLike],
+    m_target_xy: tuple[ArrayLike, ArrayLike],
+    rx: ArrayLike,
+    ry: ArrayLike,
+    mu0: float = MU0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """In-plane dipoles: force on the target and torques on both, component-wise.
+
+    Equivalent to :func:`dipole_force` / :func:`dipole_torque` for moments and offsets with
+    zero z-component (checked in the tests), but without building ``(..., 3)`` arrays.
+
+    Parameters
+    ----------
+    m_source_xy, m_target_xy : pairs of arrays, A·m²
+        x and y components of the moments.
+    rx, ry : arrays, m
+        Offset of the target from the source.
+
+    Returns
+    -------
+    (Fx, Fy, tau_target, tau_source) : arrays, N and N·m
+        Force on the target; z-torques on the target (about its centre) and on the source
+        (about its centre).
+    """
+    sx, sy = (np.asarray(c, dtype=float) for c in m_source_xy)
+    tx, ty = (np.asarray(c, dtype=float) for c in m_target_xy)
+    rx = np.asarray(rx, dtype=float)
+    ry = np.asarray(ry, dtype=float)
+    r2 = rx * rx + ry * ry
+    dist = np.sqrt(r2)
+    ux, uy = rx / dist, ry / dist
+    s_u = sx * ux + sy * uy
+    t_u = tx * ux + ty * uy
+    s_t = sx * tx + sy * ty
+    # F = 3 mu0/(4 pi r^4) [ (s.u) t + (t.u) s + (s.t) u - 5 (s.u)(t.u) u ]
+    k_force = 3 * mu0 / (4 * np.pi * r2 * r2)
+    radial = s_t - 5 * s_u * t_u
+    fx = k_force * (s_u * tx + t_u * sx + radial * ux)
+    fy = k_force * (s_u * ty + t_u * sy + radial * uy)
+    # B_source at the target and B_target at the source (u -> -u leaves 3u(m.u) unchanged).
+    k_field = mu0 / (4 * np.pi * r2 * dist)
+    bsx = k_field * (3 * ux * s_u - sx)
+    bsy = k_field * (3 * uy * s_u - sy)
+    btx = k_field * (3 * ux * t_u - tx)
+    bty = k_field * (3 * uy * t_u - ty)
+    tau_target = tx * bsy - ty * bsx
+    tau_source = sx * bty - sy * btx
+    return fx, fy, tau_target, tau_source
+
+
+class MagneticModel(Protocol):
+    """Interaction between the master magnet(s) and the slave magnet(s) in the plane.
+
+    ``interaction(rx, ry, phi)`` takes the slave magnet centre ``(rx, ry)`` in the master
+    frame (m) and the slave frame's rotation ``phi`` relative to the master frame (rad), and
+    returns ``(Fx, Fy, tau_slave, tau_master)``: force on the slave (N, master frame; the
+    master feels the opposite), torque on the slave about ``Q_f`` and on the master about
+    ``Q_r`` (N·m).
+    """
+
+    def interaction(
+        self, rx: NDArray[np.float64], ry: NDArray[np.float64], phi: NDArray[np.float64]
+    ) -> tuple[
+        NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]
+    ]: ...
+
+
+class DipoleModel:
+    """The paper's point-dipole model of the two cart magnets.
+
+    Both moments are normal to their cart's surface. In its own frame the master moment is
+    ``(0, -m_r)`` (pointing into the sheet) and the slave moment ``(0, +m_f)``; with the slave
+    frame turned by ``pi`` they are parallel and attract (MODEL.md, "Moments").
+
+    Parameters
+    ----------
+    master_moment, slave_moment : float or array, A·m²
+    mu0 : float, N/A²
+    """
+
+    def __init__(self, master_moment: ArrayLike, slave_moment: ArrayLike, mu0: float = MU0):
+        self.master_moment = np.asarray(master_moment, dtype=float)
+        self.slave_moment = np.asarray(slave_moment, dtype=float)
+        self.mu0 = mu0
+
+    def interaction(self, rx, ry, phi):
+        # slave moment (0, m_f) in its own frame, rotated by phi into the master frame
+        m_f = self.slave_moment
+        target = (-m_f * np.sin(phi), m_f * np.cos(phi))
+        zero = np.zeros_like(self.master_moment)
+        source = (zero, -self.master_moment)
+        return planar_dipole_interaction(source, target, rx, ry, self.mu0)

@@ -1,0 +1,641 @@
+"""Quasistatic balances of slave and master, batched (paper Eq. 8-18).
+
+The pure, vectorised core of the project. Every function takes NumPy arrays that broadcast
+against each other (a batch of designs and operating points) and returns arrays.
+
+How a configuration is solved:
+
+1. Contact geometry of each cart in its own frame (:mod:`upsidedown.geometry`). It does not
+   move with the slave, so the slave's 5x5 balance matrix ``A_f`` (Eq. 16) and the master's
+   4x4 matrix ``A_r`` (Eq. 11) are built and inverted once per design.
+2. The slave's virtual force ``F_eps_f(q)`` (Eq. 10 / Eq. 15-18) along its track, as a function
+   of its position ``q`` (``s`` in metres on flat sheets, ``alpha`` in radians on a cylinder),
+   is then a linear map of the magnetic force, torque and gravity at that pose.
+3. The stable equilibrium ``q_eq`` (``F_eps_f = 0`` with ``dF_eps_f/dq < 0``, the root nearest
+   the aligned pose) is bracketed on a grid and refined with a vectorised Illinois
+   (regula falsi) iteration, every point to the same tolerance.
+4. The master's contact forces follow from ``A_r X_r = B_r`` (Eq. 11-13), and the traction
+   margin and operating conditions from Eq. 19-20.
+
+Departures from the paper's printed text (see MODEL.md): the flat slave balance uses the full
+5x5 system of Eq. 15-18 (the 2x2 system of Eq. 8 leaves out the moment of the friction forces
+about ``Q_f``); signs and frames are those of MODEL.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .conditions import Failure, traction_margin
+from .design import Robot
+from .geometry import (
+    CartContacts,
+    aligned_slave_angle,
+    cart_contacts,
+    cylinder_slave_pose,
+    gravity_direction,
+    planar_slave_pose,
+    rotate,
+)
+from .magnetics import DipoleModel, MagneticModel
+
+__all__ = [
+    "Params",
+    "Equilibrium",
+    "solve_flat",
+    "solve_cylinder",
+    "solve_parked",
+    "solve_master_alone",
+    "illinois",
+    "OVERRIDES",
+]
+
+Array = NDArray[np.float64]
+
+#: Names accepted by :meth:`Params.from_robot` as array overrides, with the design field(s).
+OVERRIDES: dict[str, tuple[str, ...]] = {
+    "master_mass": ("master.mass_kg",),
+    "slave_mass": ("slave.mass_kg",),
+    "magnet_moment": ("master.magnet.moment_Am2", "slave.magnet.moment_Am2"),
+    "master_moment": ("master.magnet.moment_Am2",),
+    "slave_moment": ("slave.magnet.moment_Am2",),
+    "master_wheel_friction": ("master.wheel_friction",),
+    "master_skid_friction": ("master.skid_friction",),
+    "slave_wheel_friction": ("slave.wheel_friction",),
+    "slave_skid_friction": ("slave.skid_friction",),
+    "master_magnet_height": ("master.magnet.height_m",),
+    "slave_magnet_height": ("slave.magnet.height_m",),
+    "master_com_x": ("master.com_x_m",),
+    "master_com_y": ("master.com_y_m",),
+    "gravity": ("gravity_m_s2",),
+}
+
+
+@dataclass(frozen=True)
+class CartParams:
+    """One cart's parameters as arrays (SI)."""
+
+    mass: Array
+    height: Array
+    wheel_x: Array
+    skid_x: Array
+    wheel_radius: Array
+    com_x: Array
+    com_y: Array
+    wheel_friction: Array
+    skid_friction: Array
+    moment: Array
+
+
+@dataclass(frozen=True)
+class Params:
+    """Design parameters as broadcastable arrays; what the batched core consumes.
+
+    Build it with :meth:`from_robot`, overriding any of :data:`OVERRIDES` with arrays.
+    """
+
+    master: CartParams
+    slave: CartParams
+    gravity: Array
+    mu0: float
+    motor_torque_limit: float | None
+    magnetic_model: MagneticModel | None = field(default=None, compare=False)
+
+    @classmethod
+    def from_robot(cls, robot: Robot, **overrides: ArrayLike) -> Params:
+        unknown = set(overrides) - set(OVERRIDES)
+        if unknown:
+            raise KeyError(
+                f"unknown parameter override(s) {sorted(unknown)}; known: {sorted(OVERRIDES)}"
+            )
+
+        def cart(c, prefix: str) -> CartParams:
+            values = dict(
+                mass=c.mass_kg,
+                height=c.magnet.height_m,
+                wheel_x=c.wheel_x_m,
+                skid_x=c.skid_x_m,
+                wheel_radius=c.wheel_radius_m,
+                com_x=c.com_x_m,
+                com_y=c.com_y_m,
+                wheel_friction=c.wheel_friction,
+                skid_friction=c.skid_friction,
+                moment=c.magnet.moment_Am2,
+            )
+            for name, paths in OVERRIDES.items():
+                if name not in overrides:
+                    continue
+                for path in paths:
+                    cart_name, *rest = path.split(".")
+                    if cart_name != prefix:
+                        continue
+                    key = {
+                        "mass_kg": "mass",
+                        "magnet.moment_Am2": "moment",
+                        "wheel_friction": "wheel_friction",
+                        "skid_friction": "skid_friction",
+                        "magnet.height_m": "height",
+                        "com_x_m": "com_x",
+                        "com_y_m": "com_y",
+                    }[".".join(rest)]
+                    values[key] = overrides[name]
+            return CartParams(**{k: np.asarray(v, dtype=float) for k, v in values.items()})
+
+        return cls(
+            master=cart(robot.master, "master"),
+            slave=cart(robot.slave, "slave"),
+            gravity=np.asarray(overrides.get("gravity", robot.gravity_m_s2), dtype=float),
+            mu0=robot.mu0,
+            motor_torque_limit=robot.motor_torque_limit_Nm,
+        )
+
+    def magnets(self) -> MagneticModel:
+        """The magnetic model in use (point dipoles unless another was attached)."""
+        if self.magnetic_model is not None:
+            return self.magnetic_model
+        return DipoleModel(self.master.moment, self.slave.moment, self.mu0)
+
+    def with_magnetic_model(self, model: MagneticModel) -> Params:
+        return dataclasses.replace(self, magnetic_model=model)
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """Solved configurations: every field an array over the batch shape (SI units).
+
+    ``failures`` holds :class:`~upsidedown.conditions.Failure` bit flags; a quantity that is
+    undefined at a point (no slave equilibrium, a lifted wheel) is NaN there and the point's
+    flags say why.
+    """
+
+    slave_position: Array  # s (m) on a flat sheet, alpha (rad) on a cylinder
+    slave_offset_m: Array  # along the slave's track from the aligned pose; < 0 lags behind
+    slave_angle_rad: Array  # alpha on a cylinder; NaN on a flat sheet
+    slave_x_m: Array
+    slave_y_m: Array
+    slave_wheel_normal_N: Array
+    slave_skid_normal_N: Array
+    slave_wheel_friction_N: Array
+    slave_skid_friction_N: Array
+    slave_virtual_force_N: Array  # residual at equilibrium; the bumper force when parked
+    magnetic_force_x_N: Array  # on the master, master frame
+    magnetic_force_y_N: Array
+    magnetic_torque_master_Nm: Array
+    master_wheel_normal_N: Array
+    master_skid_normal_N: Array
+    master_skid_friction_N: Array
+    wheel_traction_N: Array
+    traction_margin: Array
+    wheel_torque_Nm: Array
+    failures: NDArray[np.int64]
+    converged: NDArray[np.bool_]
+    iterations: NDArray[np.int64]
+
+    @property
+    def ok(self) -> NDArray[np.bool_]:
+        return self.failures == 0
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return self.traction_margin.shape
+
+    def as_dict(self) -> dict[str, Array]:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+# --------------------------------------------------------------------------- linear systems
+
+
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+def _slave_matrix(c: CartContacts, mu_wheel, mu_skid, virtual: tuple[Array, Array]) -> Array:
+    """``A_f`` of Eq. 16 in the slave frame; unknowns (N0, N1, Fmu0, Fmu1, F_eps).
+
+    Friction acts along the cart's own +x' tangent: the slave is dragged along -x'.
+    """
+    (p0x, p0y), (p1x, p1y) = c.wheel, c.skid
+    (n0x, n0y), (n1x, n1y) = c.wheel_normal, c.skid_normal
+    (t0x, t0y), (t1x, t1y) = c.wheel_tangent, c.skid_tangent
+    ex, ey = virtual
+    zero = np.zeros_like(p0x + ex)
+    one = np.ones_like(zero)
+    mu_wheel = mu_wheel + zero
+    mu_skid = mu_skid + zero
+    rows = [
+        [n0x, n1x, t0x, t1x, ex],
+        [n0y, n1y, t0y, t1y, ey],
+        [mu_wheel, zero, -one, zero, zero],
+        [zero, mu_skid, zero, -one, zero],
+        [
+            _cross(p0x, p0y, n0x, n0y),
+            _cross(p1x, p1y, n1x, n1y),
+            _cross(p0x, p0y, t0x, t0y),
+            _cross(p1x, p1y, t1x, t1y),
+            zero,
+        ],
+    ]
+    return np.stack([np.stack(np.broadcast_arrays(*r), axis=-1) for r in rows], axis=-2)
+
+
+def _master_matrix(c: CartContacts, mu_skid) -> Array:
+    """``A_r`` of Eq. 11; unknowns (N0, N1, Fmu1, R_mu0). Skid friction along -t, traction +t."""
+    (p0x, p0y), (p1x, p1y) = c.wheel, c.skid
+    (n0x, n0y), (n1x, n1y) = c.wheel_normal, c.skid_normal
+    (t0x, t0y), (t1x, t1y) = c.wheel_tangent, c.skid_tangent
+    zero = np.zeros_like(p0x)
+    one = np.ones_like(zero)
+    mu_skid = mu_skid + zero
+    rows = [
+        [n0x, n1x, -t1x, t0x],
+        [n0y, n1y, -t1y, t0y],
+        [zero, mu_skid, -one, zero],
+        [
+            _cross(p0x, p0y, n0x, n0y),
+            _cross(p1x, p1y, n1x, n1y),
+            _cross(p1x, p1y, -t1x, -t1y),
+            _cross(p0x, p0y, t0x, t0y),
+        ],
+    ]
+    return np.stack([np.stack(np.broadcast_arrays(*r), axis=-1) for r in rows], axis=-2)
+
+
+def _inverse(matrix: Array, what: str) -> Array:
+    try:
+        return np.linalg.inv(matrix)
+    except np.linalg.LinAlgError as err:  # pragma: no cover - guarded by design validation
+        raise ValueError(f"the {what} balance is singular for this geometry") from err
+
+
+# --------------------------------------------------------------------------- root finder
+
+
+def illinois(fun, lo: Array, hi: Array, f_lo: Array, f_hi: Array, xtol: Array, maxiter=100):
+    """Vectorised Illinois (modified regula falsi) on brackets ``[lo, hi]``.
+
+    ``f_lo`` and ``f_hi`` must have opposite signs (or be zero) where ``valid``; every point
+    iterates until its bracket is narrower than its ``xtol`` or the residual is exactly zero.
+
+    Returns ``(root, f_root, converged, iterations)``.
+    """
+    a, b, fa, fb = (np.array(v, dtype=float, copy=True) for v in (lo, hi, f_lo, f_hi))
+    xtol = np.broadcast_to(np.asarray(xtol, dtype=float), a.shape)
+    iterations = np.zeros(a.shape, dtype=np.int64)
+    done = (np.abs(b - a) <= xtol) | (fb == 0) | ~np.isfinite(fa) | ~np.isfinite(fb)
+    x, fx = b.copy(), fb.copy()
+    side = np.zeros(a.shape, dtype=np.int8)  # which end was kept last time (Illinois rule)
+    for _ in range(maxiter):
+        if np.all(done):
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = (a * fb - b * fa) / (fb - fa)
+        bad = ~np.isfinite(c) | (c <= np.minimum(a, b)) | (c >= np.maximum(a, b))
+        c = np.where(bad, 0.5 * (a + b), c)
+        fc = fun(c)
+        active = ~done
+        iterations += active
+        same_as_a = np.sign(fc) == np.sign(fa)
+        # replace the end whose sign fc shares; halve the other end's value if it was kept twice
+        new_a = np.where(same_as_a, c, a)
+        new_fa = np.where(same_as_a, fc, np.where(side == 1, fa * 0.5, fa))
+        new_b = np.where(same_as_a, b, c)
+        new_fb = np.where(same_as_a, np.where(side == -1, fb * 0.5, fb), fc)
+        side = np.where(same_as_a, -1, 1).astype(np.int8)
+        a = np.where(active, new_a, a)
+        b = np.where(active, new_b, b)
+        fa = np.where(active, new_fa, fa)
+        fb = np.where(active, new_fb, fb)
+        x = np.where(active, c, x)
+        fx = np.where(active, fc, fx)
+        done = done | (np.abs(b - a) <= xtol) | (fc == 0)
+    return x, fx, done, iterations
+
+
+# --------------------------------------------------------------------------- tracks
+
+
+@dataclass
+class _Track:
+    """How the slave's position ``q`` maps to its pose, for one kind of sheet."""
+
+    pose: object  # callable q -> (qx, qy, phi)
+    aligned: Array  # q at the aligned pose
+    half_window: Array  # search window half-width around ``aligned`` (units of q)
+    length_per_q: Array  # metres of slave-magnet travel per unit of q
+    virtual: tuple[Array, Array]  # direction of F_eps in the slave frame
+    slave_contacts: CartContacts
+    master_contacts: CartContacts
+    is_angle: bool
+
+
+def _flat_track(p: Params, thickness, travel, ramp_angle) -> _Track:
+    thickness = np.asarray(thickness, dtype=float)
+    travel = np.asarray(travel, dtype=float)
+    gamma = np.asarray(ramp_angle, dtype=float)
+    m, s = p.master, p.slave
+    gap = thickness + travel * np.tan(gamma)
+    distance = m.height + gap + s.height / np.cos(gamma)
+
+    def pose(q):
+        return planar_slave_pose(q, thickness, m.height, s.height, travel, gamma)
+
+    one = np.ones_like(distance)
+    return _Track(
+        pose=pose,
+        aligned=travel / np.cos(gamma),
+        half_window=1.5 * distance,
+        length_per_q=one,
+        virtual=(one, 0 * one),
+        slave_contacts=cart_contacts(s.wheel_x, s.skid_x, s.height, s.wheel_radius),
+        master_contacts=cart_contacts(m.wheel_x, m.skid_x, m.height, m.wheel_radius),
+        is_angle=False,
+    )
+
+
+def _cylinder_track(p: Params, thickness, radius, concave: bool) -> _Track:
+    thickness = np.asarray(thickness, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    m, s = p.master, p.slave
+    slave_radius = radius + thickness if concave else radius - thickness
+    mc = cart_contacts(m.wheel_x, m.skid_x, m.height, m.wheel_radius, radius, concave=concave)
+    sc = cart_contacts(
+        s.wheel_x, s.skid_x, s.height, s.wheel_radius, slave_radius, concave=not concave
+    )
+    ox, oy = sc.axis
+    arm = np.hypot(ox, oy)  # slave magnet distance from the axis
+    # F_eps acts at Q_f along the tangent of its circle about the axis, pointing along +x'
+    ex, ey = -oy / arm, ox / arm
+    flip = np.where(ex < 0, -1.0, 1.0)
+    aligned = aligned_slave_angle(mc.axis, sc.axis, concave)
+    distance = m.height + thickness + s.height
+
+    def pose(q):
+        return cylinder_slave_pose(q, mc.axis, sc.axis, concave)
+
+    return _Track(
+        pose=pose,
+        aligned=aligned,
+        half_window=1.5 * distance / arm,
+        length_per_q=arm,
+        virtual=(ex * flip, ey * flip),
+        slave_contacts=sc,
+        master_contacts=mc,
+        is_angle=True,
+    )
+
+
+# --------------------------------------------------------------------------- the solve
+
+
+class _Solver:
+    """Precomputed linear maps for one batch; evaluates slave and master balances."""
+
+    def __init__(self, p: Params, track: _Track, theta):
+        self.p = p
+        self.track = track
+        self.magnets = p.magnets()
+        gx, gy = gravity_direction(theta)
+        self.gx, self.gy = gx, gy
+        self.slave_inv = _inverse(
+            _slave_matrix(
+                track.slave_contacts, p.slave.wheel_friction, p.slave.skid_friction, track.virtual
+            ),
+            "slave",
+        )
+        self.master_inv = _inverse(
+            _master_matrix(track.master_contacts, p.master.skid_friction), "master"
+        )
+
+    def slave_loads(self, q):
+        """External loads on the slave in its own frame: (Fx', Fy', tau), plus the pose."""
+        p, s = self.p, self.p.slave
+        qx, qy, phi = self.track.pose(q)
+        fx, fy, tau_f, tau_r = self.magnets.interaction(qx, qy, phi)
+        weight = s.mass * p.gravity
+        wx, wy = rotate(weight * self.gx, weight * self.gy, -phi)
+        mfx, mfy = rotate(fx, fy, -phi)
+        torque = tau_f + _cross(s.com_x, s.com_y, wx, wy)
+        return (mfx + wx, mfy + wy, torque), (qx, qy, phi, fx, fy, tau_r)
+
+    def virtual_force(self, q):
+        """``F_eps_f(q)``, N: net force on the slave along its track (forward positive)."""
+        (fx, fy, tau), _ = self.slave_loads(q)
+        inv = self.slave_inv
+        return -(inv[..., 4, 0] * fx + inv[..., 4, 1] * fy + inv[..., 4, 4] * tau)
+
+    def slave_unknowns(self, q):
+        (fx, fy, tau), extra = self.slave_loads(q)
+        inv = self.slave_inv
+        x = [-(inv[..., i, 0] * fx + inv[..., i, 1] * fy + inv[..., i, 4] * tau) for i in range(5)]
+        return x, extra
+
+    def master_unknowns(self, fx_slave, fy_slave, tau_master):
+        """Master contact forces (N0, N1, Fmu1, R_mu0), Eq. 11-13; F_mr = -F_mf."""
+        p, m = self.p, self.p.master
+        weight = m.mass * p.gravity
+        wx, wy = weight * self.gx, weight * self.gy
+        b0 = -(wx - fx_slave)
+        b1 = -(wy - fy_slave)
+        b3 = -_cross(m.com_x, m.com_y, wx, wy) - tau_master
+        inv = self.master_inv
+        return [inv[..., i, 0] * b0 + inv[..., i, 1] * b1 + inv[..., i, 3] * b3 for i in range(4)]
+
+
+def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e-12):
+    """Stable root of ``F_eps_f`` nearest the aligned pose, every point of the batch at once.
+
+    The bracketing grid is a new *leading* axis, so it broadcasts against design arrays of
+    any shape without reshaping them.
+    """
+    tr = solver.track
+    aligned = np.asarray(tr.aligned, dtype=float)
+    half = np.asarray(tr.half_window, dtype=float)
+    batch_ndim = np.ndim(solver.virtual_force(aligned))
+    offsets = np.linspace(-1.0, 1.0, grid_points).reshape((grid_points,) + (1,) * batch_ndim)
+    grid = aligned + half * offsets
+    f_grid = solver.virtual_force(grid)
+    grid = np.broadcast_to(grid, f_grid.shape)
+    lo_f, hi_f = f_grid[:-1], f_grid[1:]
+    stable = (lo_f > 0) & (hi_f <= 0)
+    centre = grid_points // 2
+    distance = np.abs(np.arange(grid_points - 1) + 0.5 - centre)
+    distance = distance.reshape((grid_points - 1,) + (1,) * (f_grid.ndim - 1))
+    score = np.where(stable, distance, np.inf)
+    k = np.argmin(score, axis=0)[None]
+    found = np.isfinite(np.take_along_axis(score, k, 0)[0])
+    lo, hi = np.take_along_axis(grid, k, 0)[0], np.take_along_axis(grid, k + 1, 0)[0]
+    f_lo, f_hi = np.take_along_axis(f_grid, k, 0)[0], np.take_along_axis(f_grid, k + 1, 0)[0]
+    # where there is no bracket, iterate on a degenerate one (done at once) and mark it
+    hi = np.where(found, hi, lo)
+    f_lo = np.where(found, f_lo, 0.0)
+    f_hi = np.where(found, f_hi, 0.0)
+    xtol = np.broadcast_to(xtol_m / np.asarray(tr.length_per_q), lo.shape)
+    root, _, converged, iterations = illinois(solver.virtual_force, lo, hi, f_lo, f_hi, xtol)
+    return np.where(found, root, np.nan), found, converged & found, iterations
+
+
+def _assemble(
+    solver: _Solver, q, found, converged, iterations, theta_shape_ref, parked: bool
+) -> Equilibrium:
+    p, tr = solver.p, solver.track
+    q_eval = np.where(np.isfinite(q), q, tr.aligned)
+    (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
+    r0, r1, rmu1, rmu0 = solver.master_unknowns(fx, fy, tau_r)
+    margin = traction_margin(rmu0, r0, p.master.wheel_friction)
+    torque = np.abs(rmu0) * p.master.wheel_radius
+    arrays = np.broadcast_arrays(
+        q, n0, n1, fmu0, fmu1, f_eps, fx, fy, tau_r, r0, r1, rmu1, rmu0, margin, torque, qx, qy
+    )
+    shape = arrays[0].shape
+    bc = lambda a: np.broadcast_to(np.asarray(a), shape)  # noqa: E731
+    found, converged, iterations = bc(found), bc(converged), bc(iterations)
+    flags = np.zeros(shape, dtype=np.int64)
+
+    def flag(mask, what):
+        nonlocal flags
+        flags = flags | np.where(mask, int(what), 0)
+
+    flag(~found, Failure.NO_SLAVE_EQUILIBRIUM)
+    flag(found & ~converged, Failure.NOT_CONVERGED)
+    if not parked:
+        flag(found & (bc(n0) <= 0), Failure.SLAVE_WHEEL_LIFTED)
+        flag(found & (bc(n1) <= 0), Failure.SLAVE_SKID_LIFTED)
+    flag(found & (bc(r0) <= 0), Failure.MASTER_WHEEL_LIFTED)
+    flag(found & (bc(r1) <= 0), Failure.MASTER_SKID_LIFTED)
+    flag(found & (bc(r0) > 0) & (bc(margin) <= 0), Failure.WHEEL_SLIP)
+    if p.motor_torque_limit is not None:
+        flag(found & (bc(torque) > p.motor_torque_limit), Failure.MOTOR_TORQUE)
+
+    nan_if_lost = lambda a: np.where(found, bc(a), np.nan)  # noqa: E731
+    aligned = bc(tr.aligned)
+    offset = (bc(q) - aligned) * bc(tr.length_per_q)
+    return Equilibrium(
+        slave_position=bc(q).astype(float),
+        slave_offset_m=offset,
+        slave_angle_rad=bc(q).astype(float) if tr.is_angle else np.full(shape, np.nan),
+        slave_x_m=nan_if_lost(qx),
+        slave_y_m=nan_if_lost(qy),
+        slave_wheel_normal_N=nan_if_lost(n0),
+        slave_skid_normal_N=nan_if_lost(n1),
+        slave_wheel_friction_N=nan_if_lost(fmu0),
+        slave_skid_friction_N=nan_if_lost(fmu1),
+        slave_virtual_force_N=nan_if_lost(f_eps),
+        magnetic_force_x_N=nan_if_lost(-bc(fx)),
+        magnetic_force_y_N=nan_if_lost(-bc(fy)),
+        magnetic_torque_master_Nm=nan_if_lost(tau_r),
+        master_wheel_normal_N=nan_if_lost(r0),
+        master_skid_normal_N=nan_if_lost(r1),
+        master_skid_friction_N=nan_if_lost(rmu1),
+        wheel_traction_N=nan_if_lost(rmu0),
+        traction_margin=nan_if_lost(margin),
+        wheel_torque_Nm=nan_if_lost(torque),
+        failures=flags,
+        converged=np.array(converged),
+        iterations=np.array(iterations, dtype=np.int64),
+    )
+
+
+def solve_flat(
+    params: Params,
+    thickness: ArrayLike,
+    theta: ArrayLike,
+    travel: ArrayLike = 0.0,
+    ramp_angle: ArrayLike = 0.0,
+) -> Equilibrium:
+    """Driving on flat sheets (Phases A, C, D): slave equilibrium, master balance, conditions.
+
+    Parameters
+    ----------
+    params : Params
+    thickness : array, m — sheet thickness ``t`` at the ramp's start.
+    theta : array, rad — gravity orientation ``theta`` (-pi/2 floor, 0 wall, pi/2 ceiling).
+    travel : array, m — ramp travel ``L`` (0 off the ramp).
+    ramp_angle : array, rad — ramp angle ``gamma`` (> 0: the sheets diverge forward).
+    """
+    track = _flat_track(params, thickness, travel, ramp_angle)
+    solver = _Solver(params, track, theta)
+    q, found, converged, iterations = _find_equilibrium(solver)
+    return _assemble(solver, q, found, converged, iterations, theta, parked=False)
+
+
+def solve_cylinder(
+    params: Params,
+    thickness: ArrayLike,
+    theta: ArrayLike,
+    radius: ArrayLike,
+    concave: bool = True,
+) -> Equilibrium:
+    """Driving on a sheet bent with radius ``rho`` (Phase B, Eq. 14-18).
+
+    ``radius`` is the radius of the master's face (m); the slave rides on the other face at
+    ``rho + t`` (master on the concave face) or ``rho - t`` (convex).
+    """
+    track = _cylinder_track(params, thickness, radius, concave)
+    solver = _Solver(params, track, theta)
+    q, found, converged, iterations = _find_equilibrium(solver)
+    return _assemble(solver, q, found, converged, iterations, theta, parked=False)
+
+
+def solve_parked(
+    params: Params, thickness: ArrayLike, theta: ArrayLike, park_offset: ArrayLike
+) -> Equilibrium:
+    """Parking (Phase E, Section 3.4): slave held by the bumper, master ``park_offset`` ahead.
+
+    ``L = 0``, ``gamma = 0``, ``t = t_park``; the slave sits at ``s = -park_offset`` and the
+    bumper takes ``F_eps_f`` (reported as ``slave_virtual_force_N``).
+    """
+    track = _flat_track(params, thickness, 0.0, 0.0)
+    solver = _Solver(params, track, theta)
+    q = -np.asarray(park_offset, dtype=float)
+    shape = np.broadcast_shapes(q.shape, np.shape(thickness), np.shape(theta))
+    true = np.ones(shape, dtype=bool)
+    return _assemble(solver, q + np.zeros(shape), true, true, np.zeros(shape, int), theta, True)
+
+
+def solve_master_alone(params: Params, theta: ArrayLike) -> Equilibrium:
+    """The master on its own (Phase F, free floor driving): no slave, no magnetic force."""
+    track = _flat_track(params, params.master.height * 0 + 1.0, 0.0, 0.0)
+    solver = _Solver(params, track, theta)
+    m = params.master
+    zero = np.zeros(np.broadcast_shapes(np.shape(theta), m.mass.shape))
+    r0, r1, rmu1, rmu0 = solver.master_unknowns(zero, zero, zero)
+    margin = traction_margin(rmu0, r0, m.wheel_friction)
+    torque = np.abs(rmu0) * m.wheel_radius
+    shape = np.broadcast_shapes(np.shape(r0), np.shape(margin))
+    nan = np.full(shape, np.nan)
+    flags = np.zeros(shape, dtype=np.int64)
+    flags |= np.where(np.asarray(r0) <= 0, int(Failure.MASTER_WHEEL_LIFTED), 0)
+    flags |= np.where(np.asarray(r1) <= 0, int(Failure.MASTER_SKID_LIFTED), 0)
+    flags |= np.where((np.asarray(r0) > 0) & (margin <= 0), int(Failure.WHEEL_SLIP), 0)
+    if params.motor_torque_limit is not None:
+        flags |= np.where(torque > params.motor_torque_limit, int(Failure.MOTOR_TORQUE), 0)
+    bc = lambda a: np.broadcast_to(np.asarray(a, dtype=float), shape)  # noqa: E731
+    return Equilibrium(
+        slave_position=nan,
+        slave_offset_m=nan,
+        slave_angle_rad=nan,
+        slave_x_m=nan,
+        slave_y_m=nan,
+        slave_wheel_normal_N=nan,
+        slave_skid_normal_N=nan,
+        slave_wheel_friction_N=nan,
+        slave_skid_friction_N=nan,
+        slave_virtual_force_N=nan,
+        magnetic_force_x_N=bc(0.0),
+        magnetic_force_y_N=bc(0.0),
+        magnetic_torque_master_Nm=bc(0.0),
+        master_wheel_normal_N=bc(r0),
+        master_skid_normal_N=bc(r1),
+        master_skid_friction_N=bc(rmu1),
+        wheel_traction_N=bc(rmu0),
+        traction_margin=bc(margin),
+        wheel_torque_Nm=bc(torque),
+        failures=flags,
+        converged=np.ones(shape, bool),
+        iterations=np.zeros(shape, np.int64),
+    )
