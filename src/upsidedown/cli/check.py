@@ -1,0 +1,3 @@
+"""Commands: check (issue 6)."""
+
+from __future__ import annotations

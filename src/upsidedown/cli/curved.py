@@ -1,0 +1,3 @@
+"""Commands: climb, experiment slip (issue 3)."""
+
+from __future__ import annotations

@@ -1,0 +1,3 @@
+"""Commands: figures (issue 4)."""
+
+from __future__ import annotations

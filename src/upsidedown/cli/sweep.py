@@ -1,0 +1,3 @@
+"""Commands: sweep (issues 4, 5)."""
+
+from __future__ import annotations
