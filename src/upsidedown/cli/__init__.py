@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import sys
+from collections.abc import Sequence
+
 import typer
 
 app = typer.Typer(
@@ -17,9 +21,71 @@ app.add_typer(experiment_app, name="experiment")
 # Command modules register themselves on ``app`` / ``experiment_app`` when imported.
 from . import basic, check, curved, figures, finite, route, sweep  # noqa: E402,F401
 
+#: Exit statuses of the command line.
+EXIT_OK, EXIT_FAILS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
-def main() -> None:
-    app()
+#: Set this environment variable to see the traceback of an internal error.
+DEBUG_VARIABLE = "UPSIDEDOWN_DEBUG"
 
 
-__all__ = ["app", "experiment_app", "main"]
+def _show_click_error(err: Exception) -> None:
+    """Show a click/Typer usage error the way Typer does (rich panel), help for no args."""
+    if type(err).__name__ != "NoArgsIsHelpError":
+        try:
+            from typer import rich_utils
+
+            rich_utils.rich_format_error(err)
+            return
+        except Exception:  # noqa: BLE001 - fall back to click's plain message
+            pass
+    err.show()
+
+
+def _interrupted() -> int:
+    typer.echo("interrupted: nothing half-written was left behind", err=True)
+    return EXIT_INTERRUPTED
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 works, 1 fails, 2 bad input, 130 ^C).
+
+    Typer runs in non-standalone mode so that every way out is mapped here: a
+    :class:`~upsidedown.cli.common.UserError` or usage error prints one clear message and
+    exits 2, Ctrl-C exits 130, ``--help`` exits 0; an unexpected internal error prints a
+    short message instead of a traceback (set ``UPSIDEDOWN_DEBUG=1`` to see it).
+    """
+    from typer._click.exceptions import ClickException  # the classes Typer itself raises
+
+    from .common import UserError
+
+    args = list(sys.argv[1:] if argv is None else argv)
+    try:
+        rv = app(args=args, prog_name="upsidedown", standalone_mode=False)
+    except UserError as err:
+        err.show()
+        return EXIT_USAGE
+    except ClickException as err:
+        _show_click_error(err)
+        return err.exit_code
+    except (KeyboardInterrupt, typer.Abort):
+        return _interrupted()
+    except typer.Exit as err:
+        return err.exit_code
+    except BrokenPipeError:
+        return EXIT_FAILS
+    except Exception as err:  # noqa: BLE001 - never a traceback for the user
+        if os.environ.get(DEBUG_VARIABLE):
+            raise
+        typer.echo(
+            f"internal error: {type(err).__name__}: {err}\n"
+            f"This is a bug in upsidedown, not in your input; rerun with {DEBUG_VARIABLE}=1 "
+            "to see the traceback and please report it.",
+            err=True,
+        )
+        return EXIT_FAILS
+    if rv == EXIT_INTERRUPTED:  # Typer turns KeyboardInterrupt into Exit(130)
+        return _interrupted()
+    return rv if isinstance(rv, int) else EXIT_OK
+
+
+__all__ = ["app", "experiment_app", "main", "EXIT_OK", "EXIT_FAILS", "EXIT_USAGE"]

@@ -9,8 +9,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import click
 import typer
+
+try:  # Typer >= 0.22 vendors its own copy of click; its exceptions are the ones it handles
+    from typer._click.exceptions import ClickException as _ClickException
+except ImportError:  # pragma: no cover - older Typer on the real click
+    from click import ClickException as _ClickException
 
 from ..design import Robot, prototype
 from ..io import DesignError, load_design, to_jsonable
@@ -29,13 +33,18 @@ __all__ = [
 ]
 
 
-class UserError(click.ClickException):
-    """A mistake in what the user typed or gave us: message to stderr, exit status 2."""
+class UserError(_ClickException):
+    """A mistake in what the user typed or gave us: message to stderr, exit status 2.
+
+    It derives from the click exception class that Typer itself catches (Typer vendors click),
+    so it never reaches the user as a traceback, whether the app runs through
+    :func:`upsidedown.cli.main` or Typer's own entry points and test runner.
+    """
 
     exit_code = 2
 
     def show(self, file=None) -> None:  # no traceback, one clear line
-        click.echo(f"error: {self.format_message()}", err=True)
+        typer.echo(f"error: {self.format_message()}", err=True, file=file)
 
 
 _LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "in": 0.0254}
