@@ -1,3 +1,163 @@
-"""Commands: climb, experiment slip (issue 3)."""
+"""Commands: climb, experiment slip (issue 3). No physics here: see :mod:`upsidedown.climb`."""
 
 from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+from ..io import DesignError
+from . import app, experiment_app
+from .common import (
+    DesignOption,
+    JsonOption,
+    MagnetModelOption,
+    UserError,
+    console,
+    emit_json,
+    parse_length,
+    parse_number,
+    robot_from,
+)
+
+
+def _magnet_model(name: str) -> str:
+    if name not in ("dipole", "finite"):
+        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
+    return name
+
+
+def _face(face: str | None) -> str | None:
+    if face is not None and face not in ("concave", "convex"):
+        raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
+    return face
+
+
+def _fmt(value: float | None, scale: float = 1.0, digits: str = ".3f") -> str:
+    return "undefined" if value is None else format(value * scale, digits)
+
+
+def _print_climb(result: dict, step_deg: float) -> None:
+    from rich.table import Table
+
+    title = (
+        f"climbing a bend: rho = {result['rho_m'] * 1e3:g} mm, t = {result['t_m'] * 1e3:g} mm, "
+        f"master on the {result['face']} face"
+    )
+    table = Table(title=title, caption="forces in N; status details below the table")
+    for col in ("θ (°)", "T_mu", "R⊥0r", "R⊥1r", "Rμ0r", "F⊥0f", "F⊥1f", "α (°)", "status"):
+        table.add_column(col, justify="left" if col == "status" else "right")
+    slip = result["theta_slip_deg"]
+    last_shown = -math.inf
+    profile = result["profile"]
+    for k, row in enumerate(profile):
+        theta = row["theta_deg"]
+        is_edge = k in (0, len(profile) - 1)
+        if not is_edge and theta < last_shown + step_deg - 1e-9:
+            continue
+        last_shown = theta
+        table.add_row(
+            f"{theta:+.1f}",
+            _fmt(row["traction_margin"]),
+            *(
+                _fmt(row[key], digits=".2f")
+                for key in (
+                    "master_wheel_normal_N",
+                    "master_skid_normal_N",
+                    "wheel_traction_N",
+                    "slave_wheel_normal_N",
+                    "slave_skid_normal_N",
+                )
+            ),
+            _fmt(row["slave_angle_rad"], 180 / math.pi, "+.3f"),
+            "[green]ok[/]" if not row["failures"] else "[red]FAIL[/]",
+        )
+    out = console()
+    out.print(table)
+    if result["reaches_top"]:
+        worst = _fmt(result["worst_margin"])
+        out.print(f"[bold green]reaches the ceiling[/]: every condition holds (worst T_mu {worst})")
+    else:
+        out.print(
+            f"[bold red]fails at theta = {slip:+.2f} deg[/] on the way up: "
+            + ", ".join(result["failures"])
+        )
+        for name, text in zip(result["failures"], result["explanations"], strict=True):
+            out.print(f"  - {name}: {text}")
+
+
+@app.command()
+def climb(
+    rho: str = typer.Option(None, "--rho", help="bend radius of the master's face (m, or 30cm)"),
+    t: str = typer.Option(None, "--t", help="sheet thickness (m, or with unit: 3mm)"),
+    face: str = typer.Option(None, "--face", help="concave (default) or convex"),
+    points: int = typer.Option(181, "--points", help="path angles from floor to ceiling (>= 2)"),
+    step: str = typer.Option("10", "--step", help="table row spacing, degrees (table only)"),
+    design: Path = DesignOption,
+    magnet_model: str = MagnetModelOption,
+    json_out: bool = JsonOption,
+) -> None:
+    """Climb a bend from floor to ceiling: margin and contact forces, and where it fails."""
+    from .. import climb as climb_mod
+
+    robot = robot_from(design)
+    rho_m = None if rho is None else parse_length(rho, "--rho")
+    t_m = None if t is None else parse_length(t, "--t")
+    step_deg = parse_number(step, "--step")
+    if step_deg <= 0:
+        raise UserError(f"--step: must be > 0 degrees, got {step!r}")
+    if not 2 <= points <= 100_000:
+        raise UserError(f"--points: must be between 2 and 100000, got {points}")
+    theta = [(-0.5 + k / (points - 1)) * math.pi for k in range(points)]
+    try:
+        result = climb_mod.climb_profile(
+            robot,
+            rho=rho_m,
+            t=t_m,
+            theta_rad_array=theta,
+            face=_face(face),
+            magnet_model=_magnet_model(magnet_model),
+        ).to_dict()
+    except (ValueError, DesignError, ImportError) as err:
+        raise UserError(str(err)) from None
+    result = {"magnet_model": magnet_model, **result}
+    if json_out:
+        emit_json(result)
+    else:
+        _print_climb(result, step_deg)
+
+
+@experiment_app.command("slip")
+def experiment_slip(
+    rho: str = typer.Option("0.3", "--rho", help="bend radius (m); the paper used 0.3 m"),
+    face: str = typer.Option(None, "--face", help="concave (default) or convex"),
+    design: Path = DesignOption,
+    magnet_model: str = MagnetModelOption,
+    json_out: bool = JsonOption,
+) -> None:
+    """Experiment 2: slip angle climbing a bend, 4 master masses x 4 sheet thicknesses."""
+    from .. import climb as climb_mod
+
+    robot = robot_from(design)
+    rho_m = parse_length(rho, "--rho")
+    try:
+        points = climb_mod.experiment_slip(
+            robot, rho=rho_m, face=_face(face), magnet_model=_magnet_model(magnet_model)
+        )
+    except (ValueError, DesignError, ImportError) as err:
+        raise UserError(str(err)) from None
+    if json_out:
+        emit_json({"rho_m": rho_m, "points": points})
+        return
+    from rich.table import Table
+
+    table = Table(title=f"Experiment 2 (model): slip angle climbing a bend of rho = {rho_m:g} m")
+    for col in ("master mass (kg)", "t (mm)", "theta_slip (deg)", "failing condition"):
+        table.add_column(col, justify="right")
+    for p in points:
+        slip = "reaches the top" if p["theta_slip_deg"] is None else f"{p['theta_slip_deg']:+.2f}"
+        table.add_row(
+            f"{p['master_mass_kg']:g}", f"{p['t_m'] * 1e3:g}", slip, ", ".join(p["failures"]) or "-"
+        )
+    console().print(table)
