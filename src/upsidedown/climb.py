@@ -43,6 +43,9 @@ __all__ = [
     "bend_phases",
     "PROFILE_KEYS",
     "DEFAULT_POINTS",
+    "EXPERIMENT2_RHO_M",
+    "EXPERIMENT2_MASSES_KG",
+    "EXPERIMENT2_THICKNESSES_M",
 ]
 
 Array = NDArray[np.float64]
@@ -50,6 +53,11 @@ Face = Literal["concave", "convex"]
 
 #: Grid angles from floor to ceiling used unless the caller gives its own (1 degree apart).
 DEFAULT_POINTS = 181
+
+#: Experiment 2 (Section 5.2): bend radius, master masses and sheet thicknesses.
+EXPERIMENT2_RHO_M = 0.3
+EXPERIMENT2_MASSES_KG = (0.2, 0.3, 0.4, 0.5)
+EXPERIMENT2_THICKNESSES_M = (0.002, 0.003, 0.004, 0.005)
 
 #: Quantities of a profile point in :meth:`ClimbProfile.profile_dicts` (SI).
 PROFILE_KEYS = (
@@ -267,9 +275,9 @@ def climb_profile(
 
 def experiment_slip(
     robot: Robot,
-    masses: ArrayLike = (0.2, 0.3, 0.4, 0.5),
-    thicknesses: ArrayLike = (0.002, 0.003, 0.004, 0.005),
-    rho: float = 0.3,
+    masses: ArrayLike = EXPERIMENT2_MASSES_KG,
+    thicknesses: ArrayLike = EXPERIMENT2_THICKNESSES_M,
+    rho: float = EXPERIMENT2_RHO_M,
     face: Face | None = None,
     magnet_model: MagnetModelName = "dipole",
 ) -> list[dict]:
@@ -338,8 +346,7 @@ def bend_phases(robot: Robot, magnet_model: MagnetModelName = "dipole") -> list[
             f"reaches the ceiling; weakest at theta = {math.degrees(climb.theta_rad[k]):+.0f} deg"
         )
     else:
-        names = ", ".join(climb.failure())
-        where = f"first fails at theta = {climb.theta_slip_deg():+.2f} deg ({names})"
+        where = f"first fails at theta = {climb.theta_slip_deg():+.2f} deg"
     worst = float(margin[k])
     return [
         PhaseVerdict(
