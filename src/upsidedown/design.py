@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from .magnetics import MU0
 
@@ -24,11 +24,35 @@ __all__ = [
     "Robot",
     "prototype",
     "ASSUMPTIONS",
+    "NDFEB_POLARIZATION_T",
+    "magnet_half_length_m",
+    "design_warnings",
 ]
+
+#: Remanent polarisation assumed for a magnet whose material is not given (sintered NdFeB), T.
+NDFEB_POLARIZATION_T = 1.3
 
 
 class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", validate_default=True)
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", validate_default=True, allow_inf_nan=False
+    )
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_text_for_numbers(cls, value: object, info: ValidationInfo) -> object:
+        """A number field takes a number: not ``true``, not ``"8mm"`` (Pydantic would coerce)."""
+        annotation = str(cls.model_fields[info.field_name].annotation)
+        if "float" not in annotation:
+            return value
+        if isinstance(value, bool):
+            raise ValueError(f"expected a number, got the boolean {str(value).lower()}")
+        if isinstance(value, str):
+            hint = ""
+            if info.field_name.endswith("_m"):
+                hint = "; lengths are plain numbers in metres, e.g. 0.008 for 8 mm"
+            raise ValueError(f"expected a number, got the text {value!r}{hint}")
+        return value
 
 
 class Magnet(_Frozen):
@@ -59,15 +83,16 @@ class Magnet(_Frozen):
     @model_validator(mode="after")
     def _check_shape(self) -> Magnet:
         if self.shape == "cylinder" and (self.diameter_m is None or self.length_m is None):
-            raise ValueError("a cylinder magnet needs diameter_m and length_m")
+            raise ValueError("shape = 'cylinder': a cylinder magnet needs diameter_m and length_m")
         if self.shape == "block" and (
             self.width_m is None or self.length_m is None or self.depth_m is None
         ):
-            raise ValueError("a block magnet needs width_m, depth_m and length_m")
+            raise ValueError("shape = 'block': a block magnet needs width_m, depth_m and length_m")
         if self.length_m is not None and self.length_m / 2 >= self.height_m:
             raise ValueError(
-                f"the magnet (length_m={self.length_m}) pokes through the cart surface: "
-                f"its half-length must be less than height_m={self.height_m}"
+                f"length_m = {self.length_m!r}: the magnet would overlap the sheet (it pokes "
+                f"through the cart's surface); expected half its length to be less than "
+                f"height_m = {self.height_m!r}"
             )
         return self
 
@@ -91,11 +116,15 @@ class Cart(_Frozen):
 
     mass_kg: float = Field(gt=0, le=1e3, description="mass, kg")
     magnet: Magnet
-    wheel_x_m: float = Field(description="x of the wheel contact (and axle), m")
-    skid_x_m: float = Field(description="x of the skid contact, m")
-    wheel_radius_m: float = Field(gt=0, le=1.0, description="wheel radius, m")
-    com_x_m: float = Field(description="centre of mass x, relative to the magnet centre, m")
-    com_y_m: float = Field(description="centre of mass y, relative to the magnet centre, m")
+    wheel_x_m: float = Field(ge=-2.0, le=2.0, description="x of the wheel contact (and axle), m")
+    skid_x_m: float = Field(ge=-2.0, le=2.0, description="x of the skid contact, m")
+    wheel_radius_m: float = Field(gt=0, le=0.5, description="wheel radius, m")
+    com_x_m: float = Field(
+        ge=-2.0, le=2.0, description="centre of mass x, relative to the magnet centre, m"
+    )
+    com_y_m: float = Field(
+        ge=-2.0, le=2.0, description="centre of mass y, relative to the magnet centre, m"
+    )
     wheel_friction: float = Field(
         ge=0, le=2, description="wheel coefficient: traction (master) or rolling resistance"
     )
@@ -105,16 +134,21 @@ class Cart(_Frozen):
     def _check_geometry(self) -> Cart:
         if abs(self.wheel_x_m - self.skid_x_m) <= self.wheel_radius_m:
             raise ValueError(
-                f"wheel_x_m={self.wheel_x_m} and skid_x_m={self.skid_x_m} must be more than "
-                f"one wheel radius ({self.wheel_radius_m} m) apart"
+                f"skid_x_m = {self.skid_x_m!r}: expected the skid more than one wheel radius "
+                f"({self.wheel_radius_m} m) away from the wheel (wheel_x_m = {self.wheel_x_m!r})"
             )
         if not (min(self.wheel_x_m, self.skid_x_m) < 0 < max(self.wheel_x_m, self.skid_x_m)):
             raise ValueError(
-                f"the wheel (x={self.wheel_x_m}) and the skid (x={self.skid_x_m}) must lie on "
-                "opposite sides of the magnet (x = 0), otherwise the cart tips over its magnet"
+                f"wheel_x_m = {self.wheel_x_m!r} and skid_x_m = {self.skid_x_m!r}: expected "
+                "the wheel and the skid on opposite sides of the magnet (x = 0), otherwise the "
+                "cart tips over its magnet"
             )
-        if self.wheel_radius_m > self.magnet.height_m + abs(self.com_y_m) + 0.5:
-            raise ValueError(f"wheel_radius_m={self.wheel_radius_m} is implausibly large")
+        if self.com_y_m <= -self.magnet.height_m:
+            raise ValueError(
+                f"com_y_m = {self.com_y_m!r}: puts the centre of mass on or below the cart's "
+                f"surface (y = -magnet.height_m = {-self.magnet.height_m!r}); expected it inside "
+                "the cart, above its surface"
+            )
         return self
 
 
@@ -139,11 +173,14 @@ class Sheet(_Frozen):
     def _check(self) -> Sheet:
         if self.park_thickness_m < self.thickness_m:
             raise ValueError(
-                f"park_thickness_m={self.park_thickness_m} must not be smaller than "
-                f"thickness_m={self.thickness_m}"
+                f"park_thickness_m = {self.park_thickness_m!r}: expected at least the sheet's "
+                f"thickness_m = {self.thickness_m!r} (the ramp widens the gap to the park slot)"
             )
         if self.face == "convex" and self.thickness_m >= self.bend_radius_m:
-            raise ValueError("on a convex face the sheet must be thinner than bend_radius_m")
+            raise ValueError(
+                f"thickness_m = {self.thickness_m!r}: on a convex face the sheet must be "
+                f"thinner than bend_radius_m = {self.bend_radius_m!r}"
+            )
         return self
 
 
@@ -157,8 +194,52 @@ class Robot(_Frozen):
     gravity_m_s2: float = Field(9.81, gt=0, le=100, description="gravitational acceleration")
     mu0: float = Field(MU0, gt=0, description="magnetic permeability, N/A²")
     motor_torque_limit_Nm: float | None = Field(
-        1.2, gt=0, description="largest torque the motor gives at the wheel, N·m"
+        1.2, gt=0, le=1e3, description="largest torque the motor gives at the wheel, N·m"
     )
+
+    @field_validator("mu0")
+    @classmethod
+    def _check_mu0(cls, value: float) -> float:
+        # the sheet is non-magnetic: its permeability is that of vacuum, 4 pi 1e-7 N/A²
+        if not 1.2e-6 <= value <= 1.3e-6:
+            raise ValueError(
+                f"expected the vacuum permeability, about 1.257e-6 N/A² (the sheet is "
+                f"non-magnetic), got {value!r}"
+            )
+        return value
+
+    @model_validator(mode="after")
+    def _check_robot(self) -> Robot:
+        if self.master.wheel_friction <= 0:
+            raise ValueError(
+                f"master.wheel_friction = {self.master.wheel_friction!r}: expected > 0, the "
+                "master's wheel drives the robot and without friction it transmits no traction"
+            )
+        sheet = self.sheet
+        rho, t = sheet.bend_radius_m, sheet.thickness_m
+        # on the bend each cart rides a circle: its contacts must fit on it (Section 3.3)
+        faces = (
+            ("master", self.master, rho, sheet.face == "concave"),
+            (
+                "slave",
+                self.slave,
+                rho + t if sheet.face == "concave" else rho - t,
+                sheet.face != "concave",
+            ),
+        )
+        for name, cart, radius, concave in faces:
+            reach = max(abs(cart.wheel_x_m), abs(cart.skid_x_m))
+            if reach >= radius:
+                raise ValueError(
+                    f"sheet.bend_radius_m = {rho!r}: the {name}'s wheel and skid (up to {reach} m "
+                    f"from its magnet) do not fit on a bend of radius {radius:g} m"
+                )
+            if concave and cart.wheel_radius_m >= radius:
+                raise ValueError(
+                    f"{name}.wheel_radius_m = {cart.wheel_radius_m!r}: the wheel does not fit "
+                    f"inside the concave face of radius {radius:g} m (sheet.bend_radius_m)"
+                )
+        return self
 
     def replace(self, **changes: object) -> Robot:
         """A copy with dotted-path changes, validated: ``replace(**{"master.mass_kg": 0.4})``."""
@@ -174,6 +255,114 @@ class Robot(_Frozen):
                 raise KeyError(f"unknown design field {path!r}")
             node[keys[-1]] = value
         return Robot.model_validate(data)
+
+
+def magnet_half_length_m(magnet: Magnet, mu0: float = MU0) -> tuple[float, bool]:
+    """Half the magnet's length along its axis (normal to the cart), m, and whether it is given.
+
+    A point dipole without ``length_m`` is given the size of an NdFeB cube of its moment
+    (``side = (moment mu0 / J)^(1/3)``, ``J = polarization_T`` or 1.3 T): real magnets of that
+    moment cannot be smaller, so a dipole closer to its surface than that cannot be built.
+    """
+    if magnet.length_m is not None:
+        return magnet.length_m / 2, True
+    polarization = magnet.polarization_T or NDFEB_POLARIZATION_T
+    side = (magnet.moment_Am2 * mu0 / polarization) ** (1 / 3)
+    return side / 2, False
+
+
+#: The strongest permanent magnets (N55 NdFeB) have a remanent polarisation of about 1.48 T.
+MAX_POLARIZATION_T = 1.5
+
+
+def _dimension_volume_m3(magnet: Magnet) -> float | None:
+    """Volume from whatever dimensions are given (a 'dipole' may record its real size)."""
+    if magnet.length_m is None:
+        return None
+    if magnet.diameter_m is not None and magnet.shape != "block":
+        return math.pi * magnet.diameter_m**2 / 4 * magnet.length_m
+    if magnet.width_m is not None and magnet.depth_m is not None:
+        return magnet.width_m * magnet.depth_m * magnet.length_m
+    return None
+
+
+#: Ranges outside which a valid value is unusual enough to mention (SI), by field.
+_TYPICAL: dict[str, tuple[float, float]] = {
+    "mass_kg": (0.005, 20.0),
+    "magnet.moment_Am2": (1e-3, 50.0),
+    "magnet.height_m": (5e-4, 0.1),
+    "wheel_radius_m": (5e-4, 0.15),
+}
+
+
+def design_warnings(robot: Robot) -> list[tuple[str, str]]:
+    """Valid but suspicious values: ``(field path, message)`` pairs, most likely a unit slip.
+
+    These do not stop a run (the design is physically possible); the command line prints
+    them as warnings.
+    """
+    out: list[tuple[str, str]] = []
+    sheet = robot.sheet
+    if sheet.thickness_m > 0.05:
+        out.append(
+            (
+                "sheet.thickness_m",
+                f"{sheet.thickness_m:g} m = {sheet.thickness_m * 1e3:g} mm is a very thick "
+                "sheet (the paper's are 1-6 mm); lengths are in metres",
+            )
+        )
+    if sheet.ramp_angle_deg < 1.0:
+        out.append(
+            (
+                "sheet.ramp_angle_deg",
+                f"{sheet.ramp_angle_deg:g} degrees is a very shallow ramp; if you gave "
+                f"radians, that is {math.degrees(sheet.ramp_angle_deg):.3g} degrees",
+            )
+        )
+    for name in ("master", "slave"):
+        cart: Cart = getattr(robot, name)
+        for key, (lo, hi) in _TYPICAL.items():
+            value = cart.magnet.moment_Am2 if key == "magnet.moment_Am2" else None
+            if key == "magnet.height_m":
+                value = cart.magnet.height_m
+            elif value is None:
+                value = getattr(cart, key)
+            if not lo <= value <= hi:
+                out.append(
+                    (f"{name}.{key}", f"{value:g} is outside the usual range [{lo:g}, {hi:g}]")
+                )
+        half, given = magnet_half_length_m(cart.magnet, robot.mu0)
+        if not given and half >= cart.magnet.height_m:
+            out.append(
+                (
+                    f"{name}.magnet.height_m",
+                    f"a magnet of {cart.magnet.moment_Am2:g} A·m² is at least "
+                    f"{2 * half * 1e3:.1f} mm long (NdFeB), so its centre cannot be only "
+                    f"{cart.magnet.height_m * 1e3:g} mm above the cart's surface: it would "
+                    "overlap the sheet; give magnet.length_m or raise height_m",
+                )
+            )
+        volume = _dimension_volume_m3(cart.magnet)
+        if volume is not None:
+            strongest = MAX_POLARIZATION_T * volume / robot.mu0
+            if cart.magnet.moment_Am2 > 1.05 * strongest:
+                out.append(
+                    (
+                        f"{name}.magnet.moment_Am2",
+                        f"{cart.magnet.moment_Am2:g} A·m² is more than a magnet of the given "
+                        f"size can hold (at most {strongest:.3g} A·m² at {MAX_POLARIZATION_T} T)",
+                    )
+                )
+        lo_x, hi_x = sorted((cart.wheel_x_m, cart.skid_x_m))
+        if not lo_x <= cart.com_x_m <= hi_x:
+            out.append(
+                (
+                    f"{name}.com_x_m",
+                    f"the centre of mass (x = {cart.com_x_m:g} m) lies outside the wheelbase "
+                    f"[{lo_x:g}, {hi_x:g}] m: only the magnets keep the cart from tipping",
+                )
+            )
+    return out
 
 
 #: Dimensions the paper does not give (Figure 10 has no numbers): assumed, overridable.

@@ -7,10 +7,12 @@ take the prototype's value; unknown keys are errors.
 
 from __future__ import annotations
 
+import copy
 import difflib
 import json
 import math
 import os
+import re
 import tempfile
 import tomllib
 from collections.abc import Iterator
@@ -58,55 +60,198 @@ def _known_keys(model: type[BaseModel], prefix: str = "") -> list[str]:
     return keys
 
 
-def _format_validation(err: ValidationError, source: str) -> str:
+#: Unit of a field, from the suffix of its name.
+_UNITS = {
+    "_m": "m",
+    "_kg": "kg",
+    "_Am2": "A·m²",
+    "_deg": "degrees",
+    "_T": "T",
+    "_Nm": "N·m",
+    "_m_s2": "m/s²",
+}
+
+_BOUNDS = {
+    "greater_than": "> {gt}",
+    "greater_than_equal": ">= {ge}",
+    "less_than": "< {lt}",
+    "less_than_equal": "<= {le}",
+}
+
+#: Largest design file read (a design file is a few kB; this guards against devices).
+MAX_DESIGN_BYTES = 1_000_000
+
+
+def _unit(path: str) -> str:
+    leaf = path.rsplit(".", 1)[-1]
+    for suffix in sorted(_UNITS, key=len, reverse=True):
+        if leaf.endswith(suffix):
+            return _UNITS[suffix]
+    return ""
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return f"a list {value!r}"
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, str):
+        return f"the text {value!r}"
+    return repr(value)
+
+
+def _set_path(data: dict, loc: tuple, value: Any) -> dict | None:
+    out = copy.deepcopy(data)
+    node = out
+    for key in loc[:-1]:
+        if not isinstance(node, dict) or not isinstance(node.get(key), dict):
+            return None
+        node = node[key]
+    node[loc[-1]] = value
+    return out
+
+
+def _millimetre_hint(data: dict, loc: tuple, value: Any) -> str:
+    """' -- looks like millimetres ...' when the value divided by 1000 would be accepted."""
+    if not str(loc[-1]).endswith("_m") or isinstance(value, bool):
+        return ""
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or value == 0:
+        return ""
+    trial = _set_path(data, loc, value / 1000)
+    if trial is None:
+        return ""
+    try:
+        Robot.model_validate(trial)
+    except ValidationError as err:
+        if any(tuple(e["loc"]) == tuple(loc) for e in err.errors()):
+            return ""
+    return (
+        f"; this looks like millimetres: did you mean {value / 1000:g} "
+        f"({value:g} mm)? Lengths in design files are in metres"
+    )
+
+
+def _suggest(path: str, known: list[str]) -> str | None:
+    hint = difflib.get_close_matches(path, known, n=1, cutoff=0.6)
+    if hint:
+        return hint[0]
+    leaf = path.rsplit(".", 1)[-1]
+    prefix = path.rsplit(".", 1)[0] + "." if "." in path else ""
+    siblings = [k for k in known if k.startswith(prefix) and "." not in k[len(prefix) :]]
+    near = difflib.get_close_matches(leaf, [k[len(prefix) :] for k in siblings], n=1)
+    if near:
+        return prefix + near[0]
+    anywhere = difflib.get_close_matches(leaf, [k.rsplit(".", 1)[-1] for k in known], n=1)
+    if anywhere:
+        return next(k for k in known if k.rsplit(".", 1)[-1] == anywhere[0])
+    return None
+
+
+def _format_validation(err: ValidationError, source: str, data: dict | None = None) -> str:
+    """One line per problem: the field path, the value given and what was expected."""
     known = _known_keys(Robot)
     lines = [f"{source}: invalid design"]
     for e in err.errors():
-        path = ".".join(str(p) for p in e["loc"])
+        loc = tuple(e["loc"])
+        path = ".".join(str(p) for p in loc)
         value = e.get("input")
-        if e["type"] == "extra_forbidden":
-            hint = difflib.get_close_matches(path, known, n=1, cutoff=0.6)
-            leaf = difflib.get_close_matches(
-                path.rsplit(".", 1)[-1], [k.rsplit(".", 1)[-1] for k in known], n=1
-            )
-            suggestion = hint[0] if hint else (leaf[0] if leaf else None)
+        kind = e["type"]
+        ctx = e.get("ctx") or {}
+        unit = _unit(path)
+        if kind == "extra_forbidden":
+            suggestion = _suggest(path, known)
             more = f" (did you mean {suggestion!r}?)" if suggestion else ""
             lines.append(f"  {path}: unknown key{more}")
-        elif e["type"] == "missing":
+            continue
+        if kind == "missing":
             lines.append(f"  {path}: required field is missing")
+            continue
+        if kind in ("model_type", "model_attributes_type", "dict_type"):
+            lines.append(f"  {path}: expected a table [{path}], got {_describe(value)}")
+            continue
+        if kind in _BOUNDS:
+            bound = _BOUNDS[kind].format(**{k: ctx.get(k) for k in ("gt", "ge", "lt", "le")})
+            expected = f"expected a number {bound}" + (f" ({unit})" if unit else "")
+            hint = _millimetre_hint(data, loc, value) if data is not None else ""
+            lines.append(f"  {path} = {_describe(value)}: {expected}{hint}")
+            continue
+        if kind in ("float_type", "float_parsing", "int_type", "int_parsing"):
+            expected = "expected a number" + (f" in {unit}" if unit else "")
+            lines.append(f"  {path}: {expected}, got {_describe(value)}")
+            continue
+        if kind == "finite_number":
+            lines.append(f"  {path}: expected a finite number, got {_describe(value)}")
+            continue
+        msg = e["msg"].removeprefix("Value error, ")
+        if kind == "literal_error":
+            msg = "expected " + msg.removeprefix("Input should be ")
+        if kind == "string_type":
+            msg = "expected text in quotes"
+        named = re.match(r"([A-Za-z_][\w.]*) = ", msg)
+        if isinstance(value, dict) and named:  # a table's own check names the field it blames
+            lines.append(f"  {path + '.' if path else ''}{msg}")
+        elif isinstance(value, dict) or not path:
+            lines.append(f"  {path or '(design)'}: {msg}")
+        elif "got " in msg:
+            lines.append(f"  {path}: {msg}")
         else:
-            msg = e["msg"].removeprefix("Value error, ")
-            shown = "" if isinstance(value, dict) else f" (got {value!r})"
-            lines.append(f"  {path or '(design)'}: {msg}{shown}")
+            lines.append(f"  {path}: {msg} (got {_describe(value)})")
     return "\n".join(lines)
 
 
 def design_from_dict(data: dict, source: str = "design") -> Robot:
     """Validate a (partial) design dictionary on top of the prototype's values."""
+    if not isinstance(data, dict):
+        raise DesignError(f"{source}: expected a table of design keys, got {_describe(data)}")
     base = prototype().model_dump()
+    merged = _merge(base, data)
     try:
-        return Robot.model_validate(_merge(base, data))
+        return Robot.model_validate(merged)
     except ValidationError as err:
-        raise DesignError(_format_validation(err, source)) from err
+        raise DesignError(_format_validation(err, source, merged)) from err
 
 
 def load_design(path: str | os.PathLike) -> Robot:
     """Read and validate a TOML design file; raises :class:`DesignError` with the field path."""
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        if path.is_dir():
+            raise DesignError(f"{path}: is a folder, expected a TOML design file")
+        with path.open("rb") as fh:
+            raw = fh.read(MAX_DESIGN_BYTES + 1)
     except FileNotFoundError as err:
-        raise DesignError(f"{path}: design file not found") from err
+        raise DesignError(
+            f"{path}: design file not found (write one with 'upsidedown init {path}')"
+        ) from err
     except IsADirectoryError as err:
         raise DesignError(f"{path}: is a folder, expected a TOML design file") from err
     except OSError as err:
-        raise DesignError(f"{path}: cannot read ({err.strerror})") from err
+        raise DesignError(f"{path}: cannot read ({err.strerror or err})") from err
+    if len(raw) > MAX_DESIGN_BYTES:
+        raise DesignError(f"{path}: too large for a design file (over 1 MB); is it the right file?")
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:
-        raise DesignError(f"{path}: not a text file (expected TOML)") from err
+        raise DesignError(
+            f"{path}: not a UTF-8 text file (byte 0x{raw[err.start]:02x} at offset {err.start}); "
+            "a design file is TOML text"
+        ) from err
+    if "\x00" in text:
+        raise DesignError(f"{path}: contains NUL bytes; a design file is TOML text")
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise DesignError(f"{path}: not valid TOML: {err}") from err
+        raise DesignError(
+            f'{path}: not valid TOML: {err} (text values need quotes, e.g. shape = "cylinder"; '
+            "tables are written [master.magnet])"
+        ) from err
+    if not data:
+        raise DesignError(
+            f"{path}: the design file sets nothing (empty or only comments); "
+            f"start from the template written by 'upsidedown init {path.name}'"
+        )
     return design_from_dict(data, str(path))
 
 

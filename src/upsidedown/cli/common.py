@@ -16,7 +16,7 @@ try:  # Typer >= 0.22 vendors its own copy of click; its exceptions are the ones
 except ImportError:  # pragma: no cover - older Typer on the real click
     from click import ClickException as _ClickException
 
-from ..design import Robot, prototype
+from ..design import Robot, design_warnings, prototype
 from ..io import DesignError, load_design, to_jsonable
 
 __all__ = [
@@ -73,15 +73,44 @@ def _split_unit(text: str, what: str, units: dict[str, float], default: str) -> 
     return parse_number(number, what) * units[unit]
 
 
-def parse_length(text: str, what: str, positive: bool = True, allow_zero: bool = False) -> float:
-    """Metres from ``"0.003"``, ``"3mm"``, ``"0.3 m"``, ``"30cm"``."""
+#: Plausible largest value (m) of the length options the commands share; a larger bare number
+#: is almost always millimetres typed as metres. Other options get ``max_m`` (default 10 m).
+PLAUSIBLE_MAX_M = {
+    "--t": 0.2,
+    "--thickness": 0.2,
+    "--t-park": 0.5,
+    "--park-thickness": 0.5,
+    "--park-offset": 2.0,
+    "--travel": 5.0,
+    "--rho": 1000.0,
+}
+
+
+def parse_length(
+    text: str,
+    what: str,
+    positive: bool = True,
+    allow_zero: bool = False,
+    max_m: float | None = None,
+) -> float:
+    """Metres from ``"0.003"``, ``"3mm"``, ``"0.3 m"``, ``"30cm"``.
+
+    A value above ``max_m`` (default: :data:`PLAUSIBLE_MAX_M` for the option, else 10 m) is
+    refused with a hint when it reads as millimetres: ``--t 3`` -> "did you mean 3mm?".
+    """
     value = _split_unit(text, what, _LENGTH_UNITS, "m")
     if positive and (value < 0 or (value == 0 and not allow_zero)):
         raise UserError(f"{what}: must be {'>= 0' if allow_zero else '> 0'}, got {text!r}")
-    if positive and value > 10:
+    limit = max_m if max_m is not None else PLAUSIBLE_MAX_M.get(what, 10.0)
+    if abs(value) > limit:
+        bare = re.fullmatch(rf"\s*{_NUMBER}\s*", str(text)) is not None
+        hint = (
+            f"; lengths are in metres unless a unit is given: did you mean {text.strip()}mm?"
+            if bare and abs(value) / 1000 <= limit
+            else ""
+        )
         raise UserError(
-            f"{what}: {text!r} is {value:g} m; lengths are in metres unless a unit is given "
-            "(did you mean millimetres? write e.g. '3mm')"
+            f"{what}: {text!r} is {value:g} m, more than the plausible {limit:g} m{hint}"
         )
     return value
 
@@ -99,9 +128,12 @@ def robot_from(design: Path | None) -> Robot:
     if design is None:
         return prototype()
     try:
-        return load_design(design)
+        robot = load_design(design)
     except DesignError as err:
         raise UserError(str(err)) from None
+    for path, message in design_warnings(robot):
+        typer.echo(f"warning: {design}: {path}: {message}", err=True)
+    return robot
 
 
 def emit_json(data: Any) -> None:
