@@ -36,7 +36,7 @@ def test_fig11_thicker_sheet_lowers_contact_forces_and_margin():
     assert np.all(np.diff(eq.slave_wheel_normal_N, axis=0) < 0)
     # the margin falls with t wherever traction is needed (not on the floor itself, where
     # the wheel only drags the slave along and T_mu is near 1 for every t)
-    climbing = THETA > np.radians(-89.0)
+    climbing = np.degrees(THETA) > -89.0
     assert np.all(np.diff(_margin(eq), axis=0)[:, climbing] < 0)
 
 
@@ -54,9 +54,9 @@ def test_fig12_smaller_radius_puts_the_magnets_farther_apart():
 def test_fig12_smaller_radius_lowers_the_margin_on_the_way_up():
     """From the wall to the ceiling, where traction matters, T_mu grows with rho."""
     eq = solve_cylinder(PARAMS, 0.003, THETA, RHO[:, None])
-    upper = THETA > np.radians(1.0)
+    upper = np.degrees(THETA) > 1.0
     assert np.all(np.diff(_margin(eq), axis=0)[:, upper] > 0)
-    worst = np.array([climb_profile(ROBOT, rho=r, t=0.003).worst_margin for r in RHO])
+    worst = climb_profile(ROBOT, rho=RHO, t=0.003).worst_margin
     assert np.all(np.diff(worst) > 0)
 
 
