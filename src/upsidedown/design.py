@@ -26,6 +26,7 @@ __all__ = [
     "ASSUMPTIONS",
     "NDFEB_POLARIZATION_T",
     "magnet_half_length_m",
+    "magnet_clearance_m",
     "design_warnings",
 ]
 
@@ -269,6 +270,20 @@ def magnet_half_length_m(magnet: Magnet, mu0: float = MU0) -> tuple[float, bool]
     polarization = magnet.polarization_T or NDFEB_POLARIZATION_T
     side = (magnet.moment_Am2 * mu0 / polarization) ** (1 / 3)
     return side / 2, False
+
+
+def magnet_clearance_m(robot: Robot, thickness_m: float | None = None) -> float:
+    """Free gap between the two magnets across a flat sheet, m (<= 0: they overlap or touch).
+
+    ``(h_r - a_r) + t + (h_f - a_f)`` with ``a`` half a magnet's length along its axis
+    (:func:`magnet_half_length_m`; estimated from the moment for a bare point dipole). A
+    validated design with given magnet lengths always has a positive gap; a dipole whose
+    estimated size exceeds its height can make it negative.
+    """
+    t = robot.sheet.thickness_m if thickness_m is None else thickness_m
+    a_r, _ = magnet_half_length_m(robot.master.magnet, robot.mu0)
+    a_f, _ = magnet_half_length_m(robot.slave.magnet, robot.mu0)
+    return (robot.master.magnet.height_m - a_r) + t + (robot.slave.magnet.height_m - a_f)
 
 
 #: The strongest permanent magnets (N55 NdFeB) have a remanent polarisation of about 1.48 T.
