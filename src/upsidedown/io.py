@@ -31,6 +31,9 @@ __all__ = [
     "design_to_toml",
     "write_design",
     "atomic_write",
+    "atomic_folder",
+    "check_output_folder",
+    "FolderExistsError",
     "write_json",
     "to_jsonable",
 ]
@@ -300,6 +303,12 @@ def design_to_toml(robot: Robot) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _umask() -> int:
+    umask = os.umask(0o022)
+    os.umask(umask)
+    return umask
+
+
 @contextmanager
 def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[Any]:
     """Write to a temporary file beside ``path``, then rename it into place.
@@ -310,12 +319,65 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[Any]:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; data files are not
         with os.fdopen(fd, mode) as handle:
             yield handle
         os.replace(tmp, path)
     except BaseException:
         with suppress(FileNotFoundError):
             os.unlink(tmp)
+        raise
+
+
+class FolderExistsError(FileExistsError):
+    """The output folder exists and is not empty, and overwriting it was not asked for."""
+
+
+def check_output_folder(path: str | os.PathLike, force: bool = False) -> Path:
+    """Refuse an output folder that would be clobbered or cannot be one; returns it as a Path.
+
+    Raises :class:`FolderExistsError` for a non-empty folder without ``force``, and
+    :class:`NotADirectoryError` when ``path`` is a file.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise NotADirectoryError(f"{path} is a file, not a folder")
+    if path.is_dir() and not force and any(path.iterdir()):
+        raise FolderExistsError(
+            f"{path} exists and is not empty; use --force to replace it, or --out another folder"
+        )
+    return path
+
+
+@contextmanager
+def atomic_folder(path: str | os.PathLike, force: bool = False) -> Iterator[Path]:
+    """Fill a temporary folder beside ``path``, then move it into place in one rename.
+
+    An exception or Ctrl-C inside the block removes the temporary folder and leaves ``path``
+    as it was; with ``force`` an existing folder is replaced only once the new one is complete.
+    """
+    import shutil
+
+    path = check_output_folder(path, force)
+    parent = path.absolute().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=parent))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; a report folder is not
+        yield tmp
+        if path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=parent))
+            os.replace(path, old / path.name)
+            try:
+                os.replace(tmp, path)
+            except BaseException:
+                os.replace(old / path.name, path)
+                raise
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
         raise
 
 

@@ -211,16 +211,27 @@ def run(
     out: Path = typer.Option(Path("upsidedown-report"), "--out", "-o", help="output folder"),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
+    force: bool = typer.Option(False, "--force", help="replace a non-empty output folder"),
 ) -> None:
-    """The main job: analyse the design over every phase and write the report data."""
+    """The main job: analyse the design over every phase and write the report data.
+
+    The report is built in a temporary folder and moved into place when complete, so an
+    interrupted run leaves nothing half-written.
+    """
+    from ..io import FolderExistsError, atomic_folder, check_output_folder
+
     robot = robot_from(design)
-    data = run_analyses(robot, _magnet_model(magnet_model))
+    magnet_model = _magnet_model(magnet_model)
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        write_json({"design": robot, **data}, out / "summary.json")
-        _write_phase_csv(data["phases"], out / "phases.csv")
+        check_output_folder(out, force)
+        with atomic_folder(out, force) as tmp:
+            data = run_analyses(robot, magnet_model)
+            write_json({"design": robot, **data}, tmp / "summary.json")
+            _write_phase_csv(data["phases"], tmp / "phases.csv")
+    except FolderExistsError as err:
+        raise UserError(str(err)) from None
     except OSError as err:
-        raise UserError(f"cannot write to {out}: {err.strerror}") from None
+        raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
     if json_out:
         emit_json(data)
         return
