@@ -1,0 +1,216 @@
+"""Every figure of the paper, from the model: compute the data, draw it, save both.
+
+Each figure is a pair of library functions, python-control style: ``compute(robot, ...)``
+returns an :class:`xarray.Dataset` (SI units in ``attrs``), and ``plot(ds, ax=None)`` draws
+it (on new axes, or the ones given) and returns the axes. :data:`FIGURES` registers them by
+name (``"fig3"`` ... ``"fig17"``); :func:`make_figures` runs any subset and writes, per
+figure, ``NAME.png`` and ``NAME.svg`` with its data beside them (``NAME.nc``, ``NAME.csv``).
+
+Every figure shows the model (point dipoles unless ``magnet_model="finite"``) and says so in
+its title; none shows measured points (the paper publishes them only as plots).
+Matplotlib is imported only when drawing, with the Agg backend.
+
+Modules: :mod:`.magnetic` (Fig. 3), :mod:`.slave` (Fig. 5, 7, 9), :mod:`.surfaces`
+(Fig. 11-14), :mod:`.experiments` (Fig. 16, 17).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..design import Robot
+from . import experiments, magnetic, slave, surfaces
+
+__all__ = ["FigureSpec", "FigureOutput", "FIGURES", "make_figures", "figure_names", "draw"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure of the paper: what it shows and the functions that make it."""
+
+    name: str
+    title: str
+    caption: str
+    compute: Callable
+    plot: Callable
+
+
+@dataclass
+class FigureOutput:
+    """What :func:`make_figures` wrote for one figure."""
+
+    name: str
+    title: str
+    caption: str
+    data: object  # xarray.Dataset
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+_SURFACE_NOTE = (
+    "Filled contours; the black line is the zero level (T_μ = 0: the wheel starts to slip; "
+    "a contact force = 0: the contact is lost). Hatched over colour: defined but failing; "
+    "hatched grey: the model has no value there, the legend names why."
+)
+
+FIGURES: dict[str, FigureSpec] = {
+    spec.name: spec
+    for spec in (
+        FigureSpec(
+            "fig3",
+            "Fig. 3 - magnetic force around the master magnet",
+            "Force on a second dipole parallel to the master's, at each point of the plane of "
+            "motion: arrows give its direction, colour its vertical component F_y; hatched: "
+            "F_y pushes the dipole away from the master's plane (the paper's repulsive region). "
+            "The dashed line is the slave magnet's track at the design thickness.",
+            magnetic.dipole_force_map,
+            magnetic.plot_dipole_force_map,
+        ),
+        FigureSpec(
+            "fig5",
+            "Fig. 5 - slave virtual force F_εf(s) on a flat sheet",
+            "Net force on the slave along its track vs its position s relative to the master, "
+            "on the floor, a wall and the ceiling; dots: the stable equilibrium s_eq followed "
+            "by the solver (F_εf crosses zero downwards, nearest the aligned pose).",
+            slave.virtual_force_flat,
+            slave.plot_virtual_force_flat,
+        ),
+        FigureSpec(
+            "fig7",
+            "Fig. 7 - slave virtual force F_εf(α) on the bent sheet",
+            "As Fig. 5 on the design's bend, vs the misalignment angle α; dots: α_eq.",
+            slave.virtual_force_cylinder,
+            slave.plot_virtual_force_cylinder,
+        ),
+        FigureSpec(
+            "fig9",
+            "Fig. 9 - forces while the master leaves the parked slave",
+            "Master contact forces, traction needed vs available and the bumper force as the "
+            "master drives away from the slave held at the bumper (t = t_park, on the floor). "
+            "Dashed: the lower limit (0 N) of the curves. Hatched: stretches where a condition "
+            "fails.",
+            slave.parking_forces,
+            slave.plot_parking_forces,
+        ),
+        FigureSpec(
+            "fig11",
+            "Fig. 11 - bent sheet: T_μ, R⊥0r, R⊥1r vs t and ϑ",
+            "Climbing the design's bend from the floor (ϑ = −90°) to the ceiling (+90°). "
+            + _SURFACE_NOTE,
+            surfaces.curved_thickness_surface,
+            surfaces.plot_response_surface,
+        ),
+        FigureSpec(
+            "fig12",
+            "Fig. 12 - bent sheet: T_μ, R⊥0r, R⊥1r vs ρ and ϑ",
+            "The bend radius's effect at the design's thickness. " + _SURFACE_NOTE,
+            surfaces.curved_radius_surface,
+            surfaces.plot_response_surface,
+        ),
+        FigureSpec(
+            "fig13",
+            "Fig. 13 - ceiling: T_μ, R⊥0r, R⊥1r vs master mass and t",
+            "Upside down under a flat horizontal sheet (ϑ = +90°). " + _SURFACE_NOTE,
+            surfaces.ceiling_mass_surface,
+            surfaces.plot_response_surface,
+        ),
+        FigureSpec(
+            "fig14a",
+            "Fig. 14a - parking: T_μ vs offset s and gap t",
+            "The master drives away from the slave held at the bumper. " + _SURFACE_NOTE,
+            surfaces.parking_surface,
+            surfaces.plot_response_surface,
+        ),
+        FigureSpec(
+            "fig14b",
+            "Fig. 14b - ramp: T_μ vs travel L and ramp angle γ",
+            "Driving up the ramp from the design's thickness; dashed: the travel "
+            "L = (t_park − t)/sin γ at which the ramp reaches the parking gap, up to which the "
+            "margin must hold. " + _SURFACE_NOTE,
+            surfaces.ramp_surface,
+            surfaces.plot_response_surface,
+        ),
+        FigureSpec(
+            "fig16",
+            "Fig. 16 - Experiment 1 (model side): break-free thickness index vs master mass",
+            "Smallest parking gap at which the master breaks free of the parked slave, "
+            "normalised by the wheel friction (t_min/μ0r), for the experiment's masses. "
+            + experiments.MEASURED_NOTE
+            + ".",
+            experiments.experiment1,
+            experiments.plot_experiment1,
+        ),
+        FigureSpec(
+            "fig17",
+            "Fig. 17 - Experiment 2 (model side): slip angle on the 0.3 m bend",
+            "Angle ϑ at which the master first fails (slips) climbing the bend from the floor, "
+            "for the experiment's 16 (mass, thickness) points. " + experiments.MEASURED_NOTE + ".",
+            experiments.experiment2,
+            experiments.plot_experiment2,
+        ),
+    )
+}
+
+
+def figure_names() -> list[str]:
+    """Names accepted by :func:`make_figures` (``only=``) and ``upsidedown figures --only``."""
+    return list(FIGURES)
+
+
+def draw(spec: FigureSpec, data):
+    """Draw ``data`` with ``spec.plot`` on a new figure; returns the Matplotlib figure."""
+    drawn = spec.plot(data)
+    first = drawn[0] if isinstance(drawn, (list, tuple)) else drawn
+    return first.figure
+
+
+def make_figures(
+    robot: Robot,
+    out_dir: str | os.PathLike,
+    only: Iterable[str] | None = None,
+    magnet_model: str = "dipole",
+    progress: bool = False,
+    points: int | None = None,
+) -> list[FigureOutput]:
+    """Compute, draw and save the figures ``only`` (default: all of :data:`FIGURES`).
+
+    Parameters
+    ----------
+    robot : Robot — the design.
+    out_dir : path — folder for ``NAME.png``, ``NAME.svg``, ``NAME.nc``, ``NAME.csv``.
+    only : names from :data:`FIGURES`, or None for all. An unknown name raises ``KeyError``
+        listing the valid ones.
+    magnet_model : ``"dipole"`` (the paper's) or ``"finite"`` (Magpylib).
+    progress : bool — passed to the sweeps.
+    points : int or None — grid points per axis of every figure (None: each figure's
+        default; small values make quick previews).
+
+    Returns one :class:`FigureOutput` per figure, in registry order.
+    """
+    from ._style import save_data, save_figure  # noqa: PLC0415
+
+    names = figure_names() if only is None else list(dict.fromkeys(only))
+    unknown = [n for n in names if n not in FIGURES]
+    if unknown:
+        raise KeyError(
+            f"unknown figure(s) {', '.join(unknown)}; valid: {', '.join(figure_names())}"
+        )
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results = []
+    for name in FIGURES:
+        if name not in names:
+            continue
+        spec = FIGURES[name]
+        log.info("computing %s", name)
+        data = spec.compute(robot, points=points, magnet_model=magnet_model, progress=progress)
+        fig = draw(spec, data)
+        files = save_figure(fig, out / name)
+        files.update(save_data(data, out / name))
+        results.append(FigureOutput(name, spec.title, spec.caption, data, files))
+    return results

@@ -1,0 +1,281 @@
+"""Shared drawing helpers for the paper's figures: one look, failure regions, saving.
+
+Matplotlib is imported inside the functions (``import upsidedown`` stays light) and always
+with the Agg backend, so figures render without a display.
+
+Conventions, the same on every figure:
+
+- margins (``T_mu``) use a diverging map centred on 0 (``RdBu``, fixed range -1..1, values
+  below -1 drawn in the darkest red), forces a perceptually uniform map (``viridis``);
+- the zero line of a margin or a contact force is drawn in black and named in the legend;
+- points where the model gives no value (no slave equilibrium, a lifted wheel) are hatched grey
+  and the legend names the failure; values that are defined but fail (``T_mu <= 0``, a negative
+  contact force) are hatched over their colour.
+"""
+
+from __future__ import annotations
+
+import functools
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ..conditions import Failure
+from ..io import atomic_write
+
+__all__ = [
+    "MARGIN_CMAP",
+    "FORCE_CMAP",
+    "new_figure",
+    "styled",
+    "surface_panel",
+    "save_figure",
+    "save_data",
+    "failure_label",
+    "model_label",
+]
+
+MARGIN_CMAP = "RdBu"
+FORCE_CMAP = "viridis"
+UNDEFINED_COLOR = "#b0b0b0"
+_HATCHES = ["//", "\\\\", "xx", "++", "..", "oo"]
+
+#: Short words for the legend of an undefined region, by failure flag.
+_SHORT = {
+    Failure.NO_SLAVE_EQUILIBRIUM: "no slave equilibrium (slave left behind)",
+    Failure.SLAVE_WHEEL_LIFTED: "slave wheel lifts off",
+    Failure.SLAVE_SKID_LIFTED: "slave skid lifts off",
+    Failure.MASTER_WHEEL_LIFTED: "master wheel lifts off (no traction)",
+    Failure.MASTER_SKID_LIFTED: "master skid lifts off",
+    Failure.WHEEL_SLIP: "wheel slips",
+    Failure.MOTOR_TORQUE: "motor torque exceeded",
+    Failure.CANNOT_DRIVE_AWAY: "cannot drive away",
+    Failure.SLAVE_NOT_PULLED: "slave not pulled",
+    Failure.NOT_CONVERGED: "solver did not converge",
+    Failure.MAGNETS_TOUCH: "magnets touch",
+}
+
+
+def model_label(magnet_model: str) -> str:
+    """``"model (point-dipole)"`` or ``"model (finite magnets)"`` for titles."""
+    return "model (point-dipole)" if magnet_model == "dipole" else "model (finite magnets)"
+
+
+def failure_label(flag: int) -> str:
+    """Short legend words for the most fundamental failure in ``flag``."""
+    for f in Failure:
+        if int(flag) & f:
+            return _SHORT[f]
+    return "undefined"
+
+
+def _pyplot():
+    import matplotlib  # noqa: PLC0415 - plotting is optional and at the edge
+
+    if matplotlib.get_backend().lower() != "agg":
+        matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    return plt
+
+
+def new_figure(ncols: int = 1, nrows: int = 1, width: float = 6.4, height: float = 4.8):
+    """A figure and its axes (a list when there are several), with readable fonts."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(width, height), squeeze=False, layout="constrained"
+    )
+    axes = list(axes.ravel())
+    return fig, axes if len(axes) > 1 else axes[0]
+
+
+_RC = {
+    "font.size": 11,
+    "axes.titlesize": 11,
+    "axes.labelsize": 11,
+    "legend.fontsize": 9,
+    "xtick.labelsize": 10,
+    "ytick.labelsize": 10,
+    "hatch.linewidth": 0.8,
+    "svg.fonttype": "none",
+}
+
+
+def styled(func):
+    """Run a drawing function inside the house style (fonts, hatch width, SVG text)."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        plt = _pyplot()
+        with plt.rc_context(_RC):
+            return func(*args, **kwargs)
+
+    return wrapper
+
+
+def _mask_region(ax, x, y, mask, *, face, hatch, zorder=3):
+    """Hatch the cells where ``mask`` is true (a contourf of the 0/1 mask)."""
+    if not np.any(mask):
+        return False
+    ax.contourf(
+        x,
+        y,
+        mask.astype(float),
+        levels=[0.5, 1.5],
+        colors=[face] if face != "none" else "none",
+        hatches=[hatch],
+        zorder=zorder,
+        extend="neither",
+    )
+    return True
+
+
+def surface_panel(
+    ax,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    flags: np.ndarray,
+    *,
+    kind: str,
+    xlabel: str,
+    ylabel: str,
+    zlabel: str,
+    title: str,
+    legend: bool = True,
+):
+    """Filled-contour response surface with its zero line and failure regions.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    x, y : arrays (nx,), (ny,) — coordinates in display units (already scaled).
+    z : array (ny, nx) — the quantity (NaN where undefined).
+    flags : array (ny, nx) of int — :class:`~upsidedown.conditions.Failure` bits.
+    kind : ``"margin"`` (diverging, fixed -1..1, ``T_mu <= 0`` hatched as slip) or
+        ``"force"`` (viridis, negative values hatched as contact lost).
+    xlabel, ylabel, zlabel, title : str — labels with units.
+    legend : bool — draw the legend below the axes.
+
+    Returns the list of legend handles (so a caller can merge them).
+    """
+    from matplotlib.colors import TwoSlopeNorm  # noqa: PLC0415
+    from matplotlib.lines import Line2D  # noqa: PLC0415
+    from matplotlib.patches import Patch  # noqa: PLC0415
+
+    if kind not in ("margin", "force"):
+        raise ValueError(f"kind must be 'margin' or 'force', got {kind!r}")
+    z = np.asarray(z, dtype=float)
+    flags = np.asarray(flags, dtype=np.int64)
+    finite = np.isfinite(z)
+    handles = []
+    fig = ax.figure
+    if np.any(finite):
+        if kind == "margin":
+            levels = np.linspace(-1.0, 1.0, 21)
+            cs = ax.contourf(
+                x,
+                y,
+                np.clip(z, -1.0, 1.0),
+                levels=levels,
+                cmap=MARGIN_CMAP,
+                norm=TwoSlopeNorm(vmin=-1.0, vcenter=0.0, vmax=1.0),
+            )
+            cbar = fig.colorbar(cs, ax=ax, ticks=np.linspace(-1, 1, 9))
+            cbar.set_label(zlabel + " (clipped at -1)")
+        else:
+            from matplotlib.ticker import MaxNLocator  # noqa: PLC0415
+
+            lo, hi = float(np.nanmin(z)), float(np.nanmax(z))
+            if hi - lo < 1e-12:
+                hi = lo + 1e-9
+            levels = MaxNLocator(nbins=20).tick_values(lo, hi)
+            cs = ax.contourf(x, y, z, levels=levels, cmap=FORCE_CMAP)
+            cbar = fig.colorbar(cs, ax=ax)
+            cbar.set_label(zlabel)
+        bad = finite & (z <= 0)
+        if np.any(bad) and np.any(finite & (z > 0)):
+            ax.contour(x, y, np.where(finite, z, np.nan), levels=[0.0], colors="k", linewidths=2)
+            words = "T_μ = 0: slip limit" if kind == "margin" else "contact force = 0"
+            handles.append(Line2D([], [], color="k", lw=2, label=words))
+        if _mask_region(ax, x, y, bad, face="none", hatch="xx"):
+            words = "wheel slips (T_μ ≤ 0)" if kind == "margin" else "contact lost (force ≤ 0)"
+            handles.append(Patch(facecolor="white", edgecolor="k", hatch="xx", label=words))
+    undefined = ~finite
+    if np.any(undefined):
+        # one hatch per most-fundamental failure among the undefined points
+        primary = np.zeros_like(flags)
+        for f in reversed(list(Failure)):
+            primary = np.where(flags & int(f), int(f), primary)
+        kinds = sorted({int(v) for v in np.unique(primary[undefined])})
+        for i, flag in enumerate(kinds):
+            hatch = _HATCHES[i % len(_HATCHES)]
+            region = undefined & (primary == flag)
+            _mask_region(ax, x, y, region, face=UNDEFINED_COLOR, hatch=hatch)
+            label = "undefined: " + (failure_label(flag) if flag else "no value")
+            handles.append(
+                Patch(facecolor=UNDEFINED_COLOR, edgecolor="k", hatch=hatch, label=label)
+            )
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.set_xlim(float(np.min(x)), float(np.max(x)))
+    ax.set_ylim(float(np.min(y)), float(np.max(y)))
+    if legend and handles:
+        ax.legend(
+            handles=handles,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.16),
+            ncol=min(2, len(handles)),
+            frameon=False,
+        )
+    return handles
+
+
+def save_figure(fig, base: Path) -> dict[str, Path]:
+    """Save ``fig`` as ``base.png`` (150 dpi) and ``base.svg``, atomically; closes it."""
+    plt = _pyplot()
+    out = {}
+    for fmt in ("png", "svg"):
+        path = base.with_suffix("." + fmt)
+        buffer = io.BytesIO()
+        with plt.rc_context(_RC):
+            fig.savefig(buffer, format=fmt, dpi=150)
+        with atomic_write(path, "wb") as fh:
+            fh.write(buffer.getvalue())
+        out[fmt] = path
+    plt.close(fig)
+    return out
+
+
+def _netcdf_ready(ds):
+    """NetCDF-3 (scipy engine) takes neither bool, int64 nor None attributes."""
+    ds = ds.copy()
+    for name in list(ds.variables):
+        var = ds[name]
+        if var.dtype == bool:
+            ds[name] = var.astype(np.int8)
+        elif var.dtype == np.int64:
+            ds[name] = var.astype(np.int32)
+    for obj in [ds, *(ds[v] for v in ds.variables)]:
+        obj.attrs = {
+            k: (v if isinstance(v, (str, int, float)) and not isinstance(v, bool) else str(v))
+            for k, v in obj.attrs.items()
+            if v is not None
+        }
+    return ds
+
+
+def save_data(ds, base: Path) -> dict[str, Path]:
+    """The figure's data as ``base.nc`` (NetCDF) and ``base.csv`` (long table), atomically."""
+    nc = base.with_suffix(".nc")
+    data = bytes(_netcdf_ready(ds).to_netcdf(engine="scipy"))
+    with atomic_write(nc, "wb") as fh:
+        fh.write(data)
+    csv = base.with_suffix(".csv")
+    frame = ds.to_dataframe() if ds.sizes else ds.to_pandas()
+    with atomic_write(csv) as fh:
+        fh.write(f"# {ds.attrs.get('title', base.stem)}; units in column names / NetCDF attrs\n")
+        frame.to_csv(fh)
+    return {"nc": nc, "csv": csv}

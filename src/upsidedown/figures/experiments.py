@@ -1,0 +1,209 @@
+"""Figures 16 and 17: the model's side of the paper's two experiments (Section 5).
+
+The paper publishes its measured points only as plots, so these figures show the model alone
+and say so; no measured value is drawn or invented.
+
+- Fig. 16 (Experiment 1): the normalised break-free thickness index ``t_min / mu_0r`` at which
+  the master breaks free of the parked slave, vs master mass
+  (:func:`upsidedown.analysis.experiment_park`).
+- Fig. 17 (Experiment 2): the slip angle ``theta_slip`` climbing the bend ``rho = 0.3 m`` from
+  the floor, over master mass x sheet thickness (:func:`upsidedown.climb.experiment_slip`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..analysis import experiment_park
+from ..design import Robot
+from ._style import model_label, new_figure, styled
+
+__all__ = [
+    "experiment1",
+    "plot_experiment1",
+    "experiment2",
+    "plot_experiment2",
+    "MEASURED_NOTE",
+]
+
+MEASURED_NOTE = "model only: the paper's measured points are published as plots, not numbers"
+
+
+def _nan(value):
+    return np.nan if value is None else float(value)
+
+
+def experiment1(
+    robot: Robot,
+    points: int | None = None,
+    masses_kg=(0.2, 0.4, 0.6, 1.2),
+    magnet_model: str = "dipole",
+    progress: bool = False,
+):
+    """Experiment 1, model side (Fig. 16): break-free thickness per master mass.
+
+    ``points`` is unused (the experiment's four masses are the points); ``masses_kg`` in kg.
+    Returns an xarray.Dataset over ``master_mass`` (kg) with ``t_min`` (m, NaN where the
+    master never breaks free up to 0.2 m) and ``index`` (``t_min / mu_0r``, m).
+    """
+    import xarray as xr  # noqa: PLC0415
+
+    del points, progress
+    rows = experiment_park(robot, masses_kg, magnet_model=magnet_model)
+    mass = np.array([r["master_mass_kg"] for r in rows])
+    return xr.Dataset(
+        {
+            "t_min": (("master_mass",), [_nan(r["t_min_m"]) for r in rows], {"units": "m"}),
+            "index": (
+                ("master_mass",),
+                [_nan(r["index"]) for r in rows],
+                {"units": "m", "long_name": "normalised thickness index t_min / mu_0r"},
+            ),
+        },
+        coords={"master_mass": ("master_mass", mass, {"units": "kg"})},
+        attrs={
+            "title": f"Fig. 16 - Experiment 1, break-free sheet thickness in parking, "
+            f"{model_label(magnet_model)}",
+            "master_wheel_friction": robot.master.wheel_friction,
+            "note": MEASURED_NOTE,
+            "magnet_model": magnet_model,
+        },
+    )
+
+
+@styled
+def plot_experiment1(ds, ax=None):
+    """Draw :func:`experiment1`: the index (mm) vs master mass, with ``t_min`` on the right."""
+    if ax is None:
+        _, ax = new_figure(width=7.0, height=5.0)
+    mu = float(ds.attrs["master_wheel_friction"])
+    mass = ds.master_mass.values
+    index = ds["index"].values * 1e3
+    ax.plot(
+        mass, index, "o-", color="tab:blue", lw=2, ms=8, label=f"model: t_min / μ0r (μ0r = {mu:g})"
+    )
+    for m, v, t in zip(mass, index, ds.t_min.values * 1e3, strict=True):
+        if math.isfinite(v):
+            ax.annotate(
+                f"t_min = {t:.2f} mm", (m, v), textcoords="offset points", xytext=(6, 6), fontsize=9
+            )
+    never = ~np.isfinite(index)
+    if np.any(never):
+        top = np.nanmax(index) if np.any(~never) else 1.0
+        ax.plot(
+            mass[never],
+            np.full(never.sum(), top),
+            "v",
+            color="tab:red",
+            ms=9,
+            label="never breaks free (t ≤ 200 mm)",
+        )
+    ax.set_xlabel("master mass m_r (kg)")
+    ax.set_ylabel("break-free thickness index t_min / μ0r (mm)")
+    ax.set_ylim(bottom=0)
+    ax.set_title(
+        ds.attrs["title"].replace(", model", "\nmodel") + f"\n{MEASURED_NOTE}", fontsize=10
+    )
+    ax.legend(loc="upper right")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def experiment2(
+    robot: Robot,
+    points: int | None = None,
+    masses_kg=(0.2, 0.3, 0.4, 0.5),
+    thicknesses_m=(0.002, 0.003, 0.004, 0.005),
+    radius_m: float = 0.3,
+    magnet_model: str = "dipole",
+    progress: bool = False,
+):
+    """Experiment 2, model side (Fig. 17): ``theta_slip`` over master mass x thickness.
+
+    ``points`` is unused (the experiment's 16 points); masses in kg, thicknesses and
+    ``radius_m`` in m. Returns an xarray.Dataset over ``master_mass`` (kg) x ``t`` (m) with
+    ``theta_slip`` (deg, NaN where the robot reaches the ceiling) and ``failure`` (the name of
+    the condition that fails there, "" when none).
+    """
+    import xarray as xr  # noqa: PLC0415
+
+    from ..climb import experiment_slip  # noqa: PLC0415
+
+    del points, progress
+    masses = np.asarray(masses_kg, dtype=float)
+    ts = np.asarray(thicknesses_m, dtype=float)
+    rows = experiment_slip(robot, masses, ts, rho=radius_m, magnet_model=magnet_model)
+    slip = np.full((masses.size, ts.size), np.nan)
+    failure = np.full((masses.size, ts.size), "", dtype=object)
+    for k, row in enumerate(rows):  # mass-major, as documented by experiment_slip
+        i, j = divmod(k, ts.size)
+        slip[i, j] = _nan(row["theta_slip_deg"])
+        failure[i, j] = row["failure"] or ""
+    return xr.Dataset(
+        {
+            "theta_slip": (("master_mass", "t"), slip, {"units": "deg"}),
+            "failure": (("master_mass", "t"), failure.astype(str)),
+        },
+        coords={
+            "master_mass": ("master_mass", masses, {"units": "kg"}),
+            "t": ("t", ts, {"units": "m"}),
+        },
+        attrs={
+            "title": f"Fig. 17 - Experiment 2, slip angle climbing the bend ρ = {radius_m:g} m, "
+            f"{model_label(magnet_model)}",
+            "radius_m": radius_m,
+            "note": MEASURED_NOTE,
+            "magnet_model": magnet_model,
+        },
+    )
+
+
+@styled
+def plot_experiment2(ds, ax=None):
+    """Draw :func:`experiment2`: ``theta_slip`` vs thickness, one line per master mass."""
+    from matplotlib.lines import Line2D  # noqa: PLC0415
+
+    if ax is None:
+        _, ax = new_figure(width=7.0, height=5.2)
+    colors = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
+    t_mm = ds.t.values * 1e3
+    others = set()
+    for i, mass in enumerate(ds.master_mass.values):
+        color = colors[i % len(colors)]
+        slip = ds.theta_slip.values[i]
+        ax.plot(t_mm, slip, "o-", color=color, lw=2, ms=7, label=f"m_r = {mass:g} kg")
+        top = ~np.isfinite(slip)
+        if np.any(top):
+            ax.plot(t_mm[top], np.full(top.sum(), 90.0), "^", mfc="none", mec=color, ms=10)
+        for j, name in enumerate(ds.failure.values[i]):
+            if name and name != "wheel_slip":
+                others.add(name)
+                ax.annotate(
+                    name.replace("_", " "),
+                    (t_mm[j], slip[j]),
+                    fontsize=8,
+                    textcoords="offset points",
+                    xytext=(4, -10),
+                )
+    handles, labels = ax.get_legend_handles_labels()
+    if np.any(~np.isfinite(ds.theta_slip.values)):
+        handles.append(Line2D([], [], marker="^", mfc="none", mec="k", ls="", ms=10))
+        labels.append("reaches the ceiling (no slip)")
+    ax.axhline(-90, color="0.5", lw=1, ls=":")
+    ax.axhline(90, color="0.5", lw=1, ls=":")
+    ax.set_ylim(-95, 95)
+    ax.set_yticks(np.arange(-90, 91, 30))
+    ax.set_xlabel("sheet thickness t (mm)")
+    ax.set_ylabel("slip angle ϑ_slip (deg): −90 floor, 0 wall, +90 ceiling")
+    found = sorted({str(n) for n in ds.failure.values.ravel() if n})
+    cause = ", ".join(n.replace("_", " ") for n in found) or "none (reaches the ceiling)"
+    ax.set_title(
+        ds.attrs["title"].replace(", model", "\nmodel")
+        + f"; first failure: {cause}\n{MEASURED_NOTE}",
+        fontsize=10,
+    )
+    ax.legend(handles, labels, loc="best", framealpha=0.9)
+    ax.grid(alpha=0.3)
+    return ax
