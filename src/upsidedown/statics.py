@@ -41,7 +41,7 @@ from .geometry import (
     planar_slave_pose,
     rotate,
 )
-from .magnetics import DipoleModel, MagneticModel
+from .magnetics import DipoleModel, MagneticModel, planar_dipole_interaction
 
 __all__ = [
     "Params",
@@ -275,45 +275,93 @@ def _inverse(matrix: Array, what: str) -> Array:
 # --------------------------------------------------------------------------- root finder
 
 
-def illinois(fun, lo: Array, hi: Array, f_lo: Array, f_hi: Array, xtol: Array, maxiter=100):
+def illinois(
+    fun,
+    lo: Array,
+    hi: Array,
+    f_lo: Array,
+    f_hi: Array,
+    xtol: Array,
+    maxiter=100,
+    *,
+    indexed: bool = False,
+):
     """Vectorised Illinois (modified regula falsi) on brackets ``[lo, hi]``.
 
     ``f_lo`` and ``f_hi`` must have opposite signs (or be zero) where ``valid``; every point
     iterates until its bracket is narrower than its ``xtol`` or the residual is exactly zero.
+    Only the points still iterating are updated (and, with ``indexed``, evaluated), so the
+    cost follows the mean number of iterations, not the worst point's.
 
-    Returns ``(root, f_root, converged, iterations)``.
+    Parameters
+    ----------
+    fun : callable
+        ``fun(x)`` with ``x`` of the batch shape, returning the residual at every point; with
+        ``indexed=True`` instead ``fun(x, index)``, ``x`` the 1-D positions of the points
+        still iterating and ``index`` their flat (C-order) indices into the batch.
+    lo, hi, f_lo, f_hi, xtol : arrays broadcasting to the batch shape
+        Bracket ends, residuals there, and the bracket width at which a point is done (units
+        of ``x``).
+    maxiter : int
+
+    Returns ``(root, f_root, converged, iterations)``, arrays of the batch shape: ``root`` is
+    the end of the final bracket with the smaller residual ``f_root``.
     """
-    a, b, fa, fb = (np.array(v, dtype=float, copy=True) for v in (lo, hi, f_lo, f_hi))
-    xtol = np.broadcast_to(np.asarray(xtol, dtype=float), a.shape)
+    shape = np.broadcast_shapes(*(np.shape(v) for v in (lo, hi, f_lo, f_hi, xtol)))
+    a, b, fa, fb, tol = (
+        np.array(np.broadcast_to(np.asarray(v, dtype=float), shape)).ravel()
+        for v in (lo, hi, f_lo, f_hi, xtol)
+    )
+    ta, tb = fa.copy(), fb.copy()  # true residuals at the ends (fa, fb get halved)
     iterations = np.zeros(a.shape, dtype=np.int64)
-    done = (np.abs(b - a) <= xtol) | (fb == 0) | ~np.isfinite(fa) | ~np.isfinite(fb)
-    x, fx = b.copy(), fb.copy()
-    side = np.zeros(a.shape, dtype=np.int8)  # which end was kept last time (Illinois rule)
+    done = (np.abs(b - a) <= tol) | (fb == 0) | ~np.isfinite(fa) | ~np.isfinite(fb)
+    act = np.flatnonzero(~done)
+    A, B, FA, FB, TA, TB, TOL = (v[act] for v in (a, b, fa, fb, ta, tb, tol))
+    side = np.zeros(act.shape, dtype=np.int8)  # which end was kept last time (Illinois rule)
+
+    def store(sel):
+        k = act[sel]
+        a[k], b[k], ta[k], tb[k] = A[sel], B[sel], TA[sel], TB[sel]
+        return k
+
     for _ in range(maxiter):
-        if np.all(done):
+        if act.size == 0:
             break
         with np.errstate(divide="ignore", invalid="ignore"):
-            c = (a * fb - b * fa) / (fb - fa)
-        bad = ~np.isfinite(c) | (c <= np.minimum(a, b)) | (c >= np.maximum(a, b))
-        c = np.where(bad, 0.5 * (a + b), c)
-        fc = fun(c)
-        active = ~done
-        iterations += active
-        same_as_a = np.sign(fc) == np.sign(fa)
+            c = (A * FB - B * FA) / (FB - FA)
+        bad = ~np.isfinite(c) | (c <= np.minimum(A, B)) | (c >= np.maximum(A, B))
+        c = np.where(bad, 0.5 * (A + B), c)
+        if indexed:
+            fc = np.asarray(fun(c, act), dtype=float)
+        else:
+            full = b.copy()
+            full[act] = c
+            fc = np.broadcast_to(np.asarray(fun(full.reshape(shape)), dtype=float), shape)
+            fc = fc.ravel()[act]
+        iterations[act] += 1
+        same_as_a = np.sign(fc) == np.sign(FA)
         # replace the end whose sign fc shares; halve the other end's value if it was kept twice
-        new_a = np.where(same_as_a, c, a)
-        new_fa = np.where(same_as_a, fc, np.where(side == 1, fa * 0.5, fa))
-        new_b = np.where(same_as_a, b, c)
-        new_fb = np.where(same_as_a, np.where(side == -1, fb * 0.5, fb), fc)
+        FA, FB = (
+            np.where(same_as_a, fc, np.where(side == 1, FA * 0.5, FA)),
+            np.where(same_as_a, np.where(side == -1, FB * 0.5, FB), fc),
+        )
+        TA = np.where(same_as_a, fc, TA)
+        TB = np.where(same_as_a, TB, fc)
+        A = np.where(same_as_a, c, A)
+        B = np.where(same_as_a, B, c)
         side = np.where(same_as_a, -1, 1).astype(np.int8)
-        a = np.where(active, new_a, a)
-        b = np.where(active, new_b, b)
-        fa = np.where(active, new_fa, fa)
-        fb = np.where(active, new_fb, fb)
-        x = np.where(active, c, x)
-        fx = np.where(active, fc, fx)
-        done = done | (np.abs(b - a) <= xtol) | (fc == 0)
-    return x, fx, done, iterations
+        finished = (np.abs(B - A) <= TOL) | (fc == 0)
+        if finished.any():
+            done[store(finished)] = True
+            keep = ~finished
+            act, A, B, FA, FB, TA, TB, TOL, side = (
+                v[keep] for v in (act, A, B, FA, FB, TA, TB, TOL, side)
+            )
+    store(np.ones(act.shape, dtype=bool))  # points out of iterations: their last bracket
+    take_a = np.abs(ta) < np.abs(tb)
+    root = np.where(take_a, a, b).reshape(shape)
+    f_root = np.where(take_a, ta, tb).reshape(shape)
+    return root, f_root, done.reshape(shape), iterations.reshape(shape)
 
 
 # --------------------------------------------------------------------------- tracks
@@ -331,6 +379,10 @@ class _Track:
     slave_contacts: CartContacts
     master_contacts: CartContacts
     is_angle: bool
+    #: what ``pose`` computes, as arrays, for the fast evaluator (:class:`_Kernel`):
+    #: flat: ``{"x0", "y0", "dx", "dy", "phi"}`` with ``Q_f = (x0 + q dx, y0 - q dy)``;
+    #: cylinder: ``{"mx", "my", "fx", "fy", "sign"}`` (axes in both frames, beta = pi + sign q)
+    pose_data: dict = field(default_factory=dict)
 
 
 def _flat_track(p: Params, thickness, travel, ramp_angle) -> _Track:
@@ -344,7 +396,16 @@ def _flat_track(p: Params, thickness, travel, ramp_angle) -> _Track:
     def pose(q):
         return planar_slave_pose(q, thickness, m.height, s.height, travel, gamma)
 
-    one = np.ones_like(distance)
+    # 0-d, not batch-shaped: the slave matrix (and its inverse) then stays one per design
+    one = np.ones(())
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    pose_data = {  # planar_slave_pose, term by term
+        "x0": -travel,
+        "y0": -(np.asarray(m.height) + thickness + np.asarray(s.height) / cg),
+        "dx": cg,
+        "dy": sg,
+        "phi": np.pi - gamma,
+    }
     return _Track(
         pose=pose,
         aligned=travel / np.cos(gamma),
@@ -354,6 +415,7 @@ def _flat_track(p: Params, thickness, travel, ramp_angle) -> _Track:
         slave_contacts=cart_contacts(s.wheel_x, s.skid_x, s.height, s.wheel_radius),
         master_contacts=cart_contacts(m.wheel_x, m.skid_x, m.height, m.wheel_radius),
         is_angle=False,
+        pose_data=pose_data,
     )
 
 
@@ -386,6 +448,7 @@ def _cylinder_track(p: Params, thickness, radius, concave: bool) -> _Track:
         slave_contacts=sc,
         master_contacts=mc,
         is_angle=True,
+        pose_data={"mx": mc.axis[0], "my": mc.axis[1], "fx": ox, "fy": oy, "sign": concave},
     )
 
 
@@ -446,37 +509,197 @@ class _Solver:
         return [inv[..., i, 0] * b0 + inv[..., i, 1] * b1 + inv[..., i, 3] * b3 for i in range(4)]
 
 
+class _Kernel:
+    """``F_eps_f(q)`` of a whole batch, flattened to 1-D, on any subset of its points.
+
+    The same arithmetic as :meth:`_Solver.virtual_force` for point dipoles, but every
+    per-point array is broadcast and flattened once, the pose terms that do not depend on
+    ``q`` (all of them on a flat sheet: the slave frame does not turn) are computed once, and
+    a call evaluates only the points it is given. Arrays that are the same for every point
+    stay scalars.
+    """
+
+    def __init__(self, solver: _Solver):
+        p, tr, s = solver.p, solver.track, solver.p.slave
+        inv = solver.slave_inv
+        mags = solver.magnets
+        weight = s.mass * p.gravity
+        self.mu0 = mags.mu0
+        self.flat = not tr.is_angle
+        pieces = {
+            "i40": inv[..., 4, 0],
+            "i41": inv[..., 4, 1],
+            "i44": inv[..., 4, 4],
+            "mr": mags.master_moment,
+            "aligned": tr.aligned,
+            "half": tr.half_window,
+            "length_per_q": tr.length_per_q,
+        }
+        d = tr.pose_data
+        if self.flat:
+            phi = d["phi"]
+            c, sn = np.cos(-phi), np.sin(-phi)
+            wx = c * (weight * solver.gx) - sn * (weight * solver.gy)
+            wy = sn * (weight * solver.gx) + c * (weight * solver.gy)
+            pieces.update(
+                x0=d["x0"],
+                y0=d["y0"],
+                dx=d["dx"],
+                dy=d["dy"],
+                tx=-mags.slave_moment * np.sin(phi),
+                ty=mags.slave_moment * np.cos(phi),
+                c=c,
+                sn=sn,
+                wx=wx,
+                wy=wy,
+                torque_g=_cross(s.com_x, s.com_y, wx, wy),
+            )
+        else:
+            self.concave = bool(d["sign"])
+            pieces.update(
+                mx=d["mx"],
+                my=d["my"],
+                fx=d["fx"],
+                fy=d["fy"],
+                mf=mags.slave_moment,
+                gx=weight * solver.gx,
+                gy=weight * solver.gy,
+                com_x=s.com_x,
+                com_y=s.com_y,
+            )
+        self.shape = np.broadcast_shapes(*(np.shape(v) for v in pieces.values()))
+        self.size = int(np.prod(self.shape))
+        self.v = {}
+        for key, value in pieces.items():
+            value = np.asarray(value, dtype=float)
+            if value.size == 1:
+                self.v[key] = float(value.reshape(()))
+            else:
+                self.v[key] = np.broadcast_to(value, self.shape).ravel()
+
+    def full(self, key: str) -> Array:
+        """A per-point array (or scalar) expanded to all points, 1-D."""
+        return np.broadcast_to(self.v[key], (self.size,))
+
+    def _at(self, idx, *keys):
+        out = []
+        for key in keys:
+            value = self.v[key]
+            out.append(value if isinstance(value, float) or idx is None else value[idx])
+        return out
+
+    def __call__(self, q: Array, idx: NDArray[np.intp] | None = None) -> Array:
+        """``F_eps_f`` (N) at positions ``q`` (1-D) of the points ``idx`` (all if None)."""
+        i40, i41, i44, mr = self._at(idx, "i40", "i41", "i44", "mr")
+        zero = np.zeros_like(np.asarray(mr))
+        if self.flat:
+            x0, y0, dx, dy, tx, ty, c, sn, wx, wy, tg = self._at(
+                idx, "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g"
+            )
+            fx, fy, tau_f, _ = planar_dipole_interaction(
+                (zero, -mr), (tx, ty), x0 + q * dx, y0 - q * dy, self.mu0
+            )
+            torque = tau_f + tg
+        else:
+            mx, my, ox, oy, mf, gx, gy, cx, cy = self._at(
+                idx, "mx", "my", "fx", "fy", "mf", "gx", "gy", "com_x", "com_y"
+            )
+            beta = np.pi + (q if self.concave else -q)
+            cb, sb = np.cos(beta), np.sin(beta)
+            qx = mx + (cb * -ox - sb * -oy)
+            qy = my + (sb * -ox + cb * -oy)
+            fx, fy, tau_f, _ = planar_dipole_interaction(
+                (zero, -mr), (-mf * sb, mf * cb), qx, qy, self.mu0
+            )
+            c, sn = cb, -sb  # rotation by -beta into the slave frame
+            wx, wy = c * gx - sn * gy, sn * gx + c * gy
+            torque = tau_f + _cross(cx, cy, wx, wy)
+        mfx, mfy = c * fx - sn * fy, sn * fx + c * fy
+        return -(i40 * (mfx + wx) + i41 * (mfy + wy) + i44 * torque)
+
+
+class _FullEvaluator:
+    """Fallback for magnetic models other than point dipoles: evaluates the whole batch
+    through :meth:`_Solver.virtual_force` and picks the points asked for."""
+
+    def __init__(self, solver: _Solver):
+        tr = solver.track
+        self.solver = solver
+        self.shape = np.shape(solver.virtual_force(np.asarray(tr.aligned, dtype=float)))
+        self.size = int(np.prod(self.shape))
+        self.v = {
+            key: np.broadcast_to(np.asarray(val, dtype=float), self.shape).ravel()
+            for key, val in (
+                ("aligned", tr.aligned),
+                ("half", tr.half_window),
+                ("length_per_q", tr.length_per_q),
+            )
+        }
+
+    def full(self, key: str) -> Array:
+        return self.v[key]
+
+    def __call__(self, q: Array, idx: NDArray[np.intp] | None = None) -> Array:
+        x = self.v["aligned"].copy()
+        x[slice(None) if idx is None else idx] = q
+        f = self.solver.virtual_force(x.reshape(self.shape))
+        f = np.broadcast_to(f, self.shape).ravel()
+        return f if idx is None else f[idx]
+
+
 def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e-12):
     """Stable root of ``F_eps_f`` nearest the aligned pose, every point of the batch at once.
 
-    The bracketing grid is a new *leading* axis, so it broadcasts against design arrays of
-    any shape without reshaping them.
+    The search window (``aligned +- half_window``) is cut into ``grid_points - 1`` intervals;
+    a point's bracket is the interval with ``F_eps_f`` going from > 0 to <= 0 whose centre is
+    nearest the aligned pose (the lower one of two equally near). The intervals are visited
+    outwards from the centre and each point stops at its first bracket, so a point evaluates
+    ``F_eps_f`` at 3 grid positions when its root is near the aligned pose, and at all of them
+    only when it has none. The bracket is then refined with :func:`illinois`, evaluating only
+    the points still iterating.
     """
-    tr = solver.track
-    aligned = np.asarray(tr.aligned, dtype=float)
-    half = np.asarray(tr.half_window, dtype=float)
-    batch_ndim = np.ndim(solver.virtual_force(aligned))
-    offsets = np.linspace(-1.0, 1.0, grid_points).reshape((grid_points,) + (1,) * batch_ndim)
-    grid = aligned + half * offsets
-    f_grid = solver.virtual_force(grid)
-    grid = np.broadcast_to(grid, f_grid.shape)
-    lo_f, hi_f = f_grid[:-1], f_grid[1:]
-    stable = (lo_f > 0) & (hi_f <= 0)
+    magnets = solver.magnets
+    ev = _Kernel(solver) if type(magnets) is DipoleModel else _FullEvaluator(solver)
+    shape, n = ev.shape, ev.size
+    aligned, half = ev.full("aligned"), ev.full("half")
+    offsets = np.linspace(-1.0, 1.0, grid_points)
     centre = grid_points // 2
     distance = np.abs(np.arange(grid_points - 1) + 0.5 - centre)
-    distance = distance.reshape((grid_points - 1,) + (1,) * (f_grid.ndim - 1))
-    score = np.where(stable, distance, np.inf)
-    k = np.argmin(score, axis=0)[None]
-    found = np.isfinite(np.take_along_axis(score, k, 0)[0])
-    lo, hi = np.take_along_axis(grid, k, 0)[0], np.take_along_axis(grid, k + 1, 0)[0]
-    f_lo, f_hi = np.take_along_axis(f_grid, k, 0)[0], np.take_along_axis(f_grid, k + 1, 0)[0]
-    # where there is no bracket, iterate on a degenerate one (done at once) and mark it
-    hi = np.where(found, hi, lo)
-    f_lo = np.where(found, f_lo, 0.0)
-    f_hi = np.where(found, f_hi, 0.0)
-    xtol = np.broadcast_to(xtol_m / np.asarray(tr.length_per_q), lo.shape)
-    root, _, converged, iterations = illinois(solver.virtual_force, lo, hi, f_lo, f_hi, xtol)
-    return np.where(found, root, np.nan), found, converged & found, iterations
+    bracket = np.full(n, -1, dtype=np.intp)  # chosen interval per point, -1: none yet
+    todo = np.arange(n)
+    values: dict[int, Array] = {}  # F_eps_f at grid point j (valid where it was evaluated)
+    for d in np.unique(distance):
+        if todo.size == 0:
+            break
+        group = np.flatnonzero(distance == d)  # ascending: the lower interval wins a tie
+        for j in sorted({int(i) for i in group} | {int(i) + 1 for i in group}):
+            if j not in values:
+                values[j] = np.empty(n)
+                values[j][todo] = ev(aligned[todo] + half[todo] * offsets[j], todo)
+        for i in group:
+            stable = (values[i][todo] > 0) & (values[i + 1][todo] <= 0)
+            stable &= bracket[todo] < 0
+            bracket[todo[stable]] = i
+        todo = todo[bracket[todo] < 0]
+    found = bracket >= 0
+    k = np.where(found, bracket, 0)
+    lo = aligned + half * offsets[k]
+    hi = np.where(found, aligned + half * offsets[np.minimum(k + 1, grid_points - 1)], lo)
+    f_lo = np.zeros(n)
+    f_hi = np.zeros(n)
+    for i in np.unique(bracket[found]):
+        sel = bracket == i
+        f_lo[sel] = values[i][sel]
+        f_hi[sel] = values[i + 1][sel]
+    xtol = xtol_m / np.broadcast_to(ev.full("length_per_q"), (n,))
+    root, _, converged, iterations = illinois(ev, lo, hi, f_lo, f_hi, xtol, indexed=True)
+    found = found.reshape(shape)
+    return (
+        np.where(found, root.reshape(shape), np.nan),
+        found,
+        converged.reshape(shape) & found,
+        iterations.reshape(shape),
+    )
 
 
 def _assemble(
