@@ -283,3 +283,39 @@ def test_slave_sits_near_the_aligned_pose():
     """The slave lags by a fraction of a millimetre, not a whole magnet distance."""
     eq = solve_cylinder(PARAMS, 0.003, THETA, 0.3)
     assert np.all(np.abs(eq.slave_offset_m) < 0.005)
+
+
+@pytest.mark.parametrize("concave", [True, False])
+def test_virtual_force_is_the_energy_gradient_without_friction(concave):
+    """Frictionless slave: normals are radial (no moment about the axis), so
+    ``F_eps_f * |Q_f - Omega| = -dU/dalpha`` with ``U = -m_f . B_r(Q_f) - m_f g . G_f``."""
+    from upsidedown.geometry import cylinder_slave_pose
+    from upsidedown.magnetics import dipole_energy
+    from upsidedown.statics import _cylinder_track, _Solver
+
+    params = Params.from_robot(ROBOT, slave_wheel_friction=0.0, slave_skid_friction=0.0)
+    t, rho = 0.003, 0.3
+    theta = np.radians([-90.0, -30.0, 0.0, 60.0, 90.0])[:, None]
+    track = _cylinder_track(params, t, rho, concave)
+    solver = _Solver(params, track, theta)
+    alpha = track.aligned + np.linspace(-0.03, 0.03, 7)
+    s, m = params.slave, params.master
+    gx, gy = gravity_direction(theta)
+
+    def energy(a):
+        qx, qy, beta = cylinder_slave_pose(
+            a, track.master_contacts.axis, track.slave_contacts.axis, concave
+        )
+        zero = np.zeros_like(qx + theta)
+        mfx, mfy = rotate(0.0, s.moment, beta)
+        m_f = np.stack(np.broadcast_arrays(mfx + zero, mfy + zero, zero), axis=-1)
+        m_r = np.stack(np.broadcast_arrays(zero, -m.moment + zero, zero), axis=-1)
+        r = np.stack(np.broadcast_arrays(qx + zero, qy + zero, zero), axis=-1)
+        gxf, gyf = rotate(s.com_x, s.com_y, beta)
+        weight = s.mass * params.gravity
+        return dipole_energy(m_r, m_f, r, params.mu0) - weight * (gx * (qx + gxf) + gy * (qy + gyf))
+
+    h = 1e-6
+    gradient = -(energy(alpha + h) - energy(alpha - h)) / (2 * h)
+    arm = np.hypot(*track.slave_contacts.axis)
+    np.testing.assert_allclose(solver.virtual_force(alpha) * arm, gradient, rtol=1e-6, atol=1e-9)
