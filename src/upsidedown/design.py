@@ -56,12 +56,30 @@ class _Frozen(BaseModel):
         return value
 
 
+def _volume(fields: dict) -> float | None:
+    """Volume (m³) of the finite magnet the fields describe (dimensions of its shape, or of
+    the cylinder/block a ``dipole`` records), None when they do not describe one."""
+    try:
+        d, length = fields.get("diameter_m"), fields.get("length_m")
+        w, depth = fields.get("width_m"), fields.get("depth_m")
+        shape = fields.get("shape", "dipole")
+        if shape in ("cylinder", "dipole") and d is not None and length is not None:
+            return math.pi * float(d) ** 2 / 4 * float(length)
+        if shape in ("block", "dipole") and None not in (w, depth, length):
+            return float(w) * float(depth) * float(length)
+    except (TypeError, ValueError):
+        return None
+    return None
+
+
 class Magnet(_Frozen):
     """A cart's magnet, magnetised normal to the cart surface.
 
     The point dipole of the paper is described by its ``moment_Am2``. Finite magnets (for the
     Magpylib model) add a shape and dimensions; ``moment_Am2`` then follows from
-    ``polarization_T * volume / mu0`` unless given.
+    ``polarization_T * volume / mu0`` unless given. When both are given the moment is what
+    both models use (the finite model magnetises the body with ``M = m / V``, so a moment
+    sweep stays consistent) and ``polarization_T`` is a record of the material.
     """
 
     moment_Am2: float = Field(0.995, gt=0, le=1e3, description="dipole moment, A·m²")
@@ -81,6 +99,20 @@ class Magnet(_Frozen):
         None, gt=0, le=2.0, description="remanent polarisation J = mu0*M of the material, T"
     )
 
+    @model_validator(mode="before")
+    @classmethod
+    def _moment_from_polarization(cls, data: object) -> object:
+        """A finite magnet given by polarisation and no moment: ``m = J V / mu0``."""
+        if not isinstance(data, dict) or "moment_Am2" in data or data.get("polarization_T") is None:
+            return data
+        volume = _volume(data)
+        if volume is None:
+            return data
+        try:
+            return {**data, "moment_Am2": float(data["polarization_T"]) * volume / MU0}
+        except (TypeError, ValueError):
+            return data  # the field validators report the bad value
+
     @model_validator(mode="after")
     def _check_shape(self) -> Magnet:
         if self.shape == "cylinder" and (self.diameter_m is None or self.length_m is None):
@@ -96,6 +128,12 @@ class Magnet(_Frozen):
                 f"height_m = {self.height_m!r}"
             )
         return self
+
+    @property
+    def polarization(self) -> float | None:
+        """Polarisation ``J = mu0 m / V`` of the finite magnet, T (None for a bare dipole)."""
+        volume = _volume(self.__dict__)
+        return None if volume is None else MU0 * self.moment_Am2 / volume
 
     @property
     def volume_m3(self) -> float | None:

@@ -1,0 +1,793 @@
+"""Finite (cylinder and block) magnets through Magpylib: the statics' alternative to dipoles.
+
+The paper models both cart magnets as point dipoles (Eq. 1-3). Real magnets are cylinders or
+blocks of uniformly magnetised material, and at the gaps a sandwich robot works at the point
+dipole over-estimates the pull by a factor of 1.2-4 (see :mod:`upsidedown.figures.dipole_error`).
+This module computes the force and torque between two uniformly magnetised bodies with
+Magpylib (``magpylib.getFT``: the target is cut into cells, each a dipole in the source's exact
+field) and makes it fast enough for the batched statics with a precomputed, cached table.
+
+Layers, from the bottom up:
+
+1. :class:`MagnetBody` - shape, dimensions and moment of one magnet (SI); the outline of both
+   bodies in the plane of motion and :func:`body_gap`, the distance between them.
+2. :func:`direct_forces` / :func:`direct_interaction` - Magpylib evaluated at given poses
+   (milliseconds per pose): the reference for everything above it.
+3. :class:`ForceTable` - normalised corrections to the dipole force and torque on a grid over
+   the relative pose, interpolated with a tensor-product cubic B-spline (continuous first and
+   second derivatives, which the equilibrium search relies on), cached on disk.
+4. :class:`FiniteMagnetModel` - the :class:`~upsidedown.magnetics.MagneticModel` the statics
+   call; :func:`finite_model` builds it for a design.
+
+Frames (MODEL.md): master frame ``(x, y)``, ``y`` from the sheet into the master, ``z`` out of
+the plane of motion. Both magnets are magnetised along their own cart's normal: the master's
+axis along ``y`` with moment ``(0, -m_r)``, the slave's along ``y'`` with moment ``(0, +m_f)`` in
+its frame, which is the master frame turned by ``phi`` (``phi = pi``: aligned, attracting). A
+magnet's ``width`` lies along its cart's ``x``, its ``length`` along the axis (normal to the
+cart) and its ``depth`` along ``z`` (a cylinder's width and depth are its diameter).
+
+Table coordinates. A pose ``(rx, ry, phi)`` is written as
+
+* ``psi = atan2(rx, -ry)``: direction of the slave magnet seen from the master magnet
+  (0: straight across the sheet, > 0 ahead), tabulated over ``|psi| <= psi_max``;
+* ``w = sqrt(1 - r_in(psi) / r)`` in ``[0, 1]``: a radial coordinate that is 0 on the table's
+  inner boundary ``r_in(psi)`` (a smooth super-ellipse just outside the touching outline of
+  the aligned bodies, ``gap_min`` away from it) and 1 at infinite distance, dense near contact;
+* ``delta = phi - pi``: relative tilt of the two magnet axes, ``|delta| <= delta_max``.
+
+What is tabulated is the finite result minus the dipole result, divided by the dipole scale
+``F0 = 3 mu0 m_r m_f / (4 pi r^4)`` (forces) and ``T0 = mu0 m_r m_f / (4 pi r^3)`` (torque). It is
+independent of the moments and of ``mu0`` and vanishes at infinite distance (finite magnets
+converge to dipoles), which the grid enforces exactly at ``w = 1``.
+
+Where the table does not reach:
+
+* ``|psi| > psi_max`` or ``|delta| > delta_max``: the point-dipole model (the slave beside or
+  above the master, or tilted further than any ramp the table was built for); a jump of the
+  size of the local correction at that boundary. Such poses do not occur on the sheets this
+  project models with the default ranges.
+* inside the inner boundary but not touching: Magpylib directly (slow, exact to the mesh).
+* bodies touching or overlapping (``body_gap <= 0``): NaN, and
+  :meth:`FiniteMagnetModel.touching` says so (the statics flag ``MAGNETS_TOUCH``).
+
+The master's torque is not tabulated: it follows from angular momentum balance,
+``tau_r = -tau_f - (Q_f - Q_r) x F_f``, exact for the interaction of two rigid bodies (checked
+against the direct Magpylib computation the other way round in the tests).
+
+Moments other than the table's (sweeps over ``magnet_moment``) scale every force and torque by
+``(m_r m_f) / (m_r0 m_f0)``: exact for uniformly magnetised magnets of fixed shape.
+
+Magpylib uses ``mu0 = 4 pi 1e-7``; the project uses the paper's ``mu0`` (Table 1). Magnets are
+given to Magpylib by their magnetisation ``M = m / V`` and its forces rescaled by
+``mu0 / magpylib.mu_0``, so that finite and dipole models share one ``mu0`` and converge
+exactly far away.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .magnetics import MU0, planar_dipole_interaction
+
+__all__ = [
+    "MagnetBody",
+    "TableSpec",
+    "PairForces",
+    "ForceTable",
+    "FiniteMagnetModel",
+    "body_gap",
+    "direct_forces",
+    "direct_interaction",
+    "finite_model",
+    "cache_dir",
+    "DEFAULT_MESH",
+    "DEFAULT_EPS",
+]
+
+log = logging.getLogger(__name__)
+
+Array = NDArray[np.float64]
+
+#: Default mesh level: a cylinder is cut into (2n, n, n) cells (arc, radius, height), a block
+#: into (n, n, n). Level 8 is within about 0.3 % of the converged force at the gaps a robot
+#: works at (measured in tests/validation/test_finite_reference.py).
+DEFAULT_MESH = 8
+#: Finite-difference step of Magpylib's field gradient, m (~1e-5 of the magnet size).
+DEFAULT_EPS = 1e-7
+#: Largest number of (pose x cell) evaluations handed to Magpylib at once (memory bound).
+_CHUNK_CELLS = 200_000
+#: Version of the table's content; bump when the tabulated quantity changes.
+_TABLE_FORMAT = 1
+
+
+# --------------------------------------------------------------------------- bodies
+
+
+@dataclass(frozen=True)
+class MagnetBody:
+    """A uniformly magnetised magnet, magnetised along its axis (its cart's normal).
+
+    Parameters
+    ----------
+    shape : "cylinder" or "block"
+    width_m : float, m
+        Extent along the cart's direction of travel (a cylinder's diameter).
+    length_m : float, m
+        Extent along the axis, normal to the cart's surface.
+    depth_m : float, m
+        Extent across the plane of motion (a cylinder's diameter).
+    moment_Am2 : float, A·m²
+        Magnetic moment ``M V``.
+    """
+
+    shape: Literal["cylinder", "block"]
+    width_m: float
+    length_m: float
+    depth_m: float
+    moment_Am2: float
+
+    def __post_init__(self) -> None:
+        if self.shape not in ("cylinder", "block"):
+            raise ValueError(f"shape must be 'cylinder' or 'block', got {self.shape!r}")
+        for name in ("width_m", "length_m", "depth_m", "moment_Am2"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
+        if self.shape == "cylinder" and self.width_m != self.depth_m:
+            raise ValueError("a cylinder's width_m and depth_m are both its diameter")
+
+    @classmethod
+    def cylinder(cls, diameter_m: float, length_m: float, moment_Am2: float) -> MagnetBody:
+        return cls("cylinder", diameter_m, length_m, diameter_m, moment_Am2)
+
+    @classmethod
+    def block(
+        cls, width_m: float, length_m: float, depth_m: float, moment_Am2: float
+    ) -> MagnetBody:
+        return cls("block", width_m, length_m, depth_m, moment_Am2)
+
+    @classmethod
+    def from_magnet(cls, magnet, moment_Am2: float | None = None) -> MagnetBody:
+        """The body of a :class:`upsidedown.design.Magnet`.
+
+        A magnet recorded as ``shape="dipole"`` (the paper's model) is taken as a cylinder when
+        it has ``diameter_m`` and ``length_m``, as a block when it has ``width_m``, ``depth_m``
+        and ``length_m``. The moment is the design's ``moment_Am2`` unless given.
+        """
+        moment = magnet.moment_Am2 if moment_Am2 is None else moment_Am2
+        shape = magnet.shape
+        if shape == "dipole":
+            if magnet.diameter_m is not None and magnet.length_m is not None:
+                shape = "cylinder"
+            elif None not in (magnet.width_m, magnet.depth_m, magnet.length_m):
+                shape = "block"
+            else:
+                raise ValueError(
+                    "the finite-magnet model needs the magnets' dimensions: give diameter_m "
+                    "and length_m (cylinder) or width_m, depth_m and length_m (block)"
+                )
+        if shape == "cylinder":
+            return cls.cylinder(magnet.diameter_m, magnet.length_m, moment)
+        return cls.block(magnet.width_m, magnet.length_m, magnet.depth_m, moment)
+
+    @property
+    def volume_m3(self) -> float:
+        if self.shape == "cylinder":
+            return math.pi * self.width_m**2 / 4 * self.length_m
+        return self.width_m * self.length_m * self.depth_m
+
+    @property
+    def magnetization_A_m(self) -> float:
+        """Magnetisation ``M = m / V``, A/m."""
+        return self.moment_Am2 / self.volume_m3
+
+    def geometry_key(self) -> dict:
+        """What the normalised table depends on (not the moment)."""
+        return {"shape": self.shape, "w": self.width_m, "l": self.length_m, "d": self.depth_m}
+
+    def with_moment(self, moment_Am2: float) -> MagnetBody:
+        return dataclasses.replace(self, moment_Am2=moment_Am2)
+
+    def meshing(self, level: int) -> tuple[int, int, int]:
+        """Magpylib meshing triple for a mesh level (see :data:`DEFAULT_MESH`)."""
+        level = int(level)
+        if level < 1:
+            raise ValueError(f"mesh level must be >= 1, got {level}")
+        if self.shape == "cylinder":
+            return (2 * level, level, level)
+        return (level, level, level)
+
+    def magpylib_object(self, position=(0.0, 0.0, 0.0), orientation=None):
+        """The Magpylib magnet, axis (local z) magnetised with ``M``, at a pose (paths ok)."""
+        import magpylib as magpy  # noqa: PLC0415 - optional, heavy dependency
+
+        mag = (0.0, 0.0, self.magnetization_A_m)
+        if self.shape == "cylinder":
+            return magpy.magnet.Cylinder(
+                dimension=(self.width_m, self.length_m),
+                magnetization=mag,
+                position=position,
+                orientation=orientation,
+            )
+        # local axes (x, y, z) -> (travel, out of plane after the turn, axis)
+        return magpy.magnet.Cuboid(
+            dimension=(self.width_m, self.depth_m, self.length_m),
+            magnetization=mag,
+            position=position,
+            orientation=orientation,
+        )
+
+
+def _corners(body: MagnetBody, cx, cy, angle):
+    """Corners of the body's outline in the plane, shape (..., 4, 2).
+
+    ``angle`` is the rotation of the body's own frame (0 for a frame whose +y is the body's
+    axis pointing into its cart). The outline is the section by the plane of motion, which for
+    these bodies (axes in the plane) contains every other section.
+    """
+    hw, hl = body.width_m / 2, body.length_m / 2
+    local = np.array([[-hw, -hl], [hw, -hl], [hw, hl], [-hw, hl]])
+    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
+    x = cx[..., None] + c * local[:, 0] - s * local[:, 1]
+    y = cy[..., None] + s * local[:, 0] + c * local[:, 1]
+    return np.stack([x, y], axis=-1)
+
+
+def _point_segment_distance(p, a, b):
+    """Distance of points ``p`` (..., 2) from segments ``a-b`` (..., 2)."""
+    ab = b - a
+    t = np.sum((p - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300)
+    t = np.clip(t, 0.0, 1.0)
+    d = p - (a + t[..., None] * ab)
+    return np.hypot(d[..., 0], d[..., 1])
+
+
+def body_gap(master: MagnetBody, slave: MagnetBody, rx: ArrayLike, ry: ArrayLike, phi: ArrayLike):
+    """Distance between the two magnets' bodies, m; ``<= 0`` when they touch or overlap.
+
+    Exact for separated bodies (smallest vertex-edge distance of the two outlines in the plane
+    of motion); for overlapping ones the negative separating-axis depth.
+
+    Parameters
+    ----------
+    master, slave : MagnetBody
+    rx, ry : arrays, m - slave magnet centre in the master frame.
+    phi : array, rad - slave frame rotation (pi: aligned).
+
+    Returns
+    -------
+    gap : array of the broadcast shape, m
+    """
+    rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+    zero = np.zeros_like(rx)
+    a = _corners(master, zero, zero, zero)
+    b = _corners(slave, rx, ry, phi)
+    # separating-axis test: the two rectangles' edge normals
+    axes = [
+        np.stack([np.ones_like(rx), zero], -1),
+        np.stack([zero, np.ones_like(rx)], -1),
+        np.stack([np.cos(phi), np.sin(phi)], -1),
+        np.stack([-np.sin(phi), np.cos(phi)], -1),
+    ]
+    separation = np.full(rx.shape, -np.inf)
+    for n in axes:
+        pa = np.sum(a * n[..., None, :], axis=-1)
+        pb = np.sum(b * n[..., None, :], axis=-1)
+        sep = np.maximum(pb.min(-1) - pa.max(-1), pa.min(-1) - pb.max(-1))
+        separation = np.maximum(separation, sep)
+    dist = np.full(rx.shape, np.inf)
+    for p_set, q_set in ((a, b), (b, a)):
+        for i in range(4):
+            for j in range(4):
+                d = _point_segment_distance(
+                    p_set[..., i, :], q_set[..., j, :], q_set[..., (j + 1) % 4, :]
+                )
+                dist = np.minimum(dist, d)
+    return np.where(separation > 0, dist, separation)
+
+
+# --------------------------------------------------------------------------- direct Magpylib
+
+
+@dataclass(frozen=True)
+class PairForces:
+    """Forces and torques between the two magnets, computed both ways (master frame, SI).
+
+    Every field has the broadcast shape of the poses.
+
+    Attributes
+    ----------
+    slave_force_x, slave_force_y : N - force on the slave (master as source).
+    slave_torque : N·m - z-torque on the slave about its centre ``Q_f``.
+    master_force_x, master_force_y : N - force on the master (slave as source).
+    master_torque : N·m - z-torque on the master about its centre ``Q_r``.
+    """
+
+    slave_force_x: Array
+    slave_force_y: Array
+    slave_torque: Array
+    master_force_x: Array
+    master_force_y: Array
+    master_torque: Array
+
+
+def _orientations(phi_flat):
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+    # local axis z -> +y (into the slave cart), then the slave frame's turn by phi about z
+    turn = Rotation.from_rotvec(np.stack([0 * phi_flat, 0 * phi_flat, phi_flat], -1))
+    return turn * Rotation.from_euler("x", -90, degrees=True)
+
+
+def _master_orientation():
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+    return Rotation.from_euler("x", 90, degrees=True)  # local z -> -y: moment (0, -m_r)
+
+
+def _getft_chunks(make_pair, n_poses: int, cells: int, meshing, eps: float):
+    """Run ``getFT`` over pose chunks; ``make_pair(sl)`` -> (source, target). Returns (F, T)."""
+    import magpylib as magpy  # noqa: PLC0415
+
+    chunk = max(1, _CHUNK_CELLS // max(cells, 1))
+    forces, torques = [], []
+    for start in range(0, n_poses, chunk):
+        sl = slice(start, min(n_poses, start + chunk))
+        source, target = make_pair(sl)
+        f, t = magpy.getFT(source, target, meshing=meshing, eps=eps, squeeze=False)
+        forces.append(f[0, :, 0, :])
+        torques.append(t[0, :, 0, :])
+    return np.concatenate(forces), np.concatenate(torques)
+
+
+def _slave_side(master, slave, rx, ry, phi, mesh_level, eps, mu0):
+    """Force on the slave and its torque about ``Q_f`` for flat pose arrays (p,)."""
+    n = rx.size
+    if n == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    positions = np.stack([rx, ry, np.zeros_like(rx)], -1)
+    rots = _orientations(phi)
+    source = master.magpylib_object(orientation=_master_orientation())
+
+    def make_pair(sl):
+        return source, slave.magpylib_object(position=positions[sl], orientation=rots[sl])
+
+    cells = int(np.prod(slave.meshing(mesh_level)))
+    f, t = _getft_chunks(make_pair, n, cells, slave.meshing(mesh_level), eps)
+    import magpylib as magpy  # noqa: PLC0415
+
+    scale = mu0 / magpy.mu_0
+    return f * scale, t * scale
+
+
+def _master_side(master, slave, rx, ry, phi, mesh_level, eps, mu0):
+    """Force on the master and its torque about ``Q_r`` (slave as the source)."""
+    import magpylib as magpy  # noqa: PLC0415
+
+    n = rx.size
+    if n == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    positions = np.stack([rx, ry, np.zeros_like(rx)], -1)
+    rots = _orientations(phi)
+    target = master.magpylib_object(orientation=_master_orientation())
+
+    def make_pair(sl):
+        return slave.magpylib_object(position=positions[sl], orientation=rots[sl]), target
+
+    cells = int(np.prod(master.meshing(mesh_level)))
+    f, t = _getft_chunks(make_pair, n, cells, master.meshing(mesh_level), eps)
+    scale = mu0 / magpy.mu_0
+    return f * scale, t * scale
+
+
+def direct_forces(
+    master: MagnetBody,
+    slave: MagnetBody,
+    rx: ArrayLike,
+    ry: ArrayLike,
+    phi: ArrayLike,
+    mesh_level: int = DEFAULT_MESH,
+    eps: float = DEFAULT_EPS,
+    mu0: float = MU0,
+) -> PairForces:
+    """Magpylib force and torque on each magnet from the other, at the given poses.
+
+    Parameters
+    ----------
+    master, slave : MagnetBody
+    rx, ry : arrays, m - slave magnet centre in the master frame (broadcast together).
+    phi : array, rad - slave frame rotation relative to the master frame.
+    mesh_level : int - target mesh level (:meth:`MagnetBody.meshing`).
+    eps : float, m - finite-difference step of the field gradient.
+    mu0 : float, N/A² - permeability (the moments are kept, see the module notes).
+
+    Returns
+    -------
+    PairForces
+        Computed independently each way (no use of the third law): their balance is a test.
+    """
+    rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+    shape = rx.shape
+    flat = [a.ravel() for a in (rx, ry, phi)]
+    fs, ts = _slave_side(master, slave, *flat, mesh_level, float(eps), mu0)
+    fm, tm = _master_side(master, slave, *flat, mesh_level, float(eps), mu0)
+    return PairForces(
+        slave_force_x=fs[:, 0].reshape(shape),
+        slave_force_y=fs[:, 1].reshape(shape),
+        slave_torque=ts[:, 2].reshape(shape),
+        master_force_x=fm[:, 0].reshape(shape),
+        master_force_y=fm[:, 1].reshape(shape),
+        master_torque=tm[:, 2].reshape(shape),
+    )
+
+
+def direct_interaction(
+    master: MagnetBody,
+    slave: MagnetBody,
+    rx: ArrayLike,
+    ry: ArrayLike,
+    phi: ArrayLike,
+    mesh_level: int = DEFAULT_MESH,
+    eps: float = DEFAULT_EPS,
+    mu0: float = MU0,
+) -> tuple[Array, Array, Array, Array]:
+    """:meth:`MagneticModel.interaction` evaluated directly with Magpylib (no table).
+
+    Returns ``(Fx, Fy, tau_slave, tau_master)`` like the dipole model: force on the slave
+    (N, master frame), torque on the slave about ``Q_f`` and on the master about ``Q_r``
+    (N·m), the master's torque computed with the slave as the source.
+    """
+    p = direct_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0)
+    return p.slave_force_x, p.slave_force_y, p.slave_torque, p.master_torque
+
+
+# --------------------------------------------------------------------------- the table
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """Grid and mesh of a :class:`ForceTable` (see the module notes for the coordinates).
+
+    Parameters
+    ----------
+    n_psi : int - nodes over ``psi`` in ``[-psi_max, psi_max]`` (odd: includes 0).
+    psi_max_rad : float, rad
+    n_w : int - nodes over the radial coordinate ``w`` in ``[0, 1]``.
+    n_delta : int - nodes over the tilt ``delta`` in ``[-delta_max, delta_max]`` (odd).
+    delta_max_rad : float, rad
+    gap_min_m : float, m - the inner boundary stays this far outside the touching outline.
+    mesh_level : int - Magpylib mesh level of the target.
+    eps_m : float, m - Magpylib finite-difference step.
+    """
+
+    n_psi: int = 73
+    psi_max_rad: float = math.pi / 2
+    n_w: int = 25
+    n_delta: int = 13
+    delta_max_rad: float = math.radians(45.0)
+    gap_min_m: float = 0.3e-3
+    mesh_level: int = DEFAULT_MESH
+    eps_m: float = DEFAULT_EPS
+
+    def __post_init__(self) -> None:
+        if self.n_psi < 5 or self.n_psi % 2 == 0:
+            raise ValueError(f"n_psi must be odd and >= 5, got {self.n_psi}")
+        if self.n_delta < 5 or self.n_delta % 2 == 0:
+            raise ValueError(f"n_delta must be odd and >= 5, got {self.n_delta}")
+        if self.n_w < 5:
+            raise ValueError(f"n_w must be >= 5, got {self.n_w}")
+        if not 0 < self.psi_max_rad <= math.pi / 2:
+            raise ValueError("psi_max_rad must be in (0, pi/2]")
+        if not 0 < self.delta_max_rad < math.pi:
+            raise ValueError("delta_max_rad must be in (0, pi)")
+        if self.gap_min_m <= 0:
+            raise ValueError("gap_min_m must be > 0")
+
+    @property
+    def psi(self) -> Array:
+        return np.linspace(-self.psi_max_rad, self.psi_max_rad, self.n_psi)
+
+    @property
+    def w(self) -> Array:
+        return np.linspace(0.0, 1.0, self.n_w)
+
+    @property
+    def delta(self) -> Array:
+        return np.linspace(-self.delta_max_rad, self.delta_max_rad, self.n_delta)
+
+
+#: Exponent of the super-ellipse of the table's inner boundary (even: analytic in psi).
+_SUPER = 8
+
+
+def _wrap(angle):
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+
+
+class ForceTable:
+    """Normalised finite-minus-dipole force and torque on the slave, on a pose grid.
+
+    Build with :meth:`load_or_build`. ``values`` has shape ``(n_psi, n_w, n_delta, 3)``:
+    ``(Fx - Fx_dip) / F0``, ``(Fy - Fy_dip) / F0``, ``(tau_f - tau_f_dip) / T0``.
+    """
+
+    def __init__(self, master: MagnetBody, slave: MagnetBody, spec: TableSpec, values: Array):
+        from scipy.interpolate import NdBSpline, make_interp_spline  # noqa: PLC0415
+
+        self.master, self.slave, self.spec = master, slave, spec
+        self.values = np.asarray(values, dtype=float)
+        expected = (spec.n_psi, spec.n_w, spec.n_delta, 3)
+        if self.values.shape != expected:
+            raise ValueError(f"table values have shape {self.values.shape}, expected {expected}")
+        # tensor-product cubic interpolating spline (not-a-knot), one axis at a time
+        coef = self.values
+        knots = []
+        for axis, grid in enumerate((spec.psi, spec.w, spec.delta)):
+            spl = make_interp_spline(grid, coef, k=3, axis=axis)
+            coef = np.moveaxis(spl.c, 0, axis)  # BSpline keeps the fitted axis first
+            knots.append(spl.t)
+        self._spline = NdBSpline(tuple(knots), coef, 3)
+        ax = (master.width_m + slave.width_m) / 2 + spec.gap_min_m
+        ay = (master.length_m + slave.length_m) / 2 + spec.gap_min_m
+        grow = 2.0 ** (1.0 / _SUPER)
+        self._semi = (ax * grow, ay * grow)
+
+    # -- coordinates
+    def inner_radius(self, psi: ArrayLike) -> Array:
+        """Radius ``r_in(psi)`` of the table's inner boundary, m."""
+        a, b = self._semi
+        psi = np.asarray(psi, dtype=float)
+        return ((np.sin(psi) / a) ** _SUPER + (np.cos(psi) / b) ** _SUPER) ** (-1.0 / _SUPER)
+
+    def pose(self, psi, w, delta):
+        """``(rx, ry, phi)`` of table coordinates (``w < 1``)."""
+        psi, w, delta = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (psi, w, delta)))
+        r = self.inner_radius(psi) / (1.0 - w**2)
+        return r * np.sin(psi), -r * np.cos(psi), np.pi + delta
+
+    def coordinates(self, rx, ry, phi):
+        """``(psi, w, delta, xi)`` of poses; ``xi = r_in / r`` (> 1 inside the boundary)."""
+        r = np.hypot(rx, ry)
+        psi = np.arctan2(rx, -ry)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xi = self.inner_radius(psi) / r
+        w = np.sqrt(np.clip(1.0 - xi, 0.0, 1.0))
+        return psi, w, _wrap(np.asarray(phi) - np.pi), xi
+
+    def correction(self, psi, w, delta) -> Array:
+        """Interpolated normalised corrections at table coordinates, shape (..., 3)."""
+        pts = np.stack(np.broadcast_arrays(psi, w, delta), axis=-1)
+        return self._spline(pts.reshape(-1, 3)).reshape(pts.shape[:-1] + (3,))
+
+    # -- building and caching
+    @staticmethod
+    def key(master: MagnetBody, slave: MagnetBody, spec: TableSpec) -> str:
+        """Hash of everything the table depends on: geometries, grid, mesh, code version."""
+        import magpylib as magpy  # noqa: PLC0415
+
+        payload = {
+            "format": _TABLE_FORMAT,
+            "super": _SUPER,
+            "magpylib": ".".join(magpy.__version__.split(".")[:2]),
+            "master": master.geometry_key(),
+            "slave": slave.geometry_key(),
+            "spec": dataclasses.asdict(spec),
+        }
+        text = json.dumps(payload, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+    @classmethod
+    def build(cls, master: MagnetBody, slave: MagnetBody, spec: TableSpec) -> ForceTable:
+        """Compute the table with Magpylib (``n_psi * (n_w - 1) * n_delta / 2`` poses).
+
+        Uses the mirror symmetry of the pair (a half turn about the master's axis maps
+        ``(psi, delta)`` to ``(-psi, -delta)``, ``Fx`` and the torque change sign) to compute
+        only ``psi >= 0``.
+        """
+        unit = 1.0  # the table is moment-independent; compute with unit moments
+        m_r, m_f = master.with_moment(unit), slave.with_moment(unit)
+        values = np.zeros((spec.n_psi, spec.n_w, spec.n_delta, 3))
+        tmp = cls(master, slave, spec, values)  # for the coordinate maps
+        half = spec.n_psi // 2
+        psi = spec.psi[half:]
+        w = spec.w[:-1]  # w = 1 is infinitely far: correction 0
+        P, W, D = np.meshgrid(psi, w, spec.delta, indexing="ij")
+        rx, ry, phi = tmp.pose(P, W, D)
+        flat = [a.ravel() for a in (rx, ry, phi)]
+        f, t = _slave_side(m_r, m_f, *flat, spec.mesh_level, spec.eps_m, MU0)
+        fx_d, fy_d, tf_d, _ = planar_dipole_interaction(
+            (0.0, -unit), (-unit * np.sin(flat[2]), unit * np.cos(flat[2])), flat[0], flat[1], MU0
+        )
+        r = np.hypot(flat[0], flat[1])
+        f0 = 3 * MU0 * unit * unit / (4 * np.pi * r**4)
+        t0 = MU0 * unit * unit / (4 * np.pi * r**3)
+        corr = np.stack([(f[:, 0] - fx_d) / f0, (f[:, 1] - fy_d) / f0, (t[:, 2] - tf_d) / t0], -1)
+        values[half:, :-1] = corr.reshape(P.shape + (3,))
+        # mirror: (psi, delta) -> (-psi, -delta); Fx, tau odd, Fy even
+        mirrored = values[half + 1 :][::-1, :, ::-1] * np.array([-1.0, 1.0, -1.0])
+        values[:half] = mirrored
+        return cls(master, slave, spec, values)
+
+    @classmethod
+    def load_or_build(
+        cls,
+        master: MagnetBody,
+        slave: MagnetBody,
+        spec: TableSpec | None = None,
+        directory: Path | None = None,
+    ) -> ForceTable:
+        """The table from memory, the disk cache, or computed (and then cached atomically)."""
+        spec = spec or TableSpec()
+        key = cls.key(master, slave, spec)
+        geometry_m = master.with_moment(1.0), slave.with_moment(1.0)
+        hit = _MEMORY.get(key)
+        if hit is not None:
+            return hit
+        folder = cache_dir() if directory is None else Path(directory)
+        path = folder / f"force-table-{key}.npz"
+        table = None
+        if path.exists():
+            try:
+                with np.load(path) as data:
+                    table = cls(*geometry_m, spec, data["values"])
+            except (OSError, ValueError, KeyError) as err:
+                log.warning("ignoring unreadable force table %s (%s); recomputing", path, err)
+        if table is None:
+            log.info("computing the finite-magnet force table %s (once per magnet pair)", key)
+            table = cls.build(*geometry_m, spec)
+            _atomic_save(path, table.values)
+        _MEMORY[key] = table
+        return table
+
+
+_MEMORY: dict[str, ForceTable] = {}
+
+
+def cache_dir() -> Path:
+    """Disk cache of force tables: ``$UPSIDEDOWN_CACHE`` or ``~/.cache/upsidedown``."""
+    env = os.environ.get("UPSIDEDOWN_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "upsidedown"
+
+
+def _atomic_save(path: Path, values: Array) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, values=values)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+    except OSError as err:  # a read-only cache only costs time
+        log.warning("could not cache the force table at %s: %s", path, err)
+
+
+# --------------------------------------------------------------------------- the model
+
+
+class FiniteMagnetModel:
+    """Finite magnets: the :class:`~upsidedown.magnetics.MagneticModel` of Magpylib's physics.
+
+    Parameters
+    ----------
+    table : ForceTable
+        The pair's normalised table (geometry only).
+    master_moment, slave_moment : float or array, A·m²
+        Moments in use (they broadcast with the poses; sweeps over moments scale the force).
+    mu0 : float, N/A²
+    """
+
+    def __init__(self, table: ForceTable, master_moment, slave_moment, mu0: float = MU0):
+        self.table = table
+        self.master_moment = np.asarray(master_moment, dtype=float)
+        self.slave_moment = np.asarray(slave_moment, dtype=float)
+        self.mu0 = float(mu0)
+
+    @property
+    def master(self) -> MagnetBody:
+        return self.table.master
+
+    @property
+    def slave(self) -> MagnetBody:
+        return self.table.slave
+
+    def gap(self, rx, ry, phi) -> Array:
+        """Distance between the magnets' bodies, m (<= 0: touching or overlapping)."""
+        return body_gap(self.master, self.slave, rx, ry, phi)
+
+    def touching(self, rx, ry, phi) -> NDArray[np.bool_]:
+        """Where the bodies touch or overlap (the interaction is NaN there)."""
+        return self.gap(rx, ry, phi) <= 0
+
+    def interaction(self, rx, ry, phi):
+        """``(Fx, Fy, tau_slave, tau_master)``; see :class:`~upsidedown.magnetics.MagneticModel`.
+
+        Arrays of any broadcastable shapes (moments included); N and N·m.
+        """
+        rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+        tab, spec, mu0 = self.table, self.table.spec, self.mu0
+        # unit moments here; the moments in use multiply at the end
+        fx, fy, tf, _ = planar_dipole_interaction(
+            (0.0, -1.0), (-np.sin(phi), np.cos(phi)), rx, ry, mu0
+        )
+        psi, w, delta, xi = tab.coordinates(rx, ry, phi)
+        finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)
+        covered = finite & (np.abs(psi) <= spec.psi_max_rad) & (np.abs(delta) <= spec.delta_max_rad)
+        in_table = covered & (xi <= 1.0)
+        inside = covered & (xi > 1.0)
+        if np.any(in_table):
+            r = np.hypot(rx[in_table], ry[in_table])
+            c = tab.correction(psi[in_table], w[in_table], delta[in_table])
+            f0 = 3 * mu0 / (4 * np.pi * r**4)
+            t0 = mu0 / (4 * np.pi * r**3)
+            fx[in_table] += f0 * c[:, 0]
+            fy[in_table] += f0 * c[:, 1]
+            tf[in_table] += t0 * c[:, 2]
+        if np.any(inside):
+            gap = body_gap(self.master, self.slave, rx[inside], ry[inside], phi[inside])
+            ok = gap > 0
+            idx = np.flatnonzero(inside)
+            f_d, t_d = _slave_side(
+                self.master.with_moment(1.0),
+                self.slave.with_moment(1.0),
+                rx.ravel()[idx[ok]],
+                ry.ravel()[idx[ok]],
+                phi.ravel()[idx[ok]],
+                spec.mesh_level,
+                spec.eps_m,
+                mu0,
+            )
+            for arr, val in ((fx, f_d[:, 0]), (fy, f_d[:, 1]), (tf, t_d[:, 2])):
+                flat = arr.reshape(-1)
+                flat[idx[ok]] = val
+                flat[idx[~ok]] = np.nan
+        # angular momentum balance: tau_r + tau_f + r x F = 0
+        tr = -tf - (rx * fy - ry * fx)
+        scale = self.master_moment * self.slave_moment
+        return fx * scale, fy * scale, tf * scale, tr * scale
+
+
+def finite_model(
+    robot,
+    params=None,
+    spec: TableSpec | None = None,
+    directory: Path | None = None,
+) -> FiniteMagnetModel:
+    """The finite-magnet model of ``robot``'s magnets (cylinders or blocks, Magpylib).
+
+    Parameters
+    ----------
+    robot : Robot
+        Its magnets need dimensions (see :meth:`MagnetBody.from_magnet`).
+    params : Params, optional
+        The statics' parameters; their (possibly swept) moments are used. Default: the design's.
+    spec : TableSpec, optional
+        Table grid and mesh (default :class:`TableSpec`).
+    directory : Path, optional
+        Cache folder (default :func:`cache_dir`).
+    """
+    master = MagnetBody.from_magnet(robot.master.magnet)
+    slave = MagnetBody.from_magnet(robot.slave.magnet)
+    table = ForceTable.load_or_build(master, slave, spec, directory)
+    if params is None:
+        m_r, m_f, mu0 = robot.master.magnet.moment_Am2, robot.slave.magnet.moment_Am2, robot.mu0
+    else:
+        m_r, m_f, mu0 = params.master.moment, params.slave.moment, params.mu0
+    return FiniteMagnetModel(table, m_r, m_f, mu0)
