@@ -1,0 +1,567 @@
+"""Parameter sweeps: the batched core over a grid of inputs, as a labelled xarray Dataset.
+
+:func:`sweep` solves every point of the outer product of the 1-D coordinates in ``over``
+(named inputs in their own units, listed in :data:`PARAMETERS`) with the batched statics, in
+chunks of ``chunk_size`` points so that memory stays bounded whatever the grid's size, either
+in this process or as tasks on a Dask cluster (``dask="local"`` or a scheduler address). The
+result is the same :class:`xarray.Dataset` either way: one dimension per swept name, in the
+order given, coordinates with ``units`` and ``long_name``, the requested quantities, the
+failure bit flags (:class:`~upsidedown.conditions.Failure`) and ``ok``.
+
+:func:`save` writes it to NetCDF (``.nc``) or to a long-format CSV (``.csv``, one row per
+point, with the metadata as ``#`` comment lines), atomically; :func:`load` reads either back.
+
+Units: coordinates and ``fixed`` values are in the units of :data:`PARAMETERS` (metres,
+degrees for the angles a person types, kilograms, A·m²); the quantities are SI.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from contextlib import suppress
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .analysis import POINT_KEYS, make_params
+from .conditions import Failure
+from .design import Robot
+from .statics import solve_cylinder, solve_flat, solve_parked
+
+__all__ = [
+    "PARAMETERS",
+    "QUANTITIES",
+    "SweepError",
+    "sweep",
+    "save",
+    "load",
+]
+
+
+class SweepError(ValueError):
+    """A sweep that cannot be run as asked (unknown name, bad range, wrong surface)."""
+
+
+@dataclass(frozen=True)
+class _Parameter:
+    units: str
+    long_name: str
+    lo: float  # allowed range in the parameter's own units
+    hi: float
+    lo_open: bool = True  # lo itself is excluded
+    surface: str | None = None  # "flat" / "cylinder" when it only applies to one
+    override: str | None = None  # name in statics.OVERRIDES
+
+
+#: Names a sweep accepts in ``over`` and ``fixed``, with units and allowed ranges.
+PARAMETERS: dict[str, _Parameter] = {
+    "t": _Parameter("m", "sheet thickness t", 0.0, 0.5),
+    "theta": _Parameter(
+        "deg", "gravity angle theta (-90 floor, 0 wall, 90 ceiling)", -180.0, 180.0, False
+    ),
+    "rho": _Parameter("m", "bend radius rho of the master's face", 0.0, 1e3, surface="cylinder"),
+    "master_mass": _Parameter("kg", "master mass", 0.0, 1e3, override="master_mass"),
+    "slave_mass": _Parameter("kg", "slave mass", 0.0, 1e3, override="slave_mass"),
+    "magnet_moment": _Parameter(
+        "A m2", "magnet moment (both magnets)", 0.0, 1e3, override="magnet_moment"
+    ),
+    "park_offset": _Parameter(
+        "m", "master ahead of the parked slave", 0.0, 10.0, False, surface="flat"
+    ),
+    "travel": _Parameter("m", "travel L along the ramp", 0.0, 10.0, False, surface="flat"),
+    "gamma": _Parameter("deg", "ramp angle gamma", -89.0, 89.0, False, surface="flat"),
+    "master_wheel_friction": _Parameter(
+        "1", "master wheel friction mu_0r", 0.0, 2.0, False, override="master_wheel_friction"
+    ),
+    "master_skid_friction": _Parameter(
+        "1", "master skid friction mu_1r", 0.0, 2.0, False, override="master_skid_friction"
+    ),
+    "slave_wheel_friction": _Parameter(
+        "1",
+        "slave wheel rolling resistance mu_0f",
+        0.0,
+        2.0,
+        False,
+        override="slave_wheel_friction",
+    ),
+    "slave_skid_friction": _Parameter(
+        "1", "slave skid friction mu_1f", 0.0, 2.0, False, override="slave_skid_friction"
+    ),
+}
+
+#: Quantities a sweep can report: (units, long name). The default is analysis.POINT_KEYS.
+QUANTITIES: dict[str, tuple[str, str]] = {
+    "traction_margin": ("1", "traction margin T_mu (Eq. 19)"),
+    "master_wheel_normal_N": ("N", "master wheel normal force R_perp0r"),
+    "master_skid_normal_N": ("N", "master skid normal force R_perp1r"),
+    "master_skid_friction_N": ("N", "master skid friction F_mu1r"),
+    "wheel_traction_N": ("N", "traction the driven wheel transmits R_mu0r"),
+    "wheel_torque_Nm": ("N m", "torque at the driven wheel"),
+    "slave_position": ("m or rad", "slave position s (flat, m) or alpha (cylinder, rad)"),
+    "slave_offset_m": ("m", "slave offset along its track from the aligned pose"),
+    "slave_angle_rad": ("rad", "slave misalignment angle alpha (cylinder)"),
+    "slave_x_m": ("m", "slave magnet centre x, master frame"),
+    "slave_y_m": ("m", "slave magnet centre y, master frame"),
+    "slave_wheel_normal_N": ("N", "slave wheel normal force F_perp0f"),
+    "slave_skid_normal_N": ("N", "slave skid normal force F_perp1f"),
+    "slave_wheel_friction_N": ("N", "slave wheel rolling resistance F_mu0f"),
+    "slave_skid_friction_N": ("N", "slave skid friction F_mu1f"),
+    "slave_virtual_force_N": ("N", "slave virtual force F_eps_f (the bumper force if parked)"),
+    "magnetic_force_x_N": ("N", "magnetic force on the master, x (master frame)"),
+    "magnetic_force_y_N": ("N", "magnetic force on the master, y (master frame)"),
+    "magnetic_torque_master_Nm": ("N m", "magnetic torque on the master"),
+    "iterations": ("1", "equilibrium solver iterations"),
+}
+
+_RESERVED = ("failures", "ok")
+
+
+def _suggest(name: str, known) -> str:
+    match = difflib.get_close_matches(name, list(known), n=1, cutoff=0.5)
+    return f" (did you mean {match[0]!r}?)" if match else ""
+
+
+def _check_value(name: str, value: float) -> None:
+    par = PARAMETERS[name]
+    if not math.isfinite(value):
+        raise SweepError(f"{name}: {value!r} is not a finite number")
+    below = value <= par.lo if par.lo_open else value < par.lo
+    if below or value > par.hi:
+        lo = "(" if par.lo_open else "["
+        raise SweepError(
+            f"{name} = {value:g} {par.units} is out of range {lo}{par.lo:g}, {par.hi:g}]"
+        )
+
+
+@dataclass(frozen=True)
+class _Spec:
+    """Everything a chunk needs (picklable: it travels to Dask workers)."""
+
+    robot: Robot
+    names: tuple[str, ...]
+    coords: tuple[NDArray[np.float64], ...]
+    fixed: tuple[tuple[str, float], ...]  # parameter values not swept, own units
+    surface: str
+    concave: bool
+    parking: bool
+    quantities: tuple[str, ...]
+    magnet_model: str
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(c) for c in self.coords)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape, dtype=np.int64))
+
+
+def _solve_chunk(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
+    """Solve the grid points ``start:stop`` (flat C-order indices) as 1-D arrays."""
+    index = np.unravel_index(np.arange(start, stop), spec.shape)
+    values: dict[str, Any] = dict(spec.fixed)
+    for axis, name in enumerate(spec.names):
+        values[name] = spec.coords[axis][index[axis]]
+
+    def si(name: str):
+        value = np.asarray(values[name], dtype=float)
+        return np.radians(value) if PARAMETERS[name].units == "deg" else value
+
+    overrides = {
+        PARAMETERS[n].override: si(n) for n in values if PARAMETERS[n].override is not None
+    }
+    params = make_params(spec.robot, spec.magnet_model, **overrides)
+    if spec.surface == "cylinder":
+        eq = solve_cylinder(params, si("t"), si("theta"), si("rho"), concave=spec.concave)
+    elif spec.parking:
+        eq = solve_parked(params, si("t"), si("theta"), si("park_offset"))
+    else:
+        eq = solve_flat(params, si("t"), si("theta"), si("travel"), si("gamma"))
+    n = stop - start
+    out = {q: np.broadcast_to(getattr(eq, q), (n,)) for q in spec.quantities}
+    out["failures"] = np.broadcast_to(eq.failures, (n,))
+    return out
+
+
+def _default_quantities(surface: str) -> list[str]:
+    keys = list(POINT_KEYS)
+    if surface != "cylinder":  # undefined on a flat sheet: it would be NaN everywhere
+        keys.remove("slave_angle_rad")
+    return keys
+
+
+def _prepare(robot, over, surface, quantities, fixed, magnet_model) -> _Spec:
+    if surface not in ("flat", "cylinder"):
+        raise SweepError(f"surface must be 'flat' or 'cylinder', got {surface!r}")
+    if magnet_model not in ("dipole", "finite"):
+        raise SweepError(f"magnet_model must be 'dipole' or 'finite', got {magnet_model!r}")
+    if not over:
+        raise SweepError("nothing to sweep: give at least one name in 'over'")
+    fixed = dict(fixed or {})
+    face = fixed.pop("face", robot.sheet.face)
+    if face not in ("concave", "convex"):
+        raise SweepError(f"face must be 'concave' or 'convex', got {face!r}")
+    for name in list(over) + list(fixed):
+        if name not in PARAMETERS:
+            raise SweepError(
+                f"unknown sweep parameter {name!r}{_suggest(name, PARAMETERS)}; "
+                f"known: {', '.join(PARAMETERS)}"
+            )
+    both = set(over) & set(fixed)
+    if both:
+        raise SweepError(f"{sorted(both)} given both in 'over' and in 'fixed'")
+    given = set(over) | set(fixed)
+    for name in sorted(given):
+        only = PARAMETERS[name].surface
+        if only is not None and only != surface:
+            raise SweepError(f"{name} applies to surface={only!r} sweeps only")
+    parking = "park_offset" in given
+    if parking and ({"travel", "gamma"} & given):
+        raise SweepError("park_offset (parking) cannot be combined with travel or gamma")
+
+    coords = []
+    for name, values in over.items():
+        arr = np.asarray(values, dtype=float)
+        if arr.ndim != 1 or arr.size < 1:
+            raise SweepError(f"{name}: expected a 1-D array of at least one value")
+        for v in arr:
+            _check_value(name, float(v))
+        if np.unique(arr).size != arr.size:
+            raise SweepError(f"{name}: coordinate values must be distinct")
+        coords.append(arr.copy())
+    for name, value in fixed.items():
+        try:
+            fixed[name] = float(value)
+        except (TypeError, ValueError):
+            raise SweepError(f"fixed {name}: {value!r} is not a number") from None
+        _check_value(name, fixed[name])
+
+    sheet = robot.sheet
+    defaults = {"t": sheet.park_thickness_m if parking else sheet.thickness_m, "theta": -90.0}
+    if surface == "cylinder":
+        defaults["rho"] = sheet.bend_radius_m
+    elif not parking:
+        defaults.update(travel=0.0, gamma=0.0)
+    for name, value in defaults.items():
+        if name not in given:
+            fixed[name] = float(value)
+    if surface == "cylinder" and face == "convex":
+        t = coords[list(over).index("t")] if "t" in over else np.array([fixed["t"]])
+        rho = coords[list(over).index("rho")] if "rho" in over else np.array([fixed["rho"]])
+        if t.max() >= rho.min():
+            raise SweepError("on a convex face the sheet must be thinner than rho everywhere")
+
+    if quantities is None:
+        quantities = _default_quantities(surface)
+    quantities = list(quantities)
+    for q in quantities:
+        if q in _RESERVED:
+            raise SweepError(f"{q!r} is always in the result; do not ask for it")
+        if q not in QUANTITIES:
+            raise SweepError(
+                f"unknown quantity {q!r}{_suggest(q, QUANTITIES)}; known: {', '.join(QUANTITIES)}"
+            )
+        if q == "slave_angle_rad" and surface != "cylinder":
+            raise SweepError("slave_angle_rad is defined on cylinder sweeps only")
+    if len(set(quantities)) != len(quantities):
+        raise SweepError("a quantity is asked for twice")
+    return _Spec(
+        robot=robot,
+        names=tuple(over),
+        coords=tuple(coords),
+        fixed=tuple(sorted(fixed.items())),
+        surface=surface,
+        concave=face == "concave",
+        parking=parking,
+        quantities=tuple(quantities),
+        magnet_model=magnet_model,
+    )
+
+
+def _progress_bar(total: int, enabled: bool):
+    """``(advance, stop)`` callables of a rich progress bar on stderr (no-ops if disabled)."""
+    if not enabled or total <= 1:
+        return (lambda: None), (lambda: None)
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    bar = Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    )
+    bar.start()
+    task = bar.add_task("sweep (chunks)", total=total)
+    return lambda: bar.advance(task), bar.stop
+
+
+def _run_local(spec: _Spec, bounds, outputs, progress: bool) -> None:
+    advance, stop_bar = _progress_bar(len(bounds), progress)
+    try:
+        for start, stop in bounds:
+            _store(outputs, start, stop, _solve_chunk(spec, start, stop))
+            advance()
+    finally:
+        stop_bar()
+
+
+def _run_dask(spec: _Spec, bounds, outputs, progress: bool, address: str) -> None:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError as err:  # pragma: no cover - dask is an optional extra
+        raise SweepError("dask sweeps need the 'dask' extra: pip install upsidedown[dask]") from err
+    cluster = None
+    if address == "local":
+        # threads in this process: the chunks are NumPy work that releases the GIL
+        cluster = LocalCluster(
+            n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+        )
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(address, timeout="10s")
+        except (OSError, TimeoutError) as err:
+            raise SweepError(f"cannot reach the Dask scheduler at {address}: {err}") from err
+    advance, stop_bar = _progress_bar(len(bounds), progress)
+    try:
+        [remote_spec] = client.scatter([spec], broadcast=True)
+        futures = {
+            client.submit(_solve_chunk, remote_spec, start, stop, pure=False): (start, stop)
+            for start, stop in bounds
+        }
+        for future in as_completed(futures):
+            start, stop = futures[future]
+            _store(outputs, start, stop, future.result())
+            future.release()
+            advance()
+    finally:
+        stop_bar()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _store(outputs: dict[str, np.ndarray], start: int, stop: int, chunk) -> None:
+    for key, value in chunk.items():
+        outputs[key][start:stop] = value
+
+
+def sweep(
+    robot: Robot,
+    over: Mapping[str, ArrayLike],
+    surface: Literal["flat", "cylinder"] = "flat",
+    quantities: list[str] | None = None,
+    fixed: Mapping[str, float] | None = None,
+    magnet_model: str = "dipole",
+    chunk_size: int = 200_000,
+    progress: bool = False,
+    dask: str | None = None,
+):
+    """Solve the outer product of the coordinates in ``over``; return an ``xarray.Dataset``.
+
+    Parameters
+    ----------
+    robot : Robot
+        The design; every input not swept or fixed takes its value.
+    over : dict name -> 1-D array
+        Swept inputs, in the units of :data:`PARAMETERS` (``t``, ``rho``, ``travel``,
+        ``park_offset`` in m; ``theta``, ``gamma`` in degrees; masses in kg;
+        ``magnet_moment`` in A·m² for both magnets; friction coefficients). The result's
+        dimensions are these names, in this order. ``park_offset`` (here or in ``fixed``)
+        selects parking: the slave held by the bumper, the master that far ahead.
+    surface : "flat" or "cylinder"
+    quantities : list of str, optional
+        Data variables from :data:`QUANTITIES` (default: ``analysis.POINT_KEYS``, without
+        ``slave_angle_rad`` on a flat sheet). ``failures`` and ``ok`` are always included.
+    fixed : dict name -> float, optional
+        Values for inputs not swept (units as in ``over``); also ``face``: "concave" or
+        "convex" on a cylinder. Defaults: the design's sheet thickness (its parking gap when
+        parking), ``theta = -90`` (floor), the design's ``rho``, no ramp.
+    magnet_model : "dipole" or "finite"
+    chunk_size : int
+        Points solved at once; memory use grows with it (about 2 kB a point in the solver).
+    progress : bool
+        A progress bar on stderr when there is more than one chunk.
+    dask : str, optional
+        ``"local"`` runs the chunks on a local Dask cluster (one worker, two threads);
+        ``"tcp://host:8786"`` submits them to that scheduler (its workers need upsidedown).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions = the ``over`` names; data variables = the quantities (float, SI),
+        ``failures`` (int32 :class:`~upsidedown.conditions.Failure` bits; attributes
+        ``flag_masks`` and ``flag_meanings``) and ``ok`` (no failure). A quantity is NaN only
+        where ``failures`` says why (no slave equilibrium; a lifted master wheel for the
+        traction margin).
+
+    Raises
+    ------
+    SweepError
+        Unknown names, values out of range, inputs that do not apply to the surface.
+    """
+    import xarray as xr
+
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
+        raise SweepError(f"chunk_size must be an integer, got {chunk_size!r}")
+    if chunk_size < 1:
+        raise SweepError(f"chunk_size must be at least 1, got {chunk_size}")
+    if dask is not None and dask != "local" and "://" not in dask:
+        raise SweepError(
+            f"dask must be 'local' or a scheduler address like tcp://host:8786, got {dask!r}"
+        )
+    spec = _prepare(robot, over, surface, quantities, fixed, magnet_model)
+    size = spec.size
+    bounds = [(a, min(a + chunk_size, size)) for a in range(0, size, chunk_size)]
+    outputs = {q: np.empty(size) for q in spec.quantities}
+    if "iterations" in outputs:
+        outputs["iterations"] = np.empty(size, dtype=np.int64)
+    outputs["failures"] = np.empty(size, dtype=np.int32)
+    if dask is None:
+        _run_local(spec, bounds, outputs, progress)
+    else:
+        _run_dask(spec, bounds, outputs, progress, dask)
+
+    dims = spec.names
+    shape = spec.shape
+    coords = {
+        name: (
+            name,
+            spec.coords[i],
+            {"units": PARAMETERS[name].units, "long_name": PARAMETERS[name].long_name},
+        )
+        for i, name in enumerate(dims)
+    }
+    data = {}
+    for q in spec.quantities:
+        units, long_name = QUANTITIES[q]
+        if q == "slave_position":
+            units = "rad" if surface == "cylinder" else "m"
+        data[q] = (dims, outputs[q].reshape(shape), {"units": units, "long_name": long_name})
+    flags = outputs["failures"].reshape(shape)
+    data["failures"] = (
+        dims,
+        flags,
+        {
+            "long_name": "failed operating conditions (bit flags)",
+            "flag_masks": [int(f) for f in Failure],
+            "flag_meanings": " ".join(f.name.lower() for f in Failure),
+        },
+    )
+    data["ok"] = (dims, flags == 0, {"long_name": "every operating condition holds"})
+    attrs: dict[str, Any] = {
+        "title": "upsidedown sweep",
+        "surface": surface,
+        "mode": "parking" if spec.parking else "driving",
+        "design": robot.name,
+        "magnet_model": magnet_model,
+        "design_json": robot.model_dump_json(),
+    }
+    if surface == "cylinder":
+        attrs["face"] = "concave" if spec.concave else "convex"
+    for name, value in spec.fixed:
+        attrs[f"fixed_{name}"] = value
+        attrs[f"fixed_{name}_units"] = PARAMETERS[name].units
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+# --------------------------------------------------------------------------- files
+
+
+def _netcdf_engine() -> str:
+    try:
+        import h5netcdf  # noqa: F401
+        import h5py  # noqa: F401  (h5netcdf's backend)
+    except ImportError:  # pragma: no cover - both are dependencies
+        return "scipy"
+    return "h5netcdf"
+
+
+def _csv_header(ds) -> str:
+    meta = {
+        "dims": list(ds.dims),
+        "attrs": ds.attrs,
+        "coords": {name: dict(ds[name].attrs) for name in ds.coords},
+        "variables": {name: dict(ds[name].attrs) for name in ds.data_vars},
+    }
+    text = json.dumps(meta, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o))
+    return f"# upsidedown sweep, long format: one row per grid point\n# meta: {text}\n"
+
+
+def save(ds, path: str | os.PathLike) -> Path:
+    """Write a sweep to NetCDF (``.nc``) or CSV (``.csv``, long format) by suffix, atomically.
+
+    The file appears only once it is complete (a temporary file beside it is renamed into
+    place); an error leaves an existing file as it was. Returns the path written.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".nc", ".csv"):
+        raise SweepError(f"{path}: unknown output type {path.suffix!r}; use .nc or .csv")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        if suffix == ".nc":
+            ds.to_netcdf(tmp, engine=_netcdf_engine())
+        else:
+            frame = ds.to_dataframe().reset_index()
+            with open(tmp, "w", newline="") as fh:
+                fh.write(_csv_header(ds))
+                frame.to_csv(fh, index=False, float_format="%.17g")
+        os.replace(tmp, path)
+    except BaseException:
+        with suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def load(path: str | os.PathLike):
+    """Read a sweep written by :func:`save` (NetCDF or CSV) back into an ``xarray.Dataset``."""
+    import pandas as pd
+    import xarray as xr
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".nc":
+        return xr.load_dataset(path, engine=_netcdf_engine())
+    if suffix != ".csv":
+        raise SweepError(f"{path}: unknown file type {path.suffix!r}; expected .nc or .csv")
+    meta = None
+    skip = 0
+    with open(path) as fh:
+        for line in fh:
+            if not line.startswith("#"):
+                break
+            skip += 1
+            if line.startswith("# meta: "):
+                meta = json.loads(line[len("# meta: ") :])
+    if meta is None:
+        raise SweepError(f"{path}: not a sweep CSV written by upsidedown (no metadata line)")
+    frame = pd.read_csv(path, skiprows=skip)
+    dims = meta["dims"]
+    order = {d: pd.unique(frame[d]) for d in dims}
+    ds = xr.Dataset.from_dataframe(frame.set_index(dims)).reindex(order)
+    ds = ds.transpose(*dims)
+    for name, attrs in meta["coords"].items():
+        ds[name].attrs.update(attrs)
+    for name, attrs in meta["variables"].items():
+        ds[name].attrs.update(attrs)
+    ds.attrs.update(meta["attrs"])
+    ds["failures"] = ds["failures"].astype(np.int32)
+    ds["ok"] = ds["ok"].astype(bool)
+    if "iterations" in ds:
+        ds["iterations"] = ds["iterations"].astype(np.int64)
+    return ds
