@@ -296,15 +296,32 @@ class Robot(_Frozen):
         return Robot.model_validate(data)
 
 
+#: The strongest permanent magnets (N55 NdFeB) have a remanent polarisation of about 1.48 T.
+MAX_POLARIZATION_T = 1.5
+
+
+def _dimension_volume_m3(magnet: Magnet) -> float | None:
+    """Volume from whatever dimensions are given (a 'dipole' may record its real size)."""
+    return _volume(magnet.__dict__)
+
+
 def magnet_half_length_m(magnet: Magnet, mu0: float = MU0) -> tuple[float, bool]:
     """Half the magnet's length along its axis (normal to the cart), m, and whether it is given.
 
-    A point dipole without ``length_m`` is given the size of an NdFeB cube of its moment
-    (``side = (moment mu0 / J)^(1/3)``, ``J = polarization_T`` or 1.3 T): real magnets of that
-    moment cannot be smaller, so a dipole closer to its surface than that cannot be built.
+    A magnet of moment ``m`` is at least as big as a cube of ``side = (m mu0 / J)^(1/3)``.
+    A point dipole without ``length_m`` is given that size (``J = polarization_T`` or NdFeB's
+    1.3 T); a magnet whose given dimensions cannot hold its moment even at the strongest
+    polarisation (:data:`MAX_POLARIZATION_T`) is given the cube at that polarisation, if
+    longer: the stated dimensions are then wrong, and it cannot be smaller than that.
     """
-    if magnet.length_m is not None:
+    volume = _dimension_volume_m3(magnet)
+    if magnet.length_m is not None and (
+        volume is None or magnet.moment_Am2 <= 1.05 * MAX_POLARIZATION_T * volume / mu0
+    ):
         return magnet.length_m / 2, True
+    if magnet.length_m is not None:
+        side = (magnet.moment_Am2 * mu0 / MAX_POLARIZATION_T) ** (1 / 3)
+        return max(magnet.length_m, side) / 2, False
     polarization = magnet.polarization_T or NDFEB_POLARIZATION_T
     side = (magnet.moment_Am2 * mu0 / polarization) ** (1 / 3)
     return side / 2, False
@@ -322,21 +339,6 @@ def magnet_clearance_m(robot: Robot, thickness_m: float | None = None) -> float:
     a_r, _ = magnet_half_length_m(robot.master.magnet, robot.mu0)
     a_f, _ = magnet_half_length_m(robot.slave.magnet, robot.mu0)
     return (robot.master.magnet.height_m - a_r) + t + (robot.slave.magnet.height_m - a_f)
-
-
-#: The strongest permanent magnets (N55 NdFeB) have a remanent polarisation of about 1.48 T.
-MAX_POLARIZATION_T = 1.5
-
-
-def _dimension_volume_m3(magnet: Magnet) -> float | None:
-    """Volume from whatever dimensions are given (a 'dipole' may record its real size)."""
-    if magnet.length_m is None:
-        return None
-    if magnet.diameter_m is not None and magnet.shape != "block":
-        return math.pi * magnet.diameter_m**2 / 4 * magnet.length_m
-    if magnet.width_m is not None and magnet.depth_m is not None:
-        return magnet.width_m * magnet.depth_m * magnet.length_m
-    return None
 
 
 #: Ranges outside which a valid value is unusual enough to mention (SI), by field.
@@ -390,7 +392,7 @@ def design_warnings(robot: Robot) -> list[tuple[str, str]]:
                 (
                     f"{name}.magnet.height_m",
                     f"a magnet of {cart.magnet.moment_Am2:g} A·m² is at least "
-                    f"{2 * half * 1e3:.1f} mm long (NdFeB), so its centre cannot be only "
+                    f"{2 * half * 1e3:.1f} mm long, so its centre cannot be only "
                     f"{cart.magnet.height_m * 1e3:g} mm above the cart's surface: it would "
                     "overlap the sheet; give magnet.length_m or raise height_m",
                 )

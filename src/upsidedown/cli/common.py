@@ -25,6 +25,8 @@ __all__ = [
     "parse_angle",
     "parse_number",
     "robot_from",
+    "check_sheet",
+    "magnet_check",
     "emit_json",
     "DesignOption",
     "JsonOption",
@@ -119,7 +121,12 @@ def parse_angle(text: str, what: str, lo: float = -360.0, hi: float = 360.0) -> 
     """Radians from degrees (``"90"``, ``"90deg"``) or radians (``"1.2rad"``)."""
     degrees = _split_unit(text, what, _ANGLE_UNITS, "deg")
     if not lo <= degrees <= hi:
-        raise UserError(f"{what}: {text!r} is out of range [{lo:g}, {hi:g}] degrees")
+        shown = (
+            f"{text!r}"
+            if re.fullmatch(rf"\s*{_NUMBER}\s*(deg|°)?\s*", str(text))
+            else (f"{text!r} = {degrees:.4g} degrees")
+        )
+        raise UserError(f"{what}: {shown} is out of range [{lo:g}, {hi:g}] degrees")
     return math.radians(degrees)
 
 
@@ -134,6 +141,57 @@ def robot_from(design: Path | None) -> Robot:
     for path, message in design_warnings(robot):
         typer.echo(f"warning: {design}: {path}: {message}", err=True)
     return robot
+
+
+def check_sheet(
+    robot: Robot,
+    thickness_m: float | None = None,
+    bend_radius_m: float | None = None,
+    face: str | None = None,
+    options: str = "--t/--rho/--face",
+) -> Robot:
+    """The design with the sheet the options describe, validated like a design file.
+
+    Catches what the physics would silently get wrong: carts that do not fit on the bend,
+    a convex face thinner than the sheet. The parking gap is widened to ``thickness_m`` if
+    needed (it is not what the options are about).
+    """
+    from pydantic import ValidationError
+
+    from ..io import _format_validation
+
+    changes: dict[str, object] = {}
+    if thickness_m is not None:
+        changes["sheet.thickness_m"] = thickness_m
+        changes["sheet.park_thickness_m"] = max(thickness_m, robot.sheet.park_thickness_m)
+    if bend_radius_m is not None:
+        changes["sheet.bend_radius_m"] = bend_radius_m
+    if face is not None:
+        changes["sheet.face"] = face
+    try:
+        return robot.replace(**changes)
+    except ValidationError as err:
+        text = _format_validation(err, options).replace(
+            ": invalid design", " do not fit the design"
+        )
+        raise UserError(text) from None
+
+
+def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
+    """Add the ``magnets_touch`` failure to a point's result dict when the magnets overlap."""
+    from ..conditions import EXPLANATIONS, Failure
+    from ..design import magnet_clearance_m
+
+    clearance = magnet_clearance_m(robot, thickness_m)
+    result["magnet_clearance_m"] = clearance
+    name = Failure.MAGNETS_TOUCH.name.lower()
+    if clearance <= 0 and name not in result.get("failures", []):
+        result["ok"] = False
+        result.setdefault("failures", []).append(name)
+        result.setdefault("explanations", []).append(
+            f"{EXPLANATIONS[Failure.MAGNETS_TOUCH]} (free gap {clearance * 1e3:.2f} mm)"
+        )
+    return result
 
 
 def emit_json(data: Any) -> None:
