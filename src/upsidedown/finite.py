@@ -94,6 +94,7 @@ __all__ = [
     "cache_dir",
     "DEFAULT_MESH",
     "DEFAULT_EPS",
+    "DEFAULT_TABLE",
 ]
 
 log = logging.getLogger(__name__)
@@ -472,10 +473,10 @@ class TableSpec:
     eps_m : float, m - Magpylib finite-difference step.
     """
 
-    n_psi: int = 73
+    n_psi: int = 61
     psi_max_rad: float = math.pi / 2
-    n_w: int = 25
-    n_delta: int = 13
+    n_w: int = 21
+    n_delta: int = 11
     delta_max_rad: float = math.radians(45.0)
     gap_min_m: float = 0.3e-3
     mesh_level: int = DEFAULT_MESH
@@ -507,6 +508,10 @@ class TableSpec:
     def delta(self) -> Array:
         return np.linspace(-self.delta_max_rad, self.delta_max_rad, self.n_delta)
 
+
+#: The table :func:`finite_model` builds unless told otherwise (module attribute: tests may
+#: swap in a coarser one).
+DEFAULT_TABLE = TableSpec()
 
 #: Exponent of the super-ellipse of the table's inner boundary (even: analytic in psi).
 _SUPER = 8
@@ -629,7 +634,7 @@ class ForceTable:
         directory: Path | None = None,
     ) -> ForceTable:
         """The table from memory, the disk cache, or computed (and then cached atomically)."""
-        spec = spec or TableSpec()
+        spec = DEFAULT_TABLE if spec is None else spec
         key = cls.key(master, slave, spec)
         geometry_m = master.with_moment(1.0), slave.with_moment(1.0)
         hit = _MEMORY.get(key)

@@ -733,6 +733,9 @@ def _assemble(
     flag(found & (bc(r0) > 0) & (bc(margin) <= 0), Failure.WHEEL_SLIP)
     if p.motor_torque_limit is not None:
         flag(found & (bc(torque) > p.motor_torque_limit), Failure.MOTOR_TORQUE)
+    touching = getattr(solver.magnets, "touching", None)  # finite magnets (upsidedown.finite)
+    if touching is not None:
+        flag(bc(touching(qx, qy, phi)), Failure.MAGNETS_TOUCH)
 
     nan_if_lost = lambda a: np.where(found, bc(a), np.nan)  # noqa: E731
     aligned = bc(tr.aligned)
