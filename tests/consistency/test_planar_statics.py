@@ -369,3 +369,31 @@ def test_batched_solve_equals_pointwise():
             one = solve_flat(PARAMS, float(t[i, 0]), float(theta[j]))
             assert eq.slave_position[i, j] == pytest.approx(one.slave_position[()], abs=1e-11)
             assert eq.traction_margin[i, j] == pytest.approx(one.traction_margin[()], rel=1e-9)
+
+
+# --------------------------------------------------------------------------- root finder
+
+
+def test_illinois_vectorised_on_known_roots():
+    from upsidedown.statics import illinois
+
+    target = np.array([2.0, 3.0, 10.0, 0.5])
+
+    def fun(x):
+        return target - x**3  # decreasing, like F_eps through a stable root
+
+    lo, hi = np.zeros(4), np.full(4, 3.0)
+    root, f_root, converged, iterations = illinois(fun, lo, hi, fun(lo), fun(hi), 1e-13)
+    np.testing.assert_allclose(root, np.cbrt(target), rtol=0, atol=1e-12)
+    assert np.all(converged) and np.all(np.abs(f_root) < 1e-10)
+    assert np.all(iterations < 60)  # superlinear, not bisection-slow
+
+
+def test_no_equilibrium_point_is_reported_not_hidden():
+    """A sheet too thick for the magnets on the floor: the slave falls off (named failure),
+    and the master's numbers are undefined rather than made up."""
+    eq = solve_flat(PARAMS, 0.06, -math.pi / 2)
+    lost = Failure.NO_SLAVE_EQUILIBRIUM | Failure.SLAVE_WHEEL_LIFTED | Failure.SLAVE_SKID_LIFTED
+    assert eq.failures[()] & lost and not eq.ok[()]
+    if eq.failures[()] & Failure.NO_SLAVE_EQUILIBRIUM:
+        assert np.isnan(eq.slave_offset_m[()]) and np.isnan(eq.traction_margin[()])
