@@ -258,13 +258,27 @@ def _netcdf_ready(ds):
             ds[name] = var.astype(np.int8)
         elif var.dtype == np.int64:
             ds[name] = var.astype(np.int32)
+
+    def clean(value):
+        if isinstance(value, bool):
+            return int(value)
+        if isinstance(value, (str, int, float, np.ndarray)):
+            return value
+        if isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) for v in value):
+            return np.asarray(value)
+        return str(value)
+
     for obj in [ds, *(ds[v] for v in ds.variables)]:
-        obj.attrs = {
-            k: (v if isinstance(v, (str, int, float)) and not isinstance(v, bool) else str(v))
-            for k, v in obj.attrs.items()
-            if v is not None
-        }
+        obj.attrs = {_RESERVED.get(k, k): clean(v) for k, v in obj.attrs.items() if v is not None}
     return ds
+
+
+#: scipy's NetCDF-3 writer keeps global attributes as its own attributes: these names would
+#: overwrite its state (a sweep's ``mode`` attribute breaks the file), so they are renamed.
+_RESERVED = {
+    name: f"{name}_attr"
+    for name in ("mode", "filename", "fp", "version_byte", "dimensions", "variables", "use_mmap")
+}
 
 
 def save_data(ds, base: Path) -> dict[str, Path]:
