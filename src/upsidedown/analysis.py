@@ -249,8 +249,8 @@ def break_free_thickness(
     """Smallest parking gap (m) at which the master breaks free of the parked slave.
 
     The root in ``t`` of the worst traction margin over the drive-away (Experiment 1).
-    Returns None when the master breaks free at every gap of the range (``t_range_m[0]``
-    already suffices it is reported as that value) or at none.
+    When the master already breaks free at ``t_range_m[0]`` that value is returned; None
+    when it breaks free at no gap of the range.
     """
     params = make_params(robot, magnet_model, **overrides)
     lo, hi = t_range_m

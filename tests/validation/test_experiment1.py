@@ -91,3 +91,10 @@ def test_more_wheel_friction_breaks_free_thinner():
     taped = break_free_thickness(ROBOT)
     untaped = break_free_thickness(ROBOT.replace(**{"master.wheel_friction": 0.9}))
     assert untaped < taped
+
+
+def test_t_min_is_the_thinnest_gap_that_works(points):
+    """Every thinner gap fails somewhere on the drive-away (the root is the smallest one)."""
+    mass, t_min = points[0]["master_mass_kg"], points[0]["t_min_m"]
+    for t in np.linspace(1e-4, 0.97 * t_min, 6):
+        assert worst_margin(t, mass) < 0
