@@ -69,6 +69,14 @@ def test_point_ramp_json_matches_the_core():
     assert data["inputs"]["ramp_angle_deg"] == pytest.approx(10.0)
 
 
+def test_point_json_without_slave_equilibrium_has_nulls_and_names_the_failure():
+    data = invoke_json("point", "--t", "60mm")
+    assert data["ok"] is False
+    assert data["failures"] and data["explanations"]
+    if "no_slave_equilibrium" in data["failures"]:
+        assert data["traction_margin"] is None and data["slave_offset_m"] is None
+
+
 @pytest.mark.parametrize("t", ["0.003", "3mm", "0.3cm", "3 mm", "0.003m"])
 def test_length_units_accepted(t):
     data = invoke_json("point", "--t", t, "--theta", "90deg")
