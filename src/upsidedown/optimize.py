@@ -1,0 +1,516 @@
+"""Design search: the design that maximises the worst traction margin along a route.
+
+The search is :func:`scipy.optimize.differential_evolution` over box ranges of
+:data:`upsidedown.route.DESIGN_VARIABLES`, with ``vectorized=True``: a whole population is one
+call of the batched route evaluator (:func:`upsidedown.route.evaluate_batch`).
+
+Objective (minimised), per design:
+
+* every operating condition holds along the route and every user limit is met:
+  ``-min T_mu`` over the route, in ``[-1, 0)``;
+* otherwise ``1 + violation``, where ``violation`` sums how far each condition is from holding
+  (normalised slacks: traction margin, normal forces over the cart's weight, ``1 - torque /
+  limit``, relative excess over a limit) plus the fraction of the route where the slave has no
+  equilibrium. Any infeasible design thus scores worse than any feasible one, and the penalty
+  still slopes towards feasibility, so the search can find its way in.
+
+A best score above 0 means that no sampled design satisfies every condition: the result is
+reported as infeasible with the closest design, never as an optimum. The winner is re-checked
+at full route resolution, and each varied parameter's feasible window around it is found by a
+1-D scan (others held at the optimum) refined by bisection.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+from .conditions import failure_names
+from .design import Robot
+from .route import (
+    DESIGN_VARIABLES,
+    SLACK_KEYS,
+    BatchResult,
+    Route,
+    RouteResult,
+    evaluate_batch,
+    evaluate_route,
+    nominal_value,
+)
+from .statics import OVERRIDES
+
+__all__ = [
+    "Limit",
+    "DERIVED_LIMITS",
+    "Window",
+    "DesignSearch",
+    "search_design",
+    "apply_values",
+    "score_batch",
+]
+
+#: Limits on derived quantities (besides the design variables themselves), SI.
+DERIVED_LIMITS = {
+    "total_mass": "master mass + slave mass, kg",
+    "motor_torque": "largest torque the motor gives at the wheel, N·m (sets the design's limit)",
+}
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A user limit ``name op value`` (SI; angles in radians): ``master_mass <= 0.5``."""
+
+    name: str
+    op: Literal["<=", ">=", "="]
+    value: float
+
+    def __post_init__(self) -> None:
+        if self.name not in DESIGN_VARIABLES and self.name not in DERIVED_LIMITS:
+            raise ValueError(f"unknown limit {self.name!r}")
+        if self.name == "motor_torque" and self.op != "=":
+            raise ValueError("motor_torque is set with '=' (the motor's torque at the wheel)")
+
+    def text(self) -> str:
+        return f"{self.name} {self.op} {self.value:g}"
+
+
+@dataclass(frozen=True)
+class Window:
+    """The feasible interval of one parameter around the optimum (others held there).
+
+    ``below``/``above`` say what ends it: the failures just outside, or ``"range"`` when the
+    search range ends first.
+    """
+
+    name: str
+    low: float
+    high: float
+    optimum: float
+    below: list[str]
+    above: list[str]
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class DesignSearch:
+    """Result of :func:`search_design`. Values are SI (angles in radians)."""
+
+    feasible: bool
+    values: dict[str, float]
+    margin: float | None  # worst traction margin over the route at ``values``
+    score: float
+    prototype_margin: float | None
+    prototype_ok: bool
+    route_result: RouteResult
+    binding: list[str]
+    windows: list[Window]
+    ranges: dict[str, tuple[float, float]]
+    limits: list[Limit]
+    evaluations: int
+    generations: int
+    message: str
+    robot: Robot | None = None
+    closest_failures: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {
+            "feasible": self.feasible,
+            "message": self.message,
+            "values": self.values,
+            "margin": self.margin,
+            "score": self.score,
+            "prototype_margin": self.prototype_margin,
+            "prototype_ok": self.prototype_ok,
+            "binding": self.binding,
+            "windows": [w.to_dict() for w in self.windows],
+            "ranges": {k: list(v) for k, v in self.ranges.items()},
+            "limits": [lim.text() for lim in self.limits],
+            "evaluations": self.evaluations,
+            "generations": self.generations,
+            "closest_failures": self.closest_failures,
+            "route": self.route_result.to_dict(),
+        }
+
+
+def apply_values(robot: Robot, values: dict[str, float]) -> Robot:
+    """A copy of ``robot`` with design-variable values (SI, radians); validated."""
+    changes: dict[str, object] = {}
+    for name, value in values.items():
+        var = DESIGN_VARIABLES[name]
+        paths = OVERRIDES.get(name, (var.path,))
+        for path in paths:
+            changes[path] = math.degrees(value) if path.endswith("_deg") else float(value)
+    return robot.replace(**changes)
+
+
+def _derived_violation(limits: list[Limit], values: dict[str, np.ndarray], robot: Robot, n: int):
+    """Relative excess over the derived limits (0 where met), shape (n,)."""
+    out = np.zeros(n)
+    for lim in limits:
+        if lim.name != "total_mass":
+            continue
+        m_r = values.get("master_mass", nominal_value(robot, "master_mass"))
+        m_f = values.get("slave_mass", nominal_value(robot, "slave_mass"))
+        total = np.broadcast_to(np.asarray(m_r) + np.asarray(m_f), (n,))
+        excess = (total - lim.value) if lim.op == "<=" else (lim.value - total)
+        if lim.op == "=":
+            excess = np.abs(total - lim.value) - 1e-9
+        out += np.maximum(excess, 0.0) / max(abs(lim.value), 1e-12)
+    return out
+
+
+def score_batch(batch: BatchResult, derived: np.ndarray | None = None) -> np.ndarray:
+    """The search objective of every design in ``batch`` (see the module docstring)."""
+    derived = np.zeros(batch.n) if derived is None else derived
+    violation = np.zeros(batch.n)
+    for key in SLACK_KEYS:
+        s = batch.slack[key]
+        violation += np.where(np.isfinite(s), np.maximum(-s, 0.0), 0.0)
+    violation += batch.lost + derived
+    # failures without a continuous slack (e.g. the solver did not converge)
+    violation += np.where(~batch.ok & (violation == 0), 0.1, 0.0)
+    feasible = batch.ok & (derived == 0)
+    margin = np.where(np.isfinite(batch.worst_margin), batch.worst_margin, -1.0)
+    return np.where(feasible, -margin, 1.0 + violation)
+
+
+def _bounds(
+    robot: Robot, ranges: dict[str, tuple[float, float]], limits: list[Limit]
+) -> tuple[dict[str, tuple[float, float]], list[str]]:
+    """Ranges narrowed by the limits on varied variables; reasons it is empty, if so."""
+    out = dict(ranges)
+    problems = []
+    for lim in limits:
+        if lim.name in DERIVED_LIMITS:
+            continue
+        if lim.name in out:
+            lo, hi = out[lim.name]
+            if lim.op == "<=":
+                hi = min(hi, lim.value)
+            elif lim.op == ">=":
+                lo = max(lo, lim.value)
+            else:
+                lo = hi = lim.value
+            if lo > hi:
+                problems.append(f"the limit {lim.text()} excludes the whole range of {lim.name}")
+            out[lim.name] = (lo, hi)
+        else:
+            v = nominal_value(robot, lim.name)
+            ok = {"<=": v <= lim.value, ">=": v >= lim.value, "=": math.isclose(v, lim.value)}
+            if not ok[lim.op]:
+                problems.append(f"the design's fixed {lim.name} = {v:g} violates {lim.text()}")
+    return out, problems
+
+
+def _limited_robot(robot: Robot, limits: list[Limit]) -> Robot:
+    for lim in limits:
+        if lim.name == "motor_torque":
+            robot = robot.model_copy(update={"motor_torque_limit_Nm": float(lim.value)})
+    return robot
+
+
+def search_design(
+    route: Route,
+    robot: Robot,
+    ranges: dict[str, tuple[float, float]],
+    limits: list[Limit] | tuple = (),
+    seed: int | None = None,
+    popsize: int = 12,
+    maxiter: int = 60,
+    resolution: float = 0.5,
+    tol: float = 1e-4,
+    window_points: int = 41,
+) -> DesignSearch:
+    """Find the design maximising the worst traction margin over ``route``.
+
+    Parameters
+    ----------
+    route, robot
+        The route and the base design (values not varied stay the design's).
+    ranges : dict name -> (low, high)
+        Search box of :data:`~upsidedown.route.DESIGN_VARIABLES` (SI, angles in radians).
+    limits : list of Limit
+        User limits: bounds on variables (narrow the box or check a fixed value),
+        ``total_mass``, ``motor_torque`` (N·m at the wheel; replaces the design's).
+    seed : int
+        Seed of the search (reproducible runs).
+    popsize, maxiter, tol
+        Differential-evolution settings (population = ``popsize * len(ranges)``).
+    resolution : float
+        Route sampling during the search (the winner is re-checked at 1).
+    window_points : int
+        Points of each 1-D feasibility scan.
+    """
+    limits = list(limits)
+    if not ranges:
+        raise ValueError("give at least one parameter to vary")
+    for name, (lo, hi) in ranges.items():
+        if name not in DESIGN_VARIABLES:
+            raise ValueError(f"unknown design variable {name!r}")
+        if not lo < hi:
+            raise ValueError(f"{name}: the range must have low < high, got {lo:g}:{hi:g}")
+    robot = _limited_robot(robot, limits)
+    bounds, problems = _bounds(robot, ranges, limits)
+    names = list(bounds)
+    proto_route = evaluate_route(route, robot, resolution=1.0, refine=False)
+    proto_margin = proto_route.worst_margin
+
+    if problems:
+        values = {k: 0.5 * (lo + hi) for k, (lo, hi) in ranges.items()}
+        result = evaluate_route(route, robot, **values)
+        return DesignSearch(
+            feasible=False,
+            values=values,
+            margin=result.worst_margin,
+            score=math.inf,
+            prototype_margin=proto_margin,
+            prototype_ok=proto_route.ok,
+            route_result=result,
+            binding=problems,
+            windows=[],
+            ranges=dict(ranges),
+            limits=limits,
+            evaluations=0,
+            generations=0,
+            message="no design in these ranges satisfies every condition: " + "; ".join(problems),
+            closest_failures=[],
+        )
+
+    fixed = [k for k in names if bounds[k][0] == bounds[k][1]]
+    free = [k for k in names if k not in fixed]
+    evaluations = 0
+
+    def batch_of(columns: dict[str, np.ndarray], res: float) -> tuple[BatchResult, np.ndarray]:
+        nonlocal evaluations
+        n = len(next(iter(columns.values())))
+        evaluations += n
+        batch = evaluate_batch(route, robot, columns, n=n, resolution=res)
+        return batch, _derived_violation(limits, columns, robot, n)
+
+    def columns_of(x: np.ndarray) -> dict[str, np.ndarray]:
+        x = np.atleast_2d(x)
+        cols = {k: x[i] for i, k in enumerate(free)}
+        for k in fixed:
+            cols[k] = np.full(x.shape[1], bounds[k][0])
+        return cols
+
+    def objective(x: np.ndarray) -> np.ndarray:
+        batch, derived = batch_of(columns_of(x), resolution)
+        return score_batch(batch, derived)
+
+    generations = 0
+    if free:
+        rng = np.random.default_rng(seed)
+        x0 = np.array([nominal_value(robot, k) for k in free])
+        lo = np.array([bounds[k][0] for k in free])
+        hi = np.array([bounds[k][1] for k in free])
+
+        def callback(intermediate_result):
+            nonlocal generations
+            generations += 1
+
+        de = differential_evolution(
+            objective,
+            bounds=list(zip(lo, hi, strict=True)),
+            popsize=popsize,
+            maxiter=maxiter,
+            tol=tol,
+            rng=rng,
+            polish=False,
+            init="sobol",
+            x0=np.clip(x0, lo, hi),
+            vectorized=True,
+            updating="deferred",
+            callback=callback,
+        )
+        best = {k: float(de.x[i]) for i, k in enumerate(free)}
+    else:
+        best = {}
+    best.update({k: bounds[k][0] for k in fixed})
+    batch, derived = batch_of({k: np.array([v]) for k, v in best.items()}, 1.0)
+    score = float(score_batch(batch, derived)[0])
+    result = evaluate_route(route, robot, **best)
+    feasible = bool(result.ok and derived[0] == 0)
+
+    try:
+        best_robot = apply_values(robot, best)
+    except ValueError:
+        best_robot = None
+
+    windows = _windows(best, bounds, free, batch_of, resolution, window_points) if feasible else []
+    binding = _binding(result, batch, best, bounds, free, windows) if feasible else []
+    if feasible:
+        message = (
+            f"optimum: worst traction margin {result.worst_margin:.3f} along the route "
+            f"(prototype: " + ("undefined" if proto_margin is None else f"{proto_margin:.3f}") + ")"
+        )
+        closest: list[str] = []
+    else:
+        closest = failure_names(int(batch.flags[0]))
+        if derived[0] > 0:
+            closest.append("user_limit")
+        shown = ", ".join(_format_value(k, v) for k, v in best.items())
+        why = result.verdict() if not result.ok else "it breaks a user limit (total_mass)"
+        message = (
+            f"no design in these ranges satisfies every condition; closest: {shown}, which {why}"
+        )
+    return DesignSearch(
+        feasible=feasible,
+        values=best,
+        margin=result.worst_margin,
+        score=score,
+        prototype_margin=proto_margin,
+        prototype_ok=proto_route.ok,
+        route_result=result,
+        binding=binding,
+        windows=windows,
+        ranges={k: tuple(v) for k, v in bounds.items()},
+        limits=limits,
+        evaluations=evaluations,
+        generations=generations,
+        message=message,
+        robot=best_robot,
+        closest_failures=closest,
+    )
+
+
+def _format_value(name: str, value: float) -> str:
+    var = DESIGN_VARIABLES[name]
+    if var.kind == "length":
+        return f"{name} = {value * 1e3:.3g} mm"
+    if var.kind == "angle":
+        return f"{name} = {math.degrees(value):.3g} deg"
+    return f"{name} = {value:.4g}" + (f" {var.unit}" if var.unit else "")
+
+
+def _windows(best, bounds, free, batch_of, resolution, points, bisections: int = 14):
+    """Feasible interval of each free variable around ``best``, others held at ``best``."""
+    if not free:
+        return []
+
+    def feasible_and_flags(cols):
+        batch, derived = batch_of(cols, resolution)
+        return batch.ok & (derived == 0), batch.flags
+
+    d = len(free)
+    grids = {k: np.linspace(*bounds[k], points) for k in free}
+    cols = {k: np.repeat(best[k], d * points) for k in best}
+    for i, k in enumerate(free):
+        cols[k] = cols[k].copy()
+        cols[k][i * points : (i + 1) * points] = grids[k]
+    ok, flags = feasible_and_flags(cols)
+    ok = ok.reshape(d, points)
+    flags = flags.reshape(d, points)
+    # bracket the edges of the feasible run holding the optimum
+    lo_in, lo_out, hi_in, hi_out = {}, {}, {}, {}
+    for i, k in enumerate(free):
+        g = grids[k]
+        j = int(np.argmin(np.abs(g - best[k])))
+        if not ok[i, j]:  # the optimum sits between grid points of a narrow window
+            lo_in[k] = hi_in[k] = best[k]
+            below, above = g[g < best[k]], g[g > best[k]]
+            lo_out[k] = below[-1] if below.size else None
+            hi_out[k] = above[0] if above.size else None
+            continue
+        a = j
+        while a > 0 and ok[i, a - 1]:
+            a -= 1
+        b = j
+        while b < points - 1 and ok[i, b + 1]:
+            b += 1
+        lo_in[k], lo_out[k] = g[a], (g[a - 1] if a > 0 else None)
+        hi_in[k], hi_out[k] = g[b], (g[b + 1] if b < points - 1 else None)
+    # vectorised bisection of every open edge at once
+    edges = [(k, side) for k in free for side in ("lo", "hi")]
+    state = {(k, "lo"): [lo_in[k], lo_out[k]] for k in free} | {
+        (k, "hi"): [hi_in[k], hi_out[k]] for k in free
+    }
+    open_edges = [e for e in edges if state[e][1] is not None]
+    reason: dict[tuple[str, str], list[str]] = {e: ["range"] for e in edges}
+    for _ in range(bisections):
+        if not open_edges:
+            break
+        m = len(open_edges)
+        cols = {k: np.repeat(best[k], m) for k in best}
+        for r, (k, side) in enumerate(open_edges):
+            cols[k] = cols[k].copy()
+            cols[k][r] = 0.5 * (state[(k, side)][0] + state[(k, side)][1])
+        ok_m, flags_m = feasible_and_flags(cols)
+        for r, e in enumerate(open_edges):
+            mid = cols[e[0]][r]
+            if ok_m[r]:
+                state[e][0] = mid
+            else:
+                state[e][1] = mid
+                reason[e] = failure_names(int(flags_m[r])) or ["user_limit"]
+    for e in open_edges:
+        if reason[e] == ["range"]:  # never bisected onto a failure: use the grid's
+            k, side = e
+            i = free.index(k)
+            g = grids[k]
+            j = int(np.argmin(np.abs(g - state[e][1])))
+            reason[e] = failure_names(int(flags[i, j])) or ["user_limit"]
+    return [
+        Window(
+            name=k,
+            low=float(state[(k, "lo")][0]),
+            high=float(state[(k, "hi")][0]),
+            optimum=float(best[k]),
+            below=reason[(k, "lo")],
+            above=reason[(k, "hi")],
+        )
+        for k in free
+    ]
+
+
+def _binding(result: RouteResult, batch, best, bounds, free, windows) -> list[str]:
+    """What limits the optimum: the weakest point(s), bounds hit, tight conditions."""
+    out = []
+    worst = result.worst_margin
+    w = result.weakest_segment
+    out.append(
+        f"traction margin {worst:.3f} at its weakest point: segment {w.index} ({w.name}), "
+        f"{w.weakest}"
+    )
+    for seg in result.segments:
+        if seg is w or seg.worst_margin is None:
+            continue
+        if seg.worst_margin - worst < 0.02:
+            out.append(
+                f"traction margin nearly as low ({seg.worst_margin:.3f}) in segment "
+                f"{seg.index} ({seg.name}), {seg.weakest}: the optimum trades the two off"
+            )
+    for k in free:
+        lo, hi = bounds[k]
+        span = hi - lo
+        if best[k] - lo <= 1e-3 * span:
+            out.append(f"{k} at the lower end of its range ({_format_value(k, lo)})")
+        elif hi - best[k] <= 1e-3 * span:
+            out.append(f"{k} at the upper end of its range ({_format_value(k, hi)})")
+    names = {
+        "master_wheel_normal": "master wheel normal force",
+        "master_skid_normal": "master skid normal force",
+        "slave_wheel_normal": "slave wheel normal force",
+        "slave_skid_normal": "slave skid normal force",
+        "motor_torque": "motor torque",
+    }
+    for key, label in names.items():
+        s = float(batch.slack[key][0])
+        if math.isfinite(s) and s < 0.05:
+            what = "of the limit left" if key == "motor_torque" else "of the cart's weight"
+            out.append(f"{label} nearly binding: {s:.1%} {what} at its lowest")
+    for win in windows:
+        span = bounds[win.name][1] - bounds[win.name][0]
+        for edge, why in ((win.low, win.below), (win.high, win.above)):
+            if why != ["range"] and abs(edge - win.optimum) <= 0.02 * span:
+                out.append(
+                    f"{win.name} sits at the edge of its feasible window "
+                    f"({_format_value(win.name, edge)}, beyond: {', '.join(why)})"
+                )
+    return out
