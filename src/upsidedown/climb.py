@@ -95,6 +95,8 @@ class ClimbProfile:
         converged; 0 when the robot reaches the top or fails at the first grid angle).
     converged : bool array (B) — the bisection narrowed the bracket to ``xtol_rad``.
     iterations : int array (B) — bisection steps taken.
+    at_slip : Equilibrium, arrays (B) — the statics solved at ``theta_slip_rad`` (at the
+        top of the grid where the robot reaches it).
     """
 
     face: str
@@ -107,6 +109,7 @@ class ClimbProfile:
     slip_bracket_rad: Array
     converged: NDArray[np.bool_]
     iterations: NDArray[np.int64]
+    at_slip: Equilibrium
 
     @property
     def reaches_top(self) -> NDArray[np.bool_]:
@@ -130,15 +133,17 @@ class ClimbProfile:
 
     def profile_dicts(self, index: tuple[int, ...] = ()) -> list[dict]:
         """One configuration's profile as JSON-ready rows (NaN -> None), with ``theta_deg``."""
-        rows = []
-        eq = self.equilibrium
-        for k, theta in enumerate(self.theta_rad):
-            at = (*index, k)
-            row = {"theta_deg": math.degrees(float(theta))}
-            row.update({key: _scalar(getattr(eq, key)[at]) for key in PROFILE_KEYS})
-            row["failures"] = failure_names(int(eq.failures[at]))
-            rows.append(row)
-        return rows
+        return [
+            self._row(self.equilibrium, (*index, k), theta)
+            for k, theta in enumerate(self.theta_rad)
+        ]
+
+    def _row(self, eq: Equilibrium, at: tuple[int, ...], theta: float | None = None) -> dict:
+        theta = self.theta_slip_rad[at] if theta is None else theta
+        row = {"theta_deg": math.degrees(float(theta))}
+        row.update({key: _scalar(getattr(eq, key)[at]) for key in PROFILE_KEYS})
+        row["failures"] = failure_names(int(eq.failures[at]))
+        return row
 
     def to_dict(self, index: tuple[int, ...] = ()) -> dict:
         """One configuration: inputs, slip angle and failing condition, and the profile."""
@@ -153,6 +158,7 @@ class ClimbProfile:
             "failures": names,
             "explanations": explain(int(self.slip_failures[index])),
             "worst_margin": _scalar(self.worst_margin[index]),
+            "at_slip": None if self.reaches_top[index] else self._row(self.at_slip, index),
             "profile": self.profile_dicts(index),
         }
 
@@ -259,17 +265,25 @@ def climb_profile(
         iterations = iterations + todo
     width = hi - lo
     converged = ~active | (width <= xtol_rad)
+    theta_slip = np.where(fails, hi, np.nan)
+    at_slip = solve_cylinder(
+        params, t_x, np.where(fails, hi, theta[-1])[..., None], rho_x, concave=concave
+    )
+    at_slip = Equilibrium(
+        **{k: np.broadcast_to(v, batch + (1,))[..., 0] for k, v in at_slip.as_dict().items()}
+    )
     return ClimbProfile(
         face=face,
         rho_m=np.array(rho_b),
         thickness_m=np.array(t_b),
         theta_rad=theta,
         equilibrium=eq,
-        theta_slip_rad=np.where(fails, hi, np.nan),
+        theta_slip_rad=theta_slip,
         slip_failures=np.where(fails, flags_hi, 0).astype(np.int64),
         slip_bracket_rad=np.where(fails, width, 0.0),
         converged=np.asarray(converged),
         iterations=iterations,
+        at_slip=at_slip,
     )
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import math
 
-import numpy as np
 import pytest
 
 from upsidedown.cli import main
@@ -38,6 +37,8 @@ def test_climb_json_keys_and_values(capsys):
     expected = climb_profile(ROBOT, rho=0.3, t=0.003).theta_slip_deg()
     assert data["theta_slip_deg"] == pytest.approx(expected, abs=1e-9)
     assert len(data["profile"]) == 181
+    assert data["at_slip"]["theta_deg"] == pytest.approx(expected, abs=1e-9)
+    assert data["at_slip"]["traction_margin"] == pytest.approx(0.0, abs=1e-6)
     first, last = data["profile"][0], data["profile"][-1]
     assert first["theta_deg"] == pytest.approx(-90.0) and last["theta_deg"] == pytest.approx(90.0)
     assert {"traction_margin", "master_wheel_normal_N", "master_skid_normal_N"} <= set(first)
@@ -68,6 +69,7 @@ def test_climb_table_for_people(capsys):
     expected = climb_profile(ROBOT).theta_slip_deg()
     assert f"fails at theta = {expected:+.2f} deg" in out
     assert "wheel_slip" in out
+    assert f"{expected:+.2f}" in out and "slips here" in out
     for theta in ("-90.0", "-60.0", "+0.0", "+90.0"):
         assert theta in out
 
@@ -122,14 +124,17 @@ def test_point_on_a_cylinder_reports_the_slave_angle(capsys):
     assert data["inputs"]["face"] == "concave"
 
 
-def test_run_summarises_the_bend(capsys, tmp_path):
-    data = _json(capsys, "run", "--out", str(tmp_path / "report"))
+def test_run_summarises_the_bend():
+    """What ``upsidedown run`` writes to summary.json (the command itself also builds the
+    figures of the report, which is slow and tested with it)."""
+    from upsidedown.cli.basic import run_analyses
+
+    data = run_analyses(ROBOT, "dipole")
     bend = [v for v in data["phases"] if v["phase"] == "bend"]
     assert len(bend) == 1
     assert bend[0]["works"] is False and bend[0]["failures"] == ["wheel_slip"]
     slip = climb_profile(ROBOT).theta_slip_deg()
     assert f"{slip:+.2f} deg" in bend[0]["where"]
-    assert len(data["experiment_slip"]["points"]) == 16
-    assert np.isclose(data["experiment_slip"]["rho_m"], 0.3)
-    summary = json.loads((tmp_path / "report" / "summary.json").read_text())
-    assert "experiment_slip" in summary
+    assert bend[0]["worst_margin"] == pytest.approx(float(climb_profile(ROBOT).worst_margin))
+    assert data["experiment_slip"]["rho_m"] == 0.3
+    assert data["experiment_slip"]["points"] == experiment_slip(ROBOT)

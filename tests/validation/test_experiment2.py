@@ -87,6 +87,9 @@ def test_slip_angle_resolution_and_diagnostics():
     assert climb.converged
     assert 0 < climb.slip_bracket_rad <= 1e-7
     assert climb.iterations > 0
+    # the statics at the slip angle: the margin has just reached zero there
+    assert abs(float(climb.at_slip.traction_margin)) < 1e-6
+    assert climb.at_slip.failures & Failure.WHEEL_SLIP
     # the grid agrees: the last grid angle before theta_slip works, the next one fails
     k = np.searchsorted(climb.theta_rad, climb.theta_slip_rad)
     assert climb.equilibrium.failures[k - 1] == 0

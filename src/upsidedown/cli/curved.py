@@ -51,14 +51,23 @@ def _print_climb(result: dict, step_deg: float) -> None:
     slip = result["theta_slip_deg"]
     last_shown = -math.inf
     profile = result["profile"]
+    rows = []
     for k, row in enumerate(profile):
         theta = row["theta_deg"]
         is_edge = k in (0, len(profile) - 1)
         if not is_edge and theta < last_shown + step_deg - 1e-9:
             continue
         last_shown = theta
+        rows.append((theta, 1, row))
+    if result["at_slip"] is not None:
+        rows.append((slip, 0, result["at_slip"]))  # before a grid row at the same angle
+    for theta, order, row in sorted(rows, key=lambda r: r[:2]):
+        if order == 0:
+            status = "[bold red]slips here[/]"
+        else:
+            status = "[green]ok[/]" if not row["failures"] else "[red]FAIL[/]"
         table.add_row(
-            f"{theta:+.1f}",
+            f"{theta:+.2f}" if order == 0 else f"{theta:+.1f}",
             _fmt(row["traction_margin"]),
             *(
                 _fmt(row[key], digits=".2f")
@@ -71,7 +80,7 @@ def _print_climb(result: dict, step_deg: float) -> None:
                 )
             ),
             _fmt(row["slave_angle_rad"], 180 / math.pi, "+.3f"),
-            "[green]ok[/]" if not row["failures"] else "[red]FAIL[/]",
+            status,
         )
     out = console()
     out.print(table)
