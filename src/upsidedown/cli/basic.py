@@ -212,36 +212,36 @@ def run(
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
     force: bool = typer.Option(False, "--force", help="replace a non-empty output folder"),
+    points: int = typer.Option(
+        None, "--points", help="grid points per axis of the report's figures (default: full)"
+    ),
 ) -> None:
     """The main job: analyse the design over every phase and write the report
     (index.html with the design, verdicts, every figure of the paper and the data files).
 
     The report is built in a temporary folder and moved into place when complete, so an
     interrupted run leaves nothing half-written.
-    points: int = typer.Option(
-        None, "--points", help="grid points per axis of the report's figures (default: full)"
-    ),
     """
     from ..io import FolderExistsError, atomic_folder, check_output_folder
 
     robot = robot_from(design)
     magnet_model = _magnet_model(magnet_model)
+    if points is not None and points < 6:
+        raise UserError(f"--points: must be at least 6, got {points}")
     try:
         check_output_folder(out, force)
         with atomic_folder(out, force) as tmp:
             data = run_analyses(robot, magnet_model)
             write_json({"design": robot, **data}, tmp / "summary.json")
-    if points is not None and points < 6:
-        raise UserError(f"--points: must be at least 6, got {points}")
             _write_phase_csv(data["phases"], tmp / "phases.csv")
+            from ..report import build_report
+
+            build_report(robot, tmp, magnet_model, analyses=data, points=points)
     except FolderExistsError as err:
         raise UserError(str(err)) from None
     except OSError as err:
         raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
     if json_out:
-            from ..report import build_report
-
-            build_report(robot, tmp, magnet_model, analyses=data, points=points)
         emit_json(data)
         return
     from .. import analysis as _a  # noqa: F401
