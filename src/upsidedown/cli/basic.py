@@ -15,8 +15,10 @@ from .common import (
     JsonOption,
     MagnetModelOption,
     UserError,
+    check_sheet,
     console,
     emit_json,
+    magnet_check,
     parse_angle,
     parse_length,
     robot_from,
@@ -125,6 +127,8 @@ def point(
     if offset is not None and (gamma_rad != 0 or travel_m != 0):
         raise UserError("--park-offset (parking) cannot be combined with --gamma/--travel")
     rho_m = None if rho is None else parse_length(rho, "--rho")
+    if surface == "cylinder":
+        check_sheet(robot, thickness, rho_m, face)
     try:
         result = analysis.operating_point(
             robot,
@@ -140,6 +144,7 @@ def point(
         ).to_dict()
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
+    magnet_check(result, robot, thickness)
     if json_out:
         emit_json(result)
     else:
