@@ -117,9 +117,14 @@ def test_contacts_flat_sheet():
     wheel_radius=st.floats(0.002, 0.015),
     radius=st.floats(0.1, 2.0),
     concave=st.booleans(),
+    wheel_in_front=st.booleans(),
 )
-def test_contacts_on_the_circle(wheel_x, skid_x, height, wheel_radius, radius, concave):
+def test_contacts_on_the_circle(
+    wheel_x, skid_x, height, wheel_radius, radius, concave, wheel_in_front
+):
     """Skid on the circle, wheel contact on it and on the axle's radius, normals radial."""
+    if wheel_in_front:
+        wheel_x, skid_x = -wheel_x, -skid_x
     c = cart_contacts(wheel_x, skid_x, height, wheel_radius, radius, concave=concave)
     ox, oy = c.axis
     sign = 1.0 if concave else -1.0
