@@ -124,8 +124,28 @@ QUANTITIES: dict[str, tuple[str, str]] = {
 _RESERVED = ("failures", "ok")
 
 
+#: Words people type for the sweep's names, for "did you mean" hints.
+_ALIASES = {
+    "thickness": "t",
+    "sheet_thickness": "t",
+    "radius": "rho",
+    "bend_radius": "rho",
+    "angle": "theta",
+    "gravity_angle": "theta",
+    "ramp_angle": "gamma",
+    "L": "travel",
+    "offset": "park_offset",
+    "moment": "magnet_moment",
+    "mass": "master_mass",
+}
+
+
 def _suggest(name: str, known) -> str:
-    match = difflib.get_close_matches(name, list(known), n=1, cutoff=0.5)
+    """`` (did you mean 'x'?)`` for a mistyped name, or an empty string."""
+    known = list(known)
+    if _ALIASES.get(name) in known:
+        return f" (did you mean {_ALIASES[name]!r}?)"
+    match = difflib.get_close_matches(name, known, n=1, cutoff=0.5)
     return f" (did you mean {match[0]!r}?)" if match else ""
 
 

@@ -35,10 +35,11 @@ def _known_names() -> list[str]:
 
 
 def _check_name(name: str, option: str) -> str:
+    from ..sweep import _suggest
+
     known = _known_names()
     if name not in known:
-        match = difflib.get_close_matches(name, known, n=1, cutoff=0.5)
-        hint = f" (did you mean {match[0]!r}?)" if match else ""
+        hint = _suggest(name, known)
         raise UserError(f"{option}: unknown parameter {name!r}{hint}; known: {', '.join(known)}")
     return name
 
@@ -89,10 +90,10 @@ def parse_fixed(text: str) -> tuple[str, float]:
 
 def _check_writable(out: Path) -> None:
     """Fail before a long sweep rather than after it."""
-    if out.suffix.lower() not in (".nc", ".csv"):
-        raise UserError(f"--out {out}: unknown output type {out.suffix!r}; use .nc or .csv")
     if out.is_dir():
         raise UserError(f"--out {out}: is a folder; give a file name ending in .nc or .csv")
+    if out.suffix.lower() not in (".nc", ".csv"):
+        raise UserError(f"--out {out}: unknown output type {out.suffix!r}; use .nc or .csv")
     parent = out.parent if str(out.parent) else Path(".")
     try:
         parent.mkdir(parents=True, exist_ok=True)
