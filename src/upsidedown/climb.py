@@ -31,7 +31,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import MagnetModelName, PhaseVerdict, _scalar, make_params
+from .analysis import MagnetModelName, PhaseVerdict, make_params
 from .conditions import explain, failure_names
 from .design import Robot
 from .statics import Equilibrium, solve_cylinder
@@ -53,6 +53,13 @@ Face = Literal["concave", "convex"]
 
 #: Grid angles from floor to ceiling used unless the caller gives its own (1 degree apart).
 DEFAULT_POINTS = 181
+
+
+def _scalar(value) -> float | None:
+    """A finite float, or None for NaN/inf (JSON has no NaN)."""
+    value = float(np.asarray(value))
+    return value if math.isfinite(value) else None
+
 
 #: Experiment 2 (Section 5.2): bend radius, master masses and sheet thicknesses.
 EXPERIMENT2_RHO_M = 0.3
