@@ -138,3 +138,18 @@ def test_run_summarises_the_bend():
     assert bend[0]["worst_margin"] == pytest.approx(float(climb_profile(ROBOT).worst_margin))
     assert data["experiment_slip"]["rho_m"] == 0.3
     assert data["experiment_slip"]["points"] == experiment_slip(ROBOT)
+
+
+def test_climb_with_a_design_file(capsys, tmp_path):
+    """A design file with a 0.4 kg master slips where Experiment 2's 0.4 kg point does."""
+    path = tmp_path / "heavy.toml"
+    assert main(["init", str(path)]) == 0
+    text = path.read_text()
+    assert text.count("mass_kg = 0.2 ") == 1
+    path.write_text(text.replace("mass_kg = 0.2 ", "mass_kg = 0.4 "))
+    capsys.readouterr()
+    data = _json(capsys, "climb", "--design", str(path), "--t", "3mm")
+    point = next(
+        p for p in experiment_slip(ROBOT) if p["master_mass_kg"] == 0.4 and p["t_m"] == 0.003
+    )
+    assert data["theta_slip_deg"] == pytest.approx(point["theta_slip_deg"], abs=1e-5)
