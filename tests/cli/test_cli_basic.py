@@ -123,7 +123,7 @@ def test_point_uses_the_design_file(tmp_path):
 
 def test_run_writes_its_data(tmp_path):
     out = tmp_path / "report"
-    result = runner.invoke(app, ["run", "--out", str(out)])
+    result = runner.invoke(app, ["run", "--out", str(out), "--points", "6"])
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())
     assert summary["design"]["name"] == "prototype"
