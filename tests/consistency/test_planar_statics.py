@@ -397,3 +397,57 @@ def test_no_equilibrium_point_is_reported_not_hidden():
     assert eq.failures[()] & lost and not eq.ok[()]
     if eq.failures[()] & Failure.NO_SLAVE_EQUILIBRIUM:
         assert np.isnan(eq.slave_offset_m[()]) and np.isnan(eq.traction_margin[()])
+
+
+# --------------------------------------------------------------------------- failure flags
+
+
+def test_flags_agree_with_the_numbers_over_a_sweep():
+    """Eq. 20 and the slave's contact, flag by flag, on a grid of sheets and inclinations."""
+    t = np.linspace(0.001, 0.03, 12)[:, None]
+    theta = np.radians(np.linspace(-90.0, 90.0, 13))
+    eq = solve_flat(PARAMS, t, theta)
+    flags = eq.failures
+    found = ~(flags & Failure.NO_SLAVE_EQUILIBRIUM).astype(bool)
+    assert found.any() and (~found).any()  # the sweep covers both
+
+    def has(flag):
+        return (flags & flag).astype(bool)
+
+    with np.errstate(invalid="ignore"):
+        np.testing.assert_array_equal(
+            has(Failure.MASTER_WHEEL_LIFTED), found & (eq.master_wheel_normal_N <= 0)
+        )
+        np.testing.assert_array_equal(
+            has(Failure.MASTER_SKID_LIFTED), found & (eq.master_skid_normal_N <= 0)
+        )
+        np.testing.assert_array_equal(
+            has(Failure.SLAVE_WHEEL_LIFTED), found & (eq.slave_wheel_normal_N <= 0)
+        )
+        np.testing.assert_array_equal(
+            has(Failure.SLAVE_SKID_LIFTED), found & (eq.slave_skid_normal_N <= 0)
+        )
+        slip = found & (eq.master_wheel_normal_N > 0) & (eq.traction_margin <= 0)
+        np.testing.assert_array_equal(has(Failure.WHEEL_SLIP), slip)
+    assert has(Failure.WHEEL_SLIP).any()
+    np.testing.assert_array_equal(eq.ok, flags == 0)
+    # where every condition holds the margin is positive and both carts are pressed
+    good = eq.ok
+    assert np.all(eq.traction_margin[good] > 0)
+    assert np.all(eq.slave_wheel_normal_N[good] > 0) and np.all(eq.master_skid_normal_N[good] > 0)
+
+
+def test_lifted_skid_and_motor_torque_are_flagged():
+    import dataclasses
+
+    # centre of mass behind the driven wheel, magnet negligible: the master tips back
+    tipping = Params.from_robot(ROBOT, magnet_moment=1e-6, master_com_x=-0.06)
+    eq = solve_parked(tipping, 0.003, -math.pi / 2, 0.0)
+    assert eq.master_skid_normal_N[()] < 0
+    assert eq.failures[()] & Failure.MASTER_SKID_LIFTED
+    # a motor too weak for the wall
+    weak_motor = dataclasses.replace(PARAMS, motor_torque_limit=0.01)
+    eq = solve_flat(weak_motor, 0.003, 0.0)
+    assert eq.wheel_torque_Nm[()] == pytest.approx(abs(eq.wheel_traction_N[()]) * M.wheel_radius_m)
+    assert eq.wheel_torque_Nm[()] > 0.01 and eq.failures[()] & Failure.MOTOR_TORQUE
+    assert not solve_flat(PARAMS, 0.003, 0.0).failures[()] & Failure.MOTOR_TORQUE
