@@ -1,3 +1,391 @@
-"""Commands: route, design, robust (issue 8)."""
+"""Commands: route, design, robust (issue 8). No physics here: parsing, tables and files.
+
+* ``upsidedown route [ROUTE]`` evaluates a design along a route (default: the paper's Figure 2
+  track) and writes the margin plot, the profile CSV and a JSON summary to ``--out``.
+* ``upsidedown design [ROUTE] --vary NAME=LO:HI ... [--limit ...]`` searches the design that
+  maximises the worst traction margin along the route (exit 1 when no design is feasible).
+* ``upsidedown robust [ROUTE] --tol NAME=AMOUNT[%] ...`` Monte Carlo over tolerances.
+"""
 
 from __future__ import annotations
+
+import difflib
+import math
+import re
+from pathlib import Path
+
+import typer
+
+from ..route import (
+    DESIGN_VARIABLES,
+    RouteError,
+    RouteResult,
+    builtin_route,
+    evaluate_route,
+    load_route,
+    plot_route,
+    route_report_section,
+    write_profile_csv,
+)
+from . import app
+from .common import (
+    DesignOption,
+    JsonOption,
+    UserError,
+    console,
+    emit_json,
+    parse_angle,
+    parse_length,
+    parse_number,
+    robot_from,
+)
+
+__all__ = [
+    "load_route_arg",
+    "parse_vary",
+    "parse_limit",
+    "parse_tolerance",
+    "write_route_outputs",
+    "route_for_run",
+]
+
+RouteArgument = typer.Argument(
+    None, help="TOML route file (default: the built-in Figure 2 track)", dir_okay=False
+)
+
+ROUTE_FILES = {"plot": "route.png", "profile": "route_profile.csv", "summary": "route.json"}
+
+
+def load_route_arg(path: Path | None):
+    """The route in ``path`` or the built-in one; RouteError -> UserError (exit 2)."""
+    try:
+        return builtin_route() if path is None else load_route(path)
+    except RouteError as err:
+        raise UserError(str(err)) from None
+
+
+def _evaluate(route, robot, **kwargs) -> RouteResult:
+    try:
+        return evaluate_route(route, robot, **kwargs)
+    except RouteError as err:
+        raise UserError(str(err)) from None
+
+
+def _variable(name: str, what: str, extra: tuple[str, ...] = ()):
+    known = list(DESIGN_VARIABLES) + list(extra)
+    if name not in known:
+        hint = difflib.get_close_matches(name, known, n=1)
+        more = f" (did you mean {hint[0]!r}?)" if hint else ""
+        raise UserError(f"{what}: unknown parameter {name!r}{more}; known: {', '.join(known)}")
+    return DESIGN_VARIABLES.get(name)
+
+
+def _value(name: str, text: str, what: str, kind: str | None) -> float:
+    if kind == "length":
+        return parse_length(text, what, allow_zero=True)
+    if kind == "angle":
+        return parse_angle(text, what, -360, 360)
+    return parse_number(text, what)
+
+
+def parse_vary(text: str) -> tuple[str, tuple[float, float]]:
+    """``NAME=LO:HI`` -> (name, (lo, hi)) in SI (lengths with units, angles in degrees)."""
+    what = f"--vary {text}"
+    match = re.fullmatch(r"\s*([A-Za-z_]\w*)\s*=\s*([^:]+):([^:]+)\s*", text)
+    if not match:
+        raise UserError(f"{what}: expected NAME=LOW:HIGH, e.g. t=1mm:6mm or ramp_angle=5:30")
+    name, lo_text, hi_text = match.groups()
+    var = _variable(name, what)
+    lo, hi = (_value(name, x, what, var.kind) for x in (lo_text, hi_text))
+    if not lo < hi:
+        raise UserError(f"{what}: LOW must be less than HIGH")
+    if var.kind != "angle" and lo <= 0 and "friction" not in name:
+        raise UserError(f"{what}: {name} must stay positive")
+    if name == "ramp_angle" and not (lo > 0 and hi < math.pi / 2):
+        raise UserError(f"{what}: the ramp angle must lie between 0 and 90 degrees")
+    return name, (lo, hi)
+
+
+def parse_limit(text: str):
+    """``NAME<=V``, ``NAME>=V`` or ``NAME=V`` (``motor_torque=1.2`` N·m, ``total_mass<=0.3``)."""
+    from ..optimize import DERIVED_LIMITS, Limit
+
+    what = f"--limit {text}"
+    match = re.fullmatch(r"\s*([A-Za-z_]\w*)\s*(<=|>=|=)\s*(.+?)\s*", text)
+    if not match:
+        raise UserError(f"{what}: expected NAME<=VALUE, NAME>=VALUE or motor_torque=VALUE")
+    name, op, value_text = match.groups()
+    var = _variable(name, what, tuple(DERIVED_LIMITS))
+    value = _value(name, value_text, what, None if var is None else var.kind)
+    if name == "motor_torque":
+        if op != "=":
+            raise UserError(f"{what}: set the motor's torque with '=' (N·m at the wheel)")
+        if value <= 0:
+            raise UserError(f"{what}: the motor torque must be > 0 N·m")
+    return Limit(name, op, value)
+
+
+def parse_tolerance(text: str):
+    """``NAME=AMOUNT`` (SI or with a unit) or ``NAME=AMOUNT%`` (relative)."""
+    from ..robust import TOLERANCE_GROUPS, Tolerance
+
+    what = f"--tol {text}"
+    match = re.fullmatch(r"\s*([A-Za-z_]\w*)\s*=\s*(.+?)\s*", text)
+    if not match:
+        raise UserError(f"{what}: expected NAME=AMOUNT or NAME=PERCENT%, e.g. t=0.2mm, mass=5%")
+    name, amount_text = match.groups()
+    var = _variable(name, what, tuple(TOLERANCE_GROUPS))
+    if amount_text.endswith("%"):
+        amount = parse_number(amount_text[:-1], what) / 100.0
+        relative = True
+    else:
+        amount = _value(name, amount_text, what, None if var is None else var.kind)
+        relative = False
+    if amount < 0:
+        raise UserError(f"{what}: a tolerance must be >= 0")
+    if relative and amount >= 1:
+        raise UserError(f"{what}: a relative tolerance must be below 100%")
+    return Tolerance(name, amount, relative)
+
+
+def _show(name: str, value: float) -> str:
+    var = DESIGN_VARIABLES[name]
+    if var.kind == "length":
+        return f"{value * 1e3:.4g} mm"
+    if var.kind == "angle":
+        return f"{math.degrees(value):.4g} deg"
+    return f"{value:.4g}" + (f" {var.unit}" if var.unit else "")
+
+
+def write_route_outputs(result: RouteResult, out: Path) -> dict[str, Path]:
+    """The plot, the profile CSV and the JSON summary of a route, in ``out``."""
+    from ..io import write_json
+
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {k: out / v for k, v in ROUTE_FILES.items()}
+    plot_route(result, paths["plot"])
+    write_profile_csv(result, paths["profile"])
+    write_json(result.to_dict(), paths["summary"])
+    return paths
+
+
+def route_for_run(robot, route_path: Path | None, out: Path) -> dict:
+    """For ``upsidedown run --route``: evaluate, write the files into ``out`` and register the
+    report's route section (it reads ``ctx.extras["route"]``). Returns the JSON-ready summary.
+    """
+    from ..report import register_section
+
+    result = _evaluate(load_route_arg(route_path), robot)
+    paths = write_route_outputs(result, out)
+
+    def section(ctx) -> str:
+        res = ctx.extras.get("route")
+        if res is None:
+            return ""
+        for label, key in (("route profile (CSV)", "profile"), ("route summary (JSON)", "summary")):
+            ctx.add_data_file(ctx.out_dir / ROUTE_FILES[key], label)
+        return route_report_section(res, ROUTE_FILES["plot"])
+
+    register_section("route", section, after="experiments")
+    return {"summary": result.to_dict(), "result": result, "files": paths}
+
+
+def _route_table(result: RouteResult) -> None:
+    from rich.table import Table
+
+    table = Table(title=f"route {result.route.name}: {result.robot.name}")
+    for col, justify in (("#", "right"), ("segment", "left"), ("kind", "left"),
+                         ("s (m)", "right"), ("verdict", "left"), ("worst T_mu", "right"),
+                         ("weakest / first failure", "left")):  # fmt: skip
+        table.add_column(col, justify=justify)
+    for seg in result.segments:
+        verdict = "[green]works[/]" if seg.works else "[red]FAILS[/]"
+        margin = "undefined" if seg.worst_margin is None else f"{seg.worst_margin:.3f}"
+        what = (
+            f"{seg.first_failure.position}: {', '.join(seg.first_failure.failures)}"
+            if seg.first_failure
+            else seg.weakest
+        )
+        table.add_row(
+            str(seg.index), seg.name, seg.kind, f"{seg.start_m:.3f}-{seg.end_m:.3f}", verdict,
+            margin, what,
+        )  # fmt: skip
+    out = console()
+    out.print(table)
+    colour = "green" if result.ok else "red"
+    out.print(f"[bold {colour}]{'works' if result.ok else 'fails'}[/]: {result.verdict()}")
+    if result.first_failure is not None:
+        for text in result.first_failure.explanations:
+            out.print(f"    {text}")
+
+
+@app.command("route")
+def route_command(
+    route_file: Path = RouteArgument,
+    design: Path = DesignOption,
+    out: Path = typer.Option(
+        Path("upsidedown-route"), "--out", "-o", help="folder for route.png, CSV and JSON"
+    ),
+    json_out: bool = JsonOption,
+) -> None:
+    """Evaluate the design along a whole route: margin and forces along the path, the first
+    failure (where, which condition) and the weakest point of every segment."""
+    route = load_route_arg(route_file)
+    robot = robot_from(design)
+    result = _evaluate(route, robot)
+    try:
+        paths = write_route_outputs(result, out)
+    except OSError as err:
+        raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
+    if json_out:
+        emit_json({**result.to_dict(), "files": {k: str(v) for k, v in paths.items()}})
+        return
+    _route_table(result)
+    console().print(f"plot, profile and summary written to {out}/")
+
+
+@app.command("design")
+def design_command(
+    route_file: Path = RouteArgument,
+    vary: list[str] = typer.Option(
+        None, "--vary", help="NAME=LOW:HIGH to search, e.g. t=1mm:6mm, ramp_angle=5:30 (deg)"
+    ),
+    limit: list[str] = typer.Option(
+        None, "--limit", help="motor_torque=1.2 (N·m), master_mass<=0.5, total_mass<=0.3, ..."
+    ),
+    design: Path = DesignOption,
+    seed: int = typer.Option(0, "--seed", help="seed of the search (reproducible)"),
+    popsize: int = typer.Option(12, "--popsize", help="population per varied parameter"),
+    maxiter: int = typer.Option(60, "--maxiter", help="generations at most"),
+    resolution: float = typer.Option(
+        0.5, "--resolution", help="route sampling during the search (1 = full)"
+    ),
+    write: Path = typer.Option(
+        None, "--write", help="write the optimal design as a TOML design file", dir_okay=False
+    ),
+    json_out: bool = JsonOption,
+) -> None:
+    """Find the design maximising the worst traction margin along the route, subject to every
+    operating condition and the limits; exit 1 when no design in the ranges is feasible."""
+    from ..optimize import search_design
+
+    if not vary:
+        raise UserError("give at least one --vary NAME=LOW:HIGH (e.g. --vary t=1mm:6mm)")
+    ranges = dict(parse_vary(v) for v in vary)
+    if len(ranges) != len(vary):
+        raise UserError("--vary: a parameter is given twice")
+    limits = [parse_limit(x) for x in (limit or [])]
+    if popsize < 4 or maxiter < 1:
+        raise UserError("--popsize must be >= 4 and --maxiter >= 1")
+    if not 0.05 <= resolution <= 4:
+        raise UserError("--resolution must lie between 0.05 and 4")
+    route = load_route_arg(route_file)
+    robot = robot_from(design)
+    try:
+        result = search_design(
+            route, robot, ranges, limits, seed=seed, popsize=popsize, maxiter=maxiter,
+            resolution=resolution,
+        )  # fmt: skip
+    except RouteError as err:
+        raise UserError(str(err)) from None
+    if write is not None and result.feasible and result.robot is not None:
+        from ..io import write_design
+
+        try:
+            write_design(result.robot.model_copy(update={"name": "optimum"}), write)
+        except OSError as err:
+            raise UserError(f"cannot write {write}: {err.strerror or err}") from None
+    if json_out:
+        emit_json(result.to_dict())
+    else:
+        _design_table(result)
+    if not result.feasible:
+        raise typer.Exit(1)
+
+
+def _design_table(result) -> None:
+    from rich.table import Table
+
+    out = console()
+    table = Table(title="design search: " + ("optimum" if result.feasible else "closest design"))
+    for col in ("parameter", "range", "value", "feasible window", "ends by"):
+        table.add_column(col)
+    windows = {w.name: w for w in result.windows}
+    for name, value in result.values.items():
+        lo, hi = result.ranges[name]
+        w = windows.get(name)
+        window = "-" if w is None else f"{_show(name, w.low)} .. {_show(name, w.high)}"
+        ends = "-" if w is None else f"{', '.join(w.below)} / {', '.join(w.above)}"
+        table.add_row(name, f"{_show(name, lo)} .. {_show(name, hi)}", _show(name, value),
+                      window, ends)  # fmt: skip
+    out.print(table)
+    colour = "green" if result.feasible else "red"
+    out.print(f"[bold {colour}]{result.message}[/]")
+    for line in result.binding:
+        out.print(f"  binds: {line}")
+    proto = "undefined" if result.prototype_margin is None else f"{result.prototype_margin:.3f}"
+    state = "works" if result.prototype_ok else "fails"
+    out.print(
+        f"the base design {state} on this route (worst margin {proto}); "
+        f"{result.evaluations} route evaluations, {result.generations} generations"
+    )
+
+
+@app.command("robust")
+def robust_command(
+    route_file: Path = RouteArgument,
+    tol: list[str] = typer.Option(
+        None, "--tol", help="NAME=AMOUNT or NAME=PCT%: friction=10%, t=0.2mm, mass=5%, ..."
+    ),
+    samples: int = typer.Option(10_000, "--samples", "-n", help="Monte Carlo samples"),
+    seed: int = typer.Option(0, "--seed", help="seed of the draws (reproducible)"),
+    distribution: str = typer.Option(
+        "uniform", "--distribution", help="uniform (within +-tol) or normal (sigma = tol)"
+    ),
+    resolution: float = typer.Option(
+        0.5, "--resolution", help="route sampling (1 = every 2 deg on bends)"
+    ),
+    design: Path = DesignOption,
+    json_out: bool = JsonOption,
+) -> None:
+    """Monte Carlo over manufacturing tolerances: the probability the route succeeds and
+    which condition fails most often, and where."""
+    from ..robust import monte_carlo
+
+    if not tol:
+        raise UserError("give at least one --tol NAME=AMOUNT (e.g. --tol friction=10%)")
+    tolerances = [parse_tolerance(x) for x in tol]
+    if not 1 <= samples <= 10_000_000:
+        raise UserError(f"--samples must lie between 1 and 10000000, got {samples}")
+    if distribution not in ("uniform", "normal"):
+        raise UserError(f"--distribution: expected 'uniform' or 'normal', got {distribution!r}")
+    if not 0.05 <= resolution <= 4:
+        raise UserError("--resolution must lie between 0.05 and 4")
+    route = load_route_arg(route_file)
+    robot = robot_from(design)
+    try:
+        result = monte_carlo(
+            route, robot, tolerances, samples=samples, seed=seed, distribution=distribution,
+            resolution=resolution,
+        )  # fmt: skip
+    except RouteError as err:
+        raise UserError(str(err)) from None
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    if json_out:
+        emit_json(result.to_dict())
+        return
+    from rich.table import Table
+
+    out = console()
+    out.print(result.summary())
+    table = Table(title="first failure: segment and condition")
+    table.add_column("where: condition")
+    table.add_column("samples", justify="right")
+    table.add_column("share", justify="right")
+    for key, count in result.first_where.items():
+        table.add_row(key, str(count), f"{count / result.samples:.1%}")
+    if result.first_where:
+        out.print(table)
+    nominal = "works" if result.nominal.ok else "fails"
+    out.print(f"nominal design {nominal}: {result.nominal.verdict()}")
