@@ -121,9 +121,23 @@ def design_rows(robot: Robot) -> list[dict]:
     """Every design parameter: ``path``, ``value``, ``unit``, ``description``, ``assumed``.
 
     ``assumed`` is the assumption's text from :data:`upsidedown.design.ASSUMPTIONS` (the
-    paper's Figure 10 gives no dimensions) or None.
+    paper's Figure 10 gives no dimensions) where the design keeps the prototype's assumed
+    value, else None.
     """
+    from .design import prototype  # noqa: PLC0415
+
     rows: list[dict] = []
+    reference = {}
+
+    def flat(model: BaseModel, prefix: str) -> None:
+        for name in type(model).model_fields:
+            value = getattr(model, name)
+            if isinstance(value, BaseModel):
+                flat(value, prefix + name + ".")
+            else:
+                reference[prefix + name] = value
+
+    flat(prototype(), "")
 
     def walk(model: BaseModel, prefix: str) -> None:
         for name, info in type(model).model_fields.items():
@@ -138,7 +152,8 @@ def design_rows(robot: Robot) -> list[dict]:
                     "value": value,
                     "unit": _unit(name),
                     "description": info.description or "",
-                    "assumed": ASSUMPTIONS.get(path),
+                    # an assumed dimension the design file changed is the user's, not ours
+                    "assumed": ASSUMPTIONS.get(path) if reference.get(path) == value else None,
                 }
             )
 
@@ -197,7 +212,7 @@ def _design_section(ctx: ReportContext) -> str:
         flag = (
             f'<span class="assumed">assumed</span> {e(r["assumed"])}'
             if r["assumed"]
-            else "from the paper (Table 1) or the user's design"
+            else "paper (Table 1) or design file"
         )
         if r["assumed"] is None and r["path"] in ("name",):
             flag = ""

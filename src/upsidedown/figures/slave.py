@@ -147,7 +147,7 @@ def _plot_curves(ds, q_name, scale, xlabel, eq_symbol, ax):
     from matplotlib.lines import Line2D  # noqa: PLC0415
 
     if ax is None:
-        _, ax = new_figure(width=7.0, height=4.8)
+        _, ax = new_figure(width=9.0, height=6.0)
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]
     q = ds[q_name].values * scale
     for i, th in enumerate(ds.theta.values):
@@ -178,7 +178,9 @@ def _plot_curves(ds, q_name, scale, xlabel, eq_symbol, ax):
     handles, labels = ax.get_legend_handles_labels()
     handles.append(Line2D([], [], color="k", ls="--", lw=1))
     labels.append("F_εf = 0 (equilibrium)")
-    ax.legend(handles, labels, loc="best", framealpha=0.9)
+    ax.legend(
+        handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False
+    )
     ax.grid(alpha=0.3)
     return ax
 
