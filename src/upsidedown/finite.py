@@ -704,6 +704,10 @@ class FiniteMagnetModel:
         self.master_moment = np.asarray(master_moment, dtype=float)
         self.slave_moment = np.asarray(slave_moment, dtype=float)
         self.mu0 = float(mu0)
+        m, f = table.master, table.slave
+        self._touch_radius = (
+            math.hypot(m.width_m, m.length_m) + math.hypot(f.width_m, f.length_m)
+        ) / 2
 
     @property
     def master(self) -> MagnetBody:
@@ -727,10 +731,15 @@ class FiniteMagnetModel:
         Arrays of any broadcastable shapes (moments included); N and N·m.
         """
         rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+        shape = rx.shape
+        rx, ry, phi = rx.ravel(), ry.ravel(), phi.ravel()
         tab, spec, mu0 = self.table, self.table.spec, self.mu0
         # unit moments here; the moments in use multiply at the end
-        fx, fy, tf, _ = planar_dipole_interaction(
-            (0.0, -1.0), (-np.sin(phi), np.cos(phi)), rx, ry, mu0
+        fx, fy, tf, _ = (
+            np.array(a, dtype=float).reshape(-1)
+            for a in planar_dipole_interaction(
+                (0.0, -1.0), (-np.sin(phi), np.cos(phi)), rx, ry, mu0
+            )
         )
         psi, w, delta, xi = tab.coordinates(rx, ry, phi)
         finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)
@@ -746,27 +755,27 @@ class FiniteMagnetModel:
             fy[in_table] += f0 * c[:, 1]
             tf[in_table] += t0 * c[:, 2]
         if np.any(inside):
-            gap = body_gap(self.master, self.slave, rx[inside], ry[inside], phi[inside])
-            ok = gap > 0
             idx = np.flatnonzero(inside)
             f_d, t_d = _slave_side(
                 self.master.with_moment(1.0),
                 self.slave.with_moment(1.0),
-                rx.ravel()[idx[ok]],
-                ry.ravel()[idx[ok]],
-                phi.ravel()[idx[ok]],
+                rx[idx],
+                ry[idx],
+                phi[idx],
                 spec.mesh_level,
                 spec.eps_m,
                 mu0,
             )
-            for arr, val in ((fx, f_d[:, 0]), (fy, f_d[:, 1]), (tf, t_d[:, 2])):
-                flat = arr.reshape(-1)
-                flat[idx[ok]] = val
-                flat[idx[~ok]] = np.nan
+            fx[idx], fy[idx], tf[idx] = f_d[:, 0], f_d[:, 1], t_d[:, 2]
+        # bodies touching or overlapping (possible within the bodies' circumscribed circles)
+        near = np.flatnonzero(finite & (np.hypot(rx, ry) < self._touch_radius))
+        if near.size:
+            bad = near[body_gap(self.master, self.slave, rx[near], ry[near], phi[near]) <= 0]
+            fx[bad] = fy[bad] = tf[bad] = np.nan
         # angular momentum balance: tau_r + tau_f + r x F = 0
         tr = -tf - (rx * fy - ry * fx)
         scale = self.master_moment * self.slave_moment
-        return fx * scale, fy * scale, tf * scale, tr * scale
+        return tuple(a.reshape(shape) * scale for a in (fx, fy, tf, tr))
 
 
 def finite_model(

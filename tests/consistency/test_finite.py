@@ -1,0 +1,304 @@
+"""Finite-magnet model (upsidedown.finite): physics consistency and the table's accuracy.
+
+Truths used: the point-dipole limit far away, Newton's third law and angular momentum balance
+computed both ways round with Magpylib, the mirror symmetry of the pair, the exact geometry of
+two rectangles' outlines, and direct Magpylib evaluations for the interpolated table.
+
+Tables here use the default grid but a coarse Magpylib mesh (level 2): the interpolation error
+depends on the grid, and comparing with direct evaluations at the same mesh isolates it.
+"""
+
+import json
+import logging
+import math
+
+import numpy as np
+import pytest
+
+from upsidedown import finite
+from upsidedown.analysis import POINT_KEYS, make_params, operating_point
+from upsidedown.conditions import Failure
+from upsidedown.design import prototype
+from upsidedown.finite import (
+    FiniteMagnetModel,
+    ForceTable,
+    MagnetBody,
+    TableSpec,
+    body_gap,
+    direct_forces,
+    direct_interaction,
+    finite_model,
+)
+from upsidedown.magnetics import DipoleModel
+from upsidedown.statics import solve_flat
+
+BODY = MagnetBody.cylinder(0.0135, 0.0067, 0.995)
+MESH = 2
+SPEC = TableSpec(mesh_level=MESH)  # the default grid, a coarse mesh
+rng = np.random.default_rng(7)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("upsidedown-cache")
+
+
+@pytest.fixture(scope="module")
+def table(cache):
+    return ForceTable.load_or_build(BODY, BODY, SPEC, cache)
+
+
+@pytest.fixture(scope="module")
+def model(table):
+    return FiniteMagnetModel(table, 0.995, 0.995)
+
+
+@pytest.fixture
+def fast_default(monkeypatch, cache):
+    """``finite_model`` (and so ``--magnet-model finite``) on the coarse-mesh table."""
+    monkeypatch.setattr(finite, "DEFAULT_TABLE", SPEC)
+    monkeypatch.setenv("UPSIDEDOWN_CACHE", str(cache))
+
+
+def random_poses(table, n, gap_factor, tilt):
+    """Poses at ``r = r_in(psi) (1 + u)``, ``u`` in ``gap_factor``, tilts up to ``tilt`` rad;
+    those where the tilted bodies would overlap are left out."""
+    psi = rng.uniform(-1.3, 1.3, n)
+    r = table.inner_radius(psi) * (1 + rng.uniform(*gap_factor, n))
+    rx, ry, phi = r * np.sin(psi), -r * np.cos(psi), np.pi + rng.uniform(-tilt, tilt, n)
+    keep = body_gap(BODY, BODY, rx, ry, phi) > 0
+    return rx[keep], ry[keep], phi[keep]
+
+
+# ----------------------------------------------------------------------- limits and laws
+
+
+def test_far_away_finite_magnets_are_dipoles():
+    r = 0.25
+    psi = np.array([0.0, 0.4, -0.9, 1.2])
+    rx, ry, phi = r * np.sin(psi), -r * np.cos(psi), np.pi + np.array([0.0, 0.3, -0.2, 0.6])
+    got = direct_interaction(BODY, BODY, rx, ry, phi, mesh_level=4)
+    want = DipoleModel(0.995, 0.995).interaction(rx, ry, phi)
+    scale_f = np.hypot(want[0], want[1])
+    scale_t = scale_f * r
+    for k, scale in zip(range(4), (scale_f, scale_f, scale_t, scale_t), strict=True):
+        np.testing.assert_array_less(np.abs(got[k] - want[k]), 3e-3 * scale)
+
+
+@pytest.mark.parametrize("distance", [0.1, 0.3, 2.0])
+def test_table_model_converges_to_dipoles(model, distance):
+    rx, ry, phi = distance * np.sin(0.3), -distance * np.cos(0.3), np.pi + 0.1
+    got = np.array(model.interaction(rx, ry, phi))
+    want = np.array(DipoleModel(0.995, 0.995).interaction(rx, ry, phi))
+    tol = (BODY.width_m / distance) ** 2  # octupole correction ~ (size/distance)^2
+    assert np.max(np.abs(got - want)) <= tol * np.max(np.abs(want))
+
+
+def test_third_law_and_angular_momentum_balance_both_ways_round():
+    """F on the slave = -F on the master, and tau_f + tau_r + r x F_f = 0, each computed by
+    Magpylib with the other magnet as the source; the residual shrinks with the mesh."""
+    table = ForceTable(BODY, BODY, SPEC, np.zeros((SPEC.n_psi, SPEC.n_w, SPEC.n_delta, 3)))
+    rx, ry, phi = random_poses(table, 12, (0.3, 1.5), 0.5)
+    residuals = []
+    for level in (2, 4, 8):
+        p = direct_forces(BODY, BODY, rx, ry, phi, mesh_level=level)
+        f = np.hypot(p.slave_force_x, p.slave_force_y)
+        r = np.hypot(rx, ry)
+        third = np.hypot(p.slave_force_x + p.master_force_x, p.slave_force_y + p.master_force_y)
+        balance = p.slave_torque + p.master_torque + rx * p.slave_force_y - ry * p.slave_force_x
+        residuals.append(max(np.max(third / f), np.max(np.abs(balance) / (f * r))))
+    assert residuals[0] > residuals[1] > residuals[2]
+    assert residuals[2] < 5e-3
+
+
+def test_model_satisfies_the_balance_exactly(model):
+    rx, ry, phi = random_poses(model.table, 50, (0.05, 3.0), 0.6)
+    fx, fy, tf, tr = model.interaction(rx, ry, phi)
+    np.testing.assert_allclose(tf + tr + rx * fy - ry * fx, 0.0, atol=1e-14)
+
+
+def test_mirror_symmetry(model):
+    """A half turn about the master's axis: (rx, phi) -> (-rx, 2 pi - phi); Fx, torques flip."""
+    rx, ry, phi = random_poses(model.table, 40, (0.05, 2.0), 0.6)
+    a = np.array(model.interaction(rx, ry, phi))
+    b = np.array(model.interaction(-rx, ry, 2 * np.pi - phi))
+    np.testing.assert_allclose(b, a * np.array([-1, 1, -1, -1])[:, None], rtol=1e-9, atol=1e-12)
+
+
+# ----------------------------------------------------------------------- the table
+
+
+@pytest.mark.parametrize(
+    ("gap_factor", "tilt", "tol_max"),
+    [
+        ((1.0, 4.0), 0.7, 1e-3),  # gaps beyond ~7 mm: every prototype pose on a sheet
+        ((0.2, 1.0), 0.7, 1.5e-2),
+        ((0.0, 0.2), 0.0, 5e-2),  # near contact, aligned
+    ],
+)
+def test_table_against_direct_magpylib(model, gap_factor, tilt, tol_max):
+    """Interpolation error of the table, relative to the force's size (same mesh)."""
+    rx, ry, phi = random_poses(model.table, 150, gap_factor, tilt)
+    got = model.interaction(rx, ry, phi)
+    want = direct_interaction(BODY, BODY, rx, ry, phi, mesh_level=MESH)
+    size = np.hypot(want[0], want[1])
+    err_f = np.hypot(got[0] - want[0], got[1] - want[1]) / size
+    err_t = np.abs(got[2] - want[2]) / (size * np.hypot(rx, ry))
+    assert np.max(err_f) < tol_max
+    assert np.max(err_t) < 2 * tol_max
+
+
+def test_table_is_smooth_along_the_track(model):
+    """The statics need continuous derivatives: the table's second differences along the
+    slave's track follow Magpylib's own (a kink would show as a spike)."""
+    rx = np.linspace(-0.04, 0.04, 801)
+    ry, phi = -0.0145, np.pi
+    got = model.interaction(rx, ry, phi)
+    want = direct_interaction(BODY, BODY, rx, ry, phi, mesh_level=MESH)
+    for k in (0, 1):
+        d2_got, d2_want = np.diff(got[k], 2), np.diff(want[k], 2)
+        assert np.max(np.abs(d2_got - d2_want)) < 0.05 * np.max(np.abs(d2_want))
+
+
+def test_moments_scale_the_force(model):
+    """Other moments: the table's force times (m_r m_f)/(m_r0 m_f0), broadcast with poses."""
+    rx, ry, phi = random_poses(model.table, 5, (0.5, 2.0), 0.3)
+    m_r = np.array([[0.5], [1.5], [3.0]])
+    scaled = FiniteMagnetModel(model.table, m_r, 2.0)
+    got = scaled.interaction(rx, ry, phi)
+    assert got[0].shape == (3, 5)
+    want = direct_interaction(BODY.with_moment(1.5), BODY.with_moment(2.0), rx, ry, phi, MESH)
+    size = np.hypot(want[0], want[1])
+    assert np.max(np.hypot(got[0][1] - want[0], got[1][1] - want[1]) / size) < 1.5e-2
+
+
+def test_beyond_the_table_is_the_dipole_and_inside_is_direct(model):
+    dipole = DipoleModel(0.995, 0.995)
+    # tilt beyond delta_max: the point dipoles
+    got = model.interaction(0.003, -0.02, np.pi + 1.0)
+    assert np.allclose(got, dipole.interaction(0.003, -0.02, np.pi + 1.0), rtol=1e-12)
+    # inside the inner boundary (0.1 mm gap) but not touching: Magpylib directly
+    ry = -(BODY.length_m + 1e-4)
+    got = model.interaction(0.0, ry, np.pi)
+    want = direct_interaction(BODY, BODY, 0.0, ry, np.pi, mesh_level=MESH)
+    np.testing.assert_allclose(got[:3], want[:3], rtol=1e-10, atol=1e-9)
+
+
+# ----------------------------------------------------------------------- touching
+
+
+def test_body_gap_exact_cases():
+    d, length = BODY.width_m, BODY.length_m
+    gaps = body_gap(
+        BODY, BODY, [0.0, d + 2e-3, 0.0, 0.02], [-length - 1e-3, 0.0, -0.004, 0.02], np.pi
+    )
+    np.testing.assert_allclose(gaps[:2], [1e-3, 2e-3], atol=1e-12)
+    assert gaps[2] < 0  # overlapping
+    # diagonal: corner to corner
+    corner = np.hypot(0.02 - d, 0.02 - length)
+    assert gaps[3] == pytest.approx(corner, rel=1e-12)
+    # the slave turned by 90 degrees beside the master: its length now lies along x
+    gap = body_gap(BODY, BODY, d / 2 + length / 2 + 1e-3, 0.0, np.pi / 2)
+    assert float(gap) == pytest.approx(1e-3, rel=1e-9)
+
+
+def test_touching_magnets_are_nan_and_flagged(model, fast_default):
+    fx, fy, tf, tr = model.interaction([0.0, 0.0], [-0.004, -0.02], np.pi)
+    assert np.isnan(fx[0]) and np.isnan(fy[0]) and np.isnan(tr[0])
+    assert np.isfinite(fy[1])
+    assert model.touching(0.0, -0.004, np.pi) and not model.touching(0.0, -0.02, np.pi)
+    # a sheet of negative thickness puts the magnets into each other: flagged, not hidden
+    params = make_params(prototype(), "finite")
+    eq = solve_flat(params, np.array([-0.012, 0.003]), 0.0)
+    assert eq.failures[0] & Failure.MAGNETS_TOUCH
+    assert not eq.failures[1] & Failure.MAGNETS_TOUCH
+
+
+# ----------------------------------------------------------------------- the design level
+
+
+def test_prototype_operating_point_with_finite_magnets(fast_default):
+    robot = prototype()  # on the ceiling (Phase A), where the prototype works either way
+    fin = operating_point(robot, math.pi / 2, thickness_m=0.003, magnet_model="finite")
+    dip = operating_point(robot, math.pi / 2, thickness_m=0.003, magnet_model="dipole")
+    d = fin.to_dict()
+    assert d["converged"] and d["ok"], d["failures"]
+    for key in POINT_KEYS:
+        if key != "slave_angle_rad":  # a cylinder-only quantity
+            assert d[key] is not None and math.isfinite(d[key]), key
+    # the real magnets pull less than the dipoles at a 10 mm face gap (ratio ~1.6)
+    pull_fin = abs(fin.equilibrium.magnetic_force_y_N)
+    pull_dip = abs(dip.equilibrium.magnetic_force_y_N)
+    assert 1.3 < pull_dip / pull_fin < 2.0
+
+
+def test_cylinder_sheet_with_finite_magnets(fast_default):
+    point = operating_point(
+        prototype(), math.radians(30), thickness_m=0.003, surface="cylinder", magnet_model="finite"
+    )
+    d = point.to_dict()
+    assert d["converged"]
+    assert all(d[k] is not None for k in ("traction_margin", "slave_angle_rad"))
+
+
+def test_moment_sweep_uses_the_scaled_table(fast_default):
+    moments = np.array([0.5, 0.995, 2.0])
+    params = make_params(prototype(), "finite", magnet_moment=moments)
+    fx, fy, tf, tr = params.magnets().interaction(0.002, -0.017, np.pi + 0.05)
+    for a in (fx, fy, tf, tr):
+        np.testing.assert_allclose(a / a[1], (moments / 0.995) ** 2, rtol=1e-12)
+    eq = solve_flat(params, 0.003, -math.pi / 2)
+    assert np.all(eq.converged) and np.all(np.isfinite(eq.traction_margin))
+
+
+def test_point_dipoles_without_dimensions_are_refused():
+    robot = prototype().replace(
+        **{"master.magnet.diameter_m": None, "master.magnet.length_m": None}
+    )
+    with pytest.raises(ValueError, match="dimensions"):
+        finite_model(robot)
+
+
+def test_cli_point_with_finite_magnets(fast_default):
+    from typer.testing import CliRunner
+
+    from upsidedown.cli import app
+
+    result = CliRunner().invoke(
+        app, ["point", "--t", "3mm", "--theta", "0", "--magnet-model", "finite", "--json"]
+    )
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["inputs"]["magnet_model"] == "finite"
+    assert data["converged"] and data["traction_margin"] is not None
+
+
+# ----------------------------------------------------------------------- the cache
+
+
+def test_cache_is_reused_and_survives_corruption(tmp_path, monkeypatch, caplog):
+    spec = TableSpec(n_psi=9, n_w=6, n_delta=5, mesh_level=1)
+    first = ForceTable.load_or_build(BODY, BODY, spec, tmp_path)
+    files = list(tmp_path.glob("force-table-*.npz"))
+    assert len(files) == 1 and not list(tmp_path.glob("*.tmp"))
+    finite._MEMORY.clear()
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("rebuilt a cached table")
+
+    monkeypatch.setattr(ForceTable, "build", refuse)
+    again = ForceTable.load_or_build(BODY, BODY, spec, tmp_path)
+    np.testing.assert_array_equal(again.values, first.values)
+    # another geometry has another key
+    assert ForceTable.key(BODY, BODY, spec) != ForceTable.key(
+        MagnetBody.cylinder(0.0135, 0.0068, 1.0), BODY, spec
+    )
+    # the moment is not part of the key (the table is normalised)
+    assert ForceTable.key(BODY, BODY, spec) == ForceTable.key(BODY.with_moment(3.0), BODY, spec)
+    monkeypatch.undo()
+    finite._MEMORY.clear()
+    files[0].write_bytes(b"not a table")
+    with caplog.at_level(logging.WARNING, logger="upsidedown.finite"):
+        rebuilt = ForceTable.load_or_build(BODY, BODY, spec, tmp_path)
+    assert "unreadable" in caplog.text
+    np.testing.assert_allclose(rebuilt.values, first.values, rtol=1e-12, atol=1e-15)
