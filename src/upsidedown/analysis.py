@@ -139,10 +139,13 @@ def operating_point(
     """Solve one configuration. Thickness, radius and face default to the design's sheet.
 
     With ``park_offset_m`` the slave is parked against the bumper and the master is that far
-    ahead of it (Section 3.4); otherwise the slave rides at its equilibrium.
+    ahead of it (Section 3.4) and the thickness defaults to the parking gap ``t_park``;
+    otherwise the slave rides at its equilibrium.
     """
     sheet = robot.sheet
-    t = sheet.thickness_m if thickness_m is None else thickness_m
+    parked = park_offset_m is not None and surface == "flat"
+    default_t = sheet.park_thickness_m if parked else sheet.thickness_m
+    t = default_t if thickness_m is None else thickness_m
     params = make_params(robot, magnet_model)
     inputs: dict = {"surface": surface, "thickness_m": t, "theta_deg": math.degrees(theta_rad)}
     if surface == "cylinder":

@@ -162,3 +162,11 @@ def test_readme_python_example_runs_and_prints_what_it_claims(capsys):
     assert float(printed[0]) == pytest.approx(float(claim.group(1)), abs=5e-4)
     assert printed[1].strip() == claim.group(2)
     assert namespace["eq"].traction_margin.shape == (51, 181)
+
+
+def test_point_parking_defaults_to_the_parking_gap():
+    """Parking happens at t = t_park (Section 3.4), so that is the default thickness there."""
+    data = invoke_json("point", "--park-offset", "15mm")
+    assert data["inputs"]["thickness_m"] == pytest.approx(prototype().sheet.park_thickness_m)
+    flat = invoke_json("point")
+    assert flat["inputs"]["thickness_m"] == pytest.approx(prototype().sheet.thickness_m)
