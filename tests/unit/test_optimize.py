@@ -1,0 +1,94 @@
+"""Design search: feasible optimum at least as good as the prototype; infeasible reported."""
+
+import math
+
+import numpy as np
+import pytest
+
+from upsidedown import prototype
+from upsidedown.optimize import Limit, apply_values, score_batch, search_design
+from upsidedown.route import builtin_route, evaluate_batch, evaluate_route, route_from_dict
+
+ROBOT = prototype()
+ROUTE = builtin_route()
+FAST = dict(popsize=6, maxiter=8, resolution=0.3, window_points=9)
+
+
+@pytest.fixture(scope="module")
+def found():
+    ranges = {"t": (0.001, 0.006), "magnet_moment": (0.5, 2.0)}
+    return search_design(ROUTE, ROBOT, ranges, seed=3, **FAST)
+
+
+def test_optimum_is_feasible_and_beats_the_prototype(found):
+    assert found.feasible
+    assert found.route_result.ok  # re-checked at full resolution
+    proto = evaluate_route(ROUTE, ROBOT)
+    assert not proto.ok
+    assert found.margin > 0 > found.prototype_margin
+    assert found.prototype_margin == pytest.approx(proto.worst_margin)
+    # the optimum, applied to the design, evaluates to the same margin
+    robot = apply_values(ROBOT, found.values)
+    assert robot.sheet.thickness_m == pytest.approx(found.values["t"])
+    assert robot.slave.magnet.moment_Am2 == pytest.approx(found.values["magnet_moment"])
+    assert evaluate_route(ROUTE, robot).worst_margin == pytest.approx(found.margin)
+    for name, (lo, hi) in found.ranges.items():
+        assert lo <= found.values[name] <= hi
+
+
+def test_windows_contain_the_optimum_and_are_feasible_inside(found):
+    for w in found.windows:
+        assert w.low <= w.optimum <= w.high
+        for edge in (w.low, w.high):
+            values = dict(found.values, **{w.name: edge})
+            batch = evaluate_batch(ROUTE, ROBOT, {k: [v] for k, v in values.items()},
+                                   resolution=FAST["resolution"])  # fmt: skip
+            assert batch.ok[0], (w, edge)
+    assert found.binding and "weakest point" in found.binding[0]
+
+
+def test_search_is_reproducible_with_a_seed():
+    ranges = {"t": (0.001, 0.006), "magnet_moment": (0.5, 2.0)}
+    a = search_design(ROUTE, ROBOT, ranges, seed=11, **FAST)
+    b = search_design(ROUTE, ROBOT, ranges, seed=11, **FAST)
+    assert a.values == b.values and a.margin == b.margin
+
+
+def test_known_infeasible_space_is_reported_as_infeasible():
+    # a 3-5 kg master cannot climb the bend of Figure 2 with the prototype's magnets
+    res = search_design(ROUTE, ROBOT, {"master_mass": (3.0, 5.0)}, seed=0, **FAST)
+    assert not res.feasible
+    assert res.message.startswith("no design in these ranges satisfies every condition; closest:")
+    assert res.closest_failures and res.windows == []
+    assert res.score > 1.0
+
+
+def test_limits_narrow_the_ranges_and_can_exclude_everything():
+    res = search_design(ROUTE, ROBOT, {"master_mass": (0.1, 0.6), "t": (0.001, 0.006)},
+                        [Limit("master_mass", "<=", 0.15)], seed=1, **FAST)  # fmt: skip
+    assert res.values["master_mass"] <= 0.15
+    bad = search_design(ROUTE, ROBOT, {"master_mass": (0.3, 0.6)},
+                        [Limit("master_mass", "<=", 0.2)], **FAST)  # fmt: skip
+    assert not bad.feasible and "excludes the whole range" in bad.message
+
+
+def test_motor_torque_limit_is_a_condition():
+    # a wall climb at a torque limit below what the wheel needs fails on torque only
+    route = route_from_dict({"segment": [{"kind": "straight", "theta_deg": 0}]})
+    res = search_design(route, ROBOT, {"t": (0.001, 0.002)},
+                        [Limit("motor_torque", "=", 1e-4)], **FAST)  # fmt: skip
+    assert not res.feasible and "motor_torque" in res.closest_failures
+
+
+def test_score_orders_feasible_before_infeasible():
+    batch = evaluate_batch(
+        ROUTE,
+        ROBOT,
+        {"t": [0.00187, 0.00187, 0.004], "magnet_moment": [1.52, 1.2, 0.6]},
+        resolution=0.3,
+    )
+    score = score_batch(batch)
+    feasible = batch.ok
+    assert feasible.any() and not feasible.all()
+    assert np.all(score[feasible] < 0) and np.all(score[~feasible] > 1)
+    assert math.isclose(score[feasible][0], -batch.worst_margin[feasible][0])

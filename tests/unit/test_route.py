@@ -1,0 +1,211 @@
+"""Routes: files, validation, and that a one-segment route equals the single-phase analysis."""
+
+import math
+
+import numpy as np
+import pytest
+
+from upsidedown import prototype
+from upsidedown.analysis import parking_profile
+from upsidedown.conditions import Failure
+from upsidedown.route import (
+    RouteError,
+    builtin_route,
+    check_route,
+    evaluate_batch,
+    evaluate_route,
+    plot_route,
+    route_from_dict,
+    route_report_section,
+    write_profile_csv,
+)
+from upsidedown.statics import (
+    Params,
+    solve_cylinder,
+    solve_flat,
+    solve_master_alone,
+    solve_parked,
+)
+
+ROBOT = prototype()
+PARAMS = Params.from_robot(ROBOT)
+
+
+def one(segment: dict, **route) -> dict:
+    return {"name": "one", "segment": [segment], **route}
+
+
+def test_builtin_route_is_figure2_track():
+    route = builtin_route()
+    kinds = [s.kind for s in route.segment]
+    assert kinds[:3] == ["floor", "ramp", "park"]
+    assert "bend" in kinds and any(getattr(s, "theta_deg", None) == 90 for s in route.segment)
+    assert [s.action for s in route.segment if s.kind == "park"] == ["park", "engage"]
+
+
+def test_one_wall_segment_equals_solve_flat_at_theta_zero():
+    res = evaluate_route(route_from_dict(one({"kind": "straight", "theta_deg": 0})), ROBOT)
+    eq = solve_flat(PARAMS, ROBOT.sheet.thickness_m, 0.0)
+    prof = res.profile
+    assert np.allclose(prof["traction_margin"], float(eq.traction_margin), rtol=0, atol=1e-14)
+    assert np.allclose(prof["master_wheel_normal_N"], float(eq.master_wheel_normal_N))
+    assert np.allclose(prof["slave_skid_normal_N"], float(eq.slave_skid_normal_N))
+    assert np.all(res.failures == int(eq.failures))
+    # the prototype slips on a 3 mm wall (MODEL.md's qualitative picture)
+    assert not res.ok and res.first_failure.failures == ["wheel_slip"]
+    assert res.length_m == pytest.approx(0.2)
+
+
+def test_one_bend_segment_equals_solve_cylinder_and_has_arc_length():
+    seg = {"kind": "bend", "theta_from_deg": -90, "theta_to_deg": 90, "radius_m": 0.3,
+           "points": 19}  # fmt: skip
+    res = evaluate_route(route_from_dict(one(seg)), ROBOT, refine=False)
+    theta = np.linspace(-math.pi / 2, math.pi / 2, 19)
+    eq = solve_cylinder(PARAMS, ROBOT.sheet.thickness_m, theta, 0.3, concave=True)
+    np.testing.assert_allclose(res.profile["traction_margin"], eq.traction_margin, atol=1e-12)
+    np.testing.assert_array_equal(res.failures, eq.failures)
+    np.testing.assert_allclose(res.profile["s_m"], 0.3 * (theta + math.pi / 2), atol=1e-12)
+    assert res.segments[0].worst_margin == pytest.approx(float(np.nanmin(eq.traction_margin)))
+
+
+def test_one_park_segment_equals_parking_analysis():
+    res = evaluate_route(
+        route_from_dict(one({"kind": "park", "points": 1201})), ROBOT, refine=False
+    )
+    park = parking_profile(ROBOT)  # the same 1201 offsets over 12 magnet distances
+    drive = res.profile["traction_margin"][1:]
+    np.testing.assert_allclose(drive, park.equilibrium.traction_margin, atol=1e-12)
+    np.testing.assert_allclose(res.profile["s_m"][1:], park.offsets_m, atol=1e-12)
+    assert int(np.bitwise_or.reduce(res.failures)) == park.failures
+    assert res.segments[0].worst_margin == pytest.approx(
+        min(park.worst_margin, float(park.approach.traction_margin))
+    )
+
+
+def test_park_failures_are_named_cannot_drive_away_and_slave_not_pulled():
+    # a heavy-magnet design on a thin slot: the master cannot break free
+    robot = ROBOT.replace(**{"sheet.park_thickness_m": 0.004})
+    res = evaluate_route(route_from_dict(one({"kind": "park"})), robot)
+    assert "cannot_drive_away" in res.first_failure.failures
+    assert "wheel_slip" not in res.first_failure.failures
+    # a slot so deep the slave is not pulled along before the bumper
+    robot = ROBOT.replace(**{"sheet.park_thickness_m": 0.060})
+    res = evaluate_route(route_from_dict(one({"kind": "park"})), robot)
+    assert res.first_failure.s_m == 0.0
+    assert "slave_not_pulled" in res.first_failure.failures
+
+
+def test_one_ramp_segment_equals_solve_flat_along_the_travel():
+    res = evaluate_route(route_from_dict(one({"kind": "ramp", "points": 11})), ROBOT, refine=False)
+    sheet = ROBOT.sheet
+    gamma = math.radians(sheet.ramp_angle_deg)
+    length = (sheet.park_thickness_m - sheet.thickness_m) / math.tan(gamma)
+    travel = np.linspace(0, length, 11)
+    eq = solve_flat(PARAMS, sheet.thickness_m, -math.pi / 2, travel, gamma)
+    np.testing.assert_allclose(res.profile["traction_margin"], eq.traction_margin, atol=1e-12)
+    np.testing.assert_array_equal(res.failures, eq.failures)
+    # the gap under the master reaches t_park at the end of the ramp
+    assert res.profile["thickness_m"][-1] == pytest.approx(sheet.park_thickness_m)
+
+
+def test_ramp_down_mirrors_the_gap():
+    res = evaluate_route(
+        route_from_dict(one({"kind": "ramp", "direction": "down", "points": 5})), ROBOT
+    )
+    gaps = res.profile["thickness_m"]
+    assert gaps[0] == pytest.approx(ROBOT.sheet.park_thickness_m)
+    assert gaps[-1] == pytest.approx(ROBOT.sheet.thickness_m)
+
+
+def test_floor_alone_equals_master_alone():
+    data = one({"kind": "floor", "mode": "alone"}, start="parked")
+    res = evaluate_route(route_from_dict(data), ROBOT)
+    eq = solve_master_alone(PARAMS, -math.pi / 2)
+    assert res.profile["traction_margin"][0] == pytest.approx(float(eq.traction_margin))
+    assert res.ok
+
+
+def test_engage_is_parking_reversed():
+    data = one({"kind": "park", "action": "engage", "points": 41}, start="parked")
+    res = evaluate_route(route_from_dict(data), ROBOT, refine=False)
+    offsets = res.profile["parameter"][:-1]
+    assert offsets[0] > offsets[-1] == 0.0  # the master closes in on the parked slave
+    eq = solve_parked(PARAMS, ROBOT.sheet.park_thickness_m, -math.pi / 2, -offsets)
+    np.testing.assert_allclose(res.profile["traction_margin"][:-1], eq.traction_margin)
+
+
+def test_first_failure_position_is_refined_between_good_and_bad():
+    res = evaluate_route(route_from_dict(one({"kind": "ramp"})), ROBOT)
+    ff = res.first_failure
+    assert ff is not None and ff.failures == ["slave_skid_lifted"]
+    gamma = math.radians(ROBOT.sheet.ramp_angle_deg)
+    L = ff.s_m  # the route starts at the ramp
+    before, after = solve_flat(PARAMS, ROBOT.sheet.thickness_m, -math.pi / 2,
+                               np.array([L - 1e-6, L + 1e-6]), gamma).failures  # fmt: skip
+    assert before == 0 and after & int(Failure.SLAVE_SKID_LIFTED)
+
+
+def test_prototype_on_builtin_route_fails_on_the_ramp_first_and_slips_on_the_bend():
+    res = evaluate_route(builtin_route(), ROBOT)
+    assert not res.ok
+    assert res.first_failure.segment == 1
+    bends = [s for s in res.segments if s.kind == "bend"]
+    assert bends and all("wheel_slip" in s.to_dict()["failures"] for s in bends)
+    assert res.segments[-1].end_m == pytest.approx(res.length_m)
+
+
+def test_batch_equals_single_evaluations():
+    route = builtin_route()
+    masses = np.array([0.2, 0.5])
+    batch = evaluate_batch(route, ROBOT, {"master_mass": masses}, resolution=0.3, chunk=1)
+    for k, m in enumerate(masses):
+        single = evaluate_route(route, ROBOT, resolution=0.3, refine=False, master_mass=m)
+        assert batch.ok[k] == single.ok
+        # undefined margins (a lifted wheel) make the worst margin -inf / None, never NaN
+        expected = -math.inf if single.worst_margin is None else single.worst_margin
+        assert batch.worst_margin[k] == pytest.approx(expected, abs=1e-12)
+        assert batch.first_segment[k] == single.first_failure.segment
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"segment": [{"kind": "floor", "lenght_m": 1}]}, "did you mean 'length_m'"),
+        ({"segments": []}, "did you mean 'segment'"),
+        ({"segment": [{"kind": "bnd"}]}, "did you mean 'bend'"),
+        ({"segment": [{"kind": "bend", "theta_from_deg": 0}]}, "theta_to_deg: required"),
+        ({"segment": [{"kind": "floor", "length_m": -1}]}, "segment[0] (floor).length_m"),
+        ({"segment": [{"kind": "floor", "mode": "alone"}]}, "park it first"),
+        ({"segment": [{"kind": "park"}, {"kind": "bend", "theta_from_deg": 0,
+                                         "theta_to_deg": 9}]}, "action = 'engage'"),
+        ({"segment": [{"kind": "straight"}]}, "give theta_deg"),
+    ],
+)  # fmt: skip
+def test_route_validation_names_the_field(data, message):
+    with pytest.raises(RouteError) as err:
+        route_from_dict(data, "r.toml")
+    assert message in str(err.value)
+    assert str(err.value).startswith("r.toml: invalid route")
+
+
+def test_bend_direction_must_match_the_face():
+    route = route_from_dict(one({"kind": "bend", "theta_from_deg": 90, "theta_to_deg": -90}))
+    with pytest.raises(RouteError, match="concave face the gravity angle grows"):
+        check_route(route, ROBOT)
+    convex = route_from_dict(
+        one({"kind": "bend", "theta_from_deg": 90, "theta_to_deg": -90, "face": "convex"})
+    )
+    check_route(convex, ROBOT)
+
+
+def test_outputs_plot_csv_and_report_section(tmp_path):
+    res = evaluate_route(builtin_route(), ROBOT, resolution=0.3)
+    png, csv = tmp_path / "r.png", tmp_path / "r.csv"
+    plot_route(res, png)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    write_profile_csv(res, csv)
+    lines = csv.read_text().splitlines()
+    assert len(lines) == 1 + len(res.profile["s_m"])
+    assert "wheel_slip" in csv.read_text()
+    html = route_report_section(res, "figs/r.png")
+    assert '<img src="figs/r.png"' in html and "FAILS" in html
