@@ -68,15 +68,20 @@ def test_figures_use_the_design_file(tmp_path):
     assert "t = 5 mm" in (out / "fig5.svg").read_text()
 
 
-def test_run_writes_the_html_report_with_every_figure(tmp_path):
+def test_run_writes_the_html_report_with_the_figures(tmp_path, monkeypatch):
+    # every figure is drawn and checked in tests/unit/test_figures.py; two keep this fast
+    import upsidedown.figures as figures
+
+    subset = {name: figures.FIGURES[name] for name in ("fig5", "fig16")}
+    monkeypatch.setattr(figures, "FIGURES", subset)
     out = tmp_path / "upsidedown-report"
     result = runner.invoke(app, ["run", "--out", str(out), "--points", "8"])
     assert result.exit_code == 0, result.output
     page = (out / "index.html").read_text(encoding="utf-8")
-    from upsidedown.figures import figure_names
-
-    for name in figure_names():
+    for name in subset:
         assert f'src="figures/{name}.png"' in page
         assert (out / "figures" / f"{name}.png").stat().st_size > 0
+    assert page.count("<img") == len(subset)
     assert 'href="summary.json"' in page and 'href="phases.csv"' in page
+    assert "Verdict by phase" in page and "Experiment 2" in page
     assert "index.html" in result.output
