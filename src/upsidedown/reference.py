@@ -14,7 +14,9 @@ again from MODEL.md:
   :func:`numpy.linalg.solve` at every trial position;
 * the stable equilibrium ``F_eps_f(q) = 0`` with ``dF_eps_f/dq < 0`` nearest the aligned pose,
   found by scanning a fine grid and refining every sign change with
-  :func:`scipy.optimize.brentq`;
+  :func:`scipy.optimize.brentq`; without a sign change, the highest interior hump of the scan
+  is maximised (:func:`scipy.optimize.minimize_scalar`) in case it rises above zero between
+  two scan points;
 * the master's 4x4 system ``A_r X_r = B_r`` (Eq. 11-13) and the traction margin (Eq. 19).
 
 Units are SI; angles in radians. Nothing is vectorised: every call solves one point.
@@ -26,7 +28,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
 from .conditions import Failure
 from .design import Robot
@@ -328,6 +330,19 @@ def reference_point(
                 else:
                     roots.append(
                         brentq(f_eps, grid[k], grid[k + 1], xtol=1e-14 / length_per_q, rtol=1e-15)
+                    )
+        if not roots:  # a hump above zero narrower than the scan spacing?
+            k = int(np.argmax(values[1:-1])) + 1
+            if values[k - 1] <= values[k] >= values[k + 1]:
+                peak = minimize_scalar(
+                    lambda q: -f_eps(q),
+                    bounds=(grid[k - 1], grid[k + 1]),
+                    method="bounded",
+                    options={"xatol": 1e-13 / length_per_q},
+                )
+                if -peak.fun > 0 and values[k + 1] <= 0:
+                    roots.append(
+                        brentq(f_eps, peak.x, grid[k + 1], xtol=1e-14 / length_per_q, rtol=1e-15)
                     )
         found = bool(roots)
         q_eq = min(roots, key=lambda r: abs(r - aligned)) if found else math.nan

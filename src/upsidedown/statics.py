@@ -25,6 +25,7 @@ about ``Q_f``); signs and frames are those of MODEL.md.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -647,6 +648,69 @@ class _FullEvaluator:
         return f if idx is None else f[idx]
 
 
+def _hump_brackets(ev, todo, values, aligned, half, offsets, length_per_q, lo, hi, f_lo, f_hi):
+    """Stable roots the grid cannot see: a hump of ``F_eps_f`` that rises above zero between
+    two grid positions (the edge of the slave being left behind, where the stable and the
+    unstable root are closer than the grid spacing).
+
+    For the points ``todo`` without a grid bracket whose largest grid value is an interior
+    local maximum at or below zero, maximise ``F_eps_f`` between its neighbours by golden
+    section (to 1 nm); where the maximum ``q*`` is positive, ``[q*, next grid position]`` is a
+    stable bracket. Writes ``lo, hi, f_lo, f_hi`` in place (flat arrays).
+    """
+    grid = np.stack([values[j][todo] for j in range(len(offsets))])  # (G, m)
+    k = np.argmax(grid[1:-1], axis=0) + 1
+    col = np.arange(todo.size)
+    top, left, right = grid[k, col], grid[k - 1, col], grid[k + 1, col]
+    hump = (top <= 0) & (top >= left) & (top >= right)
+    pts, k = todo[hump], k[hump]
+    if pts.size == 0:
+        return
+    a = aligned[pts] + half[pts] * offsets[k - 1]
+    b = aligned[pts] + half[pts] * offsets[k + 1]
+    f_right = _values_at(values, k + 1, pts)
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
+    f1, f2 = ev(x1, pts), ev(x2, pts)
+    best_x, best_f = np.where(f1 > f2, x1, x2), np.maximum(f1, f2)
+    tol = 1e-9 / length_per_q[pts]
+    active = (best_f <= 0) & (b - a > tol)
+    for _ in range(60):
+        if not active.any():
+            break
+        idx = np.flatnonzero(active)
+        left_wins = f1[idx] > f2[idx]
+        # keep the better inner point; the new one mirrors it in the shrunken interval
+        na = np.where(left_wins, a[idx], x1[idx])
+        nb = np.where(left_wins, x2[idx], b[idx])
+        keep_x = np.where(left_wins, x1[idx], x2[idx])
+        keep_f = np.where(left_wins, f1[idx], f2[idx])
+        new_x = np.where(left_wins, nb - ratio * (nb - na), na + ratio * (nb - na))
+        new_f = ev(new_x, pts[idx])
+        a[idx], b[idx] = na, nb
+        x1[idx] = np.where(left_wins, new_x, keep_x)
+        f1[idx] = np.where(left_wins, new_f, keep_f)
+        x2[idx] = np.where(left_wins, keep_x, new_x)
+        f2[idx] = np.where(left_wins, keep_f, new_f)
+        better = new_f > best_f[idx]
+        best_x[idx] = np.where(better, new_x, best_x[idx])
+        best_f[idx] = np.where(better, new_f, best_f[idx])
+        active[idx] = (best_f[idx] <= 0) & (nb - na > tol[idx])
+    up = best_f > 0
+    sel = pts[up]
+    lo[sel], f_lo[sel] = best_x[up], best_f[up]
+    hi[sel], f_hi[sel] = aligned[sel] + half[sel] * offsets[k[up] + 1], f_right[up]
+
+
+def _values_at(values: dict, j: NDArray[np.intp], pts: NDArray[np.intp]) -> Array:
+    """``values[j[i]][pts[i]]`` for every i: grid values at per-point grid positions."""
+    out = np.empty(pts.size)
+    for jj in np.unique(j):
+        sel = j == jj
+        out[sel] = values[int(jj)][pts[sel]]
+    return out
+
+
 def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e-12):
     """Stable root of ``F_eps_f`` nearest the aligned pose, every point of the batch at once.
 
@@ -655,8 +719,9 @@ def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e
     nearest the aligned pose (the lower one of two equally near). The intervals are visited
     outwards from the centre and each point stops at its first bracket, so a point evaluates
     ``F_eps_f`` at 3 grid positions when its root is near the aligned pose, and at all of them
-    only when it has none. The bracket is then refined with :func:`illinois`, evaluating only
-    the points still iterating.
+    only when it has none; those points are then searched for a narrow hump above zero between
+    grid positions (:func:`_hump_brackets`). The bracket is refined with :func:`illinois`,
+    evaluating only the points still iterating.
     """
     magnets = solver.magnets
     ev = _Kernel(solver) if type(magnets) is DipoleModel else _FullEvaluator(solver)
@@ -691,7 +756,11 @@ def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e
         sel = bracket == i
         f_lo[sel] = values[i][sel]
         f_hi[sel] = values[i + 1][sel]
-    xtol = xtol_m / np.broadcast_to(ev.full("length_per_q"), (n,))
+    length_per_q = np.broadcast_to(ev.full("length_per_q"), (n,))
+    if todo.size:
+        _hump_brackets(ev, todo, values, aligned, half, offsets, length_per_q, lo, hi, f_lo, f_hi)
+        found |= f_lo > 0  # brackets found on a hump (f_lo stays 0 where there is none)
+    xtol = xtol_m / length_per_q
     root, _, converged, iterations = illinois(ev, lo, hi, f_lo, f_hi, xtol, indexed=True)
     found = found.reshape(shape)
     return (
