@@ -75,17 +75,30 @@ def _split_unit(text: str, what: str, units: dict[str, float], default: str) -> 
     return parse_number(number, what) * units[unit]
 
 
-#: Plausible largest value (m) of the length options the commands share; a larger bare number
-#: is almost always millimetres typed as metres. Other options get ``max_m`` (default 10 m).
+#: Plausible largest value (m) of a length, by option or parameter name (``--t``, ``--vary t=..``,
+#: ``--over t``); a larger bare number is almost always millimetres typed as metres. Lengths
+#: not listed get ``max_m`` (default 10 m).
 PLAUSIBLE_MAX_M = {
-    "--t": 0.2,
-    "--thickness": 0.2,
-    "--t-park": 0.5,
-    "--park-thickness": 0.5,
-    "--park-offset": 2.0,
-    "--travel": 5.0,
-    "--rho": 1000.0,
+    "t": 0.2,
+    "thickness": 0.2,
+    "t_park": 0.5,
+    "park_thickness": 0.5,
+    "park_offset": 2.0,
+    "travel": 5.0,
+    "rho": 1000.0,
+    "master_magnet_height": 1.0,
+    "slave_magnet_height": 1.0,
+    "master_com_x": 2.0,
+    "master_com_y": 2.0,
 }
+
+
+def _plausible_max(what: str) -> float | None:
+    for token in re.findall(r"[A-Za-z_][\w-]*", what):
+        name = token.strip("-").replace("-", "_")
+        if name in PLAUSIBLE_MAX_M:
+            return PLAUSIBLE_MAX_M[name]
+    return None
 
 
 def parse_length(
@@ -103,7 +116,7 @@ def parse_length(
     value = _split_unit(text, what, _LENGTH_UNITS, "m")
     if positive and (value < 0 or (value == 0 and not allow_zero)):
         raise UserError(f"{what}: must be {'>= 0' if allow_zero else '> 0'}, got {text!r}")
-    limit = max_m if max_m is not None else PLAUSIBLE_MAX_M.get(what, 10.0)
+    limit = max_m if max_m is not None else (_plausible_max(what) or 10.0)
     if abs(value) > limit:
         bare = re.fullmatch(rf"\s*{_NUMBER}\s*", str(text)) is not None
         hint = (
