@@ -48,18 +48,21 @@ def slave_frame(gamma):
     return d, n
 
 
-def slave_points(qf, gamma):
+def slave_points(qf, gamma, robot=ROBOT):
     """Slave wheel/skid contacts and centre of mass, master frame (own-frame x' = -d)."""
     d, n = slave_frame(gamma)
-    p0 = qf - S.wheel_x_m * d - HF * n
-    p1 = qf - S.skid_x_m * d - HF * n
-    g = qf - S.com_x_m * d + S.com_y_m * n
+    sl = robot.slave
+    hf = sl.magnet.height_m
+    p0 = qf - sl.wheel_x_m * d - hf * n
+    p1 = qf - sl.skid_x_m * d - hf * n
+    g = qf - sl.com_x_m * d + sl.com_y_m * n
     return p0, p1, g
 
 
-def magnetics(qf, gamma, m_r=M.magnet.moment_Am2, m_f=S.magnet.moment_Am2):
+def magnetics(qf, gamma, robot=ROBOT):
     """Force on the slave, torques on slave and master (3-D formulas), master frame."""
     _, n = slave_frame(gamma)
+    m_r, m_f = robot.master.magnet.moment_Am2, robot.slave.magnet.moment_Am2
     mr = np.array([0.0, -m_r, 0.0])  # master moment points into the sheet
     mf = np.array([n[0] * m_f, n[1] * m_f, 0.0])  # slave moment along its own y'
     r = np.array([qf[0], qf[1], 0.0])  # Q_f - Q_r with Q_r at the origin
@@ -96,17 +99,19 @@ def reference_virtual_force(s, t, down, travel=0.0, gamma=0.0):
     return f_eps, n0, n1
 
 
-def check_slave_balance(eq, idx, t, down, travel=0.0, gamma=0.0, parked=False):
+def check_slave_balance(eq, idx, t, down, travel=0.0, gamma=0.0, parked=False, robot=ROBOT):
     """Sum of forces and moments about two points on the slave, from reported contact forces."""
+    S = robot.slave  # noqa: N806
+    hr, hf = robot.master.magnet.height_m, S.magnet.height_m
     d, n = slave_frame(gamma)
     qf = np.array([eq.slave_x_m[idx], eq.slave_y_m[idx]])
     s = eq.slave_position[idx]
     # the reported pose is on the magnet track of Eq. 4-5 (MODEL.md signs)
-    xi = np.array([-travel, -(HR + t + HF / math.cos(gamma))])
+    xi = np.array([-travel, -(hr + t + hf / math.cos(gamma))])
     np.testing.assert_allclose(qf, xi + s * d, rtol=0, atol=1e-15)
-    p0, p1, gf = slave_points(qf, gamma)
-    fm, tau_f, _ = magnetics(qf, gamma)
-    w = S.mass_kg * G * np.asarray(down)
+    p0, p1, gf = slave_points(qf, gamma, robot)
+    fm, tau_f, _ = magnetics(qf, gamma, robot)
+    w = S.mass_kg * robot.gravity_m_s2 * np.asarray(down)
     n0, n1 = eq.slave_wheel_normal_N[idx], eq.slave_skid_normal_N[idx]
     # reported friction = mu N (Eq. 9)
     assert eq.slave_wheel_friction_N[idx] == pytest.approx(S.wheel_friction * n0, rel=1e-12)
@@ -130,9 +135,11 @@ def check_slave_balance(eq, idx, t, down, travel=0.0, gamma=0.0, parked=False):
     return fm
 
 
-def check_master_balance(eq, idx, down, qf, gamma=0.0):
+def check_master_balance(eq, idx, down, qf, gamma=0.0, robot=ROBOT):
     """Sum of forces and moments about two points on the master (Eq. 11-13 by hand)."""
-    fm, _, tau_r = magnetics(qf, gamma)
+    M = robot.master  # noqa: N806
+    HR, G = M.magnet.height_m, robot.gravity_m_s2  # noqa: N806
+    fm, _, tau_r = magnetics(qf, gamma, robot)
     # Newton's third law and the master's torque, as reported
     np.testing.assert_allclose(
         [eq.magnetic_force_x_N[idx], eq.magnetic_force_y_N[idx]], -fm, rtol=1e-10, atol=1e-12
@@ -158,6 +165,10 @@ def check_master_balance(eq, idx, down, qf, gamma=0.0):
     for pivot in (np.zeros(2), np.array([-0.3, 0.11])):
         moment = tau_r + sum(_z(p - pivot, f) for p, f in forces)
         assert abs(moment) < 1e-9 * scale * 0.05, (pivot, moment)
+    if n0 <= 0:  # a lifted wheel has no traction margin (Eq. 19 undefined): NaN, flagged
+        assert np.isnan(eq.traction_margin[idx])
+        assert eq.failures[idx] & Failure.MASTER_WHEEL_LIFTED
+        return
     margin = 1 - abs(r) / (M.wheel_friction * n0)
     assert eq.traction_margin[idx] == pytest.approx(margin, rel=1e-12, abs=1e-14)
 
@@ -451,3 +462,68 @@ def test_lifted_skid_and_motor_torque_are_flagged():
     assert eq.wheel_torque_Nm[()] == pytest.approx(abs(eq.wheel_traction_N[()]) * M.wheel_radius_m)
     assert eq.wheel_torque_Nm[()] > 0.01 and eq.failures[()] & Failure.MOTOR_TORQUE
     assert not solve_flat(PARAMS, 0.003, 0.0).failures[()] & Failure.MOTOR_TORQUE
+
+
+# --------------------------------------------------------------------------- random designs
+
+
+def _random_robot(data):
+    from hypothesis import assume
+    from hypothesis import strategies as st
+    from pydantic import ValidationError
+
+    f = lambda lo, hi: data.draw(st.floats(lo, hi))  # noqa: E731
+    changes = {
+        "master.mass_kg": f(0.05, 1.5),
+        "slave.mass_kg": f(0.01, 0.3),
+        "master.magnet.moment_Am2": f(0.3, 3.0),
+        "slave.magnet.moment_Am2": f(0.3, 3.0),
+        "master.magnet.polarization_T": None,
+        "slave.magnet.polarization_T": None,
+        "master.magnet.height_m": f(0.005, 0.015),
+        "slave.magnet.height_m": f(0.004, 0.012),
+        "master.com_x_m": f(-0.025, 0.025),
+        "master.com_y_m": f(0.0, 0.03),
+        "slave.com_x_m": f(-0.01, 0.01),
+        "slave.com_y_m": f(0.0, 0.01),
+        "master.wheel_friction": f(0.3, 1.0),
+        "master.skid_friction": f(0.01, 0.3),
+        "slave.wheel_friction": f(0.001, 0.1),
+        "slave.skid_friction": f(0.01, 0.3),
+    }
+    try:
+        robot = ROBOT.replace(**changes)
+    except (ValidationError, ValueError):
+        assume(False)
+    return robot
+
+
+def test_balances_hold_for_random_designs_and_poses():
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(
+        data=st.data(),
+        where=st.sampled_from(sorted(DOWN)),
+        t=st.floats(0.0005, 0.01),
+        gamma=st.floats(0.0, math.radians(25.0)),
+        travel=st.floats(0.0, 0.05),
+        offset=st.floats(0.0, 0.05),
+    )
+    def check(data, where, t, gamma, travel, offset):
+        robot = _random_robot(data)
+        params = Params.from_robot(robot)
+        gx, gy, theta = DOWN[where]
+        eq = solve_flat(params, t, theta, travel, gamma)
+        if not eq.failures[()] & Failure.NO_SLAVE_EQUILIBRIUM:
+            assert eq.converged[()]
+            check_slave_balance(eq, (), t, (gx, gy), travel, gamma, robot=robot)
+            qf = np.array([eq.slave_x_m[()], eq.slave_y_m[()]])
+            check_master_balance(eq, (), (gx, gy), qf, gamma, robot=robot)
+        parked = solve_parked(params, t, theta, offset)
+        check_slave_balance(parked, (), t, (gx, gy), parked=True, robot=robot)
+        qf = np.array([parked.slave_x_m[()], parked.slave_y_m[()]])
+        check_master_balance(parked, (), (gx, gy), qf, robot=robot)
+
+    check()
