@@ -323,7 +323,7 @@ def search_design(
             tol=tol,
             rng=rng,
             polish=False,
-            init="sobol",
+            init="latinhypercube",
             x0=np.clip(x0, lo, hi),
             vectorized=True,
             updating="deferred",
@@ -389,7 +389,7 @@ def _format_value(name: str, value: float) -> str:
     return f"{name} = {value:.4g}" + (f" {var.unit}" if var.unit else "")
 
 
-def _windows(best, bounds, free, batch_of, resolution, points, bisections: int = 14):
+def _windows(best, bounds, free, batch_of, resolution, points, bisections: int = 10):
     """Feasible interval of each free variable around ``best``, others held at ``best``."""
     if not free:
         return []
