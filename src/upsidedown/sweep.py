@@ -349,8 +349,12 @@ def _run_dask(spec: _Spec, bounds, outputs, progress: bool, address: str) -> Non
         )
         client = Client(cluster)
     else:
+        import dask.config
+
+        # how long to wait for the scheduler: Dask's own setting (30 s unless configured)
+        timeout = dask.config.get("distributed.comm.timeouts.connect")
         try:
-            client = Client(address, timeout="10s")
+            client = Client(address, timeout=timeout)
         except (OSError, TimeoutError) as err:
             raise SweepError(f"cannot reach the Dask scheduler at {address}: {err}") from err
     advance, stop_bar = _progress_bar(len(bounds), progress)

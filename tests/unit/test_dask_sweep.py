@@ -1,0 +1,40 @@
+"""The Dask backend of the sweep engine gives the same Dataset as the in-memory path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from upsidedown.design import prototype
+from upsidedown.sweep import SweepError, sweep
+
+pytest.importorskip("distributed")
+
+ROBOT = prototype()
+
+
+def test_local_cluster_matches_in_memory_flat_and_cylinder():
+    over = {"t": np.linspace(0.001, 0.006, 5), "theta": np.linspace(-90.0, 90.0, 9)}
+    for surface in ("flat", "cylinder"):
+        direct = sweep(ROBOT, over, surface=surface, chunk_size=7)
+        remote = sweep(ROBOT, over, surface=surface, chunk_size=7, dask="local")
+        xr.testing.assert_identical(remote, direct)
+        assert remote["ok"].any() and not remote["ok"].all()  # a sweep with both outcomes
+
+
+def test_local_cluster_parking_with_overrides():
+    over = {"park_offset": np.linspace(0.0, 0.04, 6), "master_mass": np.array([0.2, 1.2])}
+    direct = sweep(ROBOT, over, chunk_size=4, quantities=["traction_margin"])
+    remote = sweep(ROBOT, over, chunk_size=4, quantities=["traction_margin"], dask="local")
+    xr.testing.assert_identical(remote, direct)
+
+
+def test_unreachable_scheduler_is_a_named_error():
+    import dask.config
+
+    with (
+        dask.config.set({"distributed.comm.timeouts.connect": "0.5s"}),
+        pytest.raises(SweepError, match="cannot reach the Dask scheduler"),
+    ):
+        sweep(ROBOT, {"t": np.array([0.003])}, dask="tcp://127.0.0.1:1")
