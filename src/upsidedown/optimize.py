@@ -226,6 +226,7 @@ def search_design(
     resolution: float = 0.5,
     tol: float = 1e-4,
     window_points: int = 41,
+    windows: bool = True,
 ) -> DesignSearch:
     """Find the design maximising the worst traction margin over ``route``.
 
@@ -246,6 +247,8 @@ def search_design(
         Route sampling during the search (the winner is re-checked at 1).
     window_points : int
         Points of each 1-D feasibility scan.
+    windows : bool
+        Compute the feasible windows (1-D scans) around the optimum.
     """
     limits = list(limits)
     if not ranges:
@@ -343,8 +346,10 @@ def search_design(
     except ValueError:
         best_robot = None
 
-    windows = _windows(best, bounds, free, batch_of, resolution, window_points) if feasible else []
-    binding = _binding(result, batch, best, bounds, free, windows) if feasible else []
+    scans = []
+    if feasible and windows:
+        scans = _windows(best, bounds, free, batch_of, resolution, window_points)
+    binding = _binding(result, batch, best, bounds, free, scans) if feasible else []
     if feasible:
         message = (
             f"optimum: worst traction margin {result.worst_margin:.3f} along the route "
@@ -369,7 +374,7 @@ def search_design(
         prototype_ok=proto_route.ok,
         route_result=result,
         binding=binding,
-        windows=windows,
+        windows=scans,
         ranges={k: tuple(v) for k, v in bounds.items()},
         limits=limits,
         evaluations=evaluations,

@@ -49,7 +49,7 @@ def test_windows_contain_the_optimum_and_are_feasible_inside(found):
 
 def test_search_is_reproducible_with_a_seed():
     ranges = {"t": (0.001, 0.006), "magnet_moment": (0.5, 2.0)}
-    fast = FAST | {"maxiter": 3}
+    fast = FAST | {"maxiter": 3, "windows": False}
     a = search_design(ROUTE, ROBOT, ranges, seed=11, **fast)
     b = search_design(ROUTE, ROBOT, ranges, seed=11, **fast)
     assert a.values == b.values and a.margin == b.margin
