@@ -89,6 +89,7 @@ __all__ = [
     "FiniteMagnetModel",
     "body_gap",
     "direct_forces",
+    "direct_slave_force",
     "direct_interaction",
     "finite_model",
     "cache_dir",
@@ -432,6 +433,25 @@ def direct_forces(
         master_force_y=fm[:, 1].reshape(shape),
         master_torque=tm[:, 2].reshape(shape),
     )
+
+
+def direct_slave_force(
+    master: MagnetBody,
+    slave: MagnetBody,
+    rx: ArrayLike,
+    ry: ArrayLike,
+    phi: ArrayLike,
+    mesh_level: int = DEFAULT_MESH,
+    eps: float = DEFAULT_EPS,
+    mu0: float = MU0,
+) -> tuple[Array, Array, Array]:
+    """Magpylib force on the slave and its torque about ``Q_f`` only (half the cost of
+    :func:`direct_forces`). Returns ``(Fx, Fy, tau_slave)`` in N and N·m, master frame."""
+    rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+    f, t = _slave_side(
+        master, slave, rx.ravel(), ry.ravel(), phi.ravel(), mesh_level, float(eps), mu0
+    )
+    return f[:, 0].reshape(rx.shape), f[:, 1].reshape(rx.shape), t[:, 2].reshape(rx.shape)
 
 
 def direct_interaction(
