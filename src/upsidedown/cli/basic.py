@@ -220,6 +220,9 @@ def run(
     points: int = typer.Option(
         None, "--points", help="grid points per axis of the report's figures (default: full)"
     ),
+    route: Path = typer.Option(
+        None, "--route", help="also evaluate this route file (TOML) and report it", dir_okay=False
+    ),
 ) -> None:
     """The main job: analyse the design over every phase and write the report
     (index.html with the design, verdicts, every figure of the paper and the data files).
@@ -237,11 +240,17 @@ def run(
         check_output_folder(out, force)
         with atomic_folder(out, force) as tmp:
             data = run_analyses(robot, magnet_model)
+            extras = {}
+            if route is not None:  # issue 8: the route's plot, CSV, JSON and report section
+                from .route import route_for_run
+
+                routed = route_for_run(robot, route, tmp)
+                data["route"], extras["route"] = routed["summary"], routed["result"]
             write_json({"design": robot, **data}, tmp / "summary.json")
             _write_phase_csv(data["phases"], tmp / "phases.csv")
             from ..report import build_report
 
-            build_report(robot, tmp, magnet_model, analyses=data, points=points)
+            build_report(robot, tmp, magnet_model, analyses=data, points=points, extras=extras)
     except FolderExistsError as err:
         raise UserError(str(err)) from None
     except OSError as err:
@@ -259,6 +268,8 @@ def run(
         out_console.print(f"[red]{v.phase}[/]: {v.description}; {v.where}.")
         for text in v.explanations:
             out_console.print(f"    {text}")
+    if "route" in data:
+        out_console.print(f"route {data['route']['route']}: {data['route']['verdict']}")
     out_console.print(f"report written to {out / 'index.html'} (data and figures beside it)")
 
 

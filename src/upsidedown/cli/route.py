@@ -49,8 +49,13 @@ __all__ = [
     "route_for_run",
 ]
 
+#: Names that select the built-in route instead of a file.
+BUILTIN_NAMES = ("figure2", "builtin")
+
 RouteArgument = typer.Argument(
-    None, help="TOML route file (default: the built-in Figure 2 track)", dir_okay=False
+    None,
+    help="TOML route file (default, or 'figure2': the built-in Figure 2 track)",
+    dir_okay=False,
 )
 
 ROUTE_FILES = {"plot": "route.png", "profile": "route_profile.csv", "summary": "route.json"}
@@ -58,8 +63,9 @@ ROUTE_FILES = {"plot": "route.png", "profile": "route_profile.csv", "summary": "
 
 def load_route_arg(path: Path | None):
     """The route in ``path`` or the built-in one; RouteError -> UserError (exit 2)."""
+    builtin = path is None or (str(path) in BUILTIN_NAMES and not Path(path).exists())
     try:
-        return builtin_route() if path is None else load_route(path)
+        return builtin_route() if builtin else load_route(path)
     except RouteError as err:
         raise UserError(str(err)) from None
 
