@@ -170,3 +170,17 @@ def test_point_parking_defaults_to_the_parking_gap():
     assert data["inputs"]["thickness_m"] == pytest.approx(prototype().sheet.park_thickness_m)
     flat = invoke_json("point")
     assert flat["inputs"]["thickness_m"] == pytest.approx(prototype().sheet.thickness_m)
+
+
+@pytest.mark.parametrize(
+    "args, verdict",
+    [
+        (["--t", "3mm", "--theta", "-90"], "works"),
+        (["--t", "3mm", "--theta", "0"], "wheel_slip"),
+        (["--t", "20mm", "--park-offset", "15mm"], "works"),
+    ],
+)
+def test_point_table_for_people(args, verdict):
+    result = runner.invoke(app, ["point", *args])
+    assert result.exit_code == 0, result.output
+    assert "traction margin" in result.output and verdict in result.output
