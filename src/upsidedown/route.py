@@ -771,7 +771,7 @@ def _describe(parameter_name: str, value: float, kind: str, first: bool, action:
             return "after engaging, slave pulled along at the parking gap"
         where = "ahead of" if action == "park" else "behind"
         return f"master {value * 1e3:.1f} mm {where} the parked slave"
-    return "anywhere along it"
+    return "all along it (same conditions)"
 
 
 @dataclass(frozen=True)
@@ -1254,7 +1254,7 @@ def route_report_section(result: RouteResult, figure: str | None = "route.png") 
         what = (
             e(seg.first_failure.position + ": " + ", ".join(seg.first_failure.failures))
             if seg.first_failure is not None
-            else "weakest at " + e(seg.weakest)
+            else "weakest: " + e(seg.weakest)
         )
         cls = "ok" if seg.works else "fail"
         rows.append(
