@@ -277,6 +277,7 @@ def test_surface_panel_names_failures_and_zero_line():
     flags[0, :] = int(Failure.NO_SLAVE_EQUILIBRIUM)
     z[1, :2] = np.nan
     flags[1, :2] = int(Failure.MASTER_WHEEL_LIFTED | Failure.WHEEL_SLIP)
+    flags[3:, 4:] = int(Failure.SLAVE_SKID_LIFTED)  # a finite, positive margin that still fails
     fig, ax = new_figure()
     handles = surface_panel(
         ax, x, y, z, flags, kind="margin", xlabel="x (mm)", ylabel="y (deg)",
@@ -287,6 +288,7 @@ def test_surface_panel_names_failures_and_zero_line():
     assert "wheel slips (T_μ ≤ 0)" in labels
     assert "undefined: no slave equilibrium (slave left behind)" in labels
     assert "undefined: master wheel lifts off (no traction)" in labels
+    assert "fails: slave skid lifts off" in labels
     assert [t.get_text() for t in ax.get_legend().get_texts()] == labels
     with pytest.raises(ValueError, match="kind"):
         surface_panel(ax, x, y, z, flags, kind="heat", xlabel="", ylabel="", zlabel="", title="")

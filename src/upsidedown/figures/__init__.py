@@ -54,8 +54,9 @@ class FigureOutput:
 
 _SURFACE_NOTE = (
     "Filled contours; the black line is the zero level (T_μ = 0: the wheel starts to slip; "
-    "a contact force = 0: the contact is lost). Hatched over colour: defined but failing; "
-    "hatched grey: the model has no value there, the legend names why."
+    "a contact force = 0: the contact is lost). Cross-hatched: beyond that line; dotted or "
+    "circled: the design fails there for another reason the legend names (e.g. the slave's "
+    "skid lifts off); hatched grey: the model has no value there, the legend names why."
 )
 
 FIGURES: dict[str, FigureSpec] = {

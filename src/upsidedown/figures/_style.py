@@ -10,7 +10,8 @@ Conventions, the same on every figure:
 - the zero line of a margin or a contact force is drawn in black and named in the legend;
 - points where the model gives no value (no slave equilibrium, a lifted wheel) are hatched grey
   and the legend names the failure; values that are defined but fail (``T_mu <= 0``, a negative
-  contact force) are hatched over their colour.
+  contact force) are cross-hatched over their colour, and points where the design fails for
+  another reason (a lifted slave, wheel slip on a force panel) are dotted and named.
 """
 
 from __future__ import annotations
@@ -39,7 +40,8 @@ __all__ = [
 MARGIN_CMAP = "RdBu"
 FORCE_CMAP = "viridis"
 UNDEFINED_COLOR = "#b0b0b0"
-_HATCHES = ["//", "\\\\", "xx", "++", "..", "oo"]
+_HATCHES = ["//", "\\\\", "||", "--"]
+_OTHER_HATCHES = ["..", "oo", "++", "**"]
 
 #: Short words for the legend of an undefined region, by failure flag.
 _SHORT = {
@@ -144,6 +146,7 @@ def surface_panel(
     zlabel: str,
     title: str,
     legend: bool = True,
+    own_flags: int | None = None,
 ):
     """Filled-contour response surface with its zero line and failure regions.
 
@@ -157,6 +160,9 @@ def surface_panel(
         ``"force"`` (viridis, negative values hatched as contact lost).
     xlabel, ylabel, zlabel, title : str — labels with units.
     legend : bool — draw the legend below the axes.
+    own_flags : int — the failure this panel's zero line shows (default: ``WHEEL_SLIP`` for a
+        margin, the master's lifted contacts for a force); points failing for any other
+        reason are hatched over their colour and named ("fails: ...").
 
     Returns the list of legend handles (so a caller can merge them).
     """
@@ -168,6 +174,12 @@ def surface_panel(
         raise ValueError(f"kind must be 'margin' or 'force', got {kind!r}")
     z = np.asarray(z, dtype=float)
     flags = np.asarray(flags, dtype=np.int64)
+    if own_flags is None:
+        own_flags = (
+            Failure.WHEEL_SLIP
+            if kind == "margin"
+            else Failure.MASTER_WHEEL_LIFTED | Failure.MASTER_SKID_LIFTED
+        )
     finite = np.isfinite(z)
     handles = []
     fig = ax.figure
@@ -202,12 +214,28 @@ def surface_panel(
         if _mask_region(ax, x, y, bad, face="none", hatch="xx"):
             words = "wheel slips (T_μ ≤ 0)" if kind == "margin" else "contact lost (force ≤ 0)"
             handles.append(Patch(facecolor="white", edgecolor="k", hatch="xx", label=words))
+    # most fundamental failure of each point
+    primary = np.zeros_like(flags)
+    for f in reversed(list(Failure)):
+        primary = np.where(flags & int(f), int(f), primary)
+    # defined points failing for a reason this panel's own zero line does not show
+    other_flags = flags & ~int(own_flags)
+    other_primary = np.zeros_like(flags)
+    for f in reversed(list(Failure)):
+        other_primary = np.where(other_flags & int(f), int(f), other_primary)
+    # (not over the panel's own failing region, already hatched: one hatch per place)
+    other = finite & (other_flags != 0) & ~(finite & (z <= 0))
+    for i, flag in enumerate(sorted({int(v) for v in np.unique(other_primary[other])})):
+        hatch = _OTHER_HATCHES[i % len(_OTHER_HATCHES)]
+        _mask_region(ax, x, y, other & (other_primary == flag), face="none", hatch=hatch)
+        handles.append(
+            Patch(
+                facecolor="white", edgecolor="k", hatch=hatch, label="fails: " + failure_label(flag)
+            )
+        )
     undefined = ~finite
     if np.any(undefined):
         # one hatch per most-fundamental failure among the undefined points
-        primary = np.zeros_like(flags)
-        for f in reversed(list(Failure)):
-            primary = np.where(flags & int(f), int(f), primary)
         kinds = sorted({int(v) for v in np.unique(primary[undefined])})
         for i, flag in enumerate(kinds):
             hatch = _HATCHES[i % len(_HATCHES)]

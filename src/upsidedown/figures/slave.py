@@ -150,36 +150,29 @@ def _plot_curves(ds, q_name, scale, xlabel, eq_symbol, ax):
         _, ax = new_figure(width=9.0, height=6.0)
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]
     q = ds[q_name].values * scale
+    handles = []
     for i, th in enumerate(ds.theta.values):
         color = colors[i % len(colors)]
         name = _ORIENT_NAMES.get(float(th), "")
-        label = f"ϑ = {th:+.0f}° {name}".strip()
-        ax.plot(q, ds.F_eps.values[i], color=color, lw=2, label=label)
+        ax.plot(q, ds.F_eps.values[i], color=color, lw=2)
         q_eq = float(ds[f"{q_name}_eq"].values[i])
         flags = int(ds.failures.values[i])
+        label = f"ϑ = {th:+.0f}° {name}".strip() + ": "
         if math.isfinite(q_eq):
-            note = "" if flags == 0 else f" (design fails: {failure_label(flags)})"
-            ax.plot(
-                q_eq * scale,
-                0.0,
-                "o",
-                color=color,
-                ms=9,
-                mec="k",
-                zorder=5,
-                label=f"  stable {eq_symbol} = {q_eq * scale:+.2f}{note}",
-            )
+            ax.plot(q_eq * scale, 0.0, "o", color=color, ms=9, mec="k", zorder=5)
+            label += f"stable {eq_symbol} = {q_eq * scale:+.2f}"
+            if flags:
+                label += f"\n    (slave rides; the design fails: {failure_label(flags)})"
         else:
-            ax.plot([], [], " ", label=f"  {failure_label(flags)}")
+            label += failure_label(flags)
+        handles.append(Line2D([], [], color=color, lw=2, marker="o", ms=8, mec="k", label=label))
     ax.axhline(0.0, color="k", ls="--", lw=1)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("slave virtual force F_εf (N), + pushes it forward")
     ax.set_title(ds.attrs["title"].replace(", model", "\nmodel"))
-    handles, labels = ax.get_legend_handles_labels()
-    handles.append(Line2D([], [], color="k", ls="--", lw=1))
-    labels.append("F_εf = 0 (equilibrium)")
+    handles.append(Line2D([], [], color="k", ls="--", lw=1, label="F_εf = 0 (equilibrium)"))
     ax.legend(
-        handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False
     )
     ax.grid(alpha=0.3)
     return ax

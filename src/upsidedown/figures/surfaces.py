@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis import ramp_travel_to_park
+from ..conditions import Failure
 from ..design import Robot
 from ._grid import response_surface
 from ._style import model_label, new_figure, styled, surface_panel
@@ -32,11 +33,22 @@ __all__ = [
     "PANELS",
 ]
 
-#: Quantities of the three-panel figures: (variable, kind, colour-bar label).
+#: Quantities of the three-panel figures: (variable, kind, colour-bar label, the failure the
+#: panel's zero line shows).
 PANELS = (
-    ("traction_margin", "margin", "traction margin T_μ (–)"),
-    ("master_wheel_normal_N", "force", "master wheel normal force R⊥0r (N)"),
-    ("master_skid_normal_N", "force", "master skid normal force R⊥1r (N)"),
+    ("traction_margin", "margin", "traction margin T_μ (–)", Failure.WHEEL_SLIP),
+    (
+        "master_wheel_normal_N",
+        "force",
+        "master wheel normal force R⊥0r (N)",
+        Failure.MASTER_WHEEL_LIFTED,
+    ),
+    (
+        "master_skid_normal_N",
+        "force",
+        "master skid normal force R⊥1r (N)",
+        Failure.MASTER_SKID_LIFTED,
+    ),
 )
 
 #: How each swept dimension is shown: (scale from SI/sweep units, axis label).
@@ -271,7 +283,7 @@ def plot_response_surface(ds, axes=None):
     info = {p[0]: p for p in PANELS}
     letters = "abc"
     for i, (ax, var) in enumerate(zip(axes, panels, strict=True)):
-        _, kind, zlabel = info[var]
+        _, kind, zlabel, own = info[var]
         z = ds[var].transpose(y_dim, x_dim).values
         prefix = f"({letters[i]}) " if len(panels) > 1 else ""
         handles = surface_panel(
@@ -286,6 +298,7 @@ def plot_response_surface(ds, axes=None):
             zlabel=zlabel,
             title=prefix + zlabel.split(" (")[0],
             legend=False,
+            own_flags=own,
         )
         if "L_park" in ds:
             ax.plot(ds.L_park.values * sx, ds.gamma.values * sy, "k--", lw=2.5)
