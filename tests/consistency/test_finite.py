@@ -302,3 +302,60 @@ def test_cache_is_reused_and_survives_corruption(tmp_path, monkeypatch, caplog):
         rebuilt = ForceTable.load_or_build(BODY, BODY, spec, tmp_path)
     assert "unreadable" in caplog.text
     np.testing.assert_allclose(rebuilt.values, first.values, rtol=1e-12, atol=1e-15)
+
+
+# ----------------------------------------------------------------------- the error map
+
+
+@pytest.fixture(scope="module")
+def error_map(cache):
+    from upsidedown.figures.dipole_error import dipole_error_map
+
+    with pytest.MonkeyPatch.context() as mp:  # the coarse-mesh table, as ``fast_default``
+        mp.setattr(finite, "DEFAULT_TABLE", SPEC)
+        mp.setenv("UPSIDEDOWN_CACHE", str(cache))
+        return dipole_error_map(prototype(), points=7, mesh_level=4)
+
+
+def test_error_map_matches_the_models_it_compares(error_map, fast_default):
+    ds = error_map
+    gap, offset = ds["gap"].values, ds["offset"].values
+    ry = -(gap[:, None] + BODY.length_m)
+    fx, fy, _ = finite.direct_slave_force(BODY, BODY, offset[None, :], ry, np.pi, mesh_level=4)
+    _, fy_d, _, _ = DipoleModel(0.995, 0.995, prototype().mu0).interaction(offset, ry, np.pi)
+    np.testing.assert_allclose(ds["normal_finite"].values, fy, rtol=1e-12)
+    np.testing.assert_allclose(ds["normal_ratio"].values[:, 0], fy_d[:, 0] / fy[:, 0], rtol=1e-12)
+    # the dipoles over-estimate the pull on the axis, less and less with the gap
+    on_axis = ds["normal_ratio"].values[:, 0]
+    assert np.all(np.diff(on_axis) < 0) and on_axis[0] > 3 and on_axis[-1] < 1.1
+    # the traction margins are those of the statics with each model
+    assert np.all(np.isfinite(ds["margin_error"].values) | np.isnan(ds["margin_finite"].values))
+
+
+def test_error_map_plot(error_map, tmp_path):
+    from upsidedown.figures._style import save_figure
+    from upsidedown.figures.dipole_error import plot_dipole_error_map
+
+    axes = plot_dipole_error_map(error_map)
+    assert len(axes) == 3
+    for ax in axes:
+        assert "(mm)" in ax.get_xlabel() and "(mm)" in ax.get_ylabel()
+    assert len(axes[0].figure.axes) == 6  # three panels, three colour bars
+    files = save_figure(axes[0].figure, tmp_path / "map")
+    assert files["png"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_dipole_error(tmp_path, fast_default):
+    from typer.testing import CliRunner
+
+    from upsidedown.cli import app
+
+    runner = CliRunner()
+    bad = runner.invoke(app, ["dipole-error", "--out", str(tmp_path), "--points", "2"])
+    assert bad.exit_code == 2 and "at least 5" in bad.output
+    result = runner.invoke(app, ["dipole-error", "--out", str(tmp_path), "--points", "5", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["normal_ratio_on_axis_at_design_gap"] > 1.2
+    for kind in ("png", "svg", "nc", "csv"):
+        assert (tmp_path / f"dipole_error.{kind}").stat().st_size > 200
