@@ -94,7 +94,7 @@ class RobustResult:
     resolution: float
     nominal: RouteResult
     first_condition: dict[str, int]  # most fundamental failure at the first failing point
-    first_where: dict[str, int]  # "segment: condition" -> count
+    first_where: dict[str, int]  # "segment i (name): condition" -> count
     any_condition: dict[str, int]  # samples in which the condition fails somewhere
     most_common_point: str | None  # the first failing point met most often, in words
     worst_margin_quantiles: dict[str, float | None]
@@ -241,8 +241,8 @@ def monte_carlo(
     pairs = np.stack([batch.first_segment[failing], lowest], axis=1)
     if pairs.size:
         for (seg, f), count in zip(*np.unique(pairs, axis=0, return_counts=True), strict=True):
-            name = route.label(int(seg))
-            first_where[f"{name}: {failure_names(int(f))[0]}"] += int(count)
+            where = f"segment {int(seg)} ({route.label(int(seg))})"
+            first_where[f"{where}: {failure_names(int(f))[0]}"] += int(count)
     for flag in Failure:
         count = int(np.count_nonzero(batch.flags & int(flag)))
         if count:

@@ -261,7 +261,7 @@ class Route(BaseModel):
 
     def label(self, index: int) -> str:
         seg = self.segment[index]
-        return seg.name or f"{index}: {seg.kind}"
+        return seg.name or seg.kind
 
 
 class RouteError(ValueError):

@@ -30,7 +30,7 @@ def test_zero_tolerances_equal_the_deterministic_answer(robot):
     assert res.probability == float(nominal.ok)
     if not nominal.ok:
         ff = nominal.first_failure
-        key = f"{ROUTE.label(ff.segment)}: {ff.failures[0]}"
+        key = f"segment {ff.segment} ({ROUTE.label(ff.segment)}): {ff.failures[0]}"
         assert res.first_where == {key: 50}
     margin = nominal.worst_margin
     assert res.worst_margin_quantiles["p50"] == pytest.approx(margin)
