@@ -700,6 +700,8 @@ class FailurePoint:
     s_m: float
     position: str
     flags: int
+    parameter: float | None = None  # theta (deg), ramp travel L (m) or slot offset (m)
+    parameter_name: str = "none"  # theta_deg, L_m, offset_m or none
 
     @property
     def failures(self) -> list[str]:
@@ -722,6 +724,8 @@ class FailurePoint:
             "kind": self.kind,
             "s_m": self.s_m,
             "position": self.position,
+            "parameter": self.parameter,
+            "parameter_name": self.parameter_name,
             "failures": self.failures,
             "explanations": self.explanations,
         }
@@ -924,6 +928,7 @@ def evaluate_route(
         if bad.size:
             j = int(bad[0])
             s_fail, position, fl = float(s[j]), label(j), int(flags[j])
+            value = float(arrays["parameter"][j])
             is_ride = isinstance(seg, ParkSegment) and (
                 (action == "park" and j == 0) or (action == "engage" and j == npts - 1)
             )
@@ -937,7 +942,10 @@ def evaluate_route(
                 s_fail = start + length * ub
                 position = label(j, value)
                 fl = int(res1.flags[0, k1]) or fl
-            seg_first = FailurePoint(i, name, seg.kind, s_fail, position, fl)
+            value = value if math.isfinite(value) else None
+            seg_first = FailurePoint(
+                i, name, seg.kind, s_fail, position, fl, value, res.parameter_name
+            )
             if first is None:
                 first = seg_first
         worst = float(margin[k])

@@ -7,6 +7,7 @@ import pytest
 
 from upsidedown import prototype
 from upsidedown.analysis import parking_profile
+from upsidedown.climb import climb_profile
 from upsidedown.conditions import Failure
 from upsidedown.route import (
     RouteError,
@@ -209,3 +210,15 @@ def test_outputs_plot_csv_and_report_section(tmp_path):
     assert "wheel_slip" in csv.read_text()
     html = route_report_section(res, "figs/r.png")
     assert '<img src="figs/r.png"' in html and "FAILS" in html
+
+
+def test_bend_first_failure_is_the_climb_slip_angle():
+    # the route's refined first failure on a bend and climb.py's slip angle (its own root
+    # search) agree: the taped prototype slips on the way up a 0.3 m bend (MODEL.md)
+    seg = {"kind": "bend", "theta_from_deg": -90, "theta_to_deg": 90, "radius_m": 0.3}
+    res = evaluate_route(route_from_dict(one(seg)), ROBOT)
+    ff = res.first_failure
+    slip = climb_profile(ROBOT).theta_slip_deg()
+    assert ff.failures == ["wheel_slip"] and ff.parameter_name == "theta_deg"
+    assert ff.parameter == pytest.approx(slip, abs=1e-3)
+    assert ff.s_m == pytest.approx(0.3 * math.radians(ff.parameter + 90), rel=1e-9)
