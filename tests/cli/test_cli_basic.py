@@ -121,10 +121,23 @@ def test_point_uses_the_design_file(tmp_path):
     assert data["traction_margin"] == pytest.approx(float(heavy.equilibrium.traction_margin))
 
 
-def test_run_writes_its_data(tmp_path):
+def test_run_writes_its_data(tmp_path, monkeypatch):
+    """``run``'s own data files. The HTML report and its figures (slow to draw, tested with
+    the report) are replaced by a stub that records what ``run`` hands it."""
+    import upsidedown.report
+
+    handed = {}
+
+    def fake_report(robot, folder, magnet_model, analyses=None, **kwargs):
+        handed.update(robot=robot, analyses=analyses, folder=Path(folder))
+        (Path(folder) / "index.html").write_text("stub")
+
+    monkeypatch.setattr(upsidedown.report, "build_report", fake_report)
     out = tmp_path / "report"
-    result = runner.invoke(app, ["run", "--out", str(out), "--points", "6"])
+    result = runner.invoke(app, ["run", "--out", str(out)])
     assert result.exit_code == 0, result.output
+    assert handed["robot"] == prototype() and "phases" in handed["analyses"]
+    assert (out / "index.html").exists()  # built in a temporary folder, moved into place
     summary = json.loads((out / "summary.json").read_text())
     assert summary["design"]["name"] == "prototype"
     phases = {p["phase"]: p for p in summary["phases"]}
