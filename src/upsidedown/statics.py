@@ -42,7 +42,7 @@ from .geometry import (
     planar_slave_pose,
     rotate,
 )
-from .magnetics import DipoleModel, MagneticModel, planar_dipole_interaction
+from .magnetics import DipoleModel, MagneticModel
 
 __all__ = [
     "Params",
@@ -589,17 +589,31 @@ class _Kernel:
             out.append(value if isinstance(value, float) or idx is None else value[idx])
         return out
 
+    def _dipole(self, mr, tx, ty, rx, ry):
+        """:func:`~upsidedown.magnetics.planar_dipole_interaction` for the master moment
+        ``(0, -mr)`` (its zero x-component dropped) and without the master's torque:
+        force ``(fx, fy)`` on the slave moment ``(tx, ty)`` at ``(rx, ry)``, torque on it."""
+        r2 = rx * rx + ry * ry
+        dist = np.sqrt(r2)
+        ux, uy = rx / dist, ry / dist
+        s_u = -mr * uy
+        t_u = tx * ux + ty * uy
+        k_force = 3 * self.mu0 / (4 * np.pi) / (r2 * r2)
+        radial = -mr * ty - 5 * s_u * t_u
+        fx = k_force * (s_u * tx + radial * ux)
+        fy = k_force * (s_u * ty - t_u * mr + radial * uy)
+        k_field = self.mu0 / (4 * np.pi) / (r2 * dist)
+        tau = k_field * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
+        return fx, fy, tau
+
     def __call__(self, q: Array, idx: NDArray[np.intp] | None = None) -> Array:
         """``F_eps_f`` (N) at positions ``q`` (1-D) of the points ``idx`` (all if None)."""
         i40, i41, i44, mr = self._at(idx, "i40", "i41", "i44", "mr")
-        zero = np.zeros_like(np.asarray(mr))
         if self.flat:
             x0, y0, dx, dy, tx, ty, c, sn, wx, wy, tg = self._at(
                 idx, "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g"
             )
-            fx, fy, tau_f, _ = planar_dipole_interaction(
-                (zero, -mr), (tx, ty), x0 + q * dx, y0 - q * dy, self.mu0
-            )
+            fx, fy, tau_f = self._dipole(mr, tx, ty, x0 + q * dx, y0 - q * dy)
             torque = tau_f + tg
         else:
             mx, my, ox, oy, mf, gx, gy, cx, cy = self._at(
@@ -609,9 +623,7 @@ class _Kernel:
             cb, sb = np.cos(beta), np.sin(beta)
             qx = mx + (cb * -ox - sb * -oy)
             qy = my + (sb * -ox + cb * -oy)
-            fx, fy, tau_f, _ = planar_dipole_interaction(
-                (zero, -mr), (-mf * sb, mf * cb), qx, qy, self.mu0
-            )
+            fx, fy, tau_f = self._dipole(mr, -mf * sb, mf * cb, qx, qy)
             c, sn = cb, -sb  # rotation by -beta into the slave frame
             wx, wy = c * gx - sn * gy, sn * gx + c * gy
             torque = tau_f + _cross(cx, cy, wx, wy)
