@@ -29,11 +29,18 @@ def test_flat_contacts_broadcast():
 
 @pytest.mark.parametrize(
     "theta, down",
-    [(-math.pi / 2, (0.0, -1.0)), (0.0, (-1.0, 0.0)), (math.pi / 2, (0.0, 1.0))],
+    [
+        (-math.pi / 2, (0.0, -1.0)),  # floor: straight into the sheet
+        (-math.pi / 4, (-math.sqrt(0.5), -math.sqrt(0.5))),  # 45 deg incline, climbing
+        (0.0, (-1.0, 0.0)),  # wall: straight back along the travel
+        (math.pi / 4, (-math.sqrt(0.5), math.sqrt(0.5))),  # overhang
+        (math.pi / 2, (0.0, 1.0)),  # ceiling: away from the sheet
+    ],
 )
 def test_gravity_direction_floor_wall_ceiling(theta, down):
     gx, gy = gravity_direction(theta)
-    assert (float(gx), float(gy)) == (pytest.approx(down[0], abs=1e-15), pytest.approx(down[1]))
+    assert float(gx) == pytest.approx(down[0], abs=1e-15)
+    assert float(gy) == pytest.approx(down[1], abs=1e-15)
 
 
 def test_gravity_direction_turns_with_the_path():
