@@ -48,6 +48,17 @@ def best_of(fn, repeats: int) -> float:
     return best
 
 
+def best_cpu_of(fn, repeats: int) -> float:
+    """Smallest CPU time (s) of this process over ``repeats`` calls: on a shared machine it
+    shows the work itself, not the waiting for a core."""
+    best = math.inf
+    for _ in range(repeats):
+        start = time.process_time()
+        fn()
+        best = min(best, time.process_time() - start)
+    return best
+
+
 def machine() -> str:
     cpu = platform.processor() or "unknown cpu"
     try:
@@ -104,6 +115,7 @@ def bench_equilibria(n_t: int, n_theta: int, n_ref: int) -> None:
     points = n_t * n_theta
     sweep(robot, {"t": over["t"][:3], "theta": over["theta"][:3]})  # warm-up (imports)
     t_sweep = best_of(lambda: sweep(robot, over), 3)
+    cpu_sweep = best_cpu_of(lambda: sweep(robot, over), 2)
     ds = sweep(robot, over, quantities=["traction_margin"])
     params = ud.Params.from_robot(robot)
     t_core = best_of(
@@ -123,6 +135,7 @@ def bench_equilibria(n_t: int, n_theta: int, n_ref: int) -> None:
     rate_sweep = points / t_sweep
     print(f"   grid t {n_t} x theta {n_theta} = {points:,} points, {ds['ok'].mean():.1%} ok")
     print(f"   sweep engine (all quantities, Dataset) : {rate_sweep:>12,.0f} /s")
+    print(f"   the same, per second of CPU time        : {points / cpu_sweep:>12,.0f} /s")
     print(f"   batched core solve_flat on the grid     : {points / t_core:>12,.0f} /s")
     print(f"   reference loop (brentq, 1 point a call) : {1 / t_ref:>12,.1f} /s  ({n_ref} points)")
     print(f"   batched core called per point (loop)    : {1 / t_scalar_core:>12,.0f} /s")
@@ -167,6 +180,8 @@ def main(argv=None) -> int:
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     print(f"upsidedown {ud.__version__} benchmarks, {now}")
     print(f"machine: {machine()}")
+    if hasattr(os, "getloadavg"):
+        print(f"load average before the run: {os.getloadavg()[0]:.1f} ({os.cpu_count()} cores)")
     print(f"command: {sys.executable} {' '.join(sys.argv)}")
     sizes = (100, 10_000, 100_000) if args.quick else (100, 10_000, 1_000_000)
     bench_dipoles(sizes)
