@@ -15,7 +15,8 @@ nominal value). Groups expand to independent draws for each member:
   ``t_park``: every parking gap and ramp end.
 
 Distributions: ``uniform`` on ``nominal +- tol`` (default) or ``normal`` with standard
-deviation ``tol``; values are kept physical (masses, moments, thicknesses > 0, frictions >= 0).
+deviation ``tol``. A tolerance that would draw a non-positive mass, moment or thickness is an
+error (named, never clipped in silence); friction coefficients are kept >= 0.
 Runs are reproducible for a given seed (draws do not depend on the chunk size).
 """
 
@@ -33,6 +34,9 @@ from .conditions import Failure, failure_names
 from .design import Robot
 from .route import (
     DESIGN_VARIABLES,
+    FloorSegment,
+    ParkSegment,
+    RampSegment,
     Route,
     RouteResult,
     evaluate_batch,
@@ -160,10 +164,35 @@ class RobustResult:
         }
 
 
+def _thinnest(route: Route, robot: Robot) -> dict[str, float]:
+    """The thinnest sheet and the narrowest parking gap the route uses, m."""
+    sheet, gaps = [], []
+    for seg in route.segment:
+        if isinstance(seg, ParkSegment):
+            gaps.append(seg.thickness_m or robot.sheet.park_thickness_m)
+            continue
+        if isinstance(seg, FloorSegment) and seg.mode == "alone":
+            continue
+        sheet.append(seg.thickness_m or robot.sheet.thickness_m)
+        if isinstance(seg, RampSegment):
+            gaps.append(seg.end_thickness_m or robot.sheet.park_thickness_m)
+    return {"t": min(sheet, default=math.inf), "t_park": min(gaps, default=math.inf)}
+
+
 def _draw(
-    tolerances: list[Tolerance], robot: Robot, samples: int, rng, distribution: str
+    tolerances: list[Tolerance],
+    robot: Robot,
+    samples: int,
+    rng,
+    distribution: str,
+    thinnest: dict[str, float],
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Sampled design values, and each member's unit draw (for the sensitivity)."""
+    """Sampled design values, and each member's unit draw (for the sensitivity).
+
+    A draw that makes a mass, a moment, a length or a thickness non-positive is an error
+    (the tolerance is too wide for the distribution), never silently clipped; friction
+    coefficients are kept >= 0.
+    """
     seen: set[str] = set()
     values: dict[str, np.ndarray] = {}
     unit: dict[str, np.ndarray] = {}
@@ -181,13 +210,26 @@ def _draw(
                 delta, scale = _SHEET[name]
                 if tol.relative:
                     values[scale] = 1.0 + tol.amount * u
+                    lowest = thinnest[name] * float(np.min(values[scale]))
                 else:
                     values[delta] = tol.amount * u
+                    lowest = thinnest[name] + float(np.min(values[delta]))
+                if lowest <= 0:
+                    raise ValueError(
+                        f"the tolerance of {name} makes the sheet/gap thickness <= 0 in some "
+                        f"samples (thinnest on the route {thinnest[name] * 1e3:g} mm)"
+                    )
                 continue
             nominal = nominal_value(robot, name)
             v = nominal * (1.0 + tol.amount * u) if tol.relative else nominal + tol.amount * u
-            floor = 0.0 if "friction" in name else 1e-9 * max(abs(nominal), 1e-12)
-            values[name] = np.maximum(v, floor)
+            if "friction" in name:
+                v = np.maximum(v, 0.0)
+            elif name == "ramp_angle":
+                if np.any((v <= 0) | (v >= math.pi / 2)):
+                    raise ValueError("the tolerance of ramp_angle leaves (0, 90) deg in samples")
+            elif nominal > 0 and np.any(v <= 0):
+                raise ValueError(f"the tolerance of {name} makes it <= 0 in some samples")
+            values[name] = v
     return values, unit
 
 
@@ -223,7 +265,8 @@ def monte_carlo(
     if distribution not in ("uniform", "normal"):
         raise ValueError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
     rng = np.random.default_rng(seed)
-    values, unit = _draw(list(tolerances), robot, samples, rng, distribution)
+    thinnest = _thinnest(route, robot)
+    values, unit = _draw(list(tolerances), robot, samples, rng, distribution, thinnest)
     nominal = evaluate_route(route, robot, resolution=resolution, refine=False)
     start = time.perf_counter()
     batch = evaluate_batch(route, robot, values, n=samples, resolution=resolution, chunk=chunk)

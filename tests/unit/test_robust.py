@@ -72,6 +72,13 @@ def test_normal_distribution_and_groups_expand():
     assert 0.0 <= res.probability <= 1.0
 
 
+def test_tolerances_that_draw_impossible_values_are_errors():
+    with pytest.raises(ValueError, match="thickness <= 0"):
+        monte_carlo(ROUTE, ROBOT, [Tolerance("t", 0.004)], samples=50, seed=1)
+    with pytest.raises(ValueError, match="master_mass"):
+        monte_carlo(ROUTE, ROBOT, [Tolerance("master_mass", 3.0, True)], samples=50, seed=1)
+
+
 def test_bad_tolerances_are_errors():
     with pytest.raises(ValueError, match="unknown tolerance"):
         Tolerance("frcition", 0.1)
