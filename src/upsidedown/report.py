@@ -363,17 +363,29 @@ def _data_section(ctx: ReportContext) -> str:
     ):
         if (ctx.out_dir / name).exists() and all(rel != name for _, rel in items):
             items.insert(0, (label, name))
+    rows = []
     for f in ctx.figures:
-        for kind in ("nc", "csv", "svg"):
+        cells = [f'<a href="#{e(f.name)}">{e(f.name)}</a>', e(f.title.split(" - ", 1)[-1])]
+        for kind in ("nc", "csv", "png", "svg"):
             if kind in f.files:
                 rel = Path(os.path.relpath(f.files[kind], ctx.out_dir)).as_posix()
-                items.append((f"{f.name} data ({kind.upper()})", rel))
-    if not items:
+                cells.append(f'<a href="{e(rel)}">{e(rel)}</a>')
+            else:
+                cells.append("—")
+        rows.append(cells)
+    if not items and not rows:
         return ""
     lis = "\n".join(
         f'<li><a href="{e(rel)}">{e(rel)}</a> — {e(label)}</li>' for label, rel in items
     )
-    return f'<h2>Data files</h2><ul class="files">{lis}</ul>'
+    table = (
+        "<p>Data behind each figure: NetCDF (with units and attributes) and CSV (one row per "
+        "point), SI units; SVG for editing.</p>"
+        + _table(["figure", "shows", "NetCDF", "CSV", "PNG", "SVG"], rows, "files")
+        if rows
+        else ""
+    )
+    return f'<h2>Data files</h2><ul class="files">{lis}</ul>{table}'
 
 
 #: The report's sections in order: (name, builder). Extend with :func:`register_section`.

@@ -265,12 +265,28 @@ def plot_response_surface(ds, axes=None):
 
     ``axes``: a sequence of Axes (one per panel) or None to make a figure. Returns the axes.
     """
-    from matplotlib.lines import Line2D  # noqa: PLC0415
+    import matplotlib.pyplot as plt  # noqa: PLC0415
 
     panels = ds.attrs["panels"].split(",")
+    # side-by-side panels are shrunk to page width in reports: larger type keeps them legible
+    big = {
+        "font.size": 14,
+        "axes.titlesize": 14,
+        "axes.labelsize": 14,
+        "legend.fontsize": 12,
+        "xtick.labelsize": 12,
+        "ytick.labelsize": 12,
+    }
+    with plt.rc_context(big if len(panels) > 1 else {}):
+        return _draw_surface(ds, panels, axes)
+
+
+def _draw_surface(ds, panels, axes):
+    from matplotlib.lines import Line2D  # noqa: PLC0415
+
     if axes is None:
         n = len(panels)
-        _, axes = new_figure(ncols=n, width=5.6 * n if n > 1 else 7.6, height=6.2)
+        _, axes = new_figure(ncols=n, width=6.4 * n if n > 1 else 7.6, height=6.8 if n > 1 else 6.2)
     axes = list(np.atleast_1d(axes))
     if len(axes) != len(panels):
         raise ValueError(f"need {len(panels)} axes for {ds.attrs['title']}, got {len(axes)}")
@@ -322,5 +338,5 @@ def plot_response_surface(ds, axes=None):
                 frameon=False,
             )
     fig = axes[0].figure
-    fig.suptitle(ds.attrs["title"], fontsize=12)
+    fig.suptitle(ds.attrs["title"], fontsize="large")
     return axes
