@@ -29,6 +29,8 @@ DOWN = {
     "floor": (0.0, -1.0, -math.pi / 2),
     "wall": (-1.0, 0.0, 0.0),
     "ceiling": (0.0, 1.0, math.pi / 2),
+    "incline": (-math.sqrt(0.5), -math.sqrt(0.5), -math.pi / 4),
+    "overhang": (-math.sqrt(0.5), math.sqrt(0.5), math.pi / 4),
 }
 
 
@@ -176,7 +178,7 @@ def check_master_balance(eq, idx, down, qf, gamma=0.0, robot=ROBOT):
 PARAMS = Params.from_robot(ROBOT)
 
 
-@pytest.mark.parametrize("where", ["floor", "wall", "ceiling"])
+@pytest.mark.parametrize("where", ["floor", "incline", "wall", "overhang", "ceiling"])
 @pytest.mark.parametrize("t", [0.001, 0.003, 0.006])
 def test_flat_balances_of_both_carts(where, t):
     gx, gy, theta = DOWN[where]
