@@ -258,6 +258,9 @@ def search_design(
             raise ValueError(f"unknown design variable {name!r}")
         if not lo < hi:
             raise ValueError(f"{name}: the range must have low < high, got {lo:g}:{hi:g}")
+        why = DESIGN_VARIABLES[name].check(lo) or DESIGN_VARIABLES[name].check(hi)
+        if why:
+            raise ValueError(f"{name}: range {lo:g}:{hi:g} is not physical ({why})")
     robot = _limited_robot(robot, limits)
     bounds, problems = _bounds(robot, ranges, limits)
     names = list(bounds)

@@ -350,7 +350,8 @@ class DesignVariable:
     """A quantity the design search and the Monte Carlo can vary (SI inside).
 
     ``kind`` says how a human writes it: ``length`` (m, or with a unit), ``angle`` (degrees),
-    ``number`` (SI units of ``unit``).
+    ``number`` (SI units of ``unit``). ``lowest`` is the open lower bound of physical values
+    (``None``: any sign, e.g. a centre-of-mass offset); friction coefficients may be 0.
     """
 
     name: str
@@ -358,6 +359,18 @@ class DesignVariable:
     unit: str
     description: str
     path: str  # design field holding the nominal value
+    lowest: float | None = 0.0
+    friction: bool = False
+
+    def check(self, value: float) -> str | None:
+        """Why ``value`` (SI) is not physical, or None."""
+        if self.friction:
+            return None if value >= 0 else f"{self.name} must be >= 0"
+        if self.name == "ramp_angle" and not 0 < value < math.pi / 2:
+            return "the ramp angle must lie between 0 and 90 degrees"
+        if self.lowest is not None and value <= self.lowest:
+            return f"{self.name} must be > {self.lowest:g}"
+        return None
 
 
 def _variables() -> dict[str, DesignVariable]:
@@ -377,7 +390,15 @@ def _variables() -> dict[str, DesignVariable]:
             continue
         unit = next((u for k, u in units.items() if k in name), "")
         kind = "length" if unit == "m" else "number"
-        out[name] = DesignVariable(name, kind, unit, name.replace("_", " "), paths[0])
+        out[name] = DesignVariable(
+            name,
+            kind,
+            unit,
+            name.replace("_", " "),
+            paths[0],
+            lowest=None if "com" in name else 0.0,
+            friction="friction" in name,
+        )
     return out
 
 
@@ -1186,7 +1207,7 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
         [Line2D([], [], color=c, ls=ls) for c, ls in (("C0", "-"), ("C1", "-"), ("C2", "--"),
                                                      ("C3", "--"))],
         ["master wheel R⊥0r", "master skid R⊥1r", "slave wheel F⊥0f", "slave skid F⊥1f"],
-        fontsize=8, ncol=4, loc="upper right",
+        fontsize=8, ncol=4, loc="best", framealpha=0.85,
     )  # fmt: skip
     for a in (ax_m, ax_f):
         for seg in result.segments:

@@ -104,6 +104,8 @@ def test_design_infeasible_exits_1_with_closest():
         (["--vary", "tt=1mm:2mm"], "did you mean 't'"),
         (["--vary", "t=3mm:1mm"], "LOW must be less than HIGH"),
         (["--vary", "t=1mm"], "NAME=LOW:HIGH"),
+        (["--vary", "ramp_angle=0:30"], "between 0 and 90"),
+        (["--vary", "master_mass=-1:1"], "master_mass must be > 0"),
         (["--vary", "t=1mm:2mm", "--limit", "motor_torque<=1"], "with '='"),
         (["--vary", "t=1mm:2mm", "--limit", "mass<=1"], "unknown parameter"),
         ([], "at least one --vary"),

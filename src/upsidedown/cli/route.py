@@ -105,10 +105,9 @@ def parse_vary(text: str) -> tuple[str, tuple[float, float]]:
     lo, hi = (_value(name, x, what, var.kind) for x in (lo_text, hi_text))
     if not lo < hi:
         raise UserError(f"{what}: LOW must be less than HIGH")
-    if var.kind != "angle" and lo <= 0 and "friction" not in name:
-        raise UserError(f"{what}: {name} must stay positive")
-    if name == "ramp_angle" and not (lo > 0 and hi < math.pi / 2):
-        raise UserError(f"{what}: the ramp angle must lie between 0 and 90 degrees")
+    why = var.check(lo) or var.check(hi)
+    if why:
+        raise UserError(f"{what}: {why}")
     return name, (lo, hi)
 
 
