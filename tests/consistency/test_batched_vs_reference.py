@@ -181,3 +181,54 @@ def test_reference_finds_the_prototype_floor_equilibrium_by_hand():
     d = robot.master.magnet.height_m + 0.003 + robot.slave.magnet.height_m
     coaxial = 3 * robot.mu0 * 0.995**2 / (2 * math.pi * d**4)
     assert -ref.magnetic_force_y_N == pytest.approx(coaxial, rel=1e-3)
+
+
+def test_marginal_equilibrium_between_grid_points_is_found():
+    """Regression: F_eps_f rises above zero only on a hump narrower than the core's bracketing
+    grid (the slave about to be left behind). The grid alone reported no equilibrium; the
+    reference's fine scan finds one, and so must the core."""
+    from upsidedown.statics import _find_equilibrium, _flat_track, _Solver
+
+    robot, rng = designs(1)[0]
+    t = rng.uniform(0.001, 0.008, N_POSES)[2]
+    theta = rng.uniform(-math.pi / 2, math.pi / 2, N_POSES)[2]
+    params = Params.from_robot(robot)
+    solver = _Solver(params, _flat_track(params, t, 0.0, 0.0), theta)
+    tr = solver.track
+    grid = tr.aligned + tr.half_window * np.linspace(-1.0, 1.0, 25)
+    assert np.all(solver.virtual_force(grid) < 0)  # invisible on the grid
+    q, found, converged, _ = _find_equilibrium(solver)
+    assert found and converged
+    ref = reference_point(robot, "flat", t, theta)
+    assert ref.failures != 0 and not ref.failures & 1  # an equilibrium exists (master fails)
+    compare(solve_flat(params, t, theta), (), ref)
+
+
+class _OpaqueDipoles:
+    """The point-dipole model behind an unknown type: forces the core's generic evaluation
+    path (the one finite magnets take) instead of its flattened dipole kernel."""
+
+    def __init__(self, model):
+        self.model = model
+
+    def interaction(self, rx, ry, phi):
+        return self.model.interaction(rx, ry, phi)
+
+
+@pytest.mark.parametrize("surface", ["flat", "cylinder"])
+def test_generic_model_path_equals_dipole_kernel(surface):
+    rng = np.random.default_rng(7)
+    params = Params.from_robot(prototype(), master_mass=rng.uniform(0.1, 1.0, (30, 1)))
+    opaque = params.with_magnetic_model(_OpaqueDipoles(params.magnets()))
+    t = rng.uniform(0.001, 0.008, 12)
+    theta = rng.uniform(-math.pi / 2, math.pi / 2, 12)
+    if surface == "flat":
+        fast, slow = (solve_flat(p, t, theta) for p in (params, opaque))
+    else:
+        fast, slow = (solve_cylinder(p, t, theta, 0.3) for p in (params, opaque))
+    np.testing.assert_array_equal(fast.failures, slow.failures)
+    np.testing.assert_array_equal(fast.iterations, slow.iterations)
+    for key in FORCES + TORQUES + ("slave_offset_m", "traction_margin"):
+        np.testing.assert_allclose(
+            getattr(fast, key), getattr(slow, key), rtol=1e-9, atol=1e-12, err_msg=key
+        )
