@@ -210,6 +210,18 @@ def design_from_dict(data: dict, source: str = "design") -> Robot:
         raise DesignError(f"{source}: expected a table of design keys, got {_describe(data)}")
     base = prototype().model_dump()
     merged = _merge(base, data)
+    for cart in ("master", "slave"):
+        given = data.get(cart, {}).get("magnet") if isinstance(data.get(cart), dict) else None
+        magnet = merged.get(cart, {}).get("magnet") if isinstance(merged.get(cart), dict) else None
+        # a material given without a moment: the moment follows from J V / mu0 (Magnet's own
+        # rule), not from the prototype's magnet
+        if (
+            isinstance(given, dict)
+            and isinstance(magnet, dict)
+            and "polarization_T" in given
+            and "moment_Am2" not in given
+        ):
+            magnet.pop("moment_Am2", None)
     try:
         return Robot.model_validate(merged)
     except ValidationError as err:

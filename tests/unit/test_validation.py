@@ -322,3 +322,14 @@ def test_json_never_holds_nan(tmp_path):
     text = (tmp_path / "x.json").read_text()
     assert "NaN" not in text and "Infinity" not in text
     assert json.loads(text)["a"] is None
+
+
+def test_a_material_without_a_moment_sets_the_moment():
+    """``polarization_T`` alone: the moment follows from J V / mu0, not the prototype's."""
+    robot = design_from_dict({"master": {"magnet": {"polarization_T": 1.4}}})
+    magnet = robot.master.magnet
+    volume = math.pi * magnet.diameter_m**2 / 4 * magnet.length_m
+    assert magnet.moment_Am2 == pytest.approx(1.4 * volume / robot.mu0)
+    assert robot.slave.magnet.moment_Am2 == prototype().slave.magnet.moment_Am2
+    both = design_from_dict({"master": {"magnet": {"polarization_T": 1.4, "moment_Am2": 0.5}}})
+    assert both.master.magnet.moment_Am2 == 0.5
