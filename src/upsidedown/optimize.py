@@ -336,8 +336,10 @@ def search_design(
             callback=callback,
         )
         best = {k: float(de.x[i]) for i, k in enumerate(free)}
+        coarse_feasible = bool(de.fun < 0)
     else:
         best = {}
+        coarse_feasible = False
     best.update({k: bounds[k][0] for k in fixed})
     batch, derived = batch_of({k: np.array([v]) for k, v in best.items()}, 1.0)
     score = float(score_batch(batch, derived)[0])
@@ -368,6 +370,12 @@ def search_design(
         message = (
             f"no design in these ranges satisfies every condition; closest: {shown}, which {why}"
         )
+        if coarse_feasible:  # the search's sampling of the route missed a short failure
+            message = (
+                f"the best design found ({shown}) passes at the search resolution "
+                f"({resolution:g}) but not on the full route: it {why}; search again with a "
+                "finer resolution"
+            )
     return DesignSearch(
         feasible=feasible,
         values=best,
