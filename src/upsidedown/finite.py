@@ -730,16 +730,18 @@ class FiniteMagnetModel:
         ) / 2
 
     @property
-    def master(self) -> MagnetBody:
+    def master_geometry(self) -> MagnetBody:
+        """The master magnet's shape, with a unit moment (the moments in use are separate)."""
         return self.table.master
 
     @property
-    def slave(self) -> MagnetBody:
+    def slave_geometry(self) -> MagnetBody:
+        """The slave magnet's shape, with a unit moment (the moments in use are separate)."""
         return self.table.slave
 
     def gap(self, rx, ry, phi) -> Array:
         """Distance between the magnets' bodies, m (<= 0: touching or overlapping)."""
-        return body_gap(self.master, self.slave, rx, ry, phi)
+        return body_gap(self.master_geometry, self.slave_geometry, rx, ry, phi)
 
     def touching(self, rx, ry, phi) -> NDArray[np.bool_]:
         """Where the bodies touch or overlap (the interaction is NaN there)."""
@@ -777,8 +779,8 @@ class FiniteMagnetModel:
         if np.any(inside):
             idx = np.flatnonzero(inside)
             f_d, t_d = _slave_side(
-                self.master.with_moment(1.0),
-                self.slave.with_moment(1.0),
+                self.master_geometry,
+                self.slave_geometry,
                 rx[idx],
                 ry[idx],
                 phi[idx],
@@ -790,7 +792,8 @@ class FiniteMagnetModel:
         # bodies touching or overlapping (possible within the bodies' circumscribed circles)
         near = np.flatnonzero(finite & (np.hypot(rx, ry) < self._touch_radius))
         if near.size:
-            bad = near[body_gap(self.master, self.slave, rx[near], ry[near], phi[near]) <= 0]
+            gap = body_gap(self.master_geometry, self.slave_geometry, rx[near], ry[near], phi[near])
+            bad = near[gap <= 0]
             fx[bad] = fy[bad] = tf[bad] = np.nan
         # angular momentum balance: tau_r + tau_f + r x F = 0
         tr = -tf - (rx * fy - ry * fx)

@@ -148,6 +148,23 @@ def test_table_against_direct_magpylib(model, gap_factor, tilt, tol_max):
     assert np.max(err_t) < 2 * tol_max
 
 
+def test_block_slave_under_a_cylinder_master(cache):
+    """Unequal magnets (a cylinder above, a block below): table vs Magpylib, and the far field."""
+    block = MagnetBody.block(0.010, 0.005, 0.012, 0.5)
+    table = ForceTable.load_or_build(BODY, block, SPEC, cache)
+    pair = FiniteMagnetModel(table, 0.995, 0.5)
+    rx, ry, phi = random_poses(table, 60, (0.3, 2.0), 0.5)
+    keep = body_gap(BODY, block, rx, ry, phi) > 0
+    rx, ry, phi = rx[keep], ry[keep], phi[keep]
+    got = pair.interaction(rx, ry, phi)
+    want = direct_interaction(BODY, block, rx, ry, phi, mesh_level=MESH)
+    size = np.hypot(want[0], want[1])
+    assert np.max(np.hypot(got[0] - want[0], got[1] - want[1]) / size) < 1.5e-2
+    far = np.array(pair.interaction(0.05, -0.3, np.pi + 0.2))
+    dip = np.array(DipoleModel(0.995, 0.5).interaction(0.05, -0.3, np.pi + 0.2))
+    assert np.max(np.abs(far - dip)) < 3e-3 * np.max(np.abs(dip))
+
+
 def test_table_is_smooth_along_the_track(model):
     """The statics need continuous derivatives: the table's second differences along the
     slave's track follow Magpylib's own (a kink would show as a spike)."""
