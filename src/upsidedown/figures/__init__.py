@@ -12,6 +12,12 @@ Matplotlib is imported only when drawing, with the Agg backend.
 
 Modules: :mod:`.magnetic` (Fig. 3), :mod:`.slave` (Fig. 5, 7, 9), :mod:`.surfaces`
 (Fig. 11-14), :mod:`.experiments` (Fig. 16, 17).
+
+To add a figure (it then appears in ``upsidedown figures --only`` and in the report), put a
+:class:`FigureSpec` in :data:`FIGURES`; ``compute`` must accept ``points``, ``magnet_model``
+and ``progress`` keywords and return a Dataset with a ``title`` attribute::
+
+    FIGURES["route"] = FigureSpec("route", "Route margins", "caption", compute, plot)
 """
 
 from __future__ import annotations
