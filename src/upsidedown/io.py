@@ -2,7 +2,8 @@
 
 A design file mirrors :class:`~upsidedown.design.Robot`: top-level keys, then the tables
 ``[master]``, ``[master.magnet]``, ``[slave]``, ``[slave.magnet]`` and ``[sheet]``. Keys left out
-take the prototype's value; unknown keys are errors.
+take the prototype's value; unknown keys are errors. An optional field is unset with
+``key = "none"`` (TOML has no null): no motor limit, or a bare point dipole without a length.
 """
 
 from __future__ import annotations
@@ -204,10 +205,43 @@ def _format_validation(err: ValidationError, source: str, data: dict | None = No
     return "\n".join(lines)
 
 
+#: How a design file says that an optional field is not set (TOML has no null).
+NOT_SET = "none"
+
+
+def _optional(annotation: Any) -> bool:
+    import typing
+
+    return type(None) in typing.get_args(annotation)
+
+
+def _unset_fields(model: type[BaseModel], data: dict) -> dict:
+    """``key = "none"`` for an optional field (a magnet dimension, the motor limit) -> None."""
+    out = {}
+    for key, value in data.items():
+        info = model.model_fields.get(key)
+        annotation = info.annotation if info is not None else None
+        if isinstance(value, dict) and isinstance(annotation, type):
+            out[key] = (
+                _unset_fields(annotation, value) if issubclass(annotation, BaseModel) else value
+            )
+        elif (
+            isinstance(value, str)
+            and value.strip().lower() == NOT_SET
+            and info is not None
+            and _optional(annotation)
+        ):
+            out[key] = None
+        else:
+            out[key] = value
+    return out
+
+
 def design_from_dict(data: dict, source: str = "design") -> Robot:
     """Validate a (partial) design dictionary on top of the prototype's values."""
     if not isinstance(data, dict):
         raise DesignError(f"{source}: expected a table of design keys, got {_describe(data)}")
+    data = _unset_fields(Robot, data)
     base = prototype().model_dump()
     merged = _merge(base, data)
     for cart in ("master", "slave"):
@@ -292,7 +326,7 @@ def _emit(model: BaseModel, table: str, lines: list[str]) -> None:
         if path in ASSUMPTIONS:
             comment += f"  [ASSUMED: {ASSUMPTIONS[path]}]"
         if value is None:
-            lines.append(f"# {name} = ...   # {comment} (not set)")
+            lines.append(f"{name} = {json.dumps(NOT_SET)}   # {comment} (not set)")
         else:
             lines.append(f"{name} = {_toml_value(value)}" + (f"   # {comment}" if comment else ""))
     for name, value in nested:

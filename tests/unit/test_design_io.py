@@ -121,12 +121,8 @@ def test_design_objects_are_immutable():
     assert isinstance(robot, Robot)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known bug (reported): TOML has no null, design_to_toml comments a None field out "
-    "and loading merges the prototype's value back in (no motor limit -> 1.2 N·m)",
-)
 def test_round_trip_keeps_a_field_set_to_none(tmp_path):
+    """Fixed: a None field is written as ``key = "none"`` and read back as None."""
     unlimited = prototype().replace(motor_torque_limit_Nm=None)
     path = tmp_path / "unlimited.toml"
     write_design(unlimited, path)

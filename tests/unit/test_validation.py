@@ -333,3 +333,12 @@ def test_a_material_without_a_moment_sets_the_moment():
     assert robot.slave.magnet.moment_Am2 == prototype().slave.magnet.moment_Am2
     both = design_from_dict({"master": {"magnet": {"polarization_T": 1.4, "moment_Am2": 0.5}}})
     assert both.master.magnet.moment_Am2 == 0.5
+
+
+def test_optional_fields_are_unset_with_none(tmp_path):
+    robot = _load(tmp_path, 'motor_torque_limit_Nm = "none"\n[master.magnet]\nlength_m = "None"\n')
+    assert robot.motor_torque_limit_Nm is None
+    assert robot.master.magnet.length_m is None  # a bare point dipole: size from its moment
+    assert magnet_half_length_m(robot.master.magnet, robot.mu0)[1] is False
+    message = _error(tmp_path, '[master]\nmass_kg = "none"\n', "req.toml")
+    assert "master.mass_kg" in message and "'none'" in message  # a required number stays one
