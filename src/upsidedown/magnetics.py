@@ -44,6 +44,23 @@ def _as3(a: ArrayLike, name: str) -> NDArray[np.float64]:
     return arr
 
 
+#: Rows per block when a long (N, 3) stack is evaluated: the temporaries then stay in cache.
+_BLOCK_ROWS = 16_384
+
+
+def _rowwise(kernel, *arrays: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``kernel(*arrays)`` (an element-wise map to (..., 3)), in blocks of rows for a long
+    (N, 3) batch; the same numbers, without N-sized temporaries."""
+    shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    if len(shape) != 2 or shape[0] <= 2 * _BLOCK_ROWS:
+        return kernel(*arrays)
+    out = np.empty(shape)
+    for start in range(0, shape[0], _BLOCK_ROWS):
+        rows = slice(start, start + _BLOCK_ROWS)
+        out[rows] = kernel(*(a[rows] if a.ndim == 2 and a.shape[0] != 1 else a for a in arrays))
+    return out
+
+
 def dipole_field(moment: ArrayLike, r: ArrayLike, mu0: float = MU0) -> NDArray[np.float64]:
     """Flux density of a point dipole, Eq. 2.
 
@@ -61,8 +78,10 @@ def dipole_field(moment: ArrayLike, r: ArrayLike, mu0: float = MU0) -> NDArray[n
     B : array (..., 3), T
         ``mu0/(4 pi) (3 r_hat (m . r_hat) - m) / |r|^3``.
     """
-    m = _as3(moment, "moment")
-    r = _as3(r, "r")
+    return _rowwise(lambda m, r: _field(m, r, mu0), _as3(moment, "moment"), _as3(r, "r"))
+
+
+def _field(m: NDArray[np.float64], r: NDArray[np.float64], mu0: float) -> NDArray[np.float64]:
     (mx, my, mz), (rx, ry, rz) = np.moveaxis(m, -1, 0), np.moveaxis(r, -1, 0)
     r2 = rx * rx + ry * ry + rz * rz
     inv = 1.0 / np.sqrt(r2)
@@ -99,7 +118,10 @@ def dipole_force(
     """
     ms = _as3(m_source, "m_source")
     mt = _as3(m_target, "m_target")
-    r = _as3(r, "r")
+    return _rowwise(lambda ms, mt, r: _force(ms, mt, r, mu0), ms, mt, _as3(r, "r"))
+
+
+def _force(ms, mt, r, mu0: float) -> NDArray[np.float64]:
     # With (a x b) x c = b (a.c) - a (b.c) the bracket is
     # m_s (u.m_t) + m_t (u.m_s) + u (m_s.m_t) - 5 u (u.m_s)(u.m_t), u = r_hat; written per
     # component (no (..., 3) temporaries from np.cross), it is about 3x faster.
@@ -125,8 +147,12 @@ def dipole_torque(
 
     Returns an array (..., 3) in N·m.
     """
-    mt = _as3(m_target, "m_target")
-    b = dipole_field(m_source, r, mu0)
+    ms, mt = _as3(m_source, "m_source"), _as3(m_target, "m_target")
+    return _rowwise(lambda ms, mt, r: _torque(ms, mt, r, mu0), ms, mt, _as3(r, "r"))
+
+
+def _torque(ms, mt, r, mu0: float) -> NDArray[np.float64]:
+    b = _field(ms, r, mu0)
     (tx, ty, tz), (bx, by, bz) = np.moveaxis(mt, -1, 0), np.moveaxis(b, -1, 0)
     out = np.empty(np.broadcast_shapes(mt.shape, b.shape))
     out[..., 0] = ty * bz - tz * by
