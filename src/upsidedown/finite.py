@@ -533,6 +533,10 @@ class TableSpec:
 #: swap in a coarser one).
 DEFAULT_TABLE = TableSpec()
 
+#: Beyond the table, the dipole fallback is worth a warning closer than ``r_in / r`` = this
+#: (the correction is then above ~1 %).
+_FALLBACK_WARN_XI = 0.1
+
 #: Exponent of the super-ellipse of the table's inner boundary (even: analytic in psi).
 _SUPER = 8
 
@@ -725,6 +729,7 @@ class FiniteMagnetModel:
         self.slave_moment = np.asarray(slave_moment, dtype=float)
         self.mu0 = float(mu0)
         m, f = table.master, table.slave
+        self._warned = False
         self._touch_radius = (
             math.hypot(m.width_m, m.length_m) + math.hypot(f.width_m, f.length_m)
         ) / 2
@@ -768,6 +773,14 @@ class FiniteMagnetModel:
         covered = finite & (np.abs(psi) <= spec.psi_max_rad) & (np.abs(delta) <= spec.delta_max_rad)
         in_table = covered & (xi <= 1.0)
         inside = covered & (xi > 1.0)
+        if not self._warned and np.any(finite & ~covered & (xi > _FALLBACK_WARN_XI)):
+            self._warned = True  # once per model: the statics call this very often
+            log.warning(
+                "finite magnets: poses beyond the force table (|psi| > %.0f deg or tilt > "
+                "%.0f deg) near the master use the point-dipole force",
+                math.degrees(spec.psi_max_rad),
+                math.degrees(spec.delta_max_rad),
+            )
         if np.any(in_table):
             r = np.hypot(rx[in_table], ry[in_table])
             c = tab.correction(psi[in_table], w[in_table], delta[in_table])

@@ -189,11 +189,15 @@ def test_moments_scale_the_force(model):
     assert np.max(np.hypot(got[0][1] - want[0], got[1][1] - want[1]) / size) < 1.5e-2
 
 
-def test_beyond_the_table_is_the_dipole_and_inside_is_direct(model):
+def test_beyond_the_table_is_the_dipole_and_inside_is_direct(table, caplog):
+    model = FiniteMagnetModel(table, 0.995, 0.995)
     dipole = DipoleModel(0.995, 0.995)
-    # tilt beyond delta_max: the point dipoles
-    got = model.interaction(0.003, -0.02, np.pi + 1.0)
+    # tilt beyond delta_max: the point dipoles, and a warning (once)
+    with caplog.at_level(logging.WARNING, logger="upsidedown.finite"):
+        got = model.interaction(0.003, -0.02, np.pi + 1.0)
+        model.interaction(0.003, -0.02, np.pi + 1.0)
     assert np.allclose(got, dipole.interaction(0.003, -0.02, np.pi + 1.0), rtol=1e-12)
+    assert caplog.text.count("beyond the force table") == 1
     # inside the inner boundary (0.1 mm gap) but not touching: Magpylib directly
     ry = -(BODY.length_m + 1e-4)
     got = model.interaction(0.0, ry, np.pi)
