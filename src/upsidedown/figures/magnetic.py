@@ -81,6 +81,8 @@ def dipole_force_map(
             "slave_moment_Am2": robot.slave.magnet.moment_Am2,
             "r_min_m": r_min,
             "slave_track_y_m": -distance,
+            "sheet_top_y_m": -robot.master.magnet.height_m,
+            "sheet_bottom_y_m": -(robot.master.magnet.height_m + robot.sheet.thickness_m),
             "magnet_model": magnet_model,
         },
     )
@@ -132,6 +134,8 @@ def plot_dipole_force_map(ds, ax=None):
     )
     track = float(ds.attrs["slave_track_y_m"]) * 1e3
     ax.axhline(track, color="tab:red", ls="--", lw=1.5)
+    top, bottom = (float(ds.attrs[k]) * 1e3 for k in ("sheet_top_y_m", "sheet_bottom_y_m"))
+    ax.axhspan(bottom, top, facecolor="0.55", alpha=0.55, edgecolor="k", lw=0.8, zorder=3)
     ax.set_aspect("equal")
     ax.set_xlabel("x, along the travel (mm)")
     ax.set_ylabel("y, normal to the master surface (mm)")
@@ -140,6 +144,7 @@ def plot_dipole_force_map(ds, ax=None):
         Patch(facecolor="white", edgecolor="k", hatch="///", label="repulsive: F_y pushes it away"),
         Line2D([], [], color="k", marker=r"$\rightarrow$", ls="", ms=10, label="force direction"),
         Line2D([], [], color="tab:red", ls="--", label="slave magnet track (design t)"),
+        Patch(facecolor="0.55", alpha=0.55, edgecolor="k", label="the sheet (design t)"),
         Patch(
             facecolor="white", edgecolor="k", label=f"master dipole; |r| < {r_min:.0f} mm not shown"
         ),
