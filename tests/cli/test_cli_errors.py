@@ -122,6 +122,20 @@ def test_bad_design_files_in_every_command(capsys, files, content, words):
         assert "bad.toml" in err and words in err, (command, err)
 
 
+@pytest.mark.parametrize(
+    "command",
+    [["point", "--design"], ["check"], ["run", "--out", "rep", "--design"],
+     ["experiment", "park", "--design"], ["climb", "--design"]],
+)  # fmt: skip
+def test_finite_model_needs_magnet_dimensions(capsys, files, tmp_path, monkeypatch, command):
+    monkeypatch.chdir(tmp_path)
+    bare = files("bare.toml", '[master.magnet]\nlength_m = "none"\n')
+    status, _, err = run(capsys, *command, bare, "--magnet-model", "finite")
+    assert status == 2, err
+    assert "dimensions" in err and "internal error" not in err
+    assert not (tmp_path / "rep").exists()
+
+
 def test_help_exits_0_and_no_arguments_shows_help(capsys):
     status, out, _ = run(capsys, "--help")
     assert status == 0 and "point" in out and "check" in out

@@ -56,6 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     from typer._click.exceptions import ClickException  # the classes Typer itself raises
 
+    from ..io import DesignError
     from .common import UserError
 
     args = list(sys.argv[1:] if argv is None else argv)
@@ -63,6 +64,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         rv = app(args=args, prog_name="upsidedown", standalone_mode=False)
     except UserError as err:
         err.show()
+        return EXIT_USAGE
+    except DesignError as err:  # a design the analyses cannot use is bad input too
+        typer.echo(f"error: {err}", err=True)
         return EXIT_USAGE
     except ClickException as err:
         _show_click_error(err)

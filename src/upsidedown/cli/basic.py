@@ -15,6 +15,7 @@ from .common import (
     JsonOption,
     MagnetModelOption,
     UserError,
+    check_magnet_model,
     check_sheet,
     console,
     emit_json,
@@ -163,7 +164,7 @@ def experiment_park(
 ) -> None:
     """Experiment 1: minimum parking gap at which the master breaks free of the slave."""
     robot = robot_from(design)
-    points = analysis.experiment_park(robot, magnet_model=_magnet_model(magnet_model))
+    points = analysis.experiment_park(robot, magnet_model=check_magnet_model(robot, magnet_model))
     if json_out:
         emit_json({"points": points, "master_wheel_friction": robot.master.wheel_friction})
         return
@@ -233,7 +234,7 @@ def run(
     from ..io import FolderExistsError, atomic_folder, check_output_folder
 
     robot = robot_from(design)
-    magnet_model = _magnet_model(magnet_model)
+    magnet_model = check_magnet_model(robot, magnet_model)
     if points is not None and points < 6:
         raise UserError(f"--points: must be at least 6, got {points}")
     try:

@@ -20,7 +20,15 @@ from ..design import Robot, magnet_clearance_m
 from ..io import DesignError
 from ..statics import solve_flat
 from . import app
-from .common import JsonOption, MagnetModelOption, UserError, console, emit_json, robot_from
+from .common import (
+    JsonOption,
+    MagnetModelOption,
+    UserError,
+    check_magnet_model,
+    console,
+    emit_json,
+    robot_from,
+)
 
 __all__ = ["check", "evaluate"]
 
@@ -193,9 +201,8 @@ def check(
         raise UserError(
             f"--min-margin: expected a traction margin from 0 to below 1, got {min_margin:g}"
         )
-    if magnet_model not in ("dipole", "finite"):
-        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {magnet_model!r}")
     robot = robot_from(design)
+    magnet_model = check_magnet_model(robot, magnet_model)
     try:
         result = evaluate(robot, magnet_model, min_margin)
     except (ValueError, DesignError) as err:

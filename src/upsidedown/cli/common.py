@@ -26,6 +26,7 @@ __all__ = [
     "parse_number",
     "robot_from",
     "check_sheet",
+    "check_magnet_model",
     "magnet_check",
     "emit_json",
     "DesignOption",
@@ -205,6 +206,31 @@ def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
             f"{EXPLANATIONS[Failure.MAGNETS_TOUCH]} (free gap {clearance * 1e3:.2f} mm)"
         )
     return result
+
+
+def check_magnet_model(robot: Robot, name: str) -> str:
+    """The magnet model name, refused (exit 2) when unknown or when the design cannot use it.
+
+    The finite-magnet model needs each magnet's dimensions (a cylinder or a block); a bare
+    point dipole has none.
+    """
+    if name not in ("dipole", "finite"):
+        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
+    if name == "finite":
+        for cart in ("master", "slave"):
+            m = getattr(robot, cart).magnet
+            cylinder = m.shape in ("dipole", "cylinder") and None not in (m.diameter_m, m.length_m)
+            block = m.shape in ("dipole", "block") and None not in (
+                m.width_m,
+                m.depth_m,
+                m.length_m,
+            )
+            if not (cylinder or block):
+                raise UserError(
+                    f"--magnet-model finite: {cart}.magnet has no dimensions; give diameter_m "
+                    "and length_m (cylinder) or width_m, depth_m and length_m (block)"
+                )
+    return name
 
 
 def emit_json(data: Any) -> None:
