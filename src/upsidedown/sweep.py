@@ -529,6 +529,12 @@ def _netcdf_engine() -> str:
     return "h5netcdf"
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def _csv_header(ds) -> str:
     meta = {
         "dims": list(ds.dims),
@@ -561,6 +567,7 @@ def save(ds, path: str | os.PathLike) -> Path:
             with open(tmp, "w", newline="") as fh:
                 fh.write(_csv_header(ds))
                 frame.to_csv(fh, index=False, float_format="%.17g")
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; give it normal rights
         os.replace(tmp, path)
     except BaseException:
         with suppress(FileNotFoundError):

@@ -207,6 +207,9 @@ def test_save_load_round_trip(flat, tmp_path, suffix):
     back = load(path)
     xr.testing.assert_identical(back, flat)
     assert [p.name for p in path.parent.iterdir()] == [path.name]  # no temporary left behind
+    mask = os.umask(0)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask  # normal rights, not mkstemp's 0600
 
 
 def test_csv_is_long_format(flat, tmp_path):
