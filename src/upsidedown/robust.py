@@ -132,7 +132,7 @@ class RobustResult:
             count = self.first_condition[self.most_common_failure]
             text += (
                 f"; most common first failure: {self.most_common_failure} "
-                f"({count / self.samples:.1%} of samples), most often at "
+                f"({count / self.samples:.2%} of samples), most often at "
                 f"{self.most_common_point}"
             )
         return text

@@ -231,13 +231,18 @@ def route_command(
     out: Path = typer.Option(
         Path("upsidedown-route"), "--out", "-o", help="folder for route.png, CSV and JSON"
     ),
+    resolution: float = typer.Option(
+        1.0, "--resolution", help="samples per segment, relative to the default (2 deg on bends)"
+    ),
     json_out: bool = JsonOption,
 ) -> None:
     """Evaluate the design along a whole route: margin and forces along the path, the first
     failure (where, which condition) and the weakest point of every segment."""
+    if not 0.05 <= resolution <= 20:
+        raise UserError("--resolution must lie between 0.05 and 20")
     route = load_route_arg(route_file)
     robot = robot_from(design)
-    result = _evaluate(route, robot)
+    result = _evaluate(route, robot, resolution=resolution)
     try:
         paths = write_route_outputs(result, out)
     except OSError as err:
@@ -389,7 +394,7 @@ def robust_command(
     table.add_column("samples", justify="right")
     table.add_column("share", justify="right")
     for key, count in result.first_where.items():
-        table.add_row(key, str(count), f"{count / result.samples:.1%}")
+        table.add_row(key, str(count), f"{count / result.samples:.2%}")
     if result.first_where:
         out.print(table)
     nominal = "works" if result.nominal.ok else "fails"
