@@ -276,7 +276,12 @@ def design_command(
     json_out: bool = JsonOption,
 ) -> None:
     """Find the design maximising the worst traction margin along the route, subject to every
-    operating condition and the limits; exit 1 when no design in the ranges is feasible."""
+    operating condition and the limits; exit 1 when no design in the ranges is feasible.
+
+    Parameters to vary: t, t_park, rho (lengths: 3mm), ramp_angle (deg), magnet_moment (both
+    magnets), master_moment, slave_moment (A·m²), master_mass, slave_mass (kg), the friction
+    coefficients (master_wheel_friction, ...), magnet heights and master_com_x/_y (m).
+    """
     from ..optimize import search_design
 
     if not vary:
@@ -359,7 +364,12 @@ def robust_command(
     json_out: bool = JsonOption,
 ) -> None:
     """Monte Carlo over manufacturing tolerances: the probability the route succeeds and
-    which condition fails most often, and where."""
+    which condition fails most often, and where.
+
+    Tolerances: any parameter of ``design --vary``, plus the groups friction (all four
+    coefficients), mass (both carts) and magnet_moment (each magnet drawn on its own);
+    t and t_park apply to every sheet thickness / parking gap of the route.
+    """
     from ..robust import monte_carlo
 
     if not tol:
