@@ -237,7 +237,13 @@ def route_command(
     json_out: bool = JsonOption,
 ) -> None:
     """Evaluate the design along a whole route: margin and forces along the path, the first
-    failure (where, which condition) and the weakest point of every segment."""
+    failure (where, which condition) and the weakest point of every segment.
+
+    A route file lists [[segment]] tables in driving order, kind = floor (mode coupled or
+    alone), straight (theta_deg), bend (theta_from_deg, theta_to_deg, radius_m, face), ramp
+    (angle_deg, end_thickness_m, direction up or down) or park (action park or engage); each
+    may set thickness_m (default: the design's). Example: upsidedown/data/figure2_route.toml.
+    """
     if not 0.05 <= resolution <= 20:
         raise UserError("--resolution must lie between 0.05 and 20")
     route = load_route_arg(route_file)
