@@ -343,6 +343,7 @@ def design_to_toml(robot: Robot) -> str:
         "# Geometry is in each cart's own frame: origin at its magnet centre, x along the",
         "# direction of travel, y from the sheet into the cart. Keys left out take the",
         "# prototype's value. Lines marked ASSUMED are not given by the paper (Figure 10).",
+        '# An optional field is unset with key = "none" (e.g. no motor torque limit).',
         "",
     ]
     _emit(robot, "", lines)
