@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from upsidedown import prototype
 from upsidedown.analysis import parking_profile
@@ -222,3 +224,18 @@ def test_bend_first_failure_is_the_climb_slip_angle():
     assert ff.failures == ["wheel_slip"] and ff.parameter_name == "theta_deg"
     assert ff.parameter == pytest.approx(slip, abs=1e-3)
     assert ff.s_m == pytest.approx(0.3 * math.radians(ff.parameter + 90), rel=1e-9)
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    theta=st.floats(-180, 180),
+    t_mm=st.floats(0.5, 8.0),
+    mass=st.floats(0.05, 1.0),
+)
+def test_any_straight_segment_equals_the_core(theta, t_mm, mass):
+    seg = {"kind": "straight", "theta_deg": theta, "thickness_m": t_mm * 1e-3}
+    res = evaluate_route(route_from_dict(one(seg)), ROBOT, master_mass=mass)
+    eq = solve_flat(Params.from_robot(ROBOT, master_mass=mass), t_mm * 1e-3, math.radians(theta))
+    np.testing.assert_allclose(res.profile["traction_margin"], eq.traction_margin, atol=1e-12)
+    np.testing.assert_array_equal(res.failures, int(eq.failures))
+    assert res.ok == (int(eq.failures) == 0)
