@@ -1,7 +1,8 @@
 """Shared drawing helpers for the paper's figures: one look, failure regions, saving.
 
-Matplotlib is imported inside the functions (``import upsidedown`` stays light) and always
-with the Agg backend, so figures render without a display.
+Matplotlib is imported inside the functions (``import upsidedown`` stays light) with the Agg
+backend, so figures render without a display (a session that already imported pyplot keeps
+its own backend).
 
 Conventions, the same on every figure:
 
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import io
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -75,8 +77,9 @@ def failure_label(flag: int) -> str:
 def _pyplot():
     import matplotlib  # noqa: PLC0415 - plotting is optional and at the edge
 
-    if matplotlib.get_backend().lower() != "agg":
-        matplotlib.use("Agg", force=True)
+    # Agg unless the caller already chose a backend by importing pyplot (e.g. a notebook)
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
     return plt
