@@ -304,11 +304,28 @@ def load_design(path: str | os.PathLike) -> Robot:
     return design_from_dict(data, str(path))
 
 
+def _toml_string(text: str) -> str:
+    """A TOML basic string: quotes, backslashes and control characters escaped; any
+    character beyond the BMP written as itself (JSON's surrogate pairs are not valid TOML)."""
+    out = []
+    for char in text:
+        code = ord(char)
+        if char in '"\\':
+            out.append("\\" + char)
+        elif code < 0x20 or code == 0x7F:
+            out.append(f"\\u{code:04x}")
+        elif 0xD800 <= code <= 0xDFFF:  # a lone surrogate cannot be stored as UTF-8
+            out.append("\ufffd")
+        else:
+            out.append(char)
+    return '"' + "".join(out) + '"'
+
+
 def _toml_value(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
-        return json.dumps(value)
+        return _toml_string(value)
     if isinstance(value, float):
         return repr(value)
     return str(value)
@@ -367,7 +384,8 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[Any]:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; data files are not
-        with os.fdopen(fd, mode) as handle:
+        encoding = None if "b" in mode else "utf-8"  # design files are UTF-8 whatever the locale
+        with os.fdopen(fd, mode, encoding=encoding) as handle:
             yield handle
         os.replace(tmp, path)
     except BaseException:

@@ -226,3 +226,27 @@ def test_fuzz_strategies_reach_both_outcomes(capsys, tmp_path):
     bad.write_text(tomli_w.dumps({"master": {"mass_kg": "heavy"}}))
     status, _, err = _invoke(capsys, ["point", "--design", str(bad), "--json"])
     assert status == 2 and "master.mass_kg" in err
+
+
+@SETTINGS
+@given(
+    changes=st.fixed_dictionaries(
+        {
+            "master.mass_kg": st.floats(0.01, 50.0),
+            "slave.magnet.height_m": st.floats(0.004, 0.5),
+            "sheet.thickness_m": st.floats(1e-5, 0.0199),
+            "master.com_x_m": st.floats(-2.0, 2.0),
+            "motor_torque_limit_Nm": st.one_of(st.none(), st.floats(1e-3, 100.0)),
+            "name": st.text(max_size=20),
+        }
+    )
+)
+def test_design_files_round_trip(changes):
+    """Any valid design written by design_to_toml reads back identical (floats exactly)."""
+    import tomllib
+
+    from upsidedown.design import prototype
+    from upsidedown.io import design_from_dict, design_to_toml
+
+    robot = prototype().replace(**changes)
+    assert design_from_dict(tomllib.loads(design_to_toml(robot))) == robot

@@ -21,7 +21,7 @@ from upsidedown.conditions import Failure
 from upsidedown.design import Robot, prototype
 from upsidedown.geometry import gravity_direction, planar_slave_pose
 from upsidedown.magnetics import DipoleModel, dipole_force, dipole_torque, planar_dipole_interaction
-from upsidedown.statics import solve_flat, solve_parked
+from upsidedown.statics import solve_cylinder, solve_flat, solve_parked
 
 SETTINGS = settings(
     max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
@@ -275,3 +275,24 @@ def test_margins_are_continuous_in_the_sheet_thickness(robot, t, theta):
         values = np.asarray(getattr(eq, key))
         scale = 1.0 + np.max(np.abs(values))
         assert abs(values[1] - values[0]) <= 1e-2 * scale, key
+
+
+@SETTINGS
+@given(
+    robot=DESIGNS,
+    t=THICKNESS,
+    theta=THETA_DEG,
+    rho=_u(0.15, 2.0),
+    concave=st.booleans(),
+)
+def test_virtual_force_vanishes_on_a_bend(robot, t, theta, rho, concave):
+    """F_eps_f(alpha_eq) = 0 on the cylinder too (Eq. 15-18), either face."""
+    eq = solve_cylinder(make_params(robot), t, math.radians(theta), rho, concave=concave)
+    if int(eq.failures) & Failure.NO_SLAVE_EQUILIBRIUM:
+        return
+    weight = (robot.master.mass_kg + robot.slave.mass_kg) * robot.gravity_m_s2
+    scale = weight + math.hypot(float(eq.magnetic_force_x_N), float(eq.magnetic_force_y_N))
+    assert abs(float(eq.slave_virtual_force_N)) <= 1e-6 * scale
+    assert abs(float(eq.slave_offset_m)) < 3 * (
+        robot.master.magnet.height_m + t + robot.slave.magnet.height_m
+    ), "the slave rides near the master, not somewhere far along the bend"
