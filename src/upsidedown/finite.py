@@ -30,9 +30,11 @@ Table coordinates. A pose ``(rx, ry, phi)`` is written as
 
 * ``psi = atan2(rx, -ry)``: direction of the slave magnet seen from the master magnet
   (0: straight across the sheet, > 0 ahead), tabulated over ``|psi| <= psi_max``;
-* ``w = sqrt(1 - r_in(psi) / r)`` in ``[0, 1]``: a radial coordinate that is 0 on the table's
-  inner boundary ``r_in(psi)`` (a smooth super-ellipse just outside the touching outline of
-  the aligned bodies, ``gap_min`` away from it) and 1 at infinite distance, dense near contact;
+* ``w`` in ``[0, 1]``, a radial coordinate with ``1 - r_in(psi) / r = (e^{k w} - 1) / (e^k - 1)``
+  (``k = 3``): 0 on the table's inner boundary ``r_in(psi)`` (a smooth super-ellipse just outside
+  the touching outline of the aligned bodies, ``gap_min`` away from it), 1 at infinite distance;
+  nodes are 20 times denser near contact than far away, and ``r(w)`` is smooth with a non-zero
+  slope everywhere, so the interpolant's derivatives in ``r`` stay bounded;
 * ``delta = phi - pi``: relative tilt of the two magnet axes, ``|delta| <= delta_max``.
 
 What is tabulated is the finite result minus the dipole result, divided by the dipole scale
@@ -111,7 +113,7 @@ DEFAULT_EPS = 1e-7
 #: Largest number of (pose x cell) evaluations handed to Magpylib at once (memory bound).
 _CHUNK_CELLS = 200_000
 #: Version of the table's content; bump when the tabulated quantity changes.
-_TABLE_FORMAT = 1
+_TABLE_FORMAT = 2
 
 
 # --------------------------------------------------------------------------- bodies
@@ -537,6 +539,9 @@ DEFAULT_TABLE = TableSpec()
 #: (the correction is then above ~1 %).
 _FALLBACK_WARN_XI = 0.1
 
+#: Stretch ``k`` of the radial table coordinate ``w`` (node density near contact / far: e^k).
+_W_STRETCH = 3.0
+
 #: Exponent of the super-ellipse of the table's inner boundary (even: analytic in psi).
 _SUPER = 8
 
@@ -583,7 +588,7 @@ class ForceTable:
     def pose(self, psi, w, delta):
         """``(rx, ry, phi)`` of table coordinates (``w < 1``)."""
         psi, w, delta = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (psi, w, delta)))
-        r = self.inner_radius(psi) / (1.0 - w**2)
+        r = self.inner_radius(psi) / (1.0 - np.expm1(_W_STRETCH * w) / math.expm1(_W_STRETCH))
         return r * np.sin(psi), -r * np.cos(psi), np.pi + delta
 
     def coordinates(self, rx, ry, phi):
@@ -592,7 +597,7 @@ class ForceTable:
         psi = np.arctan2(rx, -ry)
         with np.errstate(divide="ignore", invalid="ignore"):
             xi = self.inner_radius(psi) / r
-        w = np.sqrt(np.clip(1.0 - xi, 0.0, 1.0))
+        w = np.log1p(np.clip(1.0 - xi, 0.0, 1.0) * math.expm1(_W_STRETCH)) / _W_STRETCH
         return psi, w, _wrap(np.asarray(phi) - np.pi), xi
 
     def correction(self, psi, w, delta) -> Array:
@@ -609,6 +614,7 @@ class ForceTable:
         payload = {
             "format": _TABLE_FORMAT,
             "super": _SUPER,
+            "stretch": _W_STRETCH,
             "magpylib": ".".join(magpy.__version__.split(".")[:2]),
             "master": master.geometry_key(),
             "slave": slave.geometry_key(),

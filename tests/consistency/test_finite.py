@@ -90,7 +90,8 @@ def test_table_model_converges_to_dipoles(model, distance):
     rx, ry, phi = distance * np.sin(0.3), -distance * np.cos(0.3), np.pi + 0.1
     got = np.array(model.interaction(rx, ry, phi))
     want = np.array(DipoleModel(0.995, 0.995).interaction(rx, ry, phi))
-    tol = (BODY.width_m / distance) ** 2  # octupole correction ~ (size/distance)^2
+    # octupole correction ~ (size/distance)^2, plus the table's interpolation error (1e-4)
+    tol = (BODY.width_m / distance) ** 2 + 1e-4
     assert np.max(np.abs(got - want)) <= tol * np.max(np.abs(want))
 
 
