@@ -103,3 +103,14 @@ def test_fig14b_lower_ramp_angles_keep_a_larger_margin():
         # along the ramp the gap grows and the master is freed: margin rises with L
         assert np.all(np.diff(margin) > 0)
     assert worst[0] > worst[1] > worst[2]
+
+
+def test_why_the_ramp_exists():
+    """The paper's argument for Phase D: the thin sheet that suits driving (here the floor at
+    the design's 3 mm) blocks parking; the master only gets away at the thicker gap t_park."""
+    from upsidedown.statics import solve_flat
+
+    t = ROBOT.sheet.thickness_m
+    assert solve_flat(Params.from_robot(ROBOT), t, FLOOR).failures[()] == 0
+    assert parking_profile(ROBOT, t).failures & Failure.CANNOT_DRIVE_AWAY
+    assert parking_profile(ROBOT).ok  # at t_park
