@@ -356,13 +356,15 @@ def _experiments_section(ctx: ReportContext) -> str:
 
 
 def _data_section(ctx: ReportContext) -> str:
-    items = list(ctx.data_files)
-    for name, label in (
-        ("summary.json", "summary of the analyses and the design (JSON)"),
-        ("phases.csv", "verdicts by phase (CSV)"),
-    ):
-        if (ctx.out_dir / name).exists() and all(rel != name for _, rel in items):
-            items.insert(0, (label, name))
+    standard = [
+        (label, name)
+        for name, label in (
+            ("summary.json", "summary of the analyses and the design (JSON)"),
+            ("phases.csv", "verdicts by phase (CSV)"),
+        )
+        if (ctx.out_dir / name).exists() and all(rel != name for _, rel in ctx.data_files)
+    ]
+    items = standard + list(ctx.data_files)
     rows = []
     for f in ctx.figures:
         cells = [f'<a href="#{e(f.name)}">{e(f.name)}</a>', e(f.title.split(" - ", 1)[-1])]
