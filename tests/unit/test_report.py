@@ -107,9 +107,13 @@ def test_report_verdicts_and_experiments(built):
 
 def test_added_section_appears_and_text_is_escaped(tmp_path, monkeypatch):
     monkeypatch.setattr(report, "SECTIONS", list(report.SECTIONS))
-    report.register_section(
-        "route", lambda ctx: f"<h2>Route</h2><p>{ctx.extras['msg']}</p>", after="experiments"
-    )
+
+    def route(ctx):
+        (ctx.out_dir / "route.csv").write_text("x\n1\n")
+        ctx.add_data_file(ctx.out_dir / "route.csv", "route margins (CSV)")
+        return f"<h2>Route</h2><p>{ctx.extras['msg']}</p>"
+
+    report.register_section("route", route, after="experiments")
     assert [n for n, _ in report.SECTIONS][-2:] == ["route", "data"]
     with pytest.raises(KeyError, match="no section"):
         report.register_section("x", lambda ctx: "", before="nowhere")
@@ -121,6 +125,7 @@ def test_added_section_appears_and_text_is_escaped(tmp_path, monkeypatch):
     assert '<section id="route"><h2>Route</h2><p>route ok</p></section>' in text
     assert "<script>" not in text and "&lt;script&gt;" in text
     assert "<img" not in text
+    assert '<a href="route.csv">route.csv</a> — route margins (CSV)' in text
 
 
 # --------------------------------------------------------------------------- real browser
