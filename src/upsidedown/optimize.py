@@ -261,6 +261,15 @@ def search_design(
         why = DESIGN_VARIABLES[name].check(lo) or DESIGN_VARIABLES[name].check(hi)
         if why:
             raise ValueError(f"{name}: range {lo:g}:{hi:g} is not physical ({why})")
+        for end in (lo, hi):  # the design's own checks (e.g. the carts fit the bend)
+            try:
+                apply_values(robot, {name: end})
+            except ValueError as err:
+                first = err.errors()[0]["msg"] if hasattr(err, "errors") else str(err)
+                raise ValueError(
+                    f"{name} = {end:g} (end of its range) makes the design invalid: "
+                    + first.removeprefix("Value error, ")
+                ) from err
     robot = _limited_robot(robot, limits)
     bounds, problems = _bounds(robot, ranges, limits)
     names = list(bounds)

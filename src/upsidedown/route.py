@@ -701,6 +701,23 @@ def check_route(route: Route, robot: Robot) -> None:
             rho = seg.radius_m or sheet.bend_radius_m
             if face == "convex" and t >= rho:
                 raise RouteError(f"{where}: on a convex face the sheet must be thinner than rho")
+            try:  # the design's own checks: both carts' contacts must fit on their circles
+                robot.replace(
+                    **{
+                        "sheet.thickness_m": t,
+                        "sheet.park_thickness_m": max(t, sheet.park_thickness_m),
+                        "sheet.bend_radius_m": rho,
+                        "sheet.face": face,
+                    }
+                )
+            except ValueError as err:
+                detail = "; ".join(
+                    e["msg"].removeprefix("Value error, ") for e in getattr(err, "errors", list)()
+                ) or str(err)
+                raise RouteError(
+                    f"{where}: the carts do not fit this bend (radius_m = {rho:g}, "
+                    f"thickness_m = {t:g}, {face}): {detail}"
+                ) from err
         if isinstance(seg, RampSegment):
             thin = seg.thickness_m or sheet.thickness_m
             thick = seg.end_thickness_m or sheet.park_thickness_m

@@ -106,6 +106,7 @@ def test_design_infeasible_exits_1_with_closest():
         (["--vary", "t=1mm"], "NAME=LOW:HIGH"),
         (["--vary", "ramp_angle=0:30"], "between 0 and 90"),
         (["--vary", "master_mass=-1:1"], "master_mass must be > 0"),
+        (["--vary", "rho=1cm:1m"], "do not fit on a bend"),
         (["--vary", "t=1mm:2mm", "--limit", "motor_torque<=1"], "with '='"),
         (["--vary", "t=1mm:2mm", "--limit", "mass<=1"], "unknown parameter"),
         ([], "at least one --vary"),

@@ -201,6 +201,14 @@ def test_bend_direction_must_match_the_face():
     check_route(convex, ROBOT)
 
 
+def test_a_bend_the_carts_do_not_fit_is_refused():
+    route = route_from_dict(
+        one({"kind": "bend", "theta_from_deg": -90, "theta_to_deg": 0, "radius_m": 0.03})
+    )
+    with pytest.raises(RouteError, match="do not fit this bend"):
+        check_route(route, ROBOT)
+
+
 def test_outputs_plot_csv_and_report_section(tmp_path):
     res = evaluate_route(builtin_route(), ROBOT, resolution=0.3)
     png, csv = tmp_path / "r.png", tmp_path / "r.csv"
@@ -239,3 +247,56 @@ def test_any_straight_segment_equals_the_core(theta, t_mm, mass):
     np.testing.assert_allclose(res.profile["traction_margin"], eq.traction_margin, atol=1e-12)
     np.testing.assert_array_equal(res.failures, int(eq.failures))
     assert res.ok == (int(eq.failures) == 0)
+
+
+_FIELDS = {
+    "floor": {"mode": st.sampled_from(["coupled", "alone", "x"]), "length_m": st.floats(-1, 2)},
+    "straight": {"theta_deg": st.floats(-400, 400), "length_m": st.floats(0.01, 1)},
+    "bend": {
+        "theta_from_deg": st.floats(-200, 200),
+        "theta_to_deg": st.floats(-200, 200),
+        "radius_m": st.floats(0.005, 2),
+        "face": st.sampled_from(["concave", "convex"]),
+    },
+    "ramp": {
+        "angle_deg": st.floats(0.5, 60),
+        "end_thickness_m": st.floats(0.001, 0.05),
+        "direction": st.sampled_from(["up", "down"]),
+        "theta_deg": st.floats(-90, 90),
+    },
+    "park": {
+        "action": st.sampled_from(["park", "engage"]),
+        "distance_m": st.floats(0.01, 0.5),
+        "theta_deg": st.floats(-90, 90),
+    },
+}
+
+
+@st.composite
+def _segment(draw):
+    kind = draw(st.sampled_from(sorted(_FIELDS)))
+    seg = {"kind": kind, "points": 5}
+    for key, strategy in _FIELDS[kind].items():
+        if draw(st.booleans()):
+            seg[key] = draw(strategy)
+    if draw(st.booleans()):
+        seg["thickness_m"] = draw(st.floats(0.0005, 0.03))
+    return seg
+
+
+@settings(max_examples=40, deadline=None)
+@given(segments=st.lists(_segment(), min_size=1, max_size=4), start=st.sampled_from(["coupled",
+       "parked"]))  # fmt: skip
+def test_any_route_is_evaluated_or_refused_by_name(segments, start):
+    # whatever the file says: a RouteError naming the problem, or a result whose undefined
+    # values are always explained by failure flags (never a silent NaN)
+    try:
+        route = route_from_dict({"segment": segments, "start": start})
+        res = evaluate_route(route, ROBOT, refine=False)
+    except RouteError as err:
+        assert "segment" in str(err) or "route" in str(err)
+        return
+    margin = res.profile["traction_margin"]
+    assert np.all(np.isfinite(margin) | (res.failures != 0))
+    assert np.all(np.isfinite(res.profile["s_m"]))
+    assert res.ok == bool(np.all(res.failures == 0))

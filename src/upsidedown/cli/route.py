@@ -307,7 +307,7 @@ def design_command(
             route, robot, ranges, limits, seed=seed, popsize=popsize, maxiter=maxiter,
             resolution=resolution,
         )  # fmt: skip
-    except RouteError as err:
+    except ValueError as err:  # RouteError included
         raise UserError(str(err)) from None
     if write is not None and result.feasible and result.robot is not None:
         from ..io import write_design
