@@ -381,3 +381,19 @@ def test_cli_dipole_error(tmp_path, fast_default):
     assert data["normal_ratio_on_axis_at_design_gap"] > 1.2
     for kind in ("png", "svg", "nc", "csv"):
         assert (tmp_path / f"dipole_error.{kind}").stat().st_size > 200
+
+
+def test_cli_finite_table(fast_default, cache):
+    from typer.testing import CliRunner
+
+    from upsidedown.cli import app
+
+    result = CliRunner().invoke(app, ["finite-table", "--samples", "8", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["cache_file"].startswith(str(cache))
+    assert data["force_error_max"] < 1e-2  # the statics' region of the table
+    fine, finer = data["pull_at_design_gap_N"][1:]
+    assert abs(fine - finer) < 0.02 * finer  # mesh converged to ~1 % at level 2 vs 4
+    bad = CliRunner().invoke(app, ["finite-table", "--samples", "0"])
+    assert bad.exit_code == 2

@@ -74,3 +74,75 @@ def dipole_error(
             f"on the axis the dipole pull is within ±10 % beyond a {trusted * 1e3:.0f} mm gap"
         )
     text.print(f"written: {', '.join(str(p) for p in files.values())}")
+
+
+@app.command("finite-table")
+def finite_table(
+    design: Path = DesignOption,
+    samples: int = typer.Option(40, "--samples", help="random poses checked against Magpylib"),
+    seed: int = typer.Option(0, "--seed", help="random seed of the checked poses"),
+    json_out: bool = JsonOption,
+) -> None:
+    """Build (or load) the design's finite-magnet force table and check it against Magpylib.
+
+    Reports the cache file, the table's interpolation error against direct Magpylib calls at
+    random poses the statics visit (sheets from 0.1 mm to 25 mm, offsets up to 0.1 m, tilts up
+    to 0.2 rad), and the force's convergence with the Magpylib mesh at the design's gap.
+    """
+    import time
+
+    import numpy as np
+
+    from .. import finite
+
+    if samples < 1:
+        raise UserError(f"--samples: must be at least 1, got {samples}")
+    robot = robot_from(design)
+    start = time.perf_counter()
+    try:
+        model = finite.finite_model(robot)
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    seconds = time.perf_counter() - start
+    master = finite.MagnetBody.from_magnet(robot.master.magnet)
+    slave = finite.MagnetBody.from_magnet(robot.slave.magnet)
+    spec = model.table.spec
+    rng = np.random.default_rng(seed)
+    distance = robot.master.magnet.height_m + robot.slave.magnet.height_m
+    ry = -(distance + rng.uniform(1e-4, 0.025, samples))
+    rx = rng.uniform(-0.1, 0.1, samples)
+    phi = np.pi + rng.uniform(-0.2, 0.2, samples)
+    got = model.interaction(rx, ry, phi)
+    want = finite.direct_interaction(
+        master, slave, rx, ry, phi, spec.mesh_level, spec.eps_m, robot.mu0
+    )
+    size = np.hypot(want[0], want[1])
+    err = np.hypot(got[0] - want[0], got[1] - want[1]) / size
+    ry0 = -(distance + robot.sheet.thickness_m)
+    levels = (spec.mesh_level // 2, spec.mesh_level, 2 * spec.mesh_level)
+    pulls = [
+        float(finite.direct_slave_force(master, slave, 0.0, ry0, np.pi, lvl, mu0=robot.mu0)[1])
+        for lvl in levels
+    ]
+    key = finite.ForceTable.key(model.master_geometry, model.slave_geometry, spec)
+    summary = {
+        "cache_file": str(finite.cache_dir() / f"force-table-{key}.npz"),
+        "seconds": seconds,
+        "poses_checked": samples,
+        "force_error_max": float(np.max(err)),
+        "force_error_median": float(np.median(err)),
+        "mesh_levels": list(levels),
+        "pull_at_design_gap_N": pulls,
+    }
+    if json_out:
+        emit_json(summary)
+        return
+    out = console()
+    out.print(f"force table: {summary['cache_file']} (ready in {seconds:.1f} s)")
+    out.print(
+        f"table vs direct Magpylib at {samples} poses: force error max "
+        f"{summary['force_error_max']:.2e}, median {summary['force_error_median']:.2e} "
+        "(relative to the force)"
+    )
+    text = ", ".join(f"level {lvl}: {p:.4f} N" for lvl, p in zip(levels, pulls, strict=True))
+    out.print(f"pull at the design's gap vs Magpylib mesh: {text}")
