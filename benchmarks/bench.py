@@ -137,6 +137,8 @@ def bench_equilibria(n_t: int, n_theta: int, n_ref: int) -> None:
     print(f"   sweep engine (all quantities, Dataset) : {rate_sweep:>12,.0f} /s")
     print(f"   the same, per second of CPU time        : {points / cpu_sweep:>12,.0f} /s")
     print(f"   batched core solve_flat on the grid     : {points / t_core:>12,.0f} /s")
+    t_cyl = best_of(lambda: sweep(robot, over, surface="cylinder"), 2)
+    print(f"   sweep engine, cylinder rho = 0.3 m      : {points / t_cyl:>12,.0f} /s")
     print(f"   reference loop (brentq, 1 point a call) : {1 / t_ref:>12,.1f} /s  ({n_ref} points)")
     print(f"   batched core called per point (loop)    : {1 / t_scalar_core:>12,.0f} /s")
     print(f"   ratio sweep / reference loop            : {rate_sweep * t_ref:>12,.0f} x")
