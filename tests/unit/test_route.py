@@ -300,3 +300,16 @@ def test_any_route_is_evaluated_or_refused_by_name(segments, start):
     assert np.all(np.isfinite(margin) | (res.failures != 0))
     assert np.all(np.isfinite(res.profile["s_m"]))
     assert res.ok == bool(np.all(res.failures == 0))
+
+
+def test_ramp_failure_agrees_with_the_ramp_analysis():
+    # analysis.ramp_profile samples L up to the paper's (t_park - t) / sin(gamma); the physics
+    # at a given L is the same, so the failures agree to its grid spacing
+    from upsidedown.analysis import ramp_profile
+
+    ramp = ramp_profile(ROBOT)
+    L_theirs, flags = ramp.first_failure
+    res = evaluate_route(route_from_dict(one({"kind": "ramp"})), ROBOT)
+    step = ramp.travel_m[1] - ramp.travel_m[0]
+    assert L_theirs - step <= res.first_failure.parameter <= L_theirs
+    assert res.first_failure.flags == flags
