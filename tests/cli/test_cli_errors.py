@@ -73,6 +73,8 @@ BAD_ARGUMENTS = [
     (["check", "--magnet-model", "magic"], "--magnet-model"),
     (["check", "missing.toml"], "missing.toml: design file not found"),
     (["check", "a.toml", "b.toml"], "unexpected extra argument"),
+    (["check", "a.toml", "--design", "b.toml"], "two design files given"),
+    (["check", "-d", "missing.toml"], "missing.toml: design file not found"),
     (["run", "--out", "/proc/upsidedown-test"], "cannot write to /proc/upsidedown-test"),
     (["init"], "Missing argument"),
     (["init", "/proc/nope.toml"], "cannot write /proc/nope.toml"),
@@ -88,14 +90,15 @@ def test_bad_arguments_exit_2_with_a_specific_message(capsys, tmp_path, monkeypa
     monkeypatch.chdir(tmp_path)
     status, out, err = run(capsys, *args)
     assert status == 2, out + err
-    assert words in " ".join(err.split()), err
+    assert words in " ".join(err.replace("│", " ").split()), err
 
 
 def test_folder_given_as_design(capsys, tmp_path):
     for command in (["point", "--design"], ["check"], ["run", "--design"]):
         status, _, err = run(capsys, *command, str(tmp_path))
         assert status == 2
-        assert "is a directory" in err or "is a folder" in err
+        words = " ".join(err.replace("│", " ").split())  # the error panel wraps long paths
+        assert "is a directory" in words or "is a folder" in words
 
 
 @pytest.mark.parametrize(

@@ -195,8 +195,14 @@ def check(
     ),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
+    design_option: Path = typer.Option(
+        None, "--design", "-d", help="the design file, as for the other commands", dir_okay=False
+    ),
 ) -> None:
     """Check the design over every phase: exit 0 if it works with a margin, 1 if not."""
+    if design is not None and design_option is not None and design != design_option:
+        raise UserError(f"two design files given ({design} and --design {design_option}); give one")
+    design = design if design is not None else design_option
     if not math.isfinite(min_margin) or not 0 <= min_margin < 1:
         raise UserError(
             f"--min-margin: expected a traction margin from 0 to below 1, got {min_margin:g}"
