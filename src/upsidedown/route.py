@@ -440,12 +440,20 @@ class _Context:
     park_delta: Array
 
     def sheet(self, value: float | None) -> Array:
+        """Sheet thickness of a segment (its own, or the design's), with the tolerance, m."""
         base = self.t if value is None else value
-        return np.maximum(base * self.t_scale + self.t_delta, 1e-6)
+        return _positive(base * self.t_scale + self.t_delta, "sheet thickness")
 
     def gap(self, value: float | None) -> Array:
+        """Parking gap / thick ramp end (its own, or the design's t_park), m."""
         base = self.t_park if value is None else value
-        return np.maximum(base * self.park_scale + self.park_delta, 1e-6)
+        return _positive(base * self.park_scale + self.park_delta, "parking gap")
+
+
+def _positive(value: Array, what: str) -> Array:
+    if np.any(~(np.asarray(value) > 0)):
+        raise ValueError(f"the {what} must be > 0 m in every design of the batch")
+    return value
 
 
 def _context(robot: Robot, values: dict[str, ArrayLike], n: int) -> _Context:
@@ -516,7 +524,6 @@ class _SegOut:
     length: Array  # (n, 1), m
     parameter_name: str  # what ``parameter`` holds: theta_deg, L_m, offset_m, none
     slave_checked: NDArray[np.bool_]  # (1, P): the slave must stay on its surface here
-    labels: list[str] = field(default_factory=list)
 
 
 def _from_eq(eq, shape, bumper: bool = False) -> dict[str, Array]:
@@ -548,7 +555,7 @@ def _resolved_points(seg, resolution: float) -> int:
     return max(3, int(round(DEFAULT_POINTS[seg.kind] * resolution)))
 
 
-def _constant(shape: tuple[int, int], eq, u: Array, length: Array, name: str) -> _SegOut:
+def _constant(shape: tuple[int, int], eq, length: Array, name: str) -> _SegOut:
     """A segment with the same conditions all along: solved once, repeated at its ends."""
     n, p = shape
     arrays = _from_eq(eq, (n, 1))
@@ -568,7 +575,7 @@ def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
             eq = solve_master_alone(p, np.full((n, 1), -math.pi / 2))
         else:
             eq = solve_flat(p, ctx.sheet(seg.thickness_m), -math.pi / 2)
-        out = _constant(shape, eq, u, length, "none")
+        out = _constant(shape, eq, length, "none")
         if seg.mode == "alone":
             out.slave_checked = np.zeros((1, shape[1]), bool)
         out.arrays["parameter"] = np.full(shape, np.nan)
@@ -581,7 +588,7 @@ def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
         length = np.full((n, 1), seg.length_m)
         t = ctx.sheet(seg.thickness_m)
         if a == b:
-            out = _constant(shape, solve_flat(p, t, a), u, length, "theta_deg")
+            out = _constant(shape, solve_flat(p, t, a), length, "theta_deg")
         else:
             theta = a + (b - a) * u
             eq = solve_flat(p, t, theta)
