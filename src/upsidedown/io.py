@@ -9,7 +9,9 @@ take the prototype's value; unknown keys are errors. An optional field is unset 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import difflib
+import enum
 import json
 import math
 import os
@@ -467,6 +469,14 @@ def to_jsonable(value: Any) -> Any:
         return None
     if isinstance(value, BaseModel):
         return to_jsonable(value.model_dump())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return to_jsonable({f.name: getattr(value, f.name) for f in dataclasses.fields(value)})
+    if isinstance(value, enum.Enum):  # integer flags stay numbers (flag sets are ints)
+        return int(value) if isinstance(value, int) else str(value.name)
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if isinstance(value, (set, frozenset)):
+        return [to_jsonable(v) for v in sorted(value, key=str)]
     return value
 
 

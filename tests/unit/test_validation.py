@@ -342,3 +342,14 @@ def test_optional_fields_are_unset_with_none(tmp_path):
     assert magnet_half_length_m(robot.master.magnet, robot.mu0)[1] is False
     message = _error(tmp_path, '[master]\nmass_kg = "none"\n', "req.toml")
     assert "master.mass_kg" in message and "'none'" in message  # a required number stays one
+
+
+def test_to_jsonable_takes_dataclasses_paths_and_flags(tmp_path):
+    from upsidedown.analysis import flat_phases
+    from upsidedown.conditions import Failure
+
+    verdict = flat_phases(prototype())[0]
+    data = to_jsonable({"v": verdict, "p": tmp_path, "f": Failure.WHEEL_SLIP, "s": {2, 1}})
+    assert data["v"]["phase"] == "floor" and data["p"] == str(tmp_path)
+    assert data["f"] == 32 and data["s"] == [1, 2]
+    json.dumps(data, allow_nan=False)
