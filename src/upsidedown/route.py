@@ -602,7 +602,8 @@ def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
     if isinstance(seg, BendSegment):
         a, b = math.radians(seg.theta_from_deg), math.radians(seg.theta_to_deg)
         face = seg.face or ctx.robot.sheet.face
-        rho = ctx.rho if seg.radius_m is None else np.full((n, 1), seg.radius_m)
+        # scalars where the batch shares a value: the core then builds one geometry
+        rho = ctx.rho if seg.radius_m is None else np.asarray(seg.radius_m, dtype=float)
         t = ctx.sheet(seg.thickness_m)
         theta = a + (b - a) * u
         eq = solve_cylinder(p, t, theta, rho, concave=face == "concave")
@@ -614,9 +615,7 @@ def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
         out.arrays["thickness_m"] = np.broadcast_to(t, shape).copy()
         return out
     if isinstance(seg, RampSegment):
-        gamma = (
-            ctx.ramp_angle if seg.angle_deg is None else np.full((n, 1), np.radians(seg.angle_deg))
-        )
+        gamma = ctx.ramp_angle if seg.angle_deg is None else np.radians(float(seg.angle_deg))
         thin = ctx.sheet(seg.thickness_m)
         thick = ctx.gap(seg.end_thickness_m)
         length = np.maximum(thick - thin, 0.0) / np.tan(gamma)
@@ -639,10 +638,9 @@ def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
         gap = ctx.gap(seg.thickness_m)
         theta = math.radians(seg.theta_deg)
         if seg.distance_m is None:
-            dist = 12.0 * (p.master.height + gap + p.slave.height)
-            length = np.broadcast_to(dist, (n, 1)).astype(float)
+            length = 12.0 * (p.master.height + gap + p.slave.height)
         else:
-            length = np.full((n, 1), seg.distance_m)
+            length = np.asarray(seg.distance_m, dtype=float)
         # the slave pulled along at the parking gap, before the bumper / after engaging
         ride = solve_flat(p, gap, theta)
         ride_arrays = _from_eq(ride, (n, 1))
@@ -669,7 +667,7 @@ def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
             param = np.concatenate([np.broadcast_to(offset, shape), np.zeros((n, 1))], axis=1)
             checked = np.zeros((1, shape[1] + 1), bool)
             checked[0, -1] = True
-        out = _SegOut(arrays, flags, length, "offset_m", checked)
+        out = _SegOut(arrays, flags, np.broadcast_to(length, (n, 1)), "offset_m", checked)
         out.arrays["parameter"] = param
         out.arrays["thickness_m"] = np.broadcast_to(gap, param.shape).copy()
         return out
