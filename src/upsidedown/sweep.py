@@ -185,7 +185,7 @@ class _Spec:
 
 
 #: Points handed to the core at once inside a chunk: small enough that the solver's
-#: temporaries stay in the processor's cache (measured: ~1.5x faster than 200,000 at once).
+#: temporaries stay in the processor's cache (measured: ~1.7x less CPU time than 200,000).
 _BLOCK = 25_000
 
 
