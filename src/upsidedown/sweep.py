@@ -185,7 +185,7 @@ class _Spec:
 
 
 #: Points handed to the core at once inside a chunk: small enough that the solver's
-#: temporaries stay in the processor's cache (measured: ~1.7x less CPU time than 200,000).
+#: temporaries stay in the processor's cache (measured: 1.7x the rate of 200,000 at once).
 _BLOCK = 25_000
 
 
