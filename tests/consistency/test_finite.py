@@ -381,6 +381,11 @@ def test_cli_dipole_error(tmp_path, fast_default):
     assert data["normal_ratio_on_axis_at_design_gap"] > 1.2
     for kind in ("png", "svg", "nc", "csv"):
         assert (tmp_path / f"dipole_error.{kind}").stat().st_size > 200
+    for kind in ("nc", "csv"):
+        assert (tmp_path / f"dipole_error_margin.{kind}").stat().st_size > 200
+    # one row per (gap, offset): the two grids are kept apart in flat files
+    rows = (tmp_path / "dipole_error.csv").read_text().count("\n")
+    assert rows == 2 + 5 * 5
 
 
 def test_cli_finite_table(fast_default, cache):

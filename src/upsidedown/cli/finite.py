@@ -22,9 +22,10 @@ def dipole_error(
 ) -> None:
     """Map the point-dipole model's error against finite magnets (Magpylib).
 
-    Writes dipole_error.png/.svg and the data (dipole_error.nc, .csv): force ratios dipole /
-    finite over the gap between the magnet faces and the lateral offset, and the traction
-    margin error with the slave held at an offset.
+    Writes dipole_error.png/.svg and the data: dipole_error.nc/.csv (forces and ratios dipole /
+    finite over the gap between the magnet faces and the lateral offset) and
+    dipole_error_margin.nc/.csv (traction margins with the slave held at an offset, over the
+    sheet thickness and the offset).
     """
     if points < 5:
         raise UserError(f"--points: must be at least 5, got {points}")
@@ -32,7 +33,11 @@ def dipole_error(
     if out.exists() and not out.is_dir():
         raise UserError(f"--out: {out} exists and is not a folder")
     from ..figures._style import save_data, save_figure  # noqa: PLC0415
-    from ..figures.dipole_error import dipole_error_map, plot_dipole_error_map  # noqa: PLC0415
+    from ..figures.dipole_error import (  # noqa: PLC0415
+        dipole_error_map,
+        plot_dipole_error_map,
+        split_tables,
+    )
 
     try:
         ds = dipole_error_map(robot, points=points)
@@ -42,7 +47,11 @@ def dipole_error(
         out.mkdir(parents=True, exist_ok=True)
         axes = plot_dipole_error_map(ds)
         files = save_figure(axes[0].figure, out / "dipole_error")
-        files.update(save_data(ds, out / "dipole_error"))
+        forces, margins = split_tables(ds)
+        files.update(save_data(forces, out / "dipole_error"))
+        files.update(
+            {f"margin_{k}": v for k, v in save_data(margins, out / "dipole_error_margin").items()}
+        )
     except OSError as err:
         raise UserError(f"cannot write to {out}: {err.strerror}") from None
     on_axis = ds["normal_ratio"].sel(offset=0.0, method="nearest")

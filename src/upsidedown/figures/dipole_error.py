@@ -32,7 +32,7 @@ from ..magnetics import DipoleModel
 from ..statics import solve_parked
 from ._style import new_figure, styled
 
-__all__ = ["dipole_error_map", "plot_dipole_error_map", "trusted_gap"]
+__all__ = ["dipole_error_map", "plot_dipole_error_map", "trusted_gap", "split_tables"]
 
 #: The band in which the dipole model is called trustworthy (ratio dipole / finite).
 BAND = 0.10
@@ -157,6 +157,14 @@ def dipole_error_map(
     )
     ds.attrs["trusted_gap_on_axis_m"] = trusted_gap(ds)
     return ds
+
+
+def split_tables(ds):
+    """The map as two datasets for flat files: forces on (gap, offset) and margins on
+    (thickness, offset). (One long table of both would repeat every value per thickness.)"""
+    forces = ds[[v for v in ds.data_vars if "gap" in ds[v].dims]]
+    margins = ds[[v for v in ds.data_vars if "thickness" in ds[v].dims]]
+    return forces, margins
 
 
 def trusted_gap(ds) -> float:
