@@ -215,6 +215,15 @@ def _cross(ax, ay, bx, by):
     return ax * by - ay * bx
 
 
+def _stack_matrix(rows: list[list[Array]]) -> Array:
+    """Stack matrix entries (arrays of any broadcastable shapes) into ``(..., n, m)``."""
+    flat = np.broadcast_arrays(*(np.asarray(e, dtype=float) for row in rows for e in row))
+    width = len(rows[0])
+    return np.stack(
+        [np.stack(flat[i * width : (i + 1) * width], axis=-1) for i in range(len(rows))], axis=-2
+    )
+
+
 def _slave_matrix(c: CartContacts, mu_wheel, mu_skid, virtual: tuple[Array, Array]) -> Array:
     """``A_f`` of Eq. 16 in the slave frame; unknowns (N0, N1, Fmu0, Fmu1, F_eps).
 
@@ -241,7 +250,7 @@ def _slave_matrix(c: CartContacts, mu_wheel, mu_skid, virtual: tuple[Array, Arra
             zero,
         ],
     ]
-    return np.stack([np.stack(np.broadcast_arrays(*r), axis=-1) for r in rows], axis=-2)
+    return _stack_matrix(rows)
 
 
 def _master_matrix(c: CartContacts, mu_skid) -> Array:
@@ -263,7 +272,7 @@ def _master_matrix(c: CartContacts, mu_skid) -> Array:
             _cross(p0x, p0y, t0x, t0y),
         ],
     ]
-    return np.stack([np.stack(np.broadcast_arrays(*r), axis=-1) for r in rows], axis=-2)
+    return _stack_matrix(rows)
 
 
 def _inverse(matrix: Array, what: str) -> Array:
