@@ -278,6 +278,18 @@ class Robot(_Frozen):
                     f"{name}.wheel_radius_m = {cart.wheel_radius_m!r}: the wheel does not fit "
                     f"inside the concave face of radius {radius:g} m (sheet.bend_radius_m)"
                 )
+            magnet = cart.magnet
+            width = magnet.diameter_m if magnet.diameter_m is not None else magnet.width_m
+            if concave and width is not None and magnet.length_m is not None:
+                # the magnet's face nearest the sheet, a chord of the concave face: its corners
+                # (+-width/2, -h + length/2) must stay inside the circle of radius rho
+                # about the axis at about (0, rho - h)
+                depth = radius - magnet.length_m / 2
+                if math.hypot(width / 2, depth) >= radius:
+                    raise ValueError(
+                        f"sheet.bend_radius_m = {rho!r}: the {name}'s magnet ({width * 1e3:g} mm "
+                        f"wide) would cut into the concave face of radius {radius:g} m"
+                    )
         return self
 
     def replace(self, **changes: object) -> Robot:

@@ -87,6 +87,10 @@ BAD_FILES = [
     ("[sheet]\npark_thickness_m = 0.001\n", ["sheet.park_thickness_m = 0.001", "at least"]),
     ("[sheet]\nbend_radius_m = 0.03\n", ["sheet.bend_radius_m = 0.03", "do not fit"]),
     (
+        "[sheet]\nbend_radius_m = 0.07\n[master.magnet]\ndiameter_m = 0.12\nlength_m = 0.004\n",
+        ["sheet.bend_radius_m = 0.07", "120 mm wide", "cut into the concave face"],
+    ),
+    (
         '[sheet]\nface = "convex"\nbend_radius_m = 0.05\nthickness_m = 0.06\n'
         "park_thickness_m = 0.1\n",
         ["sheet.thickness_m = 0.06", "convex"],
