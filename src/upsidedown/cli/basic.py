@@ -197,18 +197,10 @@ def _phase_table(verdicts, title: str) -> None:
 
 
 def run_analyses(robot, magnet_model: str) -> dict:
-    """Everything ``upsidedown run`` computes, as plain data. Extended by later commands."""
-    from .. import climb
+    """Everything ``upsidedown run`` computes, as plain data (see ``report.compute_analyses``)."""
+    from ..report import compute_analyses
 
-    verdicts = analysis.flat_phases(robot, magnet_model=magnet_model)
-    verdicts += climb.bend_phases(robot, magnet_model=magnet_model)
-    park = analysis.experiment_park(robot, magnet_model=magnet_model)
-    slip = climb.experiment_slip(robot, magnet_model=magnet_model)
-    return {
-        "phases": [v.to_dict() for v in verdicts],
-        "experiment_park": park,
-        "experiment_slip": {"rho_m": climb.EXPERIMENT2_RHO_M, "points": slip},
-    }
+    return compute_analyses(robot, magnet_model)
 
 
 @app.command()
