@@ -37,6 +37,7 @@ __all__ = [
     "atomic_folder",
     "check_output_folder",
     "FolderExistsError",
+    "FOLDER_MARKER",
     "write_json",
     "to_jsonable",
 ]
@@ -400,19 +401,32 @@ class FolderExistsError(FileExistsError):
     """The output folder exists and is not empty, and overwriting it was not asked for."""
 
 
+#: Written into every folder made by :func:`atomic_folder`: ``--force`` replaces only these.
+FOLDER_MARKER = ".upsidedown-output"
+
+
 def check_output_folder(path: str | os.PathLike, force: bool = False) -> Path:
     """Refuse an output folder that would be clobbered or cannot be one; returns it as a Path.
 
-    Raises :class:`FolderExistsError` for a non-empty folder without ``force``, and
-    :class:`NotADirectoryError` when ``path`` is a file.
+    Raises :class:`FolderExistsError` for a non-empty folder without ``force``, and even with
+    ``force`` for a non-empty folder this tool did not write (no :data:`FOLDER_MARKER`): a
+    mistyped ``--out ~ --force`` must not replace a home folder. :class:`NotADirectoryError`
+    when ``path`` is a file.
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise NotADirectoryError(f"{path} is a file, not a folder")
-    if path.is_dir() and not force and any(path.iterdir()):
-        raise FolderExistsError(
-            f"{path} exists and is not empty; use --force to replace it, or --out another folder"
-        )
+    if path.is_dir() and any(path.iterdir()):
+        if not force:
+            raise FolderExistsError(
+                f"{path} exists and is not empty; use --force to replace it, or --out another "
+                "folder"
+            )
+        if not (path / FOLDER_MARKER).exists():
+            raise FolderExistsError(
+                f"{path} is not empty and was not written by upsidedown (no {FOLDER_MARKER} "
+                "in it); not replacing it even with --force: choose another --out folder"
+            )
     return path
 
 
@@ -431,6 +445,7 @@ def atomic_folder(path: str | os.PathLike, force: bool = False) -> Iterator[Path
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=parent))
     try:
         os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; a report folder is not
+        (tmp / FOLDER_MARKER).write_text("written by upsidedown; --force may replace it\n")
         yield tmp
         if path.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=parent))

@@ -13,6 +13,7 @@ import sys
 import pytest
 
 from upsidedown.cli import main
+from upsidedown.io import FOLDER_MARKER
 
 WORKING_DESIGN = """
 name = "works"
@@ -231,6 +232,9 @@ def test_run_refuses_to_overwrite_without_force(capsys, tmp_path, monkeypatch):
     (tmp_path / "afile").write_text("x")
     status, _, err = run(capsys, "run", "--out", str(tmp_path / "afile"))
     assert status == 2 and "not a folder" in err
+    status, _, err = run(capsys, "run", "--out", str(out), "--force")
+    assert status == 2 and "not written by upsidedown" in " ".join(err.split())
+    assert (out / "keep.txt").read_text() == "mine" and not calls
 
 
 def _fail():
@@ -262,6 +266,7 @@ def test_interrupted_forced_run_keeps_the_old_report(capsys, tmp_path, monkeypat
     out = tmp_path / "report"
     out.mkdir()
     (out / "summary.json").write_text("{}")
+    (out / FOLDER_MARKER).write_text("")
 
     def interrupt(*args, **kwargs):
         raise KeyboardInterrupt
@@ -269,7 +274,7 @@ def test_interrupted_forced_run_keeps_the_old_report(capsys, tmp_path, monkeypat
     monkeypatch.setattr(basic, "run_analyses", interrupt)
     status, _, _ = run(capsys, "run", "--out", str(out), "--force")
     assert status == 130
-    assert [p.name for p in out.iterdir()] == ["summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [FOLDER_MARKER, "summary.json"]
     assert [p.name for p in tmp_path.iterdir()] == ["report"]
 
 

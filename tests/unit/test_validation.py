@@ -17,6 +17,7 @@ from upsidedown.design import (
     prototype,
 )
 from upsidedown.io import (
+    FOLDER_MARKER,
     DesignError,
     FolderExistsError,
     atomic_folder,
@@ -308,15 +309,31 @@ def test_atomic_folder(tmp_path):
     with pytest.raises(KeyboardInterrupt), atomic_folder(out, force=True) as tmp:
         (tmp / "b.txt").write_text("b")
         raise KeyboardInterrupt
-    assert sorted(p.name for p in out.iterdir()) == ["a.txt"], "old report intact"
+    assert sorted(p.name for p in out.iterdir()) == [FOLDER_MARKER, "a.txt"], "old report intact"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"], "no temporary left"
     with atomic_folder(out, force=True) as tmp:
         (tmp / "c.txt").write_text("c")
-    assert sorted(p.name for p in out.iterdir()) == ["c.txt"]
+    assert sorted(p.name for p in out.iterdir()) == [FOLDER_MARKER, "c.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
     (tmp_path / "file").write_text("x")
     with pytest.raises(NotADirectoryError), atomic_folder(tmp_path / "file"):
         pass
+
+
+def test_force_never_replaces_a_folder_upsidedown_did_not_write(tmp_path):
+    """A mistyped ``--out ~ --force`` must not wipe a home folder."""
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / "thesis.tex").write_text("years of work")
+    refused = pytest.raises(FolderExistsError, match="not written by upsidedown")
+    with refused, atomic_folder(home, force=True):
+        raise AssertionError("must not start")
+    assert (home / "thesis.tex").read_text() == "years of work"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with atomic_folder(empty) as tmp:  # an empty folder may be used
+        (tmp / "x").write_text("x")
+    assert (empty / "x").exists()
 
 
 def test_json_never_holds_nan(tmp_path):
