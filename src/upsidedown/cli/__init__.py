@@ -54,10 +54,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     exits 2, Ctrl-C exits 130, ``--help`` exits 0; an unexpected internal error prints a
     short message instead of a traceback (set ``UPSIDEDOWN_DEBUG=1`` to see it).
     """
-    from typer._click.exceptions import ClickException  # the classes Typer itself raises
-
     from ..io import DesignError
     from .common import UserError
+    from .common import _ClickException as ClickException  # the class Typer itself raises
 
     args = list(sys.argv[1:] if argv is None else argv)
     try:
