@@ -44,6 +44,7 @@ __all__ = [
     "register_section",
     "build_report",
     "compute_analyses",
+    "compares_magnet_models",
     "design_rows",
     "FIGURES_DIR",
 ]
@@ -165,16 +166,37 @@ def compute_analyses(robot: Robot, magnet_model: str = "dipole") -> dict:
     """The analyses of ``upsidedown run`` (phases, both experiments) as plain data."""
     from . import analysis, climb  # noqa: PLC0415
 
-    verdicts = analysis.flat_phases(robot, magnet_model=magnet_model)
-    verdicts += climb.bend_phases(robot, magnet_model=magnet_model)
-    return {
-        "phases": [v.to_dict() for v in verdicts],
+    def phases(model: str) -> list[dict]:
+        verdicts = analysis.flat_phases(robot, magnet_model=model)
+        verdicts += climb.bend_phases(robot, magnet_model=model)
+        return [v.to_dict() for v in verdicts]
+
+    result = {
+        "phases": phases(magnet_model),
         "experiment_park": analysis.experiment_park(robot, magnet_model=magnet_model),
         "experiment_slip": {
             "rho_m": climb.EXPERIMENT2_RHO_M,
             "points": climb.experiment_slip(robot, magnet_model=magnet_model),
         },
     }
+    if compares_magnet_models(robot, magnet_model):
+        other = "dipole" if magnet_model == "finite" else "finite"
+        result["magnet_model_comparison"] = {
+            magnet_model: result["phases"],
+            other: phases(other),
+            "experiment_park": {
+                magnet_model: result["experiment_park"],
+                other: analysis.experiment_park(robot, magnet_model=other),
+            },
+        }
+    return result
+
+
+def compares_magnet_models(robot: Robot, magnet_model: str) -> bool:
+    """Whether the report shows dipole and finite magnets side by side (issue 7): when the
+    finite model is in use, or the design describes its magnets as cylinders or blocks."""
+    finite_shapes = {robot.master.magnet.shape, robot.slave.magnet.shape} - {"dipole"}
+    return magnet_model == "finite" or bool(finite_shapes)
 
 
 # --------------------------------------------------------------------------- sections
@@ -355,6 +377,77 @@ def _experiments_section(ctx: ReportContext) -> str:
     )
 
 
+def _magnet_models_section(ctx: ReportContext) -> str:
+    """Point dipoles (the paper) and finite magnets (Magpylib) side by side, and the error map."""
+    comparison = ctx.analyses.get("magnet_model_comparison")
+    if not comparison:
+        return ""
+    dipole, finite = comparison["dipole"], comparison["finite"]
+
+    def cell(p: dict) -> str:
+        verdict = (
+            '<span class="ok">works</span>' if p["works"] else '<span class="bad">FAILS</span>'
+        )
+        what = (
+            "" if p["works"] else " — " + e(", ".join(n.replace("_", " ") for n in p["failures"]))
+        )
+        return f"{verdict}, worst T<sub>μ</sub> {e(_fmt(p['worst_margin'], 3))}{what}"
+
+    rows = [
+        [f"<b>{e(d['phase'])}</b>", cell(d), cell(f)] for d, f in zip(dipole, finite, strict=True)
+    ]
+    park = comparison.get("experiment_park", {})
+    park_rows = [
+        [
+            e(_fmt(d["master_mass_kg"])),
+            "—" if d["t_min_m"] is None else f"{d['t_min_m'] * 1e3:.3f}",
+            "—" if f["t_min_m"] is None else f"{f['t_min_m'] * 1e3:.3f}",
+        ]
+        for d, f in zip(park.get("dipole", []), park.get("finite", []), strict=True)
+    ]
+    figure = ""
+    try:
+        from .figures._style import save_figure  # noqa: PLC0415
+        from .figures.dipole_error import dipole_error_map, plot_dipole_error_map  # noqa: PLC0415
+
+        points = ctx.extras.get("points") or 31
+        ds = dipole_error_map(ctx.robot, points=max(5, min(int(points), 31)))
+        axes = plot_dipole_error_map(ds)
+        files = save_figure(axes[0].figure, ctx.out_dir / FIGURES_DIR / "dipole_error")
+        import matplotlib.pyplot as plt  # noqa: PLC0415
+
+        plt.close(axes[0].figure)
+        rel = Path(os.path.relpath(files["png"], ctx.out_dir)).as_posix()
+        figure = (
+            f'<figure id="dipole_error"><a href="{e(rel)}"><img src="{e(rel)}" '
+            'alt="dipole model error map" loading="eager"></a><figcaption><b>Where the point '
+            "dipole can be trusted.</b> Ratio of the point-dipole force to the finite-magnet "
+            "force (Magpylib) over the gap between the magnet faces and the lateral offset, and "
+            "the traction-margin error. Full-resolution data: <code>upsidedown dipole-error"
+            "</code>.</figcaption></figure>"
+        )
+    except ValueError as err:  # magnets without dimensions: no map, say why
+        figure = f"<p>No error map: {e(str(err))}</p>"
+    return (
+        "<h2>Point dipoles vs finite magnets</h2>"
+        "<p>The paper models each magnet as a point dipole. The same analyses with the magnets' "
+        "real shape (finite cylinders or blocks, forces from Magpylib) show where that matters."
+        "</p>"
+        + _table(["phase", "point dipoles (paper)", "finite magnets (Magpylib)"], rows, "phases")
+        + (
+            "<h3>Experiment 1 with both models</h3>"
+            + _table(
+                ["master mass (kg)", "t<sub>min</sub> dipole (mm)", "t<sub>min</sub> finite (mm)"],
+                park_rows,
+                "numbers",
+            )
+            if park_rows
+            else ""
+        )
+        + figure
+    )
+
+
 def _data_section(ctx: ReportContext) -> str:
     standard = [
         (label, name)
@@ -397,6 +490,7 @@ SECTIONS: list[tuple[str, SectionBuilder]] = [
     ("phases", _phases_section),
     ("figures", _figures_section),
     ("experiments", _experiments_section),
+    ("magnet_models", _magnet_models_section),
     ("data", _data_section),
 ]
 
@@ -452,6 +546,7 @@ def _nav(ctx: ReportContext, sections: list[tuple[str, str]]) -> str:
         "phases": "Verdicts",
         "figures": "Figures",
         "experiments": "Experiments",
+        "magnet_models": "Dipole vs finite",
         "data": "Data files",
     }
     links = [
@@ -511,7 +606,7 @@ def build_report(
         magnet_model=magnet_model,
         analyses=analyses,
         figures=outputs,
-        extras=dict(extras or {}),
+        extras={"points": points, **(extras or {})},
     )
     bodies = [(name, builder(ctx) or "") for name, builder in SECTIONS]
     header = next((b for n, b in bodies if n == "header"), "")

@@ -114,7 +114,8 @@ def test_added_section_appears_and_text_is_escaped(tmp_path, monkeypatch):
         return f"<h2>Route</h2><p>{ctx.extras['msg']}</p>"
 
     report.register_section("route", route, after="experiments")
-    assert [n for n, _ in report.SECTIONS][-2:] == ["route", "data"]
+    names = [n for n, _ in report.SECTIONS]
+    assert names[names.index("experiments") + 1] == "route" and names[-1] == "data"
     with pytest.raises(KeyError, match="no section"):
         report.register_section("x", lambda ctx: "", before="nowhere")
     robot = prototype().replace(name="<script>alert(1)</script>")
