@@ -4,8 +4,12 @@ All quantities are SI and carry their unit in the field name (``height_m``, ``ma
 Objects are immutable and validated; an unknown field is an error, never ignored.
 
 Geometry is given in each cart's own frame (MODEL.md, "Frames and signs"): origin at the
-cart's magnet centre ``Q``, ``x`` along the direction of travel, ``y`` normal to the cart's
-surface pointing from the sheet into the cart. The cart's surface is the line ``y = -h``.
+cart's magnet centre ``Q``, ``y`` normal to the cart's surface pointing from the sheet into the
+cart, so that the cart's surface is the line ``y = -h``. The master's ``+x`` is the direction
+of travel. The slave's frame is the master's turned by ``pi`` (Eq. 6; ``pi - gamma`` on the
+ramp), so the slave's own ``+x`` points AGAINST the direction of travel: the prototype's slave
+wheel at ``x = -20 mm`` rides 20 mm ahead of the slave magnet in the world, its skid at
+``x = +20 mm`` trails 20 mm behind.
 """
 
 from __future__ import annotations
@@ -148,6 +152,11 @@ class Magnet(_Frozen):
 class Cart(_Frozen):
     """A cart (master or slave) in its own frame.
 
+    ``x`` is along the cart's surface, ``y`` from the sheet into the cart, origin at the magnet
+    centre. For the master ``+x`` is the direction of travel; the slave's frame is turned by
+    ``pi``, so for the slave ``+x`` points against the direction of travel (a negative
+    ``wheel_x_m`` puts the slave's wheel ahead of its magnet in the world).
+
     The wheel is the driven wheel on the master and the passive rolling wheel on the slave;
     the skid is point-like. For the master ``wheel_friction`` is the wheel-sheet friction
     coefficient ``mu_0r`` (traction); for the slave it is the rolling resistance ``mu_0f``.
@@ -155,8 +164,10 @@ class Cart(_Frozen):
 
     mass_kg: float = Field(gt=0, le=1e3, description="mass, kg")
     magnet: Magnet
-    wheel_x_m: float = Field(ge=-2.0, le=2.0, description="x of the wheel contact (and axle), m")
-    skid_x_m: float = Field(ge=-2.0, le=2.0, description="x of the skid contact, m")
+    wheel_x_m: float = Field(
+        ge=-2.0, le=2.0, description="x of the wheel contact (and axle), own frame, m"
+    )
+    skid_x_m: float = Field(ge=-2.0, le=2.0, description="x of the skid contact, own frame, m")
     wheel_radius_m: float = Field(gt=0, le=0.5, description="wheel radius, m")
     com_x_m: float = Field(
         ge=-2.0, le=2.0, description="centre of mass x, relative to the magnet centre, m"
@@ -436,16 +447,22 @@ def design_warnings(robot: Robot) -> list[tuple[str, str]]:
 ASSUMPTIONS: dict[str, str] = {
     "master.magnet.height_m": "magnet centre 8 mm above the master surface",
     "slave.magnet.height_m": "magnet centre 6 mm above the slave surface",
-    "master.wheel_x_m": "driven wheel 40 mm behind the magnet",
-    "master.skid_x_m": "skid 40 mm ahead of the magnet",
-    "slave.wheel_x_m": "slave wheel 20 mm behind its magnet (own frame)",
-    "slave.skid_x_m": "slave skid 20 mm ahead of its magnet (own frame)",
+    "master.wheel_x_m": "driven wheel 40 mm behind the magnet (trailing)",
+    "master.skid_x_m": "skid 40 mm ahead of the magnet (leading)",
+    "slave.wheel_x_m": (
+        "slave wheel 20 mm AHEAD of its magnet in the direction of travel "
+        "(own x = -20 mm: the slave's +x points against the travel)"
+    ),
+    "slave.skid_x_m": (
+        "slave skid 20 mm BEHIND its magnet in the direction of travel "
+        "(own x = +20 mm: the slave's +x points against the travel)"
+    ),
     "master.wheel_radius_m": "driven wheel radius 16 mm",
     "slave.wheel_radius_m": "slave wheel radius 6 mm",
     "master.com_x_m": "master centre of mass 10 mm behind the magnet",
-    "master.com_y_m": "master centre of mass 15 mm above the magnet",
-    "slave.com_x_m": "slave centre of mass above its magnet",
-    "slave.com_y_m": "slave centre of mass 4 mm above its magnet",
+    "master.com_y_m": "master centre of mass 15 mm above the magnet (away from the sheet)",
+    "slave.com_x_m": "slave centre of mass in line with its magnet",
+    "slave.com_y_m": "slave centre of mass 4 mm above its magnet (away from the sheet)",
     "sheet.thickness_m": "typical sheet, 3 mm",
     "sheet.park_thickness_m": "parking gap 20 mm (paper's Fig. 14b dashed curve)",
     "sheet.ramp_angle_deg": "ramp angle 10 degrees",
@@ -469,26 +486,21 @@ def prototype() -> Robot:
         length_m=0.0067,
         polarization_T=1.3,
     )
-    master = Cart(
-        mass_kg=0.200,
-        magnet=Magnet(height_m=0.008, **magnet),
-        wheel_x_m=-0.040,
-        skid_x_m=0.040,
-        wheel_radius_m=0.016,
-        com_x_m=-0.010,
-        com_y_m=0.015,
-        wheel_friction=0.67,
-        skid_friction=0.05,
-    )
-    slave = Cart(
-        mass_kg=0.045,
-        magnet=Magnet(height_m=0.006, **magnet),
-        wheel_x_m=-0.020,
-        skid_x_m=0.020,
-        wheel_radius_m=0.006,
-        com_x_m=0.0,
-        com_y_m=0.004,
-        wheel_friction=0.01,
-        skid_friction=0.05,
+    # Table 1 and the assumed Figure 10 geometry (MODEL.md), as (master, slave); each cart's
+    # own frame: the slave's +x points against the direction of travel
+    carts = {
+        "mass_kg": (0.200, 0.045),
+        "wheel_x_m": (-0.040, -0.020),
+        "skid_x_m": (0.040, 0.020),
+        "wheel_radius_m": (0.016, 0.006),
+        "com_x_m": (-0.010, 0.0),
+        "com_y_m": (0.015, 0.004),
+        "wheel_friction": (0.67, 0.01),
+        "skid_friction": (0.05, 0.05),
+    }
+    heights_m = (0.008, 0.006)
+    master, slave = (
+        Cart(magnet=Magnet(height_m=heights_m[i], **magnet), **{k: v[i] for k, v in carts.items()})
+        for i in (0, 1)
     )
     return Robot(name="prototype", master=master, slave=slave, sheet=Sheet())
