@@ -1,0 +1,453 @@
+"""A route evaluated: one design's profile and verdicts, or per-design reductions of a batch.
+
+Departures and choices (see MODEL.md):
+
+* The ramp ends where the gap under the master reaches the end thickness,
+  ``L = (t_end - t) / tan(gamma)`` (the core's gap ``t + L tan gamma``); the paper's dashed curve
+  of Fig. 14b uses ``sin`` (:func:`upsidedown.analysis.ramp_travel_to_park`), 1/cos(gamma) longer.
+* The quasistatic model drives forwards only; coming back means the master turned round.
+* Junctions between segments are not modelled: each configuration lies on one surface.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .conditions import Failure, explain, failure_names
+from .design import Robot
+from .route_file import ParkSegment, Route, check_route
+from .route_solve import (
+    PROFILE_KEYS,
+    _concat,
+    _Context,
+    _context,
+    _path_u,
+    _refine,
+    _run,
+    _solve_segment,
+)
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class FailurePoint:
+    """Where a route first fails, and why (in words)."""
+
+    segment: int
+    segment_name: str
+    kind: str
+    s_m: float
+    position: str
+    flags: int
+    parameter: float | None = None  # theta (deg), ramp travel L (m) or slot offset (m)
+    parameter_name: str = "none"  # theta_deg, L_m, offset_m or none
+
+    @property
+    def failures(self) -> list[str]:
+        return failure_names(self.flags)
+
+    @property
+    def explanations(self) -> list[str]:
+        return explain(self.flags)
+
+    def sentence(self) -> str:
+        return (
+            f"fails first in segment {self.segment} ({self.segment_name}) at s = "
+            f"{self.s_m * 1e3:.1f} mm ({self.position}): " + "; ".join(self.explanations)
+        )
+
+    def to_dict(self) -> dict:
+        return {
+            "segment": self.segment,
+            "segment_name": self.segment_name,
+            "kind": self.kind,
+            "s_m": self.s_m,
+            "position": self.position,
+            "parameter": self.parameter,
+            "parameter_name": self.parameter_name,
+            "failures": self.failures,
+            "explanations": self.explanations,
+        }
+
+
+@dataclass(frozen=True)
+class SegmentSummary:
+    """One segment of a route: its span, verdict, weakest point and first failure."""
+
+    index: int
+    name: str
+    kind: str
+    start_m: float
+    end_m: float
+    works: bool
+    worst_margin: float | None
+    weakest: str
+    weakest_s_m: float | None
+    flags: int
+    first_failure: FailurePoint | None
+
+    def to_dict(self) -> dict:
+        return {
+            "index": self.index,
+            "name": self.name,
+            "kind": self.kind,
+            "start_m": self.start_m,
+            "end_m": self.end_m,
+            "works": self.works,
+            "worst_margin": self.worst_margin,
+            "weakest": self.weakest,
+            "weakest_s_m": self.weakest_s_m,
+            "failures": failure_names(self.flags),
+            "first_failure": None if self.first_failure is None else self.first_failure.to_dict(),
+        }
+
+
+def _describe(parameter_name: str, value: float, kind: str, first: bool, action: str) -> str:
+    if parameter_name == "theta_deg":
+        return f"theta = {value:+.1f} deg"
+    if parameter_name == "L_m":
+        return f"ramp travel L = {value * 1e3:.1f} mm"
+    if parameter_name == "offset_m":
+        if action == "park" and first:
+            return "before the bumper, slave pulled along at the parking gap"
+        if action == "engage" and first:
+            return "after engaging, slave pulled along at the parking gap"
+        where = "ahead of" if action == "park" else "behind"
+        return f"master {value * 1e3:.1f} mm {where} the parked slave"
+    return "all along it (same conditions)"
+
+
+@dataclass(frozen=True)
+class RouteResult:
+    """A route evaluated for one design: the profile along the path and the verdicts.
+
+    ``profile`` maps :data:`PROFILE_KEYS` to arrays over the path points (SI; ``parameter`` is
+    ``theta`` in degrees on bends/straights, ``L`` in m on ramps, the master-slave offset in m
+    in the slot); ``segment_index`` and ``failures`` (Failure flags) are per point too.
+    """
+
+    route: Route
+    robot: Robot
+    profile: dict[str, Array]
+    segment_index: NDArray[np.int64]
+    failures: NDArray[np.int64]
+    segments: list[SegmentSummary]
+    first_failure: FailurePoint | None
+    labels: list[str] = field(default_factory=list)
+
+    def point_label(self, j: int) -> str:
+        """Path point ``j`` in words: its segment and position."""
+        i = int(self.segment_index[j])
+        return f"segment {i} ({self.route.label(i)}), {self.labels[j]}"
+
+    @property
+    def ok(self) -> bool:
+        return self.first_failure is None
+
+    @property
+    def worst_margin(self) -> float | None:
+        vals = [s.worst_margin for s in self.segments]
+        if any(v is None for v in vals):
+            return None
+        return float(min(vals))
+
+    @property
+    def weakest_segment(self) -> SegmentSummary:
+        return min(
+            self.segments,
+            key=lambda s: -math.inf if s.worst_margin is None else s.worst_margin,
+        )
+
+    @property
+    def length_m(self) -> float:
+        return self.segments[-1].end_m
+
+    def verdict(self) -> str:
+        if self.ok:
+            w = self.weakest_segment
+            return (
+                f"works along the whole route ({self.length_m:.2f} m); worst traction margin "
+                f"{self.worst_margin:.3f} in segment {w.index} ({w.name}), {w.weakest}"
+            )
+        return self.first_failure.sentence()
+
+    def to_dict(self, profile: bool = False) -> dict:
+        out = {
+            "route": self.route.name,
+            "description": self.route.description,
+            "design": self.robot.name,
+            "ok": self.ok,
+            "verdict": self.verdict(),
+            "length_m": self.length_m,
+            "worst_margin": self.worst_margin,
+            "first_failure": None if self.first_failure is None else self.first_failure.to_dict(),
+            "segments": [s.to_dict() for s in self.segments],
+        }
+        if profile:
+            out["profile"] = {k: v for k, v in self.profile.items()}
+            out["profile"]["segment_index"] = self.segment_index
+            out["profile"]["failures"] = [failure_names(f) for f in self.failures]
+        return out
+
+
+def evaluate_route(
+    route: Route,
+    robot: Robot,
+    resolution: float = 1.0,
+    refine: bool = True,
+    **values: float,
+) -> RouteResult:
+    """Evaluate ``robot`` along ``route``: profile, segment verdicts and the first failure.
+
+    Parameters
+    ----------
+    route, robot
+    resolution : float
+        Scale of the default samples per segment (1 = every 2 deg on bends).
+    refine : bool
+        Bisect the first failure's position between the last good and the first bad sample.
+    **values : float
+        Design values to use instead of ``robot``'s (:data:`DESIGN_VARIABLES`, SI, radians).
+    """
+    check_route(route, robot)
+    ctx = _context(robot, values, 1)
+    solved = _run(route, ctx, resolution)
+    start = 0.0
+    parts, seg_idx, flags_all, summaries, labels = [], [], [], [], []
+    first: FailurePoint | None = None
+    for i, (seg, u, res) in enumerate(solved):
+        length = float(res.length[0, 0])
+        pu = _path_u(seg, u)[0]
+        s = start + length * pu
+        arrays = {k: v[0] for k, v in res.arrays.items()}
+        arrays["s_m"] = s
+        # a parked slave is held by the slot: its contact forces are no condition, not shown
+        on = np.broadcast_to(res.slave_checked[0], s.shape)
+        for key in ("slave_wheel_normal_N", "slave_skid_normal_N", "slave_offset_m"):
+            arrays[key] = np.where(on, arrays[key], np.nan)
+        flags = res.flags[0]
+        name = route.label(i)
+        action = getattr(seg, "action", "")
+        npts = len(s)
+
+        def label(j: int, value=None, arrays=arrays, res=res, seg=seg, npts=npts) -> str:
+            action = getattr(seg, "action", "")
+            v = arrays["parameter"][j] if value is None else value
+            edge = (j == 0) if action == "park" else (j == npts - 1)
+            return _describe(res.parameter_name, float(v), seg.kind, edge, action)
+
+        margin = np.where(np.isnan(arrays["traction_margin"]), -np.inf, arrays["traction_margin"])
+        k = int(np.argmin(margin))
+        bad = np.nonzero(flags)[0]
+        seg_first = None
+        if bad.size:
+            j = int(bad[0])
+            s_fail, position, fl = float(s[j]), label(j), int(flags[j])
+            value = float(arrays["parameter"][j])
+            is_ride = isinstance(seg, ParkSegment) and (
+                (action == "park" and j == 0) or (action == "engage" and j == npts - 1)
+            )
+            j_ok = j - 1
+            if refine and not is_ride and j_ok >= (1 if action == "park" else 0):
+                uo, ub = float(pu[j_ok]), float(pu[j])
+                ub = _refine(seg, ctx, uo, ub)
+                res1 = _solve_segment(seg, ctx, np.array([[ub]]))
+                k1 = 1 if action == "park" else 0
+                value = float(res1.arrays["parameter"][0, k1])
+                s_fail = start + length * ub
+                position = label(j, value)
+                fl = int(res1.flags[0, k1]) or fl
+            value = value if math.isfinite(value) else None
+            seg_first = FailurePoint(
+                i, name, seg.kind, s_fail, position, fl, value, res.parameter_name
+            )
+            if first is None:
+                first = seg_first
+        worst = float(margin[k])
+        summaries.append(
+            SegmentSummary(
+                index=i,
+                name=name,
+                kind=seg.kind,
+                start_m=start,
+                end_m=start + length,
+                works=bad.size == 0,
+                worst_margin=worst if math.isfinite(worst) else None,
+                weakest=label(k),
+                weakest_s_m=float(s[k]) if math.isfinite(worst) else None,
+                flags=int(np.bitwise_or.reduce(flags)),
+                first_failure=seg_first,
+            )
+        )
+        parts.append(arrays)
+        labels.extend(label(j) for j in range(npts))
+        seg_idx.append(np.full(npts, i))
+        flags_all.append(flags)
+        start += length
+    profile = {k: np.concatenate([p[k] for p in parts]) for k in PROFILE_KEYS}
+    return RouteResult(
+        route=route,
+        robot=robot,
+        profile=profile,
+        segment_index=np.concatenate(seg_idx),
+        failures=np.concatenate(flags_all).astype(np.int64),
+        segments=summaries,
+        first_failure=first,
+        labels=labels,
+    )
+
+
+# --------------------------------------------------------------------------- batches
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Per-design reductions of a route over a batch of ``n`` designs (arrays of shape ``(n,)``).
+
+    ``slack`` is the smallest normalised slack of every operating condition over the route
+    (traction margin; normal forces over the cart's weight; ``1 - torque / limit``), the
+    quantity a design search pushes above zero; ``lost`` the fraction of path points where the
+    slave has no equilibrium (undefined forces).
+    """
+
+    ok: NDArray[np.bool_]
+    worst_margin: Array  # min traction margin over the route; -inf where undefined somewhere
+    worst_point: NDArray[np.int64]  # path point of the worst margin
+    flags: NDArray[np.int64]  # union of the route's failure flags
+    first_point: NDArray[np.int64]  # first failing path point, -1 if none
+    first_flags: NDArray[np.int64]
+    first_segment: NDArray[np.int64]  # -1 if none
+    slack: dict[str, Array]
+    lost: Array
+    point_segment: NDArray[np.int64]  # (P,) segment index of each path point
+
+    @property
+    def n(self) -> int:
+        return self.ok.shape[0]
+
+
+#: Condition slacks reported by :func:`evaluate_batch` (all > 0 in a working design).
+SLACK_KEYS = (
+    "traction_margin",
+    "master_wheel_normal",
+    "master_skid_normal",
+    "slave_wheel_normal",
+    "slave_skid_normal",
+    "motor_torque",
+)
+
+
+def _reduce(route: Route, ctx: _Context, resolution: float) -> BatchResult:
+    solved = _run(route, ctx, resolution)
+    arrays = _concat([res.arrays for _, _, res in solved])
+    flags = np.concatenate([np.broadcast_to(res.flags, (ctx.n, res.flags.shape[1]))
+                            for _, _, res in solved], axis=1)  # fmt: skip
+    checked = np.concatenate([res.slave_checked for _, _, res in solved], axis=1)
+    seg_of = np.concatenate(
+        [np.full(res.flags.shape[1], i) for i, (_, _, res) in enumerate(solved)]
+    )
+    margin = arrays["traction_margin"]
+    safe = np.where(np.isnan(margin), -np.inf, margin)
+    worst_point = np.argmin(safe, axis=1)
+    worst = np.take_along_axis(safe, worst_point[:, None], 1)[:, 0]
+    bad = flags != 0
+    any_bad = bad.any(axis=1)
+    first_point = np.where(any_bad, np.argmax(bad, axis=1), -1)
+    first_flags = np.where(
+        any_bad, np.take_along_axis(flags, np.maximum(first_point, 0)[:, None], 1)[:, 0], 0
+    )
+    p = ctx.params
+    w_r = np.broadcast_to(p.master.mass * p.gravity, (ctx.n, 1))
+    w_f = np.broadcast_to(p.slave.mass * p.gravity, (ctx.n, 1))
+
+    def lowest(a: Array) -> Array:
+        a = np.where(np.isnan(a), np.inf, a)
+        return np.min(a, axis=1) if a.shape[1] else np.full(ctx.n, np.inf)
+
+    nan = np.nan
+    slack = {
+        "traction_margin": lowest(margin),
+        "master_wheel_normal": lowest(arrays["master_wheel_normal_N"] / w_r),
+        "master_skid_normal": lowest(arrays["master_skid_normal_N"] / w_r),
+        "slave_wheel_normal": lowest(np.where(checked, arrays["slave_wheel_normal_N"] / w_f, nan)),
+        "slave_skid_normal": lowest(np.where(checked, arrays["slave_skid_normal_N"] / w_f, nan)),
+    }
+    limit = p.motor_torque_limit
+    slack["motor_torque"] = (
+        np.full(ctx.n, np.inf) if limit is None else lowest(1.0 - arrays["wheel_torque_Nm"] / limit)
+    )
+    lost = np.mean((flags & int(Failure.NO_SLAVE_EQUILIBRIUM)) != 0, axis=1)
+    return BatchResult(
+        ok=~any_bad,
+        worst_margin=worst,
+        worst_point=worst_point,
+        flags=np.bitwise_or.reduce(flags, axis=1),
+        first_point=first_point,
+        first_flags=first_flags,
+        first_segment=np.where(any_bad, seg_of[np.maximum(first_point, 0)], -1),
+        slack=slack,
+        lost=lost,
+        point_segment=seg_of,
+    )
+
+
+def evaluate_batch(
+    route: Route,
+    robot: Robot,
+    values: dict[str, ArrayLike] | None = None,
+    n: int | None = None,
+    resolution: float = 1.0,
+    chunk: int = 1000,
+) -> BatchResult:
+    """Evaluate a batch of designs along ``route``; per-design reductions (vectorised).
+
+    Parameters
+    ----------
+    route, robot
+        The route and the base design.
+    values : dict of name -> array (n,)
+        Design values per batch member (:data:`DESIGN_VARIABLES` names, SI, radians; plus
+        the sheet tolerance terms ``t_scale``, ``t_delta``, ``t_park_scale``, ``t_park_delta``
+        applied to every segment's thickness ``t' = t * scale + delta``).
+    n : int
+        Batch size (default: the length of the value arrays).
+    resolution : float
+        Scale of the default samples per segment.
+    chunk : int
+        Designs solved per call of the core, bounding memory (about ``chunk * points * 200`` B).
+    """
+    values = dict(values or {})
+    check_route(route, robot)
+    if n is None:
+        sizes = {np.size(v) for v in values.values()} - {1}
+        if len(sizes) > 1:
+            raise ValueError(f"value arrays have different lengths {sorted(sizes)}")
+        n = sizes.pop() if sizes else 1
+    arrays = {
+        k: np.broadcast_to(np.asarray(v, dtype=float).ravel(), (n,)) for k, v in values.items()
+    }
+    parts = []
+    for lo in range(0, n, chunk):
+        hi = min(n, lo + chunk)
+        ctx = _context(robot, {k: v[lo:hi] for k, v in arrays.items()}, hi - lo)
+        parts.append(_reduce(route, ctx, resolution))
+    if len(parts) == 1:
+        return parts[0]
+    cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
+    return BatchResult(
+        ok=cat("ok"),
+        worst_margin=cat("worst_margin"),
+        worst_point=cat("worst_point"),
+        flags=cat("flags"),
+        first_point=cat("first_point"),
+        first_flags=cat("first_flags"),
+        first_segment=cat("first_segment"),
+        slack={k: np.concatenate([p.slack[k] for p in parts]) for k in parts[0].slack},
+        lost=cat("lost"),
+        point_segment=parts[0].point_segment,
+    )

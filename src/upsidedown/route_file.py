@@ -1,0 +1,332 @@
+"""Route files: the schema of a track, its validation and loading (TOML).
+
+A route file (TOML) lists the segments the master drives, in order (``[[segment]]`` tables):
+
+``floor``
+    a horizontal sheet, the master upright; ``mode = "coupled"`` (slave under the sheet) or
+    ``"alone"`` (the slave is parked; Phase F).
+``straight``
+    a flat sheet at one inclination ``theta_deg`` (0 wall, 90 ceiling; Phases A, C) or, with
+    ``theta_from_deg``/``theta_to_deg``, a long gradual change of inclination treated as locally
+    flat (the large-radius limit of a bend).
+``bend``
+    a sheet bent with radius ``radius_m`` from ``theta_from_deg`` to ``theta_to_deg`` on the
+    ``concave`` or ``convex`` face (Phase B). Driving forward the gravity angle grows on a concave
+    face and falls on a convex one, so the direction of the angles is checked. Angles beyond
+    +90 degrees describe the way back down after the master turned round on the ceiling
+    (``90 -> 270`` descends a concave bend head first).
+``ramp``
+    the slave surface diverges (``direction = "up"``, towards the park slot) or converges
+    (``"down"``) at ``angle_deg`` between ``thickness_m`` and ``end_thickness_m`` (Phase D).
+``park``
+    the bumper slot at gap ``thickness_m`` (default the design's ``t_park``). ``action = "park"``:
+    the slave is pulled along at the parking gap up to the bumper, then the master drives
+    ``distance_m`` away from it; ``action = "engage"``: the reverse, the master comes back over
+    the parked slave and pulls it out (Phase E, Section 3.4).
+
+Each segment's sheet thickness defaults to the design's (``sheet.thickness_m``); radius, face,
+ramp angle and parking gap likewise. The slave's state is tracked: coupled segments need the
+slave with the master, ``floor`` with ``mode = "alone"`` and ``engage`` need it parked.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .design import Robot
+
+Array = NDArray[np.float64]
+
+
+#: The built-in route: the paper's Figure 2 track, shipped as package data.
+BUILTIN_ROUTE = "figure2_route.toml"
+
+
+class _Segment(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str | None = Field(None, description="label used in tables and plots")
+    points: int | None = Field(
+        None, ge=2, le=5001, description="samples along the segment (default by kind)"
+    )
+    thickness_m: float | None = Field(
+        None, gt=0, le=0.2, description="sheet thickness t, m (default: the design's)"
+    )
+
+
+class FloorSegment(_Segment):
+    """A horizontal sheet, master upright (theta = -90 deg), coupled or alone."""
+
+    kind: Literal["floor"]
+    mode: Literal["coupled", "alone"] = Field(
+        "coupled", description="coupled with the slave, or the master alone (slave parked)"
+    )
+    length_m: float = Field(0.2, gt=0, le=1e4, description="length driven, m")
+
+
+class StraightSegment(_Segment):
+    """A flat sheet at inclination ``theta_deg``, or a gradual change from/to (locally flat)."""
+
+    kind: Literal["straight"]
+    theta_deg: float | None = Field(
+        None, ge=-360, le=360, description="gravity angle: -90 floor, 0 wall, 90 ceiling, deg"
+    )
+    theta_from_deg: float | None = Field(None, ge=-360, le=360, description="start angle, deg")
+    theta_to_deg: float | None = Field(None, ge=-360, le=360, description="end angle, deg")
+    length_m: float = Field(0.2, gt=0, le=1e4, description="length driven, m")
+
+    @model_validator(mode="after")
+    def _check(self) -> StraightSegment:
+        ends = (self.theta_from_deg is None, self.theta_to_deg is None)
+        if self.theta_deg is not None and ends != (True, True):
+            raise ValueError("give either theta_deg or theta_from_deg/theta_to_deg, not both")
+        if self.theta_deg is None and ends != (False, False):
+            raise ValueError("give theta_deg, or both theta_from_deg and theta_to_deg")
+        return self
+
+    @property
+    def thetas_deg(self) -> tuple[float, float]:
+        if self.theta_deg is not None:
+            return self.theta_deg, self.theta_deg
+        return self.theta_from_deg, self.theta_to_deg
+
+
+class BendSegment(_Segment):
+    """A sheet bent with radius ``radius_m``, driven from one gravity angle to another."""
+
+    kind: Literal["bend"]
+    theta_from_deg: float = Field(ge=-360, le=360, description="gravity angle at entry, deg")
+    theta_to_deg: float = Field(ge=-360, le=360, description="gravity angle at exit, deg")
+    radius_m: float | None = Field(
+        None, gt=0, le=1e3, description="radius of the master's face, m (default: design's)"
+    )
+    face: Literal["concave", "convex"] | None = Field(
+        None, description="face the master drives on (default: the design's)"
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> BendSegment:
+        if self.theta_from_deg == self.theta_to_deg:
+            raise ValueError("theta_from_deg and theta_to_deg must differ on a bend")
+        return self
+
+
+class RampSegment(_Segment):
+    """The slave surface inclined by ``angle_deg`` between the thin and the thick gap."""
+
+    kind: Literal["ramp"]
+    angle_deg: float | None = Field(
+        None, gt=0, lt=90, description="ramp angle gamma, deg (default: the design's)"
+    )
+    end_thickness_m: float | None = Field(
+        None, gt=0, le=0.5, description="thick end of the ramp, m (default: design's t_park)"
+    )
+    direction: Literal["up", "down"] = Field(
+        "up", description="up: the gap grows towards the slot; down: it shrinks leaving it"
+    )
+    theta_deg: float = Field(-90.0, ge=-360, le=360, description="gravity angle, deg")
+
+
+class ParkSegment(_Segment):
+    """The bumper slot: park the slave and drive away, or come back and engage it."""
+
+    kind: Literal["park"]
+    action: Literal["park", "engage"] = Field(
+        "park", description="park: drive away from the parked slave; engage: the reverse"
+    )
+    distance_m: float | None = Field(
+        None,
+        gt=0,
+        le=100,
+        description="drive-away distance, m (default: 12 magnet distances at the gap)",
+    )
+    theta_deg: float = Field(-90.0, ge=-360, le=360, description="gravity angle, deg")
+
+
+Segment = Annotated[
+    FloorSegment | StraightSegment | BendSegment | RampSegment | ParkSegment,
+    Field(discriminator="kind"),
+]
+_SEGMENT_TYPES = {
+    "floor": FloorSegment,
+    "straight": StraightSegment,
+    "bend": BendSegment,
+    "ramp": RampSegment,
+    "park": ParkSegment,
+}
+
+
+class Route(BaseModel):
+    """A whole track: segments in driving order and the slave's state at the start."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str = "route"
+    description: str = ""
+    start: Literal["coupled", "parked"] = Field(
+        "coupled", description="the slave's state at the start"
+    )
+    segment: list[Segment] = Field(min_length=1, description="the segments, in driving order")
+
+    @model_validator(mode="after")
+    def _check_slave_state(self) -> Route:
+        coupled = self.start == "coupled"
+        for i, seg in enumerate(self.segment):
+            where = f"segment[{i}] ({seg.kind} {seg.name or ''})".replace(" )", ")")
+            if isinstance(seg, ParkSegment):
+                if seg.action == "park" and not coupled:
+                    raise ValueError(f"{where}: parks the slave, but it is already parked")
+                if seg.action == "engage" and coupled:
+                    raise ValueError(
+                        f"{where}: engages the slave, but it is with the master, not parked"
+                    )
+                coupled = seg.action == "engage"
+            elif isinstance(seg, FloorSegment) and seg.mode == "alone":
+                if coupled:
+                    raise ValueError(
+                        f"{where}: the master drives alone, but the slave is with it; "
+                        "park it first (a park segment)"
+                    )
+            elif not coupled:
+                raise ValueError(
+                    f"{where}: needs the slave with the master, but it is parked; "
+                    "add a park segment with action = 'engage' first"
+                )
+        return self
+
+    def label(self, index: int) -> str:
+        seg = self.segment[index]
+        return seg.name or seg.kind
+
+
+class RouteError(ValueError):
+    """A route file or route dictionary that cannot be used; the message names the field."""
+
+
+def _format_route_errors(err: ValidationError, source: str) -> str:
+    lines = [f"{source}: invalid route"]
+    for e in err.errors():
+        loc = list(e["loc"])
+        path = []
+        fields = list(Route.model_fields)
+        if loc and loc[0] == "segment" and len(loc) >= 2 and isinstance(loc[1], int):
+            path.append(f"segment[{loc[1]}]")
+            rest = loc[2:]
+            if rest and rest[0] in _SEGMENT_TYPES:
+                fields = list(_SEGMENT_TYPES[rest[0]].model_fields)
+                path[-1] += f" ({rest[0]})"
+                rest = rest[1:]
+            else:
+                fields = sorted({f for t in _SEGMENT_TYPES.values() for f in t.model_fields})
+            path.extend(str(p) for p in rest)
+        else:
+            path.extend(str(p) for p in loc)
+        where = ".".join(path) or "(route)"
+        value = e.get("input")
+        if e["type"] == "extra_forbidden":
+            hint = difflib.get_close_matches(str(loc[-1]), fields, n=1, cutoff=0.6)
+            more = f" (did you mean {hint[0]!r}?)" if hint else ""
+            lines.append(f"  {where}: unknown key{more}")
+        elif e["type"] == "missing":
+            lines.append(f"  {where}: required field is missing")
+        elif e["type"] in ("union_tag_not_found", "union_tag_invalid"):
+            kinds = ", ".join(_SEGMENT_TYPES)
+            got = value.get("kind") if isinstance(value, dict) else None
+            hint = difflib.get_close_matches(str(got), list(_SEGMENT_TYPES), n=1)
+            more = f" (did you mean {hint[0]!r}?)" if got is not None and hint else ""
+            shown = "is missing" if got is None else f"is {got!r}{more}"
+            lines.append(f"  {where}: segment kind {shown}; expected one of {kinds}")
+        else:
+            msg = e["msg"].removeprefix("Value error, ")
+            shown = "" if isinstance(value, (dict, list)) else f" (got {value!r})"
+            lines.append(f"  {where}: {msg}{shown}")
+    return "\n".join(lines)
+
+
+def route_from_dict(data: dict, source: str = "route") -> Route:
+    """Validate a route dictionary (as read from TOML); raises :class:`RouteError`."""
+    try:
+        return Route.model_validate(data)
+    except ValidationError as err:
+        raise RouteError(_format_route_errors(err, source)) from err
+
+
+def load_route(path: str | os.PathLike) -> Route:
+    """Read and validate a TOML route file; raises :class:`RouteError` naming the field."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError as err:
+        raise RouteError(f"{path}: route file not found") from err
+    except IsADirectoryError as err:
+        raise RouteError(f"{path}: is a folder, expected a TOML route file") from err
+    except OSError as err:
+        raise RouteError(f"{path}: cannot read ({err.strerror})") from err
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as err:
+        raise RouteError(f"{path}: not a text file (expected TOML)") from err
+    except tomllib.TOMLDecodeError as err:
+        raise RouteError(f"{path}: not valid TOML: {err}") from err
+    return route_from_dict(data, str(path))
+
+
+def builtin_route() -> Route:
+    """The paper's Figure 2 track (``data/figure2_route.toml``)."""
+    text = resources.files("upsidedown").joinpath("data", BUILTIN_ROUTE).read_text("utf-8")
+    return route_from_dict(tomllib.loads(text), f"<built-in {BUILTIN_ROUTE}>")
+
+
+def check_route(route: Route, robot: Robot) -> None:
+    """Design-dependent consistency of a route (face direction, ramp ends); RouteError."""
+    sheet = robot.sheet
+    for i, seg in enumerate(route.segment):
+        where = f"segment[{i}] ({seg.kind})"
+        if isinstance(seg, BendSegment):
+            face = seg.face or sheet.face
+            rising = seg.theta_to_deg > seg.theta_from_deg
+            if rising != (face == "concave"):
+                want = "grows" if face == "concave" else "falls"
+                raise RouteError(
+                    f"{where}: driving forward on the {face} face the gravity angle {want}; "
+                    f"theta_from_deg={seg.theta_from_deg:g} -> theta_to_deg={seg.theta_to_deg:g}"
+                    " goes the other way (swap them, or change face)"
+                )
+            t = seg.thickness_m or sheet.thickness_m
+            rho = seg.radius_m or sheet.bend_radius_m
+            if face == "convex" and t >= rho:
+                raise RouteError(f"{where}: on a convex face the sheet must be thinner than rho")
+            try:  # the design's own checks: both carts' contacts must fit on their circles
+                robot.replace(
+                    **{
+                        "sheet.thickness_m": t,
+                        "sheet.park_thickness_m": max(t, sheet.park_thickness_m),
+                        "sheet.bend_radius_m": rho,
+                        "sheet.face": face,
+                    }
+                )
+            except ValueError as err:
+                detail = "; ".join(
+                    e["msg"].removeprefix("Value error, ") for e in getattr(err, "errors", list)()
+                ) or str(err)
+                raise RouteError(
+                    f"{where}: the carts do not fit this bend (radius_m = {rho:g}, "
+                    f"thickness_m = {t:g}, {face}): {detail}"
+                ) from err
+        if isinstance(seg, RampSegment):
+            thin = seg.thickness_m or sheet.thickness_m
+            thick = seg.end_thickness_m or sheet.park_thickness_m
+            if thick <= thin:
+                raise RouteError(
+                    f"{where}: end_thickness_m ({thick:g} m) must exceed the thin end "
+                    f"thickness_m ({thin:g} m)"
+                )

@@ -1,0 +1,410 @@
+"""One route segment solved for a design batch with the batched core (SI, radians inside).
+
+Evaluation (all SI inside, angles in radians): every segment is sampled on a normalised
+coordinate ``u`` in [0, 1] and solved as one batched call of :mod:`upsidedown.statics`, with
+design batches (an optimiser's population, Monte Carlo samples) as a leading axis. The path
+coordinate is metres of master travel: ``length_m`` on floors and straights, ``rho |dtheta|`` on
+bends, the ramp travel ``L`` and the drive-away distance in the slot.
+
+The quantities a design search or a Monte Carlo varies are :data:`DESIGN_VARIABLES`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .conditions import Failure
+from .design import Robot
+from .route_file import (
+    BendSegment,
+    FloorSegment,
+    ParkSegment,
+    RampSegment,
+    Route,
+    StraightSegment,
+)
+from .statics import (
+    OVERRIDES,
+    Params,
+    solve_cylinder,
+    solve_flat,
+    solve_master_alone,
+    solve_parked,
+)
+
+Array = NDArray[np.float64]
+
+# Flags that mean "the master's wheel cannot drive" (turned into CANNOT_DRIVE_AWAY in the slot).
+_DRIVE = int(Failure.WHEEL_SLIP | Failure.MASTER_WHEEL_LIFTED)
+_SLAVE_LIFTED = int(Failure.SLAVE_WHEEL_LIFTED | Failure.SLAVE_SKID_LIFTED)
+
+
+@dataclass(frozen=True)
+class DesignVariable:
+    """A quantity the design search and the Monte Carlo can vary (SI inside).
+
+    ``kind`` says how a human writes it: ``length`` (m, or with a unit), ``angle`` (degrees),
+    ``number`` (SI units of ``unit``). ``lowest`` is the open lower bound of physical values
+    (``None``: any sign, e.g. a centre-of-mass offset); friction coefficients may be 0.
+    """
+
+    name: str
+    kind: Literal["length", "angle", "number"]
+    unit: str
+    description: str
+    path: str  # design field holding the nominal value
+    lowest: float | None = 0.0
+    friction: bool = False
+
+    def check(self, value: float) -> str | None:
+        """Why ``value`` (SI) is not physical, or None."""
+        if self.friction:
+            return None if value >= 0 else f"{self.name} must be >= 0"
+        if self.name == "ramp_angle" and not 0 < value < math.pi / 2:
+            return "the ramp angle must lie between 0 and 90 degrees"
+        if self.lowest is not None and value <= self.lowest:
+            return f"{self.name} must be > {self.lowest:g}"
+        return None
+
+
+def _variables() -> dict[str, DesignVariable]:
+    out = {
+        "t": DesignVariable("t", "length", "m", "sheet thickness", "sheet.thickness_m"),
+        "t_park": DesignVariable(
+            "t_park", "length", "m", "gap at the park slot", "sheet.park_thickness_m"
+        ),
+        "ramp_angle": DesignVariable(
+            "ramp_angle", "angle", "rad", "ramp angle gamma", "sheet.ramp_angle_deg"
+        ),
+        "rho": DesignVariable("rho", "length", "m", "bend radius", "sheet.bend_radius_m"),
+    }
+    units = {"mass": "kg", "moment": "A·m²", "friction": "", "height": "m", "com": "m"}
+    for name, paths in OVERRIDES.items():
+        if name == "gravity":
+            continue
+        unit = next((u for k, u in units.items() if k in name), "")
+        kind = "length" if unit == "m" else "number"
+        out[name] = DesignVariable(
+            name,
+            kind,
+            unit,
+            name.replace("_", " "),
+            paths[0],
+            lowest=None if "com" in name else 0.0,
+            friction="friction" in name,
+        )
+    return out
+
+
+#: Everything ``--vary`` and ``--tol`` accept, by name.
+DESIGN_VARIABLES: dict[str, DesignVariable] = _variables()
+
+
+def nominal_value(robot: Robot, name: str) -> float:
+    """The design's value of a :data:`DESIGN_VARIABLES` entry, SI (angles in radians)."""
+    var = DESIGN_VARIABLES[name]
+    node = robot
+    for key in var.path.split("."):
+        node = getattr(node, key)
+    value = float(node)
+    return math.radians(value) if var.path.endswith("_deg") else value
+
+
+# --------------------------------------------------------------------------- evaluation
+
+
+#: Default samples per segment, by kind (segments with constant conditions are solved once).
+DEFAULT_POINTS = {"bend": 91, "straight": 61, "ramp": 41, "park": 81}
+
+
+@dataclass
+class _Context:
+    """A design batch, resolved: arrays of shape ``(n, 1)`` (SI)."""
+
+    robot: Robot
+    params: Params
+    n: int
+    t: Array
+    t_park: Array
+    ramp_angle: Array
+    rho: Array
+    t_scale: Array
+    t_delta: Array
+    park_scale: Array
+    park_delta: Array
+
+    def sheet(self, value: float | None) -> Array:
+        """Sheet thickness of a segment (its own, or the design's), with the tolerance, m."""
+        base = self.t if value is None else value
+        return _positive(base * self.t_scale + self.t_delta, "sheet thickness")
+
+    def gap(self, value: float | None) -> Array:
+        """Parking gap / thick ramp end (its own, or the design's t_park), m."""
+        base = self.t_park if value is None else value
+        return _positive(base * self.park_scale + self.park_delta, "parking gap")
+
+
+def _positive(value: Array, what: str) -> Array:
+    if np.any(~(np.asarray(value) > 0)):
+        raise ValueError(f"the {what} must be > 0 m in every design of the batch")
+    return value
+
+
+def _context(robot: Robot, values: dict[str, ArrayLike], n: int) -> _Context:
+    """Resolve design values (``DESIGN_VARIABLES`` names plus the sheet tolerance terms
+    ``t_scale``, ``t_delta``, ``t_park_scale``, ``t_park_delta``) to ``(n, 1)`` arrays."""
+    extra = {"t_scale", "t_delta", "t_park_scale", "t_park_delta"}
+    unknown = set(values) - set(DESIGN_VARIABLES) - extra
+    if unknown:
+        raise KeyError(f"unknown design variable(s) {sorted(unknown)}")
+
+    def col(name: str, default: float) -> Array:
+        # values not varied stay scalars: the core then builds one geometry for the batch
+        if name not in values:
+            return np.asarray(default, dtype=float)
+        v = np.asarray(values[name], dtype=float)
+        return np.broadcast_to(v.reshape(-1, 1) if v.ndim else v, (n, 1)).astype(float)
+
+    overrides = {k: col(k, 0.0) for k in values if k in OVERRIDES}
+    # The core's contact matrices need the contact geometry to broadcast with batched skid /
+    # wheel frictions (statics._slave_matrix/_master_matrix stack rows of one shape): give the
+    # magnet height the batch shape when a friction of that cart varies.
+    for cart in ("master", "slave"):
+        frictions = {f"{cart}_skid_friction", f"{cart}_wheel_friction"}
+        height = f"{cart}_magnet_height"
+        if frictions & set(overrides) and height not in overrides:
+            nominal = getattr(robot, cart).magnet.height_m
+            overrides[height] = np.full((n, 1), nominal)
+    params = Params.from_robot(robot, **overrides)
+    sheet = robot.sheet
+    return _Context(
+        robot=robot,
+        params=params,
+        n=n,
+        t=col("t", sheet.thickness_m),
+        t_park=col("t_park", sheet.park_thickness_m),
+        ramp_angle=col("ramp_angle", math.radians(sheet.ramp_angle_deg)),
+        rho=col("rho", sheet.bend_radius_m),
+        t_scale=col("t_scale", 1.0),
+        t_delta=col("t_delta", 0.0),
+        park_scale=col("t_park_scale", 1.0),
+        park_delta=col("t_park_delta", 0.0),
+    )
+
+
+#: Per-point quantities of a route profile (arrays along the path).
+PROFILE_KEYS = (
+    "s_m",
+    "parameter",
+    "thickness_m",
+    "traction_margin",
+    "master_wheel_normal_N",
+    "master_skid_normal_N",
+    "wheel_traction_N",
+    "wheel_torque_Nm",
+    "slave_wheel_normal_N",
+    "slave_skid_normal_N",
+    "slave_offset_m",
+    "bumper_force_N",
+)
+
+
+@dataclass
+class _SegOut:
+    """One segment solved for a design batch; arrays ``(n, P)``."""
+
+    arrays: dict[str, Array]
+    flags: NDArray[np.int64]
+    length: Array  # (n, 1), m
+    parameter_name: str  # what ``parameter`` holds: theta_deg, L_m, offset_m, none
+    slave_checked: NDArray[np.bool_]  # (1, P): the slave must stay on its surface here
+
+
+def _from_eq(eq, shape, bumper: bool = False) -> dict[str, Array]:
+    b = lambda a: np.broadcast_to(np.asarray(a, dtype=float), shape)  # noqa: E731
+    return {
+        "traction_margin": b(eq.traction_margin),
+        "master_wheel_normal_N": b(eq.master_wheel_normal_N),
+        "master_skid_normal_N": b(eq.master_skid_normal_N),
+        "wheel_traction_N": b(eq.wheel_traction_N),
+        "wheel_torque_Nm": b(eq.wheel_torque_Nm),
+        "slave_wheel_normal_N": b(eq.slave_wheel_normal_N),
+        "slave_skid_normal_N": b(eq.slave_skid_normal_N),
+        "slave_offset_m": b(eq.slave_offset_m),
+        "bumper_force_N": b(eq.slave_virtual_force_N) if bumper else np.full(shape, np.nan),
+    }
+
+
+def _concat(parts: list[dict[str, Array]]) -> dict[str, Array]:
+    return {k: np.concatenate([p[k] for p in parts], axis=1) for k in parts[0]}
+
+
+def _resolved_points(seg, resolution: float) -> int:
+    if seg.points is not None:
+        return seg.points
+    if isinstance(seg, FloorSegment) or (
+        isinstance(seg, StraightSegment) and seg.theta_deg is not None
+    ):
+        return 2
+    return max(3, int(round(DEFAULT_POINTS[seg.kind] * resolution)))
+
+
+def _constant(shape: tuple[int, int], eq, length: Array, name: str) -> _SegOut:
+    """A segment with the same conditions all along: solved once, repeated at its ends."""
+    n, p = shape
+    arrays = _from_eq(eq, (n, 1))
+    arrays = {k: np.repeat(v, p, axis=1) for k, v in arrays.items()}
+    flags = np.repeat(np.broadcast_to(eq.failures, (n, 1)), p, axis=1)
+    return _SegOut(arrays, flags, length, name, np.ones((1, p), bool))
+
+
+def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
+    """Solve one segment at normalised positions ``u`` (shape ``(1, P)`` or ``(n, P)``)."""
+    p, n = ctx.params, ctx.n
+    u = np.asarray(u, dtype=float)
+    shape = (n, u.shape[-1])
+    if isinstance(seg, FloorSegment):
+        length = np.full((n, 1), seg.length_m)
+        if seg.mode == "alone":
+            eq = solve_master_alone(p, np.full((n, 1), -math.pi / 2))
+        else:
+            eq = solve_flat(p, ctx.sheet(seg.thickness_m), -math.pi / 2)
+        out = _constant(shape, eq, length, "none")
+        if seg.mode == "alone":
+            out.slave_checked = np.zeros((1, shape[1]), bool)
+        out.arrays["parameter"] = np.full(shape, np.nan)
+        out.arrays["thickness_m"] = np.broadcast_to(
+            np.nan if seg.mode == "alone" else ctx.sheet(seg.thickness_m), shape
+        ).copy()
+        return out
+    if isinstance(seg, StraightSegment):
+        a, b = (math.radians(x) for x in seg.thetas_deg)
+        length = np.full((n, 1), seg.length_m)
+        t = ctx.sheet(seg.thickness_m)
+        if a == b:
+            out = _constant(shape, solve_flat(p, t, a), length, "theta_deg")
+        else:
+            theta = a + (b - a) * u
+            eq = solve_flat(p, t, theta)
+            out = _SegOut(
+                _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), length, "theta_deg",
+                np.ones((1, shape[1]), bool),
+            )  # fmt: skip
+        out.arrays["parameter"] = np.broadcast_to(np.degrees(a + (b - a) * u), shape).copy()
+        out.arrays["thickness_m"] = np.broadcast_to(t, shape).copy()
+        return out
+    if isinstance(seg, BendSegment):
+        a, b = math.radians(seg.theta_from_deg), math.radians(seg.theta_to_deg)
+        face = seg.face or ctx.robot.sheet.face
+        # scalars where the batch shares a value: the core then builds one geometry
+        rho = ctx.rho if seg.radius_m is None else np.asarray(seg.radius_m, dtype=float)
+        t = ctx.sheet(seg.thickness_m)
+        theta = a + (b - a) * u
+        eq = solve_cylinder(p, t, theta, rho, concave=face == "concave")
+        flags = np.broadcast_to(eq.failures, shape)
+        out = _SegOut(
+            _from_eq(eq, shape), flags, rho * abs(b - a), "theta_deg", np.ones((1, shape[1]), bool)
+        )
+        out.arrays["parameter"] = np.broadcast_to(np.degrees(theta), shape).copy()
+        out.arrays["thickness_m"] = np.broadcast_to(t, shape).copy()
+        return out
+    if isinstance(seg, RampSegment):
+        gamma = ctx.ramp_angle if seg.angle_deg is None else np.radians(float(seg.angle_deg))
+        thin = ctx.sheet(seg.thickness_m)
+        thick = ctx.gap(seg.end_thickness_m)
+        length = np.maximum(thick - thin, 0.0) / np.tan(gamma)
+        travel = length * u
+        theta = math.radians(seg.theta_deg)
+        if seg.direction == "up":
+            eq = solve_flat(p, thin, theta, travel, gamma)
+            gap = thin + travel * np.tan(gamma)
+        else:
+            eq = solve_flat(p, thick, theta, travel, -gamma)
+            gap = thick - travel * np.tan(gamma)
+        out = _SegOut(
+            _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), length, "L_m",
+            np.ones((1, shape[1]), bool),
+        )  # fmt: skip
+        out.arrays["parameter"] = np.broadcast_to(travel, shape).copy()
+        out.arrays["thickness_m"] = np.broadcast_to(gap, shape).copy()
+        return out
+    if isinstance(seg, ParkSegment):
+        gap = ctx.gap(seg.thickness_m)
+        theta = math.radians(seg.theta_deg)
+        if seg.distance_m is None:
+            length = 12.0 * (p.master.height + gap + p.slave.height)
+        else:
+            length = np.asarray(seg.distance_m, dtype=float)
+        # the slave pulled along at the parking gap, before the bumper / after engaging
+        ride = solve_flat(p, gap, theta)
+        ride_arrays = _from_eq(ride, (n, 1))
+        ride_flags = np.broadcast_to(ride.failures, (n, 1))
+        ride_flags = np.where(ride_flags != 0, ride_flags | int(Failure.SLAVE_NOT_PULLED), 0)
+        if seg.action == "park":
+            offset = length * u  # master ahead of the parked slave
+            eq = solve_parked(p, gap, theta, offset)
+            drive = np.broadcast_to(eq.failures, shape)
+            drive = np.where(
+                drive & _DRIVE, (drive & ~int(Failure.WHEEL_SLIP)) | int(Failure.CANNOT_DRIVE_AWAY),
+                drive,
+            )  # fmt: skip
+            arrays = _concat([ride_arrays, _from_eq(eq, shape, bumper=True)])
+            flags = np.concatenate([ride_flags, drive], axis=1)
+            param = np.concatenate([np.zeros((n, 1)), np.broadcast_to(offset, shape)], axis=1)
+            checked = np.zeros((1, shape[1] + 1), bool)
+            checked[0, 0] = True
+        else:
+            offset = length * (1.0 - u)  # parked slave this far ahead of the master
+            eq = solve_parked(p, gap, theta, -offset)
+            arrays = _concat([_from_eq(eq, shape, bumper=True), ride_arrays])
+            flags = np.concatenate([np.broadcast_to(eq.failures, shape), ride_flags], axis=1)
+            param = np.concatenate([np.broadcast_to(offset, shape), np.zeros((n, 1))], axis=1)
+            checked = np.zeros((1, shape[1] + 1), bool)
+            checked[0, -1] = True
+        out = _SegOut(arrays, flags, np.broadcast_to(length, (n, 1)), "offset_m", checked)
+        out.arrays["parameter"] = param
+        out.arrays["thickness_m"] = np.broadcast_to(gap, param.shape).copy()
+        return out
+    raise TypeError(f"unknown segment {seg!r}")  # pragma: no cover
+
+
+def _segment_u(seg, points: int) -> Array:
+    return np.linspace(0.0, 1.0, points)[None, :]
+
+
+def _path_u(seg, u: Array) -> Array:
+    """Normalised path position of each output point (park adds its ride-along point)."""
+    if isinstance(seg, ParkSegment):
+        if seg.action == "park":
+            return np.concatenate([np.zeros((u.shape[0], 1)), u], axis=1)
+        return np.concatenate([u, np.ones((u.shape[0], 1))], axis=1)
+    return u
+
+
+def _run(route: Route, ctx: _Context, resolution: float):
+    """All segments for a batch: list of (segment, u, _SegOut)."""
+    out = []
+    for seg in route.segment:
+        u = _segment_u(seg, _resolved_points(seg, resolution))
+        res = _solve_segment(seg, ctx, u)
+        res.length = np.broadcast_to(res.length, (ctx.n, 1))
+        out.append((seg, u, res))
+    return out
+
+
+def _refine(seg, ctx: _Context, u_ok: float, u_bad: float, iterations: int = 30) -> float:
+    """Bisect the first failing position inside a sampled interval (one design)."""
+    for _ in range(iterations):
+        mid = 0.5 * (u_ok + u_bad)
+        res = _solve_segment(seg, ctx, np.array([[mid]]))
+        k = 1 if (isinstance(seg, ParkSegment) and seg.action == "park") else 0
+        if res.flags[0, k] != 0:
+            u_bad = mid
+        else:
+            u_ok = mid
+    return u_bad
