@@ -35,6 +35,18 @@ def _nan(value):
     return np.nan if value is None else float(value)
 
 
+def _attrs(title, magnet_model, **extra):
+    """An experiment Dataset's attributes: its title with the magnet model, and the note."""
+    title = f"{title}, {model_label(magnet_model)}"
+    return {"title": title, **extra, "note": MEASURED_NOTE, "magnet_model": magnet_model}
+
+
+def _set_title(ax, ds, detail=""):
+    """The Dataset's title on two lines (the model on its own), ``detail`` and the note."""
+    title = ds.attrs["title"].replace(", model", "\nmodel")
+    ax.set_title(f"{title}{detail}\n{MEASURED_NOTE}", fontsize=10)
+
+
 def experiment1(
     robot: Robot,
     points: int | None = None,
@@ -63,13 +75,11 @@ def experiment1(
             ),
         },
         coords={"master_mass": ("master_mass", mass, {"units": "kg"})},
-        attrs={
-            "title": f"Fig. 16 - Experiment 1, break-free sheet thickness in parking, "
-            f"{model_label(magnet_model)}",
-            "master_wheel_friction": robot.master.wheel_friction,
-            "note": MEASURED_NOTE,
-            "magnet_model": magnet_model,
-        },
+        attrs=_attrs(
+            "Fig. 16 - Experiment 1, break-free sheet thickness in parking",
+            magnet_model,
+            master_wheel_friction=robot.master.wheel_friction,
+        ),
     )
 
 
@@ -103,9 +113,9 @@ def plot_experiment1(ds, ax=None):
     ax.set_xlabel("master mass m_r (kg)")
     ax.set_ylabel("break-free thickness index t_min / μ0r (mm)")
     ax.set_ylim(bottom=0)
-    ax.set_title(
-        ds.attrs["title"].replace(", model", "\nmodel") + f"\n{MEASURED_NOTE}", fontsize=10
-    )
+    if mass.size:  # room on the right for the heaviest master's t_min label
+        ax.set_xlim(right=float(mass.max()) + 0.3 * max(float(np.ptp(mass)), 0.1))
+    _set_title(ax, ds)
     ax.legend(loc="upper right")
     ax.grid(alpha=0.3)
     return ax
@@ -150,13 +160,11 @@ def experiment2(
             "master_mass": ("master_mass", masses, {"units": "kg"}),
             "t": ("t", ts, {"units": "m"}),
         },
-        attrs={
-            "title": f"Fig. 17 - Experiment 2, slip angle climbing the bend ρ = {radius_m:g} m, "
-            f"{model_label(magnet_model)}",
-            "radius_m": radius_m,
-            "note": MEASURED_NOTE,
-            "magnet_model": magnet_model,
-        },
+        attrs=_attrs(
+            f"Fig. 17 - Experiment 2, slip angle climbing the bend ρ = {radius_m:g} m",
+            magnet_model,
+            radius_m=radius_m,
+        ),
     )
 
 
@@ -199,11 +207,7 @@ def plot_experiment2(ds, ax=None):
     ax.set_ylabel("slip angle ϑ_slip (deg): −90 floor, 0 wall, +90 ceiling")
     found = sorted({str(n) for n in ds.failure.values.ravel() if n})
     cause = ", ".join(n.replace("_", " ") for n in found) or "none (reaches the ceiling)"
-    ax.set_title(
-        ds.attrs["title"].replace(", model", "\nmodel")
-        + f"; first failure: {cause}\n{MEASURED_NOTE}",
-        fontsize=10,
-    )
+    _set_title(ax, ds, f"; first failure: {cause}")
     ax.legend(handles, labels, loc="best", framealpha=0.9)
     ax.grid(alpha=0.3)
     return ax

@@ -70,14 +70,32 @@ def _n(points, default):
     return n
 
 
-def _finish(ds, name, title, x_dim, y_dim, panels, magnet_model, **attrs):
+#: The quantities of the three-panel figures (Fig. 11-13).
+_THREE = tuple(p[0] for p in PANELS)
+
+
+def _surface(robot, name, title, over, x_dim, y_dim, quantities, magnet_model, progress, **kw):
+    """One figure's surface from the sweep engine, labelled for :func:`plot_response_surface`.
+
+    ``over`` is the grid (``{dimension: values}``, sweep units); ``kw`` holds the sweep's
+    ``surface`` and ``fixed`` inputs, the rest are attributes of the Dataset.
+    """
+    ds = response_surface(
+        robot,
+        over,
+        surface=kw.pop("surface"),
+        quantities=quantities,
+        fixed=kw.pop("fixed"),
+        magnet_model=magnet_model,
+        progress=progress,
+    )
     ds.attrs.update(
         title=f"{name} - {title}, {model_label(magnet_model)}",
         x_dim=x_dim,
         y_dim=y_dim,
-        panels=",".join(panels),
+        panels=",".join(quantities),
         magnet_model=magnet_model,
-        **attrs,
+        **kw,
     )
     return ds
 
@@ -98,23 +116,18 @@ def curved_thickness_surface(
     """
     n = _n(points, 61)
     rho = robot.sheet.bend_radius_m if radius_m is None else float(radius_m)
-    ds = response_surface(
+    return _surface(
         robot,
-        {"t": np.linspace(*t_range_m, n), "theta": np.linspace(-90.0, 90.0, n)},
-        surface="cylinder",
-        quantities=tuple(p[0] for p in PANELS),
-        fixed={"rho": rho},
-        magnet_model=magnet_model,
-        progress=progress,
-    )
-    return _finish(
-        ds,
         "Fig. 11",
         f"bent sheet, ρ = {rho:g} m ({robot.sheet.face})",
+        {"t": np.linspace(*t_range_m, n), "theta": np.linspace(-90.0, 90.0, n)},
         "theta",
         "t",
-        [p[0] for p in PANELS],
+        _THREE,
         magnet_model,
+        progress,
+        surface="cylinder",
+        fixed={"rho": rho},
         radius_m=rho,
     )
 
@@ -130,23 +143,18 @@ def curved_radius_surface(
     """Fig. 12: the bent sheet at the design's ``t`` over ``rho`` (m) x ``theta`` (deg)."""
     n = _n(points, 61)
     t = robot.sheet.thickness_m if thickness_m is None else float(thickness_m)
-    ds = response_surface(
+    return _surface(
         robot,
-        {"rho": np.linspace(*rho_range_m, n), "theta": np.linspace(-90.0, 90.0, n)},
-        surface="cylinder",
-        quantities=tuple(p[0] for p in PANELS),
-        fixed={"t": t},
-        magnet_model=magnet_model,
-        progress=progress,
-    )
-    return _finish(
-        ds,
         "Fig. 12",
         f"bent sheet, t = {t * 1e3:g} mm ({robot.sheet.face})",
+        {"rho": np.linspace(*rho_range_m, n), "theta": np.linspace(-90.0, 90.0, n)},
         "theta",
         "rho",
-        [p[0] for p in PANELS],
+        _THREE,
         magnet_model,
+        progress,
+        surface="cylinder",
+        fixed={"t": t},
         thickness_m=t,
     )
 
@@ -161,23 +169,18 @@ def ceiling_mass_surface(
 ):
     """Fig. 13: upside down on a flat ceiling (``theta = +90 deg``) over master mass x ``t``."""
     n = _n(points, 61)
-    ds = response_surface(
+    return _surface(
         robot,
-        {"t": np.linspace(*t_range_m, n), "master_mass": np.linspace(*mass_range_kg, n)},
-        surface="flat",
-        quantities=tuple(p[0] for p in PANELS),
-        fixed={"theta": 90.0},
-        magnet_model=magnet_model,
-        progress=progress,
-    )
-    return _finish(
-        ds,
         "Fig. 13",
         "ceiling (ϑ = +90°, flat sheet)",
+        {"t": np.linspace(*t_range_m, n), "master_mass": np.linspace(*mass_range_kg, n)},
         "master_mass",
         "t",
-        [p[0] for p in PANELS],
+        _THREE,
         magnet_model,
+        progress,
+        surface="flat",
+        fixed={"theta": 90.0},
     )
 
 
@@ -192,23 +195,18 @@ def parking_surface(
 ):
     """Fig. 14a: ``T_mu`` driving away from the parked slave over offset ``s`` x gap ``t``."""
     n = _n(points, 61)
-    ds = response_surface(
+    return _surface(
         robot,
-        {"t": np.linspace(*t_range_m, n), "park_offset": np.linspace(*offset_range_m, n)},
-        surface="flat",
-        quantities=("traction_margin",),
-        fixed={"theta": float(theta_deg)},
-        magnet_model=magnet_model,
-        progress=progress,
-    )
-    return _finish(
-        ds,
         "Fig. 14a",
         f"parking (slave at the bumper), ϑ = {theta_deg:+g}°",
+        {"t": np.linspace(*t_range_m, n), "park_offset": np.linspace(*offset_range_m, n)},
         "park_offset",
         "t",
-        ["traction_margin"],
+        ("traction_margin",),
         magnet_model,
+        progress,
+        surface="flat",
+        fixed={"theta": float(theta_deg)},
         theta_deg=float(theta_deg),
     )
 
@@ -231,32 +229,28 @@ def ramp_surface(
     n = _n(points, 61)
     t = robot.sheet.thickness_m if thickness_m is None else float(thickness_m)
     t_park = robot.sheet.park_thickness_m
-    ds = response_surface(
+    ds = _surface(
         robot,
+        "Fig. 14b",
+        f"ramp from t = {t * 1e3:g} mm, ϑ = {theta_deg:+g}°",
         {"gamma": np.linspace(*gamma_range_deg, n), "travel": np.linspace(*travel_range_m, n)},
+        "travel",
+        "gamma",
+        ("traction_margin",),
+        magnet_model,
+        progress,
         surface="flat",
-        quantities=("traction_margin",),
         fixed={"t": t, "theta": float(theta_deg)},
-        magnet_model=magnet_model,
-        progress=progress,
+        thickness_m=t,
+        park_thickness_m=t_park,
+        theta_deg=float(theta_deg),
     )
     ds["L_park"] = (
         ("gamma",),
         ramp_travel_to_park(t, t_park, np.radians(ds.gamma.values)),
         {"units": "m", "long_name": "travel reaching t_park, (t_park - t) / sin(gamma)"},
     )
-    return _finish(
-        ds,
-        "Fig. 14b",
-        f"ramp from t = {t * 1e3:g} mm, ϑ = {theta_deg:+g}°",
-        "travel",
-        "gamma",
-        ["traction_margin"],
-        magnet_model,
-        thickness_m=t,
-        park_thickness_m=t_park,
-        theta_deg=float(theta_deg),
-    )
+    return ds
 
 
 @styled
