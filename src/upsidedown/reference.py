@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from operator import attrgetter
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -33,7 +34,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .conditions import Failure
 from .design import Robot
 from .magnetics import dipole_force, dipole_torque
-from .statics import OVERRIDES
+from .statics import CART_FIELDS, OVERRIDES
 
 __all__ = ["Contacts", "ReferencePoint", "contacts", "reference_point", "SCAN_POINTS"]
 
@@ -156,29 +157,11 @@ def _values(robot: Robot, overrides: dict[str, float]) -> dict[str, dict[str, fl
     unknown = set(overrides) - set(OVERRIDES)
     if unknown:
         raise KeyError(f"unknown parameter override(s) {sorted(unknown)}")
-    out = {}
-    for name, cart in (("master", robot.master), ("slave", robot.slave)):
-        out[name] = dict(
-            mass=cart.mass_kg,
-            height=cart.magnet.height_m,
-            wheel_x=cart.wheel_x_m,
-            skid_x=cart.skid_x_m,
-            wheel_radius=cart.wheel_radius_m,
-            com_x=cart.com_x_m,
-            com_y=cart.com_y_m,
-            wheel_friction=cart.wheel_friction,
-            skid_friction=cart.skid_friction,
-            moment=cart.magnet.moment_Am2,
-        )
-    field = {
-        "mass_kg": "mass",
-        "magnet.moment_Am2": "moment",
-        "wheel_friction": "wheel_friction",
-        "skid_friction": "skid_friction",
-        "magnet.height_m": "height",
-        "com_x_m": "com_x",
-        "com_y_m": "com_y",
+    out = {
+        name: {key: attrgetter(path)(cart) for key, path in CART_FIELDS.items()}
+        for name, cart in (("master", robot.master), ("slave", robot.slave))
     }
+    field = {path: key for key, path in CART_FIELDS.items()}
     g = robot.gravity_m_s2
     for name, value in overrides.items():
         if name == "gravity":

@@ -27,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from operator import attrgetter
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -53,6 +54,7 @@ __all__ = [
     "solve_master_alone",
     "illinois",
     "OVERRIDES",
+    "CART_FIELDS",
 ]
 
 Array = NDArray[np.float64]
@@ -73,6 +75,20 @@ OVERRIDES: dict[str, tuple[str, ...]] = {
     "master_com_x": ("master.com_x_m",),
     "master_com_y": ("master.com_y_m",),
     "gravity": ("gravity_m_s2",),
+}
+
+#: Each cart parameter of the solvers and the design field it comes from (path in a Cart).
+CART_FIELDS: dict[str, str] = {
+    "mass": "mass_kg",
+    "height": "magnet.height_m",
+    "wheel_x": "wheel_x_m",
+    "skid_x": "skid_x_m",
+    "wheel_radius": "wheel_radius_m",
+    "com_x": "com_x_m",
+    "com_y": "com_y_m",
+    "wheel_friction": "wheel_friction",
+    "skid_friction": "skid_friction",
+    "moment": "magnet.moment_Am2",
 }
 
 
@@ -114,36 +130,16 @@ class Params:
                 f"unknown parameter override(s) {sorted(unknown)}; known: {sorted(OVERRIDES)}"
             )
 
+        key_of = {path: key for key, path in CART_FIELDS.items()}
+
         def cart(c, prefix: str) -> CartParams:
-            values = dict(
-                mass=c.mass_kg,
-                height=c.magnet.height_m,
-                wheel_x=c.wheel_x_m,
-                skid_x=c.skid_x_m,
-                wheel_radius=c.wheel_radius_m,
-                com_x=c.com_x_m,
-                com_y=c.com_y_m,
-                wheel_friction=c.wheel_friction,
-                skid_friction=c.skid_friction,
-                moment=c.magnet.moment_Am2,
-            )
+            values = {key: attrgetter(path)(c) for key, path in CART_FIELDS.items()}
             for name, paths in OVERRIDES.items():
                 if name not in overrides:
                     continue
                 for path in paths:
-                    cart_name, *rest = path.split(".")
-                    if cart_name != prefix:
-                        continue
-                    key = {
-                        "mass_kg": "mass",
-                        "magnet.moment_Am2": "moment",
-                        "wheel_friction": "wheel_friction",
-                        "skid_friction": "skid_friction",
-                        "magnet.height_m": "height",
-                        "com_x_m": "com_x",
-                        "com_y_m": "com_y",
-                    }[".".join(rest)]
-                    values[key] = overrides[name]
+                    if path.startswith(prefix + "."):
+                        values[key_of[path.removeprefix(prefix + ".")]] = overrides[name]
             return CartParams(**{k: np.asarray(v, dtype=float) for k, v in values.items()})
 
         return cls(
@@ -792,6 +788,22 @@ def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e
     )
 
 
+def _master_flags(r0, r1, margin, torque, torque_limit) -> NDArray[np.int64]:
+    """The master's operating conditions (Eq. 20) as failure flags.
+
+    ``r0``, ``r1``: wheel and skid normal forces (N) that must be positive; ``margin``: the
+    traction margin (checked where the wheel is loaded); ``torque`` (N·m) against the motor's
+    ``torque_limit`` (None: no limit). Arrays of one shape or broadcastable.
+    """
+    r0, r1 = np.asarray(r0), np.asarray(r1)
+    flags = np.where(r0 <= 0, int(Failure.MASTER_WHEEL_LIFTED), 0)
+    flags = flags | np.where(r1 <= 0, int(Failure.MASTER_SKID_LIFTED), 0)
+    flags = flags | np.where((r0 > 0) & (np.asarray(margin) <= 0), int(Failure.WHEEL_SLIP), 0)
+    if torque_limit is not None:
+        flags = flags | np.where(np.asarray(torque) > torque_limit, int(Failure.MOTOR_TORQUE), 0)
+    return flags
+
+
 def _assemble(
     solver: _Solver, q, found, converged, iterations, theta_shape_ref, parked: bool
 ) -> Equilibrium:
@@ -818,11 +830,8 @@ def _assemble(
     if not parked:
         flag(found & (bc(n0) <= 0), Failure.SLAVE_WHEEL_LIFTED)
         flag(found & (bc(n1) <= 0), Failure.SLAVE_SKID_LIFTED)
-    flag(found & (bc(r0) <= 0), Failure.MASTER_WHEEL_LIFTED)
-    flag(found & (bc(r1) <= 0), Failure.MASTER_SKID_LIFTED)
-    flag(found & (bc(r0) > 0) & (bc(margin) <= 0), Failure.WHEEL_SLIP)
-    if p.motor_torque_limit is not None:
-        flag(found & (bc(torque) > p.motor_torque_limit), Failure.MOTOR_TORQUE)
+    master = _master_flags(bc(r0), bc(r1), bc(margin), bc(torque), p.motor_torque_limit)
+    flags = flags | np.where(found, master, 0)
     touching = getattr(solver.magnets, "touching", None)  # finite magnets (upsidedown.finite)
     if touching is not None:
         flag(bc(touching(qx, qy, phi)), Failure.MAGNETS_TOUCH)
@@ -856,6 +865,13 @@ def _assemble(
     )
 
 
+def _ride(params: Params, track: _Track, theta) -> Equilibrium:
+    """The slave dragged along ``track``: its stable equilibrium, then the master and conditions."""
+    solver = _Solver(params, track, theta)
+    q, found, converged, iterations = _find_equilibrium(solver)
+    return _assemble(solver, q, found, converged, iterations, theta, parked=False)
+
+
 def solve_flat(
     params: Params,
     thickness: ArrayLike,
@@ -873,10 +889,7 @@ def solve_flat(
     travel : array, m — ramp travel ``L`` (0 off the ramp).
     ramp_angle : array, rad — ramp angle ``gamma`` (> 0: the sheets diverge forward).
     """
-    track = _flat_track(params, thickness, travel, ramp_angle)
-    solver = _Solver(params, track, theta)
-    q, found, converged, iterations = _find_equilibrium(solver)
-    return _assemble(solver, q, found, converged, iterations, theta, parked=False)
+    return _ride(params, _flat_track(params, thickness, travel, ramp_angle), theta)
 
 
 def solve_cylinder(
@@ -891,10 +904,7 @@ def solve_cylinder(
     ``radius`` is the radius of the master's face (m); the slave rides on the other face at
     ``rho + t`` (master on the concave face) or ``rho - t`` (convex).
     """
-    track = _cylinder_track(params, thickness, radius, concave)
-    solver = _Solver(params, track, theta)
-    q, found, converged, iterations = _find_equilibrium(solver)
-    return _assemble(solver, q, found, converged, iterations, theta, parked=False)
+    return _ride(params, _cylinder_track(params, thickness, radius, concave), theta)
 
 
 def solve_parked(
@@ -924,12 +934,9 @@ def solve_master_alone(params: Params, theta: ArrayLike) -> Equilibrium:
     torque = np.abs(rmu0) * m.wheel_radius
     shape = np.broadcast_shapes(np.shape(r0), np.shape(margin))
     nan = np.full(shape, np.nan)
-    flags = np.zeros(shape, dtype=np.int64)
-    flags |= np.where(np.asarray(r0) <= 0, int(Failure.MASTER_WHEEL_LIFTED), 0)
-    flags |= np.where(np.asarray(r1) <= 0, int(Failure.MASTER_SKID_LIFTED), 0)
-    flags |= np.where((np.asarray(r0) > 0) & (margin <= 0), int(Failure.WHEEL_SLIP), 0)
-    if params.motor_torque_limit is not None:
-        flags |= np.where(torque > params.motor_torque_limit, int(Failure.MOTOR_TORQUE), 0)
+    flags = np.zeros(shape, dtype=np.int64) | _master_flags(
+        r0, r1, margin, torque, params.motor_torque_limit
+    )
     bc = lambda a: np.broadcast_to(np.asarray(a, dtype=float), shape)  # noqa: E731
     return Equilibrium(
         slave_position=nan,
