@@ -17,7 +17,7 @@ Objective (minimised), per design:
 A best score above 0 means that no sampled design satisfies every condition: the result is
 reported as infeasible with the closest design, never as an optimum. The winner is re-checked
 at full route resolution, and each varied parameter's feasible window around it is found by a
-1-D scan (others held at the optimum) refined by bisection.
+1-D scan (others held at the optimum) refined by bisection, also at full route resolution.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from typing import Literal
 import numpy as np
 from scipy.optimize import differential_evolution
 
+from .analysis import MagnetModelName
 from .conditions import failure_names
 from .design import Robot
 from .route import (
@@ -127,6 +128,7 @@ class DesignSearch:
             "score": self.score,
             "prototype_margin": self.prototype_margin,
             "prototype_ok": self.prototype_ok,
+            "magnet_model": self.route_result.magnet_model,
             "binding": self.binding,
             "windows": [w.to_dict() for w in self.windows],
             "ranges": {k: list(v) for k, v in self.ranges.items()},
@@ -227,6 +229,7 @@ def search_design(
     tol: float = 1e-4,
     window_points: int = 41,
     windows: bool = True,
+    magnet_model: MagnetModelName = "dipole",
 ) -> DesignSearch:
     """Find the design maximising the worst traction margin over ``route``.
 
@@ -248,7 +251,10 @@ def search_design(
     window_points : int
         Points of each 1-D feasibility scan.
     windows : bool
-        Compute the feasible windows (1-D scans) around the optimum.
+        Compute the feasible windows (1-D scans) around the optimum, at full route resolution
+        (a window found at the search's coarser sampling could include a short failure).
+    magnet_model : {"dipole", "finite"}
+        Point dipoles or finite magnets (:mod:`upsidedown.finite`).
     """
     limits = list(limits)
     if not ranges:
@@ -273,12 +279,14 @@ def search_design(
     robot = _limited_robot(robot, limits)
     bounds, problems = _bounds(robot, ranges, limits)
     names = list(bounds)
-    proto_route = evaluate_route(route, robot, resolution=1.0, refine=False)
+    proto_route = evaluate_route(
+        route, robot, resolution=1.0, refine=False, magnet_model=magnet_model
+    )
     proto_margin = proto_route.worst_margin
 
     if problems:
         values = {k: 0.5 * (lo + hi) for k, (lo, hi) in ranges.items()}
-        result = evaluate_route(route, robot, **values)
+        result = evaluate_route(route, robot, magnet_model=magnet_model, **values)
         return DesignSearch(
             feasible=False,
             values=values,
@@ -305,7 +313,9 @@ def search_design(
         nonlocal evaluations
         n = len(next(iter(columns.values())))
         evaluations += n
-        batch = evaluate_batch(route, robot, columns, n=n, resolution=res)
+        batch = evaluate_batch(
+            route, robot, columns, n=n, resolution=res, magnet_model=magnet_model
+        )
         return batch, _derived_violation(limits, columns, robot, n)
 
     def columns_of(x: np.ndarray) -> dict[str, np.ndarray]:
@@ -352,7 +362,7 @@ def search_design(
     best.update({k: bounds[k][0] for k in fixed})
     batch, derived = batch_of({k: np.array([v]) for k, v in best.items()}, 1.0)
     score = float(score_batch(batch, derived)[0])
-    result = evaluate_route(route, robot, **best)
+    result = evaluate_route(route, robot, magnet_model=magnet_model, **best)
     feasible = bool(result.ok and derived[0] == 0)
 
     try:
@@ -362,7 +372,8 @@ def search_design(
 
     scans = []
     if feasible and windows:
-        scans = _windows(best, bounds, free, batch_of, resolution, window_points)
+        # at full route resolution, as the optimum's own check: the windows are true
+        scans = _windows(best, bounds, free, batch_of, 1.0, window_points)
     binding = _binding(result, batch, best, bounds, free, scans) if feasible else []
     if feasible:
         message = (

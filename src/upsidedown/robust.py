@@ -30,6 +30,7 @@ from typing import Literal
 
 import numpy as np
 
+from .analysis import MagnetModelName
 from .conditions import Failure, failure_names
 from .design import Robot
 from .route import (
@@ -152,6 +153,7 @@ class RobustResult:
             "interval95": [lo, hi],
             "elapsed_s": self.elapsed_s,
             "resolution": self.resolution,
+            "magnet_model": self.nominal.magnet_model,
             "summary": self.summary(),
             "most_common_failure": self.most_common_failure,
             "most_common_point": self.most_common_point,
@@ -242,6 +244,7 @@ def monte_carlo(
     distribution: Literal["uniform", "normal"] = "uniform",
     resolution: float = 0.5,
     chunk: int = 1000,
+    magnet_model: MagnetModelName = "dipole",
 ) -> RobustResult:
     """Probability that ``route`` succeeds under ``tolerances``, and what fails where.
 
@@ -259,6 +262,9 @@ def monte_carlo(
         Route sampling (scale of the default points per segment; 1 = every 2 deg on bends).
     chunk : int
         Samples per call of the core (memory bound).
+    magnet_model : {"dipole", "finite"}
+        Point dipoles or finite magnets (:mod:`upsidedown.finite`; moments may vary, the
+        magnets' dimensions are the design's).
     """
     if samples < 1:
         raise ValueError("samples must be >= 1")
@@ -267,9 +273,14 @@ def monte_carlo(
     rng = np.random.default_rng(seed)
     thinnest = _thinnest(route, robot)
     values, unit = _draw(list(tolerances), robot, samples, rng, distribution, thinnest)
-    nominal = evaluate_route(route, robot, resolution=resolution, refine=False)
+    nominal = evaluate_route(
+        route, robot, resolution=resolution, refine=False, magnet_model=magnet_model
+    )
     start = time.perf_counter()
-    batch = evaluate_batch(route, robot, values, n=samples, resolution=resolution, chunk=chunk)
+    batch = evaluate_batch(
+        route, robot, values, n=samples, resolution=resolution, chunk=chunk,
+        magnet_model=magnet_model,
+    )  # fmt: skip
     elapsed = time.perf_counter() - start
 
     first_condition: Counter[str] = Counter()

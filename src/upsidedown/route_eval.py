@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .analysis import MagnetModelName
 from .conditions import Failure, explain, failure_names
 from .design import Robot
 from .route_file import ParkSegment, Route, check_route
@@ -139,6 +140,7 @@ class RouteResult:
     segments: list[SegmentSummary]
     first_failure: FailurePoint | None
     labels: list[str] = field(default_factory=list)
+    magnet_model: str = "dipole"
 
     def point_label(self, j: int) -> str:
         """Path point ``j`` in words: its segment and position."""
@@ -181,6 +183,7 @@ class RouteResult:
             "route": self.route.name,
             "description": self.route.description,
             "design": self.robot.name,
+            "magnet_model": self.magnet_model,
             "ok": self.ok,
             "verdict": self.verdict(),
             "length_m": self.length_m,
@@ -200,6 +203,7 @@ def evaluate_route(
     robot: Robot,
     resolution: float = 1.0,
     refine: bool = True,
+    magnet_model: MagnetModelName = "dipole",
     **values: float,
 ) -> RouteResult:
     """Evaluate ``robot`` along ``route``: profile, segment verdicts and the first failure.
@@ -211,11 +215,13 @@ def evaluate_route(
         Scale of the default samples per segment (1 = every 2 deg on bends).
     refine : bool
         Bisect the first failure's position between the last good and the first bad sample.
+    magnet_model : {"dipole", "finite"}
+        Point dipoles (the paper's) or finite magnets (:mod:`upsidedown.finite`).
     **values : float
         Design values to use instead of ``robot``'s (:data:`DESIGN_VARIABLES`, SI, radians).
     """
     check_route(route, robot)
-    ctx = _context(robot, values, 1)
+    ctx = _context(robot, values, 1, magnet_model)
     solved = _run(route, ctx, resolution)
     start = 0.0
     parts, seg_idx, flags_all, summaries, labels = [], [], [], [], []
@@ -299,6 +305,7 @@ def evaluate_route(
         segments=summaries,
         first_failure=first,
         labels=labels,
+        magnet_model=magnet_model,
     )
 
 
@@ -403,6 +410,7 @@ def evaluate_batch(
     n: int | None = None,
     resolution: float = 1.0,
     chunk: int = 1000,
+    magnet_model: MagnetModelName = "dipole",
 ) -> BatchResult:
     """Evaluate a batch of designs along ``route``; per-design reductions (vectorised).
 
@@ -420,6 +428,9 @@ def evaluate_batch(
         Scale of the default samples per segment.
     chunk : int
         Designs solved per call of the core, bounding memory (about ``chunk * points * 200`` B).
+    magnet_model : {"dipole", "finite"}
+        Point dipoles or finite magnets (the same table for every design: moments may vary,
+        magnet dimensions are the design's).
     """
     values = dict(values or {})
     check_route(route, robot)
@@ -434,7 +445,7 @@ def evaluate_batch(
     parts = []
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
-        ctx = _context(robot, {k: v[lo:hi] for k, v in arrays.items()}, hi - lo)
+        ctx = _context(robot, {k: v[lo:hi] for k, v in arrays.items()}, hi - lo, magnet_model)
         parts.append(_reduce(route, ctx, resolution))
     if len(parts) == 1:
         return parts[0]

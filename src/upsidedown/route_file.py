@@ -31,7 +31,6 @@ slave with the master, ``floor`` with ``mode = "alone"`` and ``engage`` need it 
 
 from __future__ import annotations
 
-import difflib
 import os
 import tomllib
 from importlib import resources
@@ -43,6 +42,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .design import Robot
+from .io import _BOUNDS, _describe, _suggest, _unit
 
 Array = NDArray[np.float64]
 
@@ -213,6 +213,10 @@ class RouteError(ValueError):
 
 
 def _format_route_errors(err: ValidationError, source: str) -> str:
+    """One line per problem: the field path, the value given and what was expected.
+
+    The wording and the "did you mean" suggestions are the design files' (:mod:`upsidedown.io`).
+    """
     lines = [f"{source}: invalid route"]
     for e in err.errors():
         loc = list(e["loc"])
@@ -232,23 +236,35 @@ def _format_route_errors(err: ValidationError, source: str) -> str:
             path.extend(str(p) for p in loc)
         where = ".".join(path) or "(route)"
         value = e.get("input")
-        if e["type"] == "extra_forbidden":
-            hint = difflib.get_close_matches(str(loc[-1]), fields, n=1, cutoff=0.6)
-            more = f" (did you mean {hint[0]!r}?)" if hint else ""
-            lines.append(f"  {where}: unknown key{more}")
-        elif e["type"] == "missing":
+        kind = e["type"]
+        ctx = e.get("ctx") or {}
+        unit = _unit(str(loc[-1])) if loc else ""
+        given = "" if isinstance(value, (dict, list)) else f" = {_describe(value)}"
+        if kind == "extra_forbidden":
+            hint = _suggest(str(loc[-1]), fields)
+            more = f" (did you mean {hint!r}?)" if hint else f"; known keys: {', '.join(fields)}"
+            lines.append(f"  {where}{given}: unknown key{more}")
+        elif kind == "missing":
             lines.append(f"  {where}: required field is missing")
-        elif e["type"] in ("union_tag_not_found", "union_tag_invalid"):
+        elif kind in ("union_tag_not_found", "union_tag_invalid"):
             kinds = ", ".join(_SEGMENT_TYPES)
             got = value.get("kind") if isinstance(value, dict) else None
-            hint = difflib.get_close_matches(str(got), list(_SEGMENT_TYPES), n=1)
-            more = f" (did you mean {hint[0]!r}?)" if got is not None and hint else ""
+            hint = _suggest(str(got), list(_SEGMENT_TYPES)) if got is not None else None
+            more = f" (did you mean {hint!r}?)" if hint else ""
             shown = "is missing" if got is None else f"is {got!r}{more}"
             lines.append(f"  {where}: segment kind {shown}; expected one of {kinds}")
+        elif kind in _BOUNDS:
+            bound = _BOUNDS[kind].format(**{k: ctx.get(k) for k in ("gt", "ge", "lt", "le")})
+            expected = f"expected a number {bound}" + (f" ({unit})" if unit else "")
+            lines.append(f"  {where}{given}: {expected}")
+        elif kind in ("float_type", "float_parsing", "int_type", "int_parsing"):
+            expected = "expected a number" + (f" in {unit}" if unit else "")
+            lines.append(f"  {where}{given}: {expected}")
         else:
             msg = e["msg"].removeprefix("Value error, ")
-            shown = "" if isinstance(value, (dict, list)) else f" (got {value!r})"
-            lines.append(f"  {where}: {msg}{shown}")
+            if kind == "literal_error":
+                msg = "expected " + msg.removeprefix("Input should be ")
+            lines.append(f"  {where}{given}: {msg}")
     return "\n".join(lines)
 
 

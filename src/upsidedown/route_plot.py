@@ -157,7 +157,8 @@ def route_report_section(result: RouteResult, figure: str | None = "route.png") 
     parts = [
         f"<h2>Route: {e(result.route.name)}</h2>",
         f"<p>{e(result.route.description)}</p>" if result.route.description else "",
-        f"<p><strong>The design {head} on this route</strong>: {verdict}.</p>",
+        f"<p><strong>The design {head} on this route</strong>"
+        f"{'' if result.magnet_model == 'dipole' else ' (finite magnets)'}: {verdict}.</p>",
     ]
     if result.first_failure is not None:
         items = "".join(f"<li>{e(t)}</li>" for t in result.first_failure.explanations)

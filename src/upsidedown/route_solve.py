@@ -18,8 +18,9 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .analysis import MagnetModelName, make_params
 from .conditions import Failure
-from .design import Robot
+from .design import Robot, magnet_half_length_m
 from .route_file import (
     BendSegment,
     FloorSegment,
@@ -129,6 +130,8 @@ class _Context:
     robot: Robot
     params: Params
     n: int
+    magnet_model: str
+    clearance_base: Array  # magnet gap minus the sheet: (h_r - a_r) + (h_f - a_f), m
     t: Array
     t_park: Array
     ramp_angle: Array
@@ -155,9 +158,29 @@ def _positive(value: Array, what: str) -> Array:
     return value
 
 
-def _context(robot: Robot, values: dict[str, ArrayLike], n: int) -> _Context:
+def _magnet_ends(robot: Robot, params: Params) -> Array:
+    """``(h_r - a_r) + (h_f - a_f)``, m: the magnets' free gap across a sheet of thickness 0.
+
+    As :func:`upsidedown.design.magnet_clearance_m`, for a batch: heights and moments may vary.
+    A magnet without a given length is the cube that holds its moment, so its half length
+    scales with ``moment^(1/3)``.
+    """
+    total = 0.0
+    for cart in (params.master, params.slave):
+        magnet = (robot.master if cart is params.master else robot.slave).magnet
+        half, given = magnet_half_length_m(magnet, robot.mu0)
+        if not given:
+            half = half * np.cbrt(np.asarray(cart.moment, dtype=float) / magnet.moment_Am2)
+        total = total + (np.asarray(cart.height, dtype=float) - half)
+    return total
+
+
+def _context(
+    robot: Robot, values: dict[str, ArrayLike], n: int, magnet_model: MagnetModelName = "dipole"
+) -> _Context:
     """Resolve design values (``DESIGN_VARIABLES`` names plus the sheet tolerance terms
-    ``t_scale``, ``t_delta``, ``t_park_scale``, ``t_park_delta``) to ``(n, 1)`` arrays."""
+    ``t_scale``, ``t_delta``, ``t_park_scale``, ``t_park_delta``) to ``(n, 1)`` arrays, with
+    the magnet model (``dipole`` or ``finite``, :func:`upsidedown.analysis.make_params`)."""
     extra = {"t_scale", "t_delta", "t_park_scale", "t_park_delta"}
     unknown = set(values) - set(DESIGN_VARIABLES) - extra
     if unknown:
@@ -180,12 +203,14 @@ def _context(robot: Robot, values: dict[str, ArrayLike], n: int) -> _Context:
         if frictions & set(overrides) and height not in overrides:
             nominal = getattr(robot, cart).magnet.height_m
             overrides[height] = np.full((n, 1), nominal)
-    params = Params.from_robot(robot, **overrides)
+    params = make_params(robot, magnet_model, **overrides)
     sheet = robot.sheet
     return _Context(
         robot=robot,
         params=params,
         n=n,
+        magnet_model=magnet_model,
+        clearance_base=_magnet_ends(robot, params),
         t=col("t", sheet.thickness_m),
         t_park=col("t_park", sheet.park_thickness_m),
         ramp_angle=col("ramp_angle", math.radians(sheet.ramp_angle_deg)),
@@ -264,7 +289,23 @@ def _constant(shape: tuple[int, int], eq, length: Array, name: str) -> _SegOut:
 
 
 def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
-    """Solve one segment at normalised positions ``u`` (shape ``(1, P)`` or ``(n, P)``)."""
+    """Solve one segment at normalised positions ``u`` (shape ``(1, P)`` or ``(n, P)``).
+
+    Magnets touching (``MAGNETS_TOUCH``) is checked where the slave rides with the master:
+    finite magnets by the core (their bodies), point dipoles here by the free gap across the
+    sheet, ``(h_r - a_r) + t + (h_f - a_f) <= 0`` (:func:`upsidedown.design.magnet_clearance_m`,
+    ``t`` the gap under the master at the point).
+    """
+    out = _solve_core(seg, ctx, u)
+    if ctx.magnet_model == "dipole":
+        with np.errstate(invalid="ignore"):
+            touch = (out.arrays["thickness_m"] + ctx.clearance_base <= 0) & out.slave_checked
+        out.flags = np.where(touch, out.flags | int(Failure.MAGNETS_TOUCH), out.flags)
+    return out
+
+
+def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
+    """The segment's configurations from the batched core, arrays ``(n, P)``."""
     p, n = ctx.params, ctx.n
     u = np.asarray(u, dtype=float)
     shape = (n, u.shape[-1])

@@ -237,7 +237,7 @@ def run(
             if route is not None:  # issue 8: the route's plot, CSV, JSON and report section
                 from .route import route_for_run
 
-                routed = route_for_run(robot, route, tmp)
+                routed = route_for_run(robot, route, tmp, magnet_model)
                 data["route"], extras["route"] = routed["summary"], routed["result"]
             write_json({"design": robot, **data}, tmp / "summary.json")
             _write_phase_csv(data["phases"], tmp / "phases.csv")

@@ -31,7 +31,9 @@ from . import app
 from .common import (
     DesignOption,
     JsonOption,
+    MagnetModelOption,
     UserError,
+    check_magnet_model,
     console,
     emit_json,
     parse_angle,
@@ -174,13 +176,13 @@ def write_route_outputs(result: RouteResult, out: Path) -> dict[str, Path]:
     return paths
 
 
-def route_for_run(robot, route_path: Path | None, out: Path) -> dict:
+def route_for_run(robot, route_path: Path | None, out: Path, magnet_model: str = "dipole") -> dict:
     """For ``upsidedown run --route``: evaluate, write the files into ``out`` and register the
     report's route section (it reads ``ctx.extras["route"]``). Returns the JSON-ready summary.
     """
     from ..report import register_section
 
-    result = _evaluate(load_route_arg(route_path), robot)
+    result = _evaluate(load_route_arg(route_path), robot, magnet_model=magnet_model)
     paths = write_route_outputs(result, out)
 
     def section(ctx) -> str:
@@ -198,7 +200,8 @@ def route_for_run(robot, route_path: Path | None, out: Path) -> dict:
 def _route_table(result: RouteResult) -> None:
     from rich.table import Table
 
-    table = Table(title=f"route {result.route.name}: {result.robot.name}")
+    magnets = "" if result.magnet_model == "dipole" else f" ({result.magnet_model} magnets)"
+    table = Table(title=f"route {result.route.name}: {result.robot.name}{magnets}")
     for col, justify in (("#", "right"), ("segment", "left"), ("kind", "left"),
                          ("s (m)", "right"), ("verdict", "left"), ("worst T_mu", "right"),
                          ("weakest / first failure", "left")):  # fmt: skip
@@ -234,6 +237,7 @@ def route_command(
     resolution: float = typer.Option(
         1.0, "--resolution", help="samples per segment, relative to the default (2 deg on bends)"
     ),
+    magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
 ) -> None:
     """Evaluate the design along a whole route: margin and forces along the path, the first
@@ -248,7 +252,8 @@ def route_command(
         raise UserError("--resolution must lie between 0.05 and 20")
     route = load_route_arg(route_file)
     robot = robot_from(design)
-    result = _evaluate(route, robot, resolution=resolution)
+    magnet_model = check_magnet_model(robot, magnet_model)
+    result = _evaluate(route, robot, resolution=resolution, magnet_model=magnet_model)
     try:
         paths = write_route_outputs(result, out)
     except OSError as err:
@@ -279,6 +284,7 @@ def design_command(
     write: Path = typer.Option(
         None, "--write", help="write the optimal design as a TOML design file", dir_okay=False
     ),
+    magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
 ) -> None:
     """Find the design maximising the worst traction margin along the route, subject to every
@@ -302,10 +308,11 @@ def design_command(
         raise UserError("--resolution must lie between 0.05 and 4")
     route = load_route_arg(route_file)
     robot = robot_from(design)
+    magnet_model = check_magnet_model(robot, magnet_model)
     try:
         result = search_design(
             route, robot, ranges, limits, seed=seed, popsize=popsize, maxiter=maxiter,
-            resolution=resolution,
+            resolution=resolution, magnet_model=magnet_model,
         )  # fmt: skip
     except ValueError as err:  # RouteError included
         raise UserError(str(err)) from None
@@ -367,6 +374,7 @@ def robust_command(
         0.5, "--resolution", help="route sampling (1 = every 2 deg on bends)"
     ),
     design: Path = DesignOption,
+    magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
 ) -> None:
     """Monte Carlo over manufacturing tolerances: the probability the route succeeds and
@@ -389,10 +397,11 @@ def robust_command(
         raise UserError("--resolution must lie between 0.05 and 4")
     route = load_route_arg(route_file)
     robot = robot_from(design)
+    magnet_model = check_magnet_model(robot, magnet_model)
     try:
         result = monte_carlo(
             route, robot, tolerances, samples=samples, seed=seed, distribution=distribution,
-            resolution=resolution,
+            resolution=resolution, magnet_model=magnet_model,
         )  # fmt: skip
     except RouteError as err:
         raise UserError(str(err)) from None
