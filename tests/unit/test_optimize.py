@@ -37,12 +37,13 @@ def test_optimum_is_feasible_and_beats_the_prototype(found):
 
 
 def test_windows_contain_the_optimum_and_are_feasible_inside(found):
+    # true windows: their edges work on the full route, not only at the search's sampling
     for w in found.windows:
         assert w.low <= w.optimum <= w.high
         for edge in (w.low, w.high):
             values = dict(found.values, **{w.name: edge})
-            batch = evaluate_batch(ROUTE, ROBOT, {k: [v] for k, v in values.items()},
-                                   resolution=FAST["resolution"])  # fmt: skip
+            assert evaluate_route(ROUTE, ROBOT, refine=False, **values).ok, (w, edge)
+            batch = evaluate_batch(ROUTE, ROBOT, {k: [v] for k, v in values.items()})
             assert batch.ok[0], (w, edge)
     assert found.binding and "weakest point" in found.binding[0]
 

@@ -11,6 +11,7 @@ from upsidedown import prototype
 from upsidedown.analysis import parking_profile
 from upsidedown.climb import climb_profile
 from upsidedown.conditions import Failure
+from upsidedown.design import magnet_half_length_m
 from upsidedown.route import (
     RouteError,
     builtin_route,
@@ -182,6 +183,14 @@ def test_batch_equals_single_evaluations():
         ({"segment": [{"kind": "park"}, {"kind": "bend", "theta_from_deg": 0,
                                          "theta_to_deg": 9}]}, "action = 'engage'"),
         ({"segment": [{"kind": "straight"}]}, "give theta_deg"),
+        # the design files' wording: path, value given, what is expected, a suggestion
+        ({"segment": [{"kind": "floor", "lenght_m": 1}]},
+         "segment[0] (floor).lenght_m = 1: unknown key (did you mean 'length_m'?)"),
+        ({"segment": [{"kind": "floor", "zzz": 1}]}, "known keys: name, points"),
+        ({"segment": [{"kind": "ramp", "angle_deg": 95}]},
+         "segment[0] (ramp).angle_deg = 95: expected a number < 90"),
+        ({"segment": [{"kind": "floor", "length_m": "a"}]},
+         "length_m = the text 'a': expected a number in m"),
     ],
 )  # fmt: skip
 def test_route_validation_names_the_field(data, message):
@@ -313,3 +322,29 @@ def test_ramp_failure_agrees_with_the_ramp_analysis():
     step = ramp.travel_m[1] - ramp.travel_m[0]
     assert L_theirs - step <= res.first_failure.parameter <= L_theirs
     assert res.first_failure.flags == flags
+
+
+def test_magnets_touching_is_checked_along_the_route():
+    # low magnets on a thin sheet: the free gap (h_r - a_r) + t + (h_f - a_f) closes
+    route = route_from_dict(one({"kind": "floor", "length_m": 0.1}))
+    a_r, _ = magnet_half_length_m(ROBOT.master.magnet, ROBOT.mu0)
+    a_f, _ = magnet_half_length_m(ROBOT.slave.magnet, ROBOT.mu0)
+    h = 0.002
+    t = np.array([0.5, 0.99, 1.01, 1.5]) * (a_r + a_f - 2 * h)  # gap closes at the middle
+    heights = {"master_magnet_height": h, "slave_magnet_height": h}
+    batch = evaluate_batch(route, ROBOT, {"t": t, **heights})
+    touch = (batch.flags & int(Failure.MAGNETS_TOUCH)) != 0
+    np.testing.assert_array_equal(touch, [True, True, False, False])
+    single = evaluate_route(route, ROBOT, t=float(t[0]), **heights)
+    assert "magnets_touch" in single.first_failure.failures
+    # the nominal design's magnets never touch on the Figure 2 track
+    assert not np.any(evaluate_route(builtin_route(), ROBOT).failures & int(Failure.MAGNETS_TOUCH))
+
+
+def test_a_parked_slave_is_not_checked_for_touching():
+    # in the slot the master drives away from the parked slave: only the ride-along point counts
+    route = route_from_dict(one({"kind": "park", "points": 5, "thickness_m": 0.004}))
+    heights = {"master_magnet_height": 0.0005, "slave_magnet_height": 0.0005}
+    res = evaluate_route(route, ROBOT, refine=False, **heights)
+    touch = (res.failures & int(Failure.MAGNETS_TOUCH)) != 0
+    np.testing.assert_array_equal(touch, [True, False, False, False, False, False])
