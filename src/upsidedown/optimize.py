@@ -418,11 +418,7 @@ def search_design(
 
 def _format_value(name: str, value: float) -> str:
     var = DESIGN_VARIABLES[name]
-    if var.kind == "length":
-        return f"{name} = {value * 1e3:.3g} mm"
-    if var.kind == "angle":
-        return f"{name} = {math.degrees(value):.3g} deg"
-    return f"{name} = {value:.4g}" + (f" {var.unit}" if var.unit else "")
+    return f"{name} = {var.show(value, 4 if var.kind == 'number' else 3)}"
 
 
 def _windows(best, bounds, free, batch_of, resolution, points, bisections: int = 10):

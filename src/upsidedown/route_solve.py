@@ -62,6 +62,14 @@ class DesignVariable:
     lowest: float | None = 0.0
     friction: bool = False
 
+    def show(self, value: float, digits: int = 4) -> str:
+        """``value`` (SI) as a human reads it: mm, degrees, or the SI unit."""
+        if self.kind == "length":
+            return f"{value * 1e3:.{digits}g} mm"
+        if self.kind == "angle":
+            return f"{math.degrees(value):.{digits}g} deg"
+        return f"{value:.{digits}g}" + (f" {self.unit}" if self.unit else "")
+
     def check(self, value: float) -> str | None:
         """Why ``value`` (SI) is not physical, or None."""
         if self.friction:

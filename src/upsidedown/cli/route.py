@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import difflib
-import math
 import re
 from pathlib import Path
 
@@ -70,6 +69,16 @@ def load_route_arg(path: Path | None):
         return builtin_route() if builtin else load_route(path)
     except RouteError as err:
         raise UserError(str(err)) from None
+
+
+def _inputs(route_file: Path | None, design: Path | None, magnet_model: str, resolution: float,
+            finest: float):  # fmt: skip
+    """The route, the design and the magnet model of a command; bad input is exit 2."""
+    if not 0.05 <= resolution <= finest:
+        raise UserError(f"--resolution must lie between 0.05 and {finest:g}")
+    route = load_route_arg(route_file)
+    robot = robot_from(design)
+    return route, robot, check_magnet_model(robot, magnet_model)
 
 
 def _evaluate(route, robot, **kwargs) -> RouteResult:
@@ -156,12 +165,7 @@ def parse_tolerance(text: str):
 
 
 def _show(name: str, value: float) -> str:
-    var = DESIGN_VARIABLES[name]
-    if var.kind == "length":
-        return f"{value * 1e3:.4g} mm"
-    if var.kind == "angle":
-        return f"{math.degrees(value):.4g} deg"
-    return f"{value:.4g}" + (f" {var.unit}" if var.unit else "")
+    return DESIGN_VARIABLES[name].show(value)
 
 
 def write_route_outputs(result: RouteResult, out: Path) -> dict[str, Path]:
@@ -248,11 +252,7 @@ def route_command(
     (angle_deg, end_thickness_m, direction up or down) or park (action park or engage); each
     may set thickness_m (default: the design's). Example: upsidedown/data/figure2_route.toml.
     """
-    if not 0.05 <= resolution <= 20:
-        raise UserError("--resolution must lie between 0.05 and 20")
-    route = load_route_arg(route_file)
-    robot = robot_from(design)
-    magnet_model = check_magnet_model(robot, magnet_model)
+    route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 20)
     result = _evaluate(route, robot, resolution=resolution, magnet_model=magnet_model)
     try:
         paths = write_route_outputs(result, out)
@@ -304,11 +304,7 @@ def design_command(
     limits = [parse_limit(x) for x in (limit or [])]
     if popsize < 4 or maxiter < 1:
         raise UserError("--popsize must be >= 4 and --maxiter >= 1")
-    if not 0.05 <= resolution <= 4:
-        raise UserError("--resolution must lie between 0.05 and 4")
-    route = load_route_arg(route_file)
-    robot = robot_from(design)
-    magnet_model = check_magnet_model(robot, magnet_model)
+    route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
     try:
         result = search_design(
             route, robot, ranges, limits, seed=seed, popsize=popsize, maxiter=maxiter,
@@ -393,11 +389,7 @@ def robust_command(
         raise UserError(f"--samples must lie between 1 and 10000000, got {samples}")
     if distribution not in ("uniform", "normal"):
         raise UserError(f"--distribution: expected 'uniform' or 'normal', got {distribution!r}")
-    if not 0.05 <= resolution <= 4:
-        raise UserError("--resolution must lie between 0.05 and 4")
-    route = load_route_arg(route_file)
-    robot = robot_from(design)
-    magnet_model = check_magnet_model(robot, magnet_model)
+    route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
     try:
         result = monte_carlo(
             route, robot, tolerances, samples=samples, seed=seed, distribution=distribution,
