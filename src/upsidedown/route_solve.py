@@ -18,7 +18,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import MagnetModelName, make_params
+from .analysis import PARK_SEARCH_DISTANCES, MagnetModelName, make_params
 from .conditions import Failure
 from .design import Robot, magnet_half_length_m
 from .route_file import (
@@ -386,7 +386,8 @@ def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
         gap = ctx.gap(seg.thickness_m)
         theta = math.radians(seg.theta_deg)
         if seg.distance_m is None:
-            length = 12.0 * (p.master.height + gap + p.slave.height)
+            # as the parking analysis: PARK_SEARCH_DISTANCES magnet distances at the gap
+            length = PARK_SEARCH_DISTANCES * (p.master.height + gap + p.slave.height)
         else:
             length = np.asarray(seg.distance_m, dtype=float)
         # the slave pulled along at the parking gap, before the bumper / after engaging
