@@ -81,10 +81,13 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .io import DesignError
 from .magnetics import MU0, planar_dipole_interaction
 
 __all__ = [
     "MagnetBody",
+    "MagnetDimensionsError",
+    "missing_dimensions",
     "TableSpec",
     "PairForces",
     "ForceTable",
@@ -117,6 +120,44 @@ _TABLE_FORMAT = 2
 
 
 # --------------------------------------------------------------------------- bodies
+
+
+class MagnetDimensionsError(DesignError):
+    """A design whose magnets have no dimensions, used with the finite-magnet model.
+
+    A :class:`~upsidedown.io.DesignError` (bad input, exit status 2 on the command line); the
+    message names the missing fields, e.g. ``master.magnet.diameter_m``.
+    """
+
+
+def missing_dimensions(magnet, where: str = "magnet") -> list[str]:
+    """Fields ``where.<field>`` a magnet lacks for the finite model (empty when it has enough).
+
+    A cylinder needs ``diameter_m`` and ``length_m``, a block ``width_m``, ``depth_m`` and
+    ``length_m``; a point dipole (``shape = "dipole"``) either set. For a dipole missing both,
+    the fields of the nearer shape (fewer missing; the cylinder on a tie) are named.
+    """
+    needs = {
+        "cylinder": ("diameter_m", "length_m"),
+        "block": ("width_m", "depth_m", "length_m"),
+    }
+    shapes = (magnet.shape,) if magnet.shape in needs else tuple(needs)
+    lacking = [[f for f in needs[s] if getattr(magnet, f, None) is None] for s in shapes]
+    if any(not fields for fields in lacking):
+        return []
+    best = min(lacking, key=len)
+    return [f"{where}.{f}" for f in best]
+
+
+def _dimensions_error(problems: dict[str, list[str]]) -> MagnetDimensionsError:
+    missing = [f for fields in problems.values() for f in fields]
+    shown = ", ".join(missing)
+    return MagnetDimensionsError(
+        f"the finite-magnet model needs the magnets' dimensions: {shown} "
+        f"{'is' if len(missing) == 1 else 'are'} not set; give diameter_m and length_m "
+        "(cylinder) or width_m, depth_m and length_m (block) in "
+        + " and ".join(f"[{w}]" for w in problems)
+    )
 
 
 @dataclass(frozen=True)
@@ -163,25 +204,24 @@ class MagnetBody:
         return cls("block", width_m, length_m, depth_m, moment_Am2)
 
     @classmethod
-    def from_magnet(cls, magnet, moment_Am2: float | None = None) -> MagnetBody:
+    def from_magnet(
+        cls, magnet, moment_Am2: float | None = None, where: str = "magnet"
+    ) -> MagnetBody:
         """The body of a :class:`upsidedown.design.Magnet`.
 
         A magnet recorded as ``shape="dipole"`` (the paper's model) is taken as a cylinder when
         it has ``diameter_m`` and ``length_m``, as a block when it has ``width_m``, ``depth_m``
-        and ``length_m``. The moment is the design's ``moment_Am2`` unless given.
+        and ``length_m``. The moment is the design's ``moment_Am2`` unless given. Without
+        dimensions it raises :class:`MagnetDimensionsError` naming the missing fields as
+        ``where.<field>`` (e.g. ``where="master.magnet"``).
         """
         moment = magnet.moment_Am2 if moment_Am2 is None else moment_Am2
+        missing = missing_dimensions(magnet, where)
+        if missing:
+            raise _dimensions_error({where: missing})
         shape = magnet.shape
         if shape == "dipole":
-            if magnet.diameter_m is not None and magnet.length_m is not None:
-                shape = "cylinder"
-            elif None not in (magnet.width_m, magnet.depth_m, magnet.length_m):
-                shape = "block"
-            else:
-                raise ValueError(
-                    "the finite-magnet model needs the magnets' dimensions: give diameter_m "
-                    "and length_m (cylinder) or width_m, depth_m and length_m (block)"
-                )
+            shape = "cylinder" if None not in (magnet.diameter_m, magnet.length_m) else "block"
         if shape == "cylinder":
             return cls.cylinder(magnet.diameter_m, magnet.length_m, moment)
         return cls.block(magnet.width_m, magnet.length_m, magnet.depth_m, moment)
@@ -839,8 +879,15 @@ def finite_model(
     directory : Path, optional
         Cache folder (default :func:`cache_dir`).
     """
-    master = MagnetBody.from_magnet(robot.master.magnet)
-    slave = MagnetBody.from_magnet(robot.slave.magnet)
+    problems = {
+        where: missing
+        for where in ("master.magnet", "slave.magnet")
+        if (missing := missing_dimensions(getattr(robot, where.split(".")[0]).magnet, where))
+    }
+    if problems:
+        raise _dimensions_error(problems)
+    master = MagnetBody.from_magnet(robot.master.magnet, where="master.magnet")
+    slave = MagnetBody.from_magnet(robot.slave.magnet, where="slave.magnet")
     table = ForceTable.load_or_build(master, slave, spec, directory)
     if params is None:
         m_r, m_f, mu0 = robot.master.magnet.moment_Am2, robot.slave.magnet.moment_Am2, robot.mu0

@@ -99,15 +99,16 @@ def cart_contacts(
         True when the centre of curvature is on the cart's side (the cart rides inside the
         cylinder), False when the cart rides on the outside.
     """
+    given_radius = np.asarray(surface_radius, dtype=float)
     wheel_x, skid_x, height, wheel_radius, radius = np.broadcast_arrays(
-        *(
-            np.asarray(a, dtype=float)
-            for a in (wheel_x, skid_x, height, wheel_radius, surface_radius)
-        )
+        *(np.asarray(a, dtype=float) for a in (wheel_x, skid_x, height, wheel_radius)),
+        given_radius,
     )
     one = np.ones_like(height)
     zero = np.zeros_like(height)
-    if np.all(np.isinf(radius)):
+    # flat or curved is decided by the radii given, not by the (possibly empty) batch: an
+    # empty array of radii is a curved surface with no points (empty arrays, axis included)
+    if given_radius.size and np.all(np.isinf(given_radius)):
         tangent = (one, zero)
         normal = (zero, one)
         return CartContacts(
@@ -119,7 +120,7 @@ def cart_contacts(
             skid_tangent=tangent,
             axis=None,
         )
-    if np.any(np.isinf(radius)):
+    if np.any(np.isinf(given_radius)):
         raise ValueError("surface_radius must be all finite or all infinite in one call")
 
     # Skid on the circle: |P1 - Omega| = rho. Wheel tangent to it: |H - Omega| = rho -/+ R.

@@ -16,7 +16,6 @@ import json
 import math
 import os
 import re
-import tempfile
 import tomllib
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
@@ -34,6 +33,7 @@ __all__ = [
     "design_to_toml",
     "write_design",
     "atomic_write",
+    "atomic_path",
     "atomic_folder",
     "check_output_folder",
     "FolderExistsError",
@@ -370,24 +370,79 @@ def design_to_toml(robot: Robot) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _umask() -> int:
-    umask = os.umask(0o022)
-    os.umask(umask)
-    return umask
+def _temp_name(path: Path, suffix: str) -> Path:
+    """A hidden name beside ``path`` for a temporary file or folder (random, unlikely taken)."""
+    import secrets
+
+    return path.parent / f".{path.name}.{secrets.token_hex(4)}{suffix}"
+
+
+def _create_temp_file(path: Path, binary: bool) -> tuple[int, Path]:
+    """Create a new temporary file beside ``path``; returns ``(fd, name)``.
+
+    Made with mode 0666 minus the umask, as :func:`open` would make a new file (``mkstemp``
+    would make it private, 0600, and the renamed file would stay so). When ``path`` already
+    exists, its permission bits are kept, as writing into it with :func:`open` keeps them.
+    """
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    if binary:
+        flags |= getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        tmp = _temp_name(path, ".tmp")
+        try:
+            fd = os.open(tmp, flags, 0o666)
+        except FileExistsError:
+            continue
+        break
+    else:  # pragma: no cover - 100 random names all taken
+        raise FileExistsError(f"no free temporary name beside {path}")
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return fd, tmp
+    if path.is_file():
+        with suppress(OSError):
+            os.chmod(tmp, mode & 0o7777)
+    return fd, tmp
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+    """A temporary path beside ``path`` to write to (by name); renamed into place at the end.
+
+    For writers that need a file name rather than a handle (NetCDF, NumPy). The file exists
+    (empty) when the block starts, with the permissions :func:`open` would give ``path``. An
+    exception (or Ctrl-C) inside the block removes it and leaves ``path`` as it was.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = _create_temp_file(path, binary=True)
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        with suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
 
 
 @contextmanager
 def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[Any]:
     """Write to a temporary file beside ``path``, then rename it into place.
 
-    An exception (or Ctrl-C) inside the block leaves ``path`` as it was.
+    The file gets the permissions :func:`open` would give it (0666 minus the umask for a new
+    file; an existing file's own). An exception (or Ctrl-C) inside the block leaves ``path``
+    as it was.
     """
+    if mode not in ("w", "wb", "wt"):
+        raise ValueError(f"atomic_write mode must be 'w' or 'wb', got {mode!r}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    binary = "b" in mode
+    fd, tmp = _create_temp_file(path, binary)
     try:
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; data files are not
-        encoding = None if "b" in mode else "utf-8"  # design files are UTF-8 whatever the locale
+        encoding = None if binary else "utf-8"  # design files are UTF-8 whatever the locale
         with os.fdopen(fd, mode, encoding=encoding) as handle:
             yield handle
         os.replace(tmp, path)
@@ -395,6 +450,18 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[Any]:
         with suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def _make_temp_folder(path: Path, suffix: str) -> Path:
+    """A new folder beside ``path``, mode 0777 minus the umask (as :func:`os.mkdir` makes)."""
+    for _ in range(100):
+        tmp = _temp_name(path, suffix)
+        try:
+            tmp.mkdir()
+        except FileExistsError:
+            continue
+        return tmp
+    raise FileExistsError(f"no free temporary name beside {path}")  # pragma: no cover
 
 
 class FolderExistsError(FileExistsError):
@@ -439,16 +506,15 @@ def atomic_folder(path: str | os.PathLike, force: bool = False) -> Iterator[Path
     """
     import shutil
 
-    path = check_output_folder(path, force)
-    parent = path.absolute().parent
+    path = check_output_folder(path, force).absolute()
+    parent = path.parent
     parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=parent))
+    tmp = _make_temp_folder(path, ".tmp")
     try:
-        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; a report folder is not
         (tmp / FOLDER_MARKER).write_text("written by upsidedown; --force may replace it\n")
         yield tmp
         if path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=parent))
+            old = _make_temp_folder(path, ".old")
             os.replace(path, old / path.name)
             try:
                 os.replace(tmp, path)

@@ -21,9 +21,7 @@ import difflib
 import json
 import math
 import os
-import tempfile
 from collections.abc import Mapping
-from contextlib import suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -37,6 +35,7 @@ from .design import Robot
 from .statics import solve_cylinder, solve_flat, solve_parked
 
 __all__ = [
+    "MAX_POINTS",
     "PARAMETERS",
     "QUANTITIES",
     "SweepError",
@@ -48,6 +47,28 @@ __all__ = [
 
 class SweepError(ValueError):
     """A sweep that cannot be run as asked (unknown name, bad range, wrong surface)."""
+
+
+#: Largest grid one :func:`sweep` solves. Every result is gathered in memory (about 130 bytes
+#: a point with the default quantities, whether the chunks run here or on Dask), so this
+#: bounds memory to a few GB and the run to a minute or so; a larger study is several sweeps
+#: over parts of a range. Raise it (``upsidedown.sweep.MAX_POINTS = ...``) on a machine
+#: with the memory for it.
+MAX_POINTS = 20_000_000
+
+
+def _too_many_points(sizes: dict[str, int], limit: int) -> str | None:
+    """Why a grid of these axis sizes is refused (None when it fits ``limit``)."""
+    total = math.prod(sizes.values())
+    if total <= limit:
+        return None
+    grid = " x ".join(f"{name} {n:,}" for name, n in sizes.items())
+    gigabytes = total * 130 / 1e9
+    return (
+        f"the sweep has {total:,} points ({grid}), more than the limit of {limit:,} "
+        f"(the results alone would take about {gigabytes:,.0f} GB of memory); use fewer "
+        "points, or split it into several sweeps over parts of a range"
+    )
 
 
 @dataclass(frozen=True)
@@ -156,9 +177,8 @@ def _check_value(name: str, value: float) -> None:
     below = value <= par.lo if par.lo_open else value < par.lo
     if below or value > par.hi:
         lo = "(" if par.lo_open else "["
-        raise SweepError(
-            f"{name} = {value:g} {par.units} is out of range {lo}{par.lo:g}, {par.hi:g}]"
-        )
+        units = {"1": "", "deg": " degrees"}.get(par.units, f" {par.units}")
+        raise SweepError(f"{name} = {value:g}{units} is out of range {lo}{par.lo:g}, {par.hi:g}]")
 
 
 @dataclass(frozen=True)
@@ -264,13 +284,26 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model) -> _Spec:
     if parking and ({"travel", "gamma"} & given):
         raise SweepError("park_offset (parking) cannot be combined with travel or gamma")
 
-    coords = []
+    arrays = {}
     for name, values in over.items():
-        arr = np.asarray(values, dtype=float)
+        try:
+            arr = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise SweepError(f"{name}: expected numbers, got {values!r:.60}") from None
         if arr.ndim != 1 or arr.size < 1:
             raise SweepError(f"{name}: expected a 1-D array of at least one value")
-        for v in arr:
-            _check_value(name, float(v))
+        arrays[name] = arr
+    too_many = _too_many_points({n: a.size for n, a in arrays.items()}, MAX_POINTS)
+    if too_many:
+        raise SweepError(too_many)
+    coords = []
+    for name, arr in arrays.items():
+        par = PARAMETERS[name]
+        with np.errstate(invalid="ignore"):
+            below = arr <= par.lo if par.lo_open else arr < par.lo
+            bad = ~np.isfinite(arr) | below | (arr > par.hi)
+        if bad.any():
+            _check_value(name, float(arr[np.argmax(bad)]))
         if np.unique(arr).size != arr.size:
             raise SweepError(f"{name}: coordinate values must be distinct")
         coords.append(arr.copy())
@@ -529,17 +562,6 @@ def _netcdf_engine() -> str:
     return "h5netcdf"
 
 
-def _umask() -> int:
-    """The process umask, read without changing it where the system allows (Linux)."""
-    with suppress(OSError, ValueError), open("/proc/self/status") as fh:
-        for line in fh:
-            if line.startswith("Umask:"):
-                return int(line.split()[1], 8)
-    mask = os.umask(0o022)  # elsewhere: the classic get-by-setting, restored at once
-    os.umask(mask)
-    return mask
-
-
 def _csv_header(ds) -> str:
     meta = {
         "dims": list(ds.dims),
@@ -561,10 +583,9 @@ def save(ds, path: str | os.PathLike) -> Path:
     suffix = path.suffix.lower()
     if suffix not in (".nc", ".csv"):
         raise SweepError(f"{path}: unknown output type {path.suffix!r}; use .nc or .csv")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    from .io import atomic_path
+
+    with atomic_path(path) as tmp:
         if suffix == ".nc":
             ds.to_netcdf(tmp, engine=_netcdf_engine())
         else:
@@ -572,12 +593,6 @@ def save(ds, path: str | os.PathLike) -> Path:
             with open(tmp, "w", newline="") as fh:
                 fh.write(_csv_header(ds))
                 frame.to_csv(fh, index=False, float_format="%.17g")
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; give it normal rights
-        os.replace(tmp, path)
-    except BaseException:
-        with suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
     return path
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import sys
 from collections.abc import Sequence
@@ -46,6 +47,27 @@ def _interrupted() -> int:
     return EXIT_INTERRUPTED
 
 
+#: OSError numbers that say the machine refused (full disk, read-only, permissions), not a bug.
+_ENVIRONMENT_ERRNOS = frozenset(
+    getattr(errno, name)
+    for name in ("ENOSPC", "EDQUOT", "EROFS", "EACCES", "EPERM", "EFBIG")
+    if hasattr(errno, name)
+)
+
+
+def _internal_error(err: Exception) -> int:
+    """A short message for a bug (or the traceback, with ``UPSIDEDOWN_DEBUG=1``)."""
+    if os.environ.get(DEBUG_VARIABLE):
+        raise err
+    typer.echo(
+        f"internal error: {type(err).__name__}: {err}\n"
+        f"This is a bug in upsidedown, not in your input; rerun with {DEBUG_VARIABLE}=1 "
+        "to see the traceback and please report it.",
+        err=True,
+    )
+    return EXIT_FAILS
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 works, 1 fails, 2 bad input, 130 ^C).
 
@@ -76,16 +98,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         return err.exit_code
     except BrokenPipeError:
         return EXIT_FAILS
-    except Exception as err:  # noqa: BLE001 - never a traceback for the user
-        if os.environ.get(DEBUG_VARIABLE):
-            raise
+    except MemoryError as err:  # almost always a request too large (--points, --samples, ...)
+        detail = f" ({err})" if str(err) else ""
         typer.echo(
-            f"internal error: {type(err).__name__}: {err}\n"
-            f"This is a bug in upsidedown, not in your input; rerun with {DEBUG_VARIABLE}=1 "
-            "to see the traceback and please report it.",
+            f"error: not enough memory for this request{detail}; ask for fewer points "
+            "(--points, --samples, a smaller --over COUNT) or split the work",
             err=True,
         )
-        return EXIT_FAILS
+        return EXIT_USAGE
+    except OSError as err:
+        if err.errno not in _ENVIRONMENT_ERRNOS or os.environ.get(DEBUG_VARIABLE):
+            return _internal_error(err)
+        where = f"{err.filename}: " if err.filename else ""
+        typer.echo(
+            f"error: {where}{err.strerror or err}; check the path, the free disk space and "
+            "the permissions",
+            err=True,
+        )
+        return EXIT_USAGE
+    except Exception as err:  # noqa: BLE001 - never a traceback for the user
+        return _internal_error(err)
     if rv == EXIT_INTERRUPTED:  # Typer turns KeyboardInterrupt into Exit(130)
         return _interrupted()
     return rv if isinstance(rv, int) else EXIT_OK

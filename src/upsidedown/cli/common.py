@@ -26,6 +26,7 @@ __all__ = [
     "parse_number",
     "robot_from",
     "check_sheet",
+    "check_output_location",
     "check_magnet_model",
     "magnet_check",
     "emit_json",
@@ -185,10 +186,34 @@ def check_sheet(
     try:
         return robot.replace(**changes)
     except ValidationError as err:
-        text = _format_validation(err, options).replace(
-            ": invalid design", " do not fit the design"
-        )
-        raise UserError(text) from None
+        problems = _format_validation(err, options).splitlines()[1:]
+        details = "; ".join(p.strip() for p in problems)
+        raise UserError(f"{options} do not fit the design: {details}") from None
+
+
+def check_output_location(path: Path, option: str = "--out") -> None:
+    """Refuse an output path that cannot be written, before any computing.
+
+    The nearest existing folder on the way to ``path`` must be a folder (not a file) in which
+    a file can be created; ``path`` itself need not exist yet. Nothing is left behind.
+    """
+    import os
+    import tempfile
+
+    path = Path(path)
+    ancestor = path.absolute().parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise UserError(f"{option} {path}: cannot write there: {ancestor} is a file, not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(dir=ancestor, prefix=".upsidedown-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise UserError(
+            f"{option} {path}: cannot write in {ancestor} ({err.strerror or err})"
+        ) from None
 
 
 def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
@@ -208,7 +233,7 @@ def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
     return result
 
 
-def check_magnet_model(robot: Robot, name: str) -> str:
+def check_magnet_model(robot: Robot, name: str, what: str = "--magnet-model finite") -> str:
     """The magnet model name, refused (exit 2) when unknown or when the design cannot use it.
 
     The finite-magnet model needs each magnet's dimensions (a cylinder or a block); a bare
@@ -217,19 +242,19 @@ def check_magnet_model(robot: Robot, name: str) -> str:
     if name not in ("dipole", "finite"):
         raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
     if name == "finite":
-        for cart in ("master", "slave"):
-            m = getattr(robot, cart).magnet
-            cylinder = m.shape in ("dipole", "cylinder") and None not in (m.diameter_m, m.length_m)
-            block = m.shape in ("dipole", "block") and None not in (
-                m.width_m,
-                m.depth_m,
-                m.length_m,
+        from ..finite import missing_dimensions
+
+        missing = [
+            field
+            for cart in ("master", "slave")
+            for field in missing_dimensions(getattr(robot, cart).magnet, f"{cart}.magnet")
+        ]
+        if missing:
+            raise UserError(
+                f"{what}: the magnets need dimensions; {', '.join(missing)} "
+                f"{'is' if len(missing) == 1 else 'are'} not set (give diameter_m and length_m "
+                "for a cylinder, or width_m, depth_m and length_m for a block)"
             )
-            if not (cylinder or block):
-                raise UserError(
-                    f"--magnet-model finite: {cart}.magnet has no dimensions; give diameter_m "
-                    "and length_m (cylinder) or width_m, depth_m and length_m (block)"
-                )
     return name
 
 

@@ -14,6 +14,7 @@ from .common import (
     JsonOption,
     MagnetModelOption,
     UserError,
+    check_sheet,
     console,
     emit_json,
     parse_length,
@@ -118,6 +119,7 @@ def climb(
         raise UserError(f"--step: must be > 0 degrees, got {step!r}")
     if not 2 <= points <= 100_000:
         raise UserError(f"--points: must be between 2 and 100000, got {points}")
+    check_sheet(robot, t_m, rho_m, _face(face))
     theta = [(-0.5 + k / (points - 1)) * math.pi for k in range(points)]
     try:
         result = climb_mod.climb_profile(
@@ -150,6 +152,7 @@ def experiment_slip(
 
     robot = robot_from(design)
     rho_m = parse_length(rho, "--rho")
+    check_sheet(robot, None, rho_m, _face(face), options="--rho/--face")
     try:
         points = climb_mod.experiment_slip(
             robot, rho=rho_m, face=_face(face), magnet_model=_magnet_model(magnet_model)

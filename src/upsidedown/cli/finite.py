@@ -8,7 +8,22 @@ from pathlib import Path
 import typer
 
 from . import app
-from .common import DesignOption, JsonOption, UserError, console, emit_json, robot_from
+from .common import (
+    DesignOption,
+    JsonOption,
+    UserError,
+    check_magnet_model,
+    check_output_location,
+    console,
+    emit_json,
+    robot_from,
+)
+
+#: Most random poses ``finite-table`` checks (a minute of direct Magpylib calls).
+MAX_SAMPLES = 10_000
+#: Most grid points per axis of ``dipole-error`` (the map is direct Magpylib calls over a
+#: square grid: 101 takes some 15 s, 201 about a minute).
+MAX_POINTS = 201
 
 
 @app.command("dipole-error")
@@ -27,11 +42,16 @@ def dipole_error(
     dipole_error_margin.nc/.csv (traction margins with the slave held at an offset, over the
     sheet thickness and the offset).
     """
-    if points < 5:
-        raise UserError(f"--points: must be at least 5, got {points}")
+    if not 5 <= points <= MAX_POINTS:
+        raise UserError(
+            f"--points: must be between 5 and {MAX_POINTS} per axis (the map takes about a "
+            f"minute at {MAX_POINTS}), got {points:,}"
+        )
     robot = robot_from(design)
+    check_magnet_model(robot, "finite", "dipole-error")  # names e.g. master.magnet.length_m
     if out.exists() and not out.is_dir():
         raise UserError(f"--out: {out} exists and is not a folder")
+    check_output_location(out / "dipole_error.png")  # before the minute of Magpylib calls
     from ..figures._style import save_data, save_figure  # noqa: PLC0415
     from ..figures.dipole_error import (  # noqa: PLC0415
         dipole_error_map,
@@ -53,7 +73,7 @@ def dipole_error(
             {f"margin_{k}": v for k, v in save_data(margins, out / "dipole_error_margin").items()}
         )
     except OSError as err:
-        raise UserError(f"cannot write to {out}: {err.strerror}") from None
+        raise UserError(f"--out {out}: cannot write ({err.strerror or err})") from None
     on_axis = ds["normal_ratio"].sel(offset=0.0, method="nearest")
     design_gap = ds.attrs["design_gap_m"]
     at_design = float(on_axis.sel(gap=design_gap, method="nearest"))
@@ -104,8 +124,13 @@ def finite_table(
 
     from .. import finite
 
-    if samples < 1:
-        raise UserError(f"--samples: must be at least 1, got {samples}")
+    if not 1 <= samples <= MAX_SAMPLES:
+        raise UserError(
+            f"--samples: must be between 1 and {MAX_SAMPLES:,} (each pose is a direct Magpylib "
+            f"call, about 6 ms), got {samples:,}"
+        )
+    if seed < 0:
+        raise UserError(f"--seed: must be a whole number >= 0, got {seed}")
     robot = robot_from(design)
     start = time.perf_counter()
     try:
@@ -113,8 +138,8 @@ def finite_table(
     except ValueError as err:
         raise UserError(str(err)) from None
     seconds = time.perf_counter() - start
-    master = finite.MagnetBody.from_magnet(robot.master.magnet)
-    slave = finite.MagnetBody.from_magnet(robot.slave.magnet)
+    master = finite.MagnetBody.from_magnet(robot.master.magnet, where="master.magnet")
+    slave = finite.MagnetBody.from_magnet(robot.slave.magnet, where="slave.magnet")
     spec = model.table.spec
     rng = np.random.default_rng(seed)
     distance = robot.master.magnet.height_m + robot.slave.magnet.height_m

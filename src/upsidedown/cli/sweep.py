@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import difflib
 import math
-import os
-import tempfile
+import re
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +15,8 @@ from .common import (
     DesignOption,
     MagnetModelOption,
     UserError,
+    check_output_location,
+    check_sheet,
     console,
     parse_angle,
     parse_length,
@@ -45,13 +46,27 @@ def _check_name(name: str, option: str) -> str:
 
 
 def _value(name: str, text: str, option: str) -> float:
-    """One value of ``name`` in the sweep's units (m, deg, kg, A·m², 1)."""
+    """One value of ``name`` in the sweep's units (m, deg, kg, A·m², 1), range checked."""
+    from ..sweep import PARAMETERS, SweepError, _check_value
+
     what = f"{option} {name}"
     if name in _LENGTHS:
-        return parse_length(text, what, allow_zero=_LENGTHS[name])
-    if name in _ANGLES:
-        return math.degrees(parse_angle(text, what, -180.0, 180.0))
-    return parse_number(text.strip(), what)
+        value = parse_length(text, what, allow_zero=_LENGTHS[name])
+    elif name in _ANGLES:
+        value = math.degrees(parse_angle(text, what, -180.0, 180.0))
+    else:
+        value = parse_number(text.strip(), what)
+    try:
+        _check_value(name, value)
+    except SweepError as err:
+        units = {"1": "", "deg": " degrees"}.get(
+            PARAMETERS[name].units, f" {PARAMETERS[name].units}"
+        )
+        bare = re.fullmatch(r"[-+]?[\d.]+(?:[eE][-+]?\d+)?", text.strip()) is not None
+        shown = f"{text.strip()}{units}" if bare else f"{text.strip()} ({value:g}{units})"
+        reason = str(err).split(" is ", 1)[-1]
+        raise UserError(f"{what}: {shown} is {reason}") from None
+    return value
 
 
 def parse_over(text: str) -> tuple[str, np.ndarray]:
@@ -65,12 +80,19 @@ def parse_over(text: str) -> tuple[str, np.ndarray]:
     if len(parts) != 3:
         raise UserError(f"--over {name}: expected START:STOP:COUNT, got {rng!r}")
     start, stop = (_value(name, p, "--over") for p in parts[:2])
+    from .. import sweep as sweep_mod
+
     try:
         count = int(parts[2])
     except ValueError:
         raise UserError(f"--over {name}: COUNT {parts[2]!r} is not a whole number") from None
     if count < 1:
         raise UserError(f"--over {name}: COUNT must be at least 1, got {count}")
+    if count > sweep_mod.MAX_POINTS:
+        raise UserError(
+            f"--over {name}: COUNT {count:,} is more than a sweep's limit of "
+            f"{sweep_mod.MAX_POINTS:,} points; use fewer, or split the range into several sweeps"
+        )
     if count == 1 and start != stop:
         raise UserError(f"--over {name}: COUNT 1 needs START == STOP (or use --fixed {name}=VALUE)")
     if count > 1 and not stop > start:
@@ -94,14 +116,7 @@ def _check_writable(out: Path) -> None:
         raise UserError(f"--out {out}: is a folder; give a file name ending in .nc or .csv")
     if out.suffix.lower() not in (".nc", ".csv"):
         raise UserError(f"--out {out}: unknown output type {out.suffix!r}; use .nc or .csv")
-    parent = out.parent if str(out.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(dir=parent, prefix=".upsidedown-probe-")
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as err:
-        raise UserError(f"--out {out}: cannot write there ({err.strerror})") from None
+    check_output_location(out)
 
 
 def _summary(ds, out: Path, elapsed: float) -> None:
@@ -197,9 +212,25 @@ def sweep_command(
             match = difflib.get_close_matches(q, list(QUANTITIES), n=1, cutoff=0.5)
             hint = f" (did you mean {match[0]!r}?)" if match else ""
             raise UserError(f"--quantity: unknown quantity {q!r}{hint}")
+    from .. import sweep as sweep_mod
+
+    too_many = sweep_mod._too_many_points(
+        {name: len(v) for name, v in grid.items()}, sweep_mod.MAX_POINTS
+    )
+    if too_many:
+        raise UserError(f"--over: {too_many}")
     _check_writable(out)
     robot = robot_from(design)
-    total = int(np.prod([len(v) for v in grid.values()]))
+    if surface == "cylinder":  # the carts must fit the tightest bend, like 'point' checks
+        t_max = float(np.max(grid["t"])) if "t" in grid else values.get("t")
+        rho_min = float(np.min(grid["rho"])) if "rho" in grid else values.get("rho")
+        given = [
+            f"--over {n}" if n in grid else ("--rho" if n == "rho" and rho else f"--fixed {n}")
+            for n in ("t", "rho")
+            if n in grid or n in values
+        ]
+        check_sheet(robot, t_max, rho_min, face, options=", ".join([*given, "--face"]))
+    total = math.prod(len(v) for v in grid.values())
     import xarray  # noqa: F401  (imported before the clock starts: the summary times the solve)
 
     started = time.perf_counter()
