@@ -370,14 +370,20 @@ def design_to_toml(robot: Robot) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _temp_name(path: Path, suffix: str) -> Path:
-    """A hidden name beside ``path`` for a temporary file or folder (random, unlikely taken)."""
+def _temp_name(path: Path, suffix: str, keep_suffix: bool = False) -> Path:
+    """A hidden name beside ``path`` for a temporary file or folder (random, unlikely taken).
+
+    With ``keep_suffix`` it ends in ``path``'s own suffix (``.x.1a2b.tmp.npz``), for writers
+    that choose the format by the name's suffix or add theirs when it is missing.
+    """
     import secrets
 
+    if keep_suffix and path.suffix:
+        return path.parent / f".{path.stem}.{secrets.token_hex(4)}{suffix}{path.suffix}"
     return path.parent / f".{path.name}.{secrets.token_hex(4)}{suffix}"
 
 
-def _create_temp_file(path: Path, binary: bool) -> tuple[int, Path]:
+def _create_temp_file(path: Path, binary: bool, keep_suffix: bool = False) -> tuple[int, Path]:
     """Create a new temporary file beside ``path``; returns ``(fd, name)``.
 
     Made with mode 0666 minus the umask, as :func:`open` would make a new file (``mkstemp``
@@ -388,7 +394,7 @@ def _create_temp_file(path: Path, binary: bool) -> tuple[int, Path]:
     if binary:
         flags |= getattr(os, "O_BINARY", 0)
     for _ in range(100):
-        tmp = _temp_name(path, ".tmp")
+        tmp = _temp_name(path, ".tmp", keep_suffix)
         try:
             fd = os.open(tmp, flags, 0o666)
         except FileExistsError:
@@ -410,13 +416,14 @@ def _create_temp_file(path: Path, binary: bool) -> tuple[int, Path]:
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """A temporary path beside ``path`` to write to (by name); renamed into place at the end.
 
-    For writers that need a file name rather than a handle (NetCDF, NumPy). The file exists
-    (empty) when the block starts, with the permissions :func:`open` would give ``path``. An
-    exception (or Ctrl-C) inside the block removes it and leaves ``path`` as it was.
+    For writers that need a file name rather than a handle (NetCDF, NumPy, Matplotlib). The
+    file exists (empty) when the block starts, with the permissions :func:`open` would give
+    ``path``, and its name ends in ``path``'s suffix. An exception (or Ctrl-C) inside the block
+    removes it and leaves ``path`` as it was.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = _create_temp_file(path, binary=True)
+    fd, tmp = _create_temp_file(path, binary=True, keep_suffix=True)
     os.close(fd)
     try:
         yield tmp

@@ -170,6 +170,9 @@ def sweep_command(
     Names: t, rho, travel, park_offset (m; unit suffixes like 3mm allowed), theta, gamma
     (degrees), master_mass, slave_mass (kg), magnet_moment (A·m², both magnets) and the
     friction coefficients. park_offset selects parking (slave held by the bumper).
+
+    A sweep has at most 20,000,000 points (the results are gathered in memory, with --dask
+    too); split a larger study into several sweeps over parts of a range.
     """
     import time
 
