@@ -220,13 +220,25 @@ def _ratio_panel(ax, ds, var: str, label: str):
     ax.axhline(floor, color="tab:red", ls=":", lw=1.4)
     handles.append(Line2D([], [], color="tab:red", ls="--", label=f"design gap {design:.1f} mm"))
     handles.append(Line2D([], [], color="tab:red", ls=":", label=f"sheet t → 0 ({floor:.1f} mm)"))
-    ax.set_yscale("log")
+    _log_mm_axis(ax)
     ax.set_xlabel("lateral offset of the slave magnet (mm)")
     ax.set_ylabel("gap between the magnet faces (mm)")
     ax.set_title(f"{label} force ratio, dipole / finite")
     ax.legend(
         handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2, frameon=False
     )
+
+
+def _log_mm_axis(ax):
+    """A logarithmic y axis in mm labelled 0.5, 1, 2, 5, 10, ... (not powers of ten)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter  # noqa: PLC0415
+
+    ax.set_yscale("log")
+    lo, hi = ax.get_ylim()
+    steps = (0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500)
+    ax.yaxis.set_major_locator(FixedLocator([v for v in steps if lo <= v <= hi]))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
 
 
 def _margin_panel(ax, ds):
@@ -273,7 +285,7 @@ def _margin_panel(ax, ds):
         lw=1.4,
     )
     handles.append(Line2D([], [], color="tab:red", ls="--", label="design thickness"))
-    ax.set_yscale("log")
+    _log_mm_axis(ax)
     ax.set_xlabel("offset of the held slave behind the master (mm)")
     ax.set_ylabel("sheet thickness t (mm)")
     where = {-90: "floor", 0: "wall", 90: "ceiling"}.get(
