@@ -75,8 +75,8 @@ def test_finite_magnets_without_dimensions_name_the_field(capsys, bare, tmp_path
         (["finite-table", "--seed", "-1"], "--seed: must be a whole number >= 0, got -1"),
         (["finite-table", "--samples", "0"], "--samples: must be between 1 and 10,000"),
         (["finite-table", "--samples", "100000000"], "got 100,000,000"),
-        (["dipole-error", "--points", "4"], "--points: must be between 5 and 201"),
-        (["dipole-error", "--points", "100000"], "got 100,000"),
+        (["dipole-error", "--points", "4"], "--points: must be at least 5, got 4"),
+        (["dipole-error", "--points", "100000"], "must be at most 201 per axis"),
         (
             ["sweep", "--over", "t=1mm:6mm:1000000000", "--out", "s.nc"],
             "--over t: COUNT 1,000,000,000 is more than a sweep's limit of 20,000,000 points",

@@ -42,10 +42,12 @@ def dipole_error(
     dipole_error_margin.nc/.csv (traction margins with the slave held at an offset, over the
     sheet thickness and the offset).
     """
-    if not 5 <= points <= MAX_POINTS:
+    if points < 5:
+        raise UserError(f"--points: must be at least 5, got {points}")
+    if points > MAX_POINTS:
         raise UserError(
-            f"--points: must be between 5 and {MAX_POINTS} per axis (the map takes about a "
-            f"minute at {MAX_POINTS}), got {points:,}"
+            f"--points: must be at most {MAX_POINTS} per axis (the map takes about a minute "
+            f"at {MAX_POINTS}), got {points:,}"
         )
     robot = robot_from(design)
     check_magnet_model(robot, "finite", "dipole-error")  # names e.g. master.magnet.length_m
