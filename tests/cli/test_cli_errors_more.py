@@ -282,3 +282,15 @@ def test_sweep_help_states_the_limit(capsys):
     status, out, _ = run(capsys, "sweep", "--help")
     assert status == 0
     assert f"at most {MAX_POINTS:,} points" in words(out)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [["point", "--t", "1,5mm"], ["climb", "--step", "2,5"], ["point", "--theta", "12,5"]],
+    ids=" ".join,
+)
+def test_a_decimal_comma_gets_a_hint(capsys, args):
+    status, _, err = run(capsys, *args)
+    assert status == 2
+    assert f"{args[1]}: {args[2]!r} is not a number" in err
+    assert "use a point as the decimal separator" in err

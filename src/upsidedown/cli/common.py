@@ -56,11 +56,20 @@ _ANGLE_UNITS = {"deg": 1.0, "°": 1.0, "rad": 180.0 / math.pi}
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
+def _comma_hint(text: str) -> str:
+    """A hint for a decimal comma (``1,5mm``), or an empty string."""
+    return (
+        "; use a point as the decimal separator (1.5, not 1,5)"
+        if re.search(r"\d,\d", str(text))
+        else ""
+    )
+
+
 def parse_number(text: str, what: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise UserError(f"{what}: {text!r} is not a number") from None
+        raise UserError(f"{what}: {text!r} is not a number{_comma_hint(text)}") from None
     if not math.isfinite(value):
         raise UserError(f"{what}: {text!r} is not a finite number")
     return value
@@ -69,7 +78,9 @@ def parse_number(text: str, what: str) -> float:
 def _split_unit(text: str, what: str, units: dict[str, float], default: str) -> float:
     match = re.fullmatch(rf"\s*({_NUMBER})\s*([^\d\s]*)\s*", str(text))
     if not match:
-        raise UserError(f"{what}: {text!r} is not a number (with an optional unit)")
+        raise UserError(
+            f"{what}: {text!r} is not a number (with an optional unit){_comma_hint(text)}"
+        )
     number, unit = match.groups()
     unit = unit or default
     if unit not in units:
