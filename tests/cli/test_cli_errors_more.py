@@ -149,6 +149,10 @@ def test_a_huge_sweep_says_how_to_split_it(capsys, tmp_path):
             "--fixed master_wheel_friction: 3 is out of range [0, 2]",
         ),
         (["sweep", "--over", "gamma=0:95:5"], "--over gamma: 95 degrees is out of range [-89, 89]"),
+        (
+            ["sweep", "--over", "t=1mm:3mm:3", "--fixed", "face=convex"],
+            "--fixed: 'face' is not a numeric parameter; choose it with --face",
+        ),
     ],
     ids=lambda a: " ".join(a) if isinstance(a, list) else None,
 )

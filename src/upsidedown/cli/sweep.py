@@ -39,6 +39,11 @@ def _check_name(name: str, option: str) -> str:
     from ..sweep import _suggest
 
     known = _known_names()
+    if name in ("face", "surface"):
+        raise UserError(
+            f"{option}: {name!r} is not a numeric parameter; choose it with --{name} "
+            f"({'concave or convex' if name == 'face' else 'flat or cylinder'})"
+        )
     if name not in known:
         hint = _suggest(name, known)
         raise UserError(f"{option}: unknown parameter {name!r}{hint}; known: {', '.join(known)}")
