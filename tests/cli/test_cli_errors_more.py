@@ -298,3 +298,24 @@ def test_a_decimal_comma_gets_a_hint(capsys, args):
     assert status == 2
     assert f"{args[1]}: {args[2]!r} is not a number" in err
     assert "use a point as the decimal separator" in err
+
+
+@pytest.mark.parametrize(
+    "command",
+    [["point"], ["climb", "--points", "3"], ["sweep", "--over", "t=1mm:2mm:2", "--out", "s.nc"]],
+    ids=lambda c: c[0],
+)
+def test_finite_model_without_magpylib_says_which_extra_to_install(
+    capsys, tmp_path, monkeypatch, command
+):
+    import upsidedown.finite as finite
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("UPSIDEDOWN_CACHE", str(tmp_path / "cache"))  # the table must be built
+    monkeypatch.setattr(finite, "_MEMORY", {})
+    monkeypatch.setitem(sys.modules, "magpylib", None)  # as if it were not installed
+    status, _, err = run(capsys, *command, "--magnet-model", "finite")
+    assert status == 2, err
+    assert "needs the optional package 'magpylib'" in err
+    assert "pip install 'upsidedown[finite]'" in err
+    assert not (tmp_path / "s.nc").exists()

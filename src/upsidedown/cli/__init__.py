@@ -55,6 +55,14 @@ _ENVIRONMENT_ERRNOS = frozenset(
 )
 
 
+#: Optional packages (module -> extra that installs it, what needs it).
+_OPTIONAL_PACKAGES = {
+    "magpylib": ("finite", "the finite-magnet model (--magnet-model finite, dipole-error)"),
+    "dask": ("dask", "--dask"),
+    "distributed": ("dask", "--dask"),
+}
+
+
 def _internal_error(err: Exception) -> int:
     """A short message for a bug (or the traceback, with ``UPSIDEDOWN_DEBUG=1``)."""
     if os.environ.get(DEBUG_VARIABLE):
@@ -98,6 +106,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         return err.exit_code
     except BrokenPipeError:
         return EXIT_FAILS
+    except ModuleNotFoundError as err:
+        top = (err.name or "").split(".")[0]
+        if top not in _OPTIONAL_PACKAGES or os.environ.get(DEBUG_VARIABLE):
+            return _internal_error(err)
+        extra, needed_by = _OPTIONAL_PACKAGES[top]
+        typer.echo(
+            f"error: {needed_by} needs the optional package {top!r}, which is not installed: "
+            f"pip install 'upsidedown[{extra}]'",
+            err=True,
+        )
+        return EXIT_USAGE
     except MemoryError as err:  # almost always a request too large (--points, --samples, ...)
         detail = f" ({err})" if str(err) else ""
         typer.echo(

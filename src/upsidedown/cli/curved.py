@@ -130,7 +130,7 @@ def climb(
             face=_face(face),
             magnet_model=_magnet_model(magnet_model),
         ).to_dict()
-    except (ValueError, DesignError, ImportError) as err:
+    except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
     result = {"magnet_model": magnet_model, **result}
     if json_out:
@@ -157,7 +157,7 @@ def experiment_slip(
         points = climb_mod.experiment_slip(
             robot, rho=rho_m, face=_face(face), magnet_model=_magnet_model(magnet_model)
         )
-    except (ValueError, DesignError, ImportError) as err:
+    except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
     if json_out:
         emit_json({"rho_m": rho_m, "points": points})
