@@ -16,6 +16,7 @@ import json
 import math
 import os
 import re
+import stat
 import tomllib
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
@@ -387,8 +388,7 @@ def _create_temp_file(path: Path, binary: bool, keep_suffix: bool = False) -> tu
     """Create a new temporary file beside ``path``; returns ``(fd, name)``.
 
     Made with mode 0666 minus the umask, as :func:`open` would make a new file (``mkstemp``
-    would make it private, 0600, and the renamed file would stay so). When ``path`` already
-    exists, its permission bits are kept, as writing into it with :func:`open` keeps them.
+    would make it private, 0600, and the renamed file would stay so).
     """
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
     if binary:
@@ -402,14 +402,17 @@ def _create_temp_file(path: Path, binary: bool, keep_suffix: bool = False) -> tu
         break
     else:  # pragma: no cover - 100 random names all taken
         raise FileExistsError(f"no free temporary name beside {path}")
-    try:
-        mode = os.stat(path).st_mode
-    except OSError:
-        return fd, tmp
-    if path.is_file():
-        with suppress(OSError):
-            os.chmod(tmp, mode & 0o7777)
     return fd, tmp
+
+
+def _replace(tmp: Path, path: Path) -> None:
+    """Rename the finished ``tmp`` onto ``path``, keeping the permission bits of a file there
+    (as writing into it with :func:`open` would); set last, so a read-only file does not stop
+    a writer that reopens ``tmp`` by name."""
+    with suppress(OSError):
+        if path.is_file():
+            os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode) & 0o777)
+    os.replace(tmp, path)
 
 
 @contextmanager
@@ -427,7 +430,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     os.close(fd)
     try:
         yield tmp
-        os.replace(tmp, path)
+        _replace(tmp, path)
     except BaseException:
         with suppress(FileNotFoundError):
             os.unlink(tmp)
@@ -452,7 +455,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[Any]:
         encoding = None if binary else "utf-8"  # design files are UTF-8 whatever the locale
         with os.fdopen(fd, mode, encoding=encoding) as handle:
             yield handle
-        os.replace(tmp, path)
+        _replace(tmp, path)
     except BaseException:
         with suppress(FileNotFoundError):
             os.unlink(tmp)

@@ -60,6 +60,11 @@ def test_atomic_write_keeps_the_permissions_of_the_file_it_replaces(tmp_path, um
         fh.write("new")
     assert path.read_text() == "new"
     assert _mode(path) == 0o640
+    path.chmod(0o444)  # read-only: still replaced (as before), and stays read-only
+    with atomic_path(path) as tmp:
+        tmp.write_text("by name")  # a writer that reopens the temporary file
+    assert path.read_text() == "by name"
+    assert _mode(path) == 0o444
 
 
 def test_atomic_write_error_leaves_the_old_file_and_no_temporary(tmp_path):
