@@ -361,8 +361,9 @@ def design_to_toml(robot: Robot) -> str:
     """The design as a commented TOML document (SI units; assumptions flagged)."""
     lines = [
         "# upsidedown design file. SI units: metres, kilograms, A*m^2, newton-metres.",
-        "# Geometry is in each cart's own frame: origin at its magnet centre, x along the",
-        "# direction of travel, y from the sheet into the cart. Keys left out take the",
+        "# Geometry is in each cart's own frame: origin at its magnet centre, y from the sheet",
+        "# into the cart, x along the master's direction of travel for the master; the slave's",
+        "# frame is turned by pi, so its +x points AGAINST the travel. Keys left out take the",
         "# prototype's value. Lines marked ASSUMED are not given by the paper (Figure 10).",
         '# An optional field is unset with key = "none" (e.g. no motor torque limit).',
         "",

@@ -78,7 +78,10 @@ def dipole_error(
         raise UserError(f"--out {out}: cannot write ({err.strerror or err})") from None
     on_axis = ds["normal_ratio"].sel(offset=0.0, method="nearest")
     design_gap = ds.attrs["design_gap_m"]
-    at_design = float(on_axis.sel(gap=design_gap, method="nearest"))
+    import numpy as np  # noqa: PLC0415
+
+    # the gap axis is log-spaced: interpolate in log(gap) rather than take the nearest point
+    at_design = float(np.interp(np.log(design_gap), np.log(on_axis["gap"].values), on_axis.values))
     trusted = ds.attrs["trusted_gap_on_axis_m"]
     summary = {
         "files": {k: str(v) for k, v in files.items()},
