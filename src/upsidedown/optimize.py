@@ -32,6 +32,7 @@ from scipy.optimize import differential_evolution
 from .analysis import MagnetModelName
 from .conditions import failure_names
 from .design import Robot
+from .robust import check_seed
 from .route import (
     DESIGN_VARIABLES,
     SLACK_KEYS,
@@ -259,6 +260,7 @@ def search_design(
     limits = list(limits)
     if not ranges:
         raise ValueError("give at least one parameter to vary")
+    check_seed(seed)
     for name, (lo, hi) in ranges.items():
         if name not in DESIGN_VARIABLES:
             raise ValueError(f"unknown design variable {name!r}")
@@ -273,8 +275,8 @@ def search_design(
             except ValueError as err:
                 first = err.errors()[0]["msg"] if hasattr(err, "errors") else str(err)
                 raise ValueError(
-                    f"{name} = {end:g} (end of its range) makes the design invalid: "
-                    + first.removeprefix("Value error, ")
+                    f"{name} = {DESIGN_VARIABLES[name].show(end)} (end of its range) makes the "
+                    "design invalid: " + first.removeprefix("Value error, ")
                 ) from err
     robot = _limited_robot(robot, limits)
     bounds, problems = _bounds(robot, ranges, limits)

@@ -45,7 +45,14 @@ from .route import (
     nominal_value,
 )
 
-__all__ = ["Tolerance", "TOLERANCE_GROUPS", "RobustResult", "monte_carlo"]
+__all__ = [
+    "Tolerance",
+    "TOLERANCE_GROUPS",
+    "RobustResult",
+    "monte_carlo",
+    "check_tolerances",
+    "check_seed",
+]
 
 #: Tolerance names that expand to independent draws of several design variables.
 TOLERANCE_GROUPS: dict[str, tuple[str, ...]] = {
@@ -166,6 +173,44 @@ class RobustResult:
         }
 
 
+def check_tolerances(tolerances: list[Tolerance]) -> None:
+    """Refuse two tolerances on one design variable (a name twice, or a group and a member).
+
+    Raises ``ValueError`` naming the tolerances and the variable they share, e.g.
+    ``friction is given two tolerances (friction=10% and friction=5%)``.
+    """
+    first: dict[str, Tolerance] = {}
+    for tol in tolerances:
+        for name in tol.members():
+            other = first.get(name)
+            if other is None:
+                first[name] = tol
+                continue
+            both = f"{_spec(other)} and {_spec(tol)}"
+            if other.name == tol.name:
+                raise ValueError(f"{tol.name} is given two tolerances ({both}); keep one")
+            group = other.name if other.name in TOLERANCE_GROUPS else tol.name
+            raise ValueError(
+                f"{both} give {name} two tolerances (the group {group} is "
+                f"{', '.join(TOLERANCE_GROUPS[group])}); keep one of them"
+            )
+
+
+def check_seed(seed: int | None) -> None:
+    """Refuse a seed numpy cannot use (a negative or not whole number)."""
+    if seed is None:
+        return
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"the seed must be a whole number >= 0, got {seed!r}")
+
+
+def _spec(tol: Tolerance) -> str:
+    """A tolerance as typed: ``friction=10%``, ``t=0.0002``."""
+    if tol.relative:
+        return f"{tol.name}={tol.amount * 100:g}%"
+    return f"{tol.name}={DESIGN_VARIABLES[tol.members()[0]].show(tol.amount)}"
+
+
 def _thinnest(route: Route, robot: Robot) -> dict[str, float]:
     """The thinnest sheet and the narrowest parking gap the route uses, m."""
     sheet, gaps = [], []
@@ -195,14 +240,11 @@ def _draw(
     (the tolerance is too wide for the distribution), never silently clipped; friction
     coefficients are kept >= 0.
     """
-    seen: set[str] = set()
+    check_tolerances(tolerances)
     values: dict[str, np.ndarray] = {}
     unit: dict[str, np.ndarray] = {}
     for tol in tolerances:
         for name in tol.members():
-            if name in seen:
-                raise ValueError(f"{name} has two tolerances (check groups: {TOLERANCE_GROUPS})")
-            seen.add(name)
             if distribution == "uniform":
                 u = rng.uniform(-1.0, 1.0, samples)
             else:
@@ -231,6 +273,17 @@ def _draw(
                     raise ValueError("the tolerance of ramp_angle leaves (0, 90) deg in samples")
             elif nominal > 0 and np.any(v <= 0):
                 raise ValueError(f"the tolerance of {name} makes it <= 0 in some samples")
+            var = DESIGN_VARIABLES[name]
+            if var.high is not None and np.any(v > var.high):
+                raise ValueError(
+                    f"the tolerance of {tol.name} draws {name} above {var.show(var.high)}, the "
+                    f"most a design file accepts ({var.path}), in some samples"
+                )
+            if var.low is not None and np.any(v < var.low):
+                raise ValueError(
+                    f"the tolerance of {tol.name} draws {name} below {var.show(var.low)}, the "
+                    f"least a design file accepts ({var.path}), in some samples"
+                )
             values[name] = v
     return values, unit
 
@@ -268,6 +321,7 @@ def monte_carlo(
     """
     if samples < 1:
         raise ValueError("samples must be >= 1")
+    check_seed(seed)
     if distribution not in ("uniform", "normal"):
         raise ValueError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
     rng = np.random.default_rng(seed)

@@ -212,6 +212,13 @@ class RouteError(ValueError):
     """A route file or route dictionary that cannot be used; the message names the field."""
 
 
+#: How a route file lists its segments (for the messages about a missing or malformed list).
+_TABLES_HINT = (
+    "list them in driving order as [[segment]] tables, each with a kind "
+    f"({', '.join(_SEGMENT_TYPES)}); see upsidedown/data/figure2_route.toml"
+)
+
+
 def _format_route_errors(err: ValidationError, source: str) -> str:
     """One line per problem: the field path, the value given and what was expected.
 
@@ -244,8 +251,22 @@ def _format_route_errors(err: ValidationError, source: str) -> str:
             hint = _suggest(str(loc[-1]), fields)
             more = f" (did you mean {hint!r}?)" if hint else f"; known keys: {', '.join(fields)}"
             lines.append(f"  {where}{given}: unknown key{more}")
+        elif kind == "missing" and where == "segment":
+            lines.append(f"  {where}: the route has no segments; {_TABLES_HINT}")
         elif kind == "missing":
             lines.append(f"  {where}: required field is missing")
+        elif where == "segment" and isinstance(value, dict):
+            lines.append(
+                f"  {where}: a single [segment] table; write [[segment]] (double brackets) "
+                "before each segment"
+            )
+        elif where == "segment" and kind in ("list_type", "too_short"):
+            shown = " = []" if kind == "too_short" else given
+            lines.append(f"  {where}{shown}: expected one or more segments; {_TABLES_HINT}")
+        elif loc[:1] == ["segment"] and kind in ("model_attributes_type", "dict_type"):
+            lines.append(f"  {where}{given}: expected a segment table; {_TABLES_HINT}")
+        elif kind == "string_type":
+            lines.append(f"  {where}{given}: expected text in quotes")
         elif kind in ("union_tag_not_found", "union_tag_invalid"):
             kinds = ", ".join(_SEGMENT_TYPES)
             got = value.get("kind") if isinstance(value, dict) else None

@@ -50,8 +50,10 @@ class DesignVariable:
     """A quantity the design search and the Monte Carlo can vary (SI inside).
 
     ``kind`` says how a human writes it: ``length`` (m, or with a unit), ``angle`` (degrees),
-    ``number`` (SI units of ``unit``). ``lowest`` is the open lower bound of physical values
-    (``None``: any sign, e.g. a centre-of-mass offset); friction coefficients may be 0.
+    ``number`` (SI units of ``unit``). ``low``/``high`` are the values a design file accepts
+    for the field at ``path`` (SI, radians; from the field's validation in
+    :mod:`upsidedown.design`), open (excluded) where ``low_open``/``high_open``: a centre-of-mass
+    offset may be negative, a friction coefficient 0, a mass only > 0.
     """
 
     name: str
@@ -59,8 +61,16 @@ class DesignVariable:
     unit: str
     description: str
     path: str  # design field holding the nominal value
-    lowest: float | None = 0.0
+    low: float | None = 0.0
+    high: float | None = None
+    low_open: bool = True
+    high_open: bool = False
     friction: bool = False
+
+    @property
+    def lowest(self) -> float | None:
+        """The lower bound of physical values (kept for callers of the former field)."""
+        return self.low
 
     def show(self, value: float, digits: int = 4) -> str:
         """``value`` (SI) as a human reads it: mm, degrees, or the SI unit."""
@@ -71,26 +81,54 @@ class DesignVariable:
         return f"{value:.{digits}g}" + (f" {self.unit}" if self.unit else "")
 
     def check(self, value: float) -> str | None:
-        """Why ``value`` (SI) is not physical, or None."""
-        if self.friction:
-            return None if value >= 0 else f"{self.name} must be >= 0"
+        """Why ``value`` (SI) is not one a design file accepts, or None."""
         if self.name == "ramp_angle" and not 0 < value < math.pi / 2:
             return "the ramp angle must lie between 0 and 90 degrees"
-        if self.lowest is not None and value <= self.lowest:
-            return f"{self.name} must be > {self.lowest:g}"
+        got = f", got {self.show(value)}"
+        if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
+            op = ">" if self.low_open else ">="
+            return f"{self.name} must be {op} {self.show(self.low)}{got}"
+        if self.high is not None and (value > self.high or (self.high_open and value == self.high)):
+            op = "<" if self.high_open else "<="
+            return f"{self.name} must be {op} {self.show(self.high)}{got}"
         return None
+
+
+def _field_bounds(path: str) -> dict[str, object]:
+    """``low``, ``high``, ``low_open``, ``high_open`` of the design field at ``path`` (SI;
+    a ``_deg`` field in radians), read from its validation in :mod:`upsidedown.design`."""
+    model: type = Robot
+    *parents, leaf = path.split(".")
+    for key in parents:
+        model = model.model_fields[key].annotation
+    out: dict[str, object] = {"low": None, "high": None, "low_open": False, "high_open": False}
+    for rule in model.model_fields[leaf].metadata:
+        for attr, key, is_open in (("gt", "low", True), ("ge", "low", False),
+                                   ("lt", "high", True), ("le", "high", False)):  # fmt: skip
+            bound = getattr(rule, attr, None)
+            if bound is not None:
+                out[key] = math.radians(bound) if leaf.endswith("_deg") else float(bound)
+                out[f"{key}_open"] = is_open
+    return out
+
+
+def _variable(name: str, kind: str, unit: str, description: str, path: str, **extra):
+    bounds = _field_bounds(path)
+    if name == "master_wheel_friction":  # Robot: the master's wheel needs friction to drive
+        bounds["low_open"] = True
+    return DesignVariable(name, kind, unit, description, path, **bounds, **extra)  # type: ignore[arg-type]
 
 
 def _variables() -> dict[str, DesignVariable]:
     out = {
-        "t": DesignVariable("t", "length", "m", "sheet thickness", "sheet.thickness_m"),
-        "t_park": DesignVariable(
+        "t": _variable("t", "length", "m", "sheet thickness", "sheet.thickness_m"),
+        "t_park": _variable(
             "t_park", "length", "m", "gap at the park slot", "sheet.park_thickness_m"
         ),
-        "ramp_angle": DesignVariable(
+        "ramp_angle": _variable(
             "ramp_angle", "angle", "rad", "ramp angle gamma", "sheet.ramp_angle_deg"
         ),
-        "rho": DesignVariable("rho", "length", "m", "bend radius", "sheet.bend_radius_m"),
+        "rho": _variable("rho", "length", "m", "bend radius", "sheet.bend_radius_m"),
     }
     units = {"mass": "kg", "moment": "A·m²", "friction": "", "height": "m", "com": "m"}
     for name, paths in OVERRIDES.items():
@@ -98,14 +136,8 @@ def _variables() -> dict[str, DesignVariable]:
             continue
         unit = next((u for k, u in units.items() if k in name), "")
         kind = "length" if unit == "m" else "number"
-        out[name] = DesignVariable(
-            name,
-            kind,
-            unit,
-            name.replace("_", " "),
-            paths[0],
-            lowest=None if "com" in name else 0.0,
-            friction="friction" in name,
+        out[name] = _variable(
+            name, kind, unit, name.replace("_", " "), paths[0], friction="friction" in name
         )
     return out
 

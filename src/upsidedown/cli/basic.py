@@ -24,6 +24,7 @@ from .common import (
     parse_length,
     robot_from,
 )
+from .figures import POINTS_HELP, check_figure_points
 
 
 def _magnet_model(name: str) -> str:
@@ -210,9 +211,7 @@ def run(
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
     force: bool = typer.Option(False, "--force", help="replace a non-empty output folder"),
-    points: int = typer.Option(
-        None, "--points", help="grid points per axis of the report's figures (default: full)"
-    ),
+    points: int = typer.Option(None, "--points", help=f"{POINTS_HELP}, for the report's figures"),
     route: Path = typer.Option(
         None, "--route", help="also evaluate this route file (TOML) and report it", dir_okay=False
     ),
@@ -227,8 +226,7 @@ def run(
 
     robot = robot_from(design)
     magnet_model = check_magnet_model(robot, magnet_model)
-    if points is not None and points < 6:
-        raise UserError(f"--points: must be at least 6, got {points}")
+    check_figure_points(points)  # before the analyses: --points 100000 needs 75 GB
     try:
         check_output_folder(out, force)
         with atomic_folder(out, force) as tmp:

@@ -2,12 +2,41 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import typer
 
 from . import app
-from .common import DesignOption, MagnetModelOption, UserError, console, robot_from
+from .common import (
+    DesignOption,
+    MagnetModelOption,
+    UserError,
+    check_magnet_model,
+    check_output_location,
+    console,
+    robot_from,
+)
+
+#: Grid points per axis that ``figures --points`` and ``run --points`` accept. The figures'
+#: own defaults run from 61 (the response surfaces, a grid of points x points equilibria) to
+#: 401 (the curves of Fig. 5 and 7); 401 per axis is a 160 000-point surface, far larger ones
+#: run out of memory (--points 100000 asks for 75 GB).
+FIGURE_POINTS_RANGE = (6, 401)
+
+#: The ``--help`` text of both ``--points`` options.
+POINTS_HELP = (
+    f"grid points per axis, {FIGURE_POINTS_RANGE[0]}..{FIGURE_POINTS_RANGE[1]} "
+    "(default: each figure's, 61 to 401; small = preview)"
+)
+
+
+def check_figure_points(points: int | None) -> int | None:
+    """``--points`` of the figures, refused (exit 2) outside :data:`FIGURE_POINTS_RANGE`."""
+    lo, hi = FIGURE_POINTS_RANGE
+    if points is not None and not lo <= points <= hi:
+        raise UserError(f"--points: must be at least {lo} and at most {hi} per axis, got {points}")
+    return points
 
 
 def _names(only: list[str] | None) -> list[str] | None:
@@ -17,6 +46,8 @@ def _names(only: list[str] | None) -> list[str] | None:
         return None
     names = [n.strip() for item in only for n in item.split(",") if n.strip()]
     valid = figure_names()
+    if not names:
+        raise UserError(f"--only: give at least one figure name; valid: {', '.join(valid)}")
     unknown = [n for n in names if n not in valid]
     if unknown:
         raise UserError(
@@ -38,30 +69,40 @@ def figures(
     ),
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
-    points: int = typer.Option(
-        None, "--points", help="grid points per axis (default: each figure's; small = preview)"
-    ),
+    points: int = typer.Option(None, "--points", help=POINTS_HELP),
     progress: bool = typer.Option(False, "--progress", help="show sweep progress"),
 ) -> None:
     """Draw the paper's figures from the model: NAME.png, NAME.svg and data (NAME.nc, .csv)."""
     if magnet_model not in ("dipole", "finite"):
         raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {magnet_model!r}")
-    if points is not None and points < 6:
-        raise UserError(f"--points: must be at least 6, got {points}")
+    check_figure_points(points)
     names = _names(only)
     robot = robot_from(design)
+    magnet_model = check_magnet_model(robot, magnet_model)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: is a file, not a folder; give a folder to write into")
+    check_output_location(out / "fig.png" if out.is_dir() else out)
     from ..figures import make_figures  # noqa: PLC0415
 
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out: {out} exists and is not a folder")
+    created = None  # the first folder on the way to ``out`` that this run makes
+    if not out.exists():
+        created = out.absolute()
+        while not created.parent.exists():
+            created = created.parent
     try:
         results = make_figures(
             robot, out, only=names, magnet_model=magnet_model, progress=progress, points=points
         )
-    except ImportError as err:
-        raise UserError(f"--magnet-model {magnet_model}: {err}") from None
-    except OSError as err:
-        raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
+    except BaseException as err:
+        if created is not None:  # nothing half-written is left in folders made for this run
+            shutil.rmtree(created, ignore_errors=True)
+        if isinstance(err, ModuleNotFoundError):  # the command line names the extra
+            raise
+        if isinstance(err, ImportError):
+            raise UserError(f"--magnet-model {magnet_model}: {err}") from None
+        if isinstance(err, OSError):
+            raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
+        raise
     show = console()
     for r in results:
         files = ", ".join(p.name for p in r.files.values())

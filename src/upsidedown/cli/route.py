@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import difflib
+import math
 import re
 from pathlib import Path
 
@@ -33,6 +34,7 @@ from .common import (
     MagnetModelOption,
     UserError,
     check_magnet_model,
+    check_output_location,
     console,
     emit_json,
     parse_angle,
@@ -56,10 +58,43 @@ BUILTIN_NAMES = ("figure2", "builtin")
 RouteArgument = typer.Argument(
     None,
     help="TOML route file (default, or 'figure2': the built-in Figure 2 track)",
-    dir_okay=False,
 )
 
 ROUTE_FILES = {"plot": "route.png", "profile": "route_profile.csv", "summary": "route.json"}
+
+#: Accepted ranges of the search / Monte Carlo settings (larger ones run for hours or out of
+#: memory: a generation is ``popsize`` x varied parameters route evaluations).
+POPSIZE_RANGE = (4, 100)
+MAXITER_RANGE = (1, 1000)
+SAMPLES_RANGE = (1, 10_000_000)
+
+
+def check_out_folder(out: Path, option: str = "--out") -> None:
+    """Refuse an output folder that is a file or cannot be written, before any computing."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"{option} {out}: is a file, not a folder; give a folder to write into")
+    check_output_location(out / ROUTE_FILES["plot"] if out.is_dir() else out, option)
+
+
+def parse_count(text: str, option: str, lo: int, hi: int) -> int:
+    """A whole number in ``lo..hi`` from ``"200"``, ``"1e4"`` or ``"10_000"``; else exit 2."""
+    bounds = f"must be a whole number between {lo:,} and {hi:,}"
+    try:
+        value = float(str(text).strip().replace("_", ""))
+    except ValueError:
+        raise UserError(f"{option}: {bounds}, got {text!r}") from None
+    if not math.isfinite(value) or value != int(value):
+        raise UserError(f"{option}: {bounds}, got {text!r}")
+    if not lo <= value <= hi:
+        raise UserError(f"{option}: {bounds}, got {text}")
+    return int(value)
+
+
+def check_seed(seed: int) -> int:
+    if seed < 0:
+        raise UserError(f"--seed: must be a whole number >= 0, got {seed}")
+    return seed
 
 
 def load_route_arg(path: Path | None):
@@ -75,7 +110,7 @@ def _inputs(route_file: Path | None, design: Path | None, magnet_model: str, res
             finest: float):  # fmt: skip
     """The route, the design and the magnet model of a command; bad input is exit 2."""
     if not 0.05 <= resolution <= finest:
-        raise UserError(f"--resolution must lie between 0.05 and {finest:g}")
+        raise UserError(f"--resolution must lie between 0.05 and {finest:g}, got {resolution:g}")
     route = load_route_arg(route_file)
     robot = robot_from(design)
     return route, robot, check_magnet_model(robot, magnet_model)
@@ -89,7 +124,7 @@ def _evaluate(route, robot, **kwargs) -> RouteResult:
 
 
 def _variable(name: str, what: str, extra: tuple[str, ...] = ()):
-    known = list(DESIGN_VARIABLES) + list(extra)
+    known = list(dict.fromkeys([*DESIGN_VARIABLES, *extra]))
     if name not in known:
         hint = difflib.get_close_matches(name, known, n=1)
         more = f" (did you mean {hint[0]!r}?)" if hint else ""
@@ -98,8 +133,8 @@ def _variable(name: str, what: str, extra: tuple[str, ...] = ()):
 
 
 def _value(name: str, text: str, what: str, kind: str | None) -> float:
-    if kind == "length":
-        return parse_length(text, what, allow_zero=True)
+    if kind == "length":  # the sign is the variable's check (a centre of mass may be < 0)
+        return parse_length(text, what, positive=False)
     if kind == "angle":
         return parse_angle(text, what, -360, 360)
     return parse_number(text, what)
@@ -115,10 +150,10 @@ def parse_vary(text: str) -> tuple[str, tuple[float, float]]:
     var = _variable(name, what)
     lo, hi = (_value(name, x, what, var.kind) for x in (lo_text, hi_text))
     if not lo < hi:
-        raise UserError(f"{what}: LOW must be less than HIGH")
+        raise UserError(f"{what}: LOW must be less than HIGH, got {var.show(lo)} .. {var.show(hi)}")
     why = var.check(lo) or var.check(hi)
     if why:
-        raise UserError(f"{what}: {why}")
+        raise UserError(f"{what}: {why} (the values a design file accepts)")
     return name, (lo, hi)
 
 
@@ -138,6 +173,10 @@ def parse_limit(text: str):
             raise UserError(f"{what}: set the motor's torque with '=' (N·m at the wheel)")
         if value <= 0:
             raise UserError(f"{what}: the motor torque must be > 0 N·m")
+    elif name == "total_mass" and value <= 0:
+        raise UserError(f"{what}: the total mass must be > 0 kg, got {value:g}")
+    elif var is not None and (why := var.check(value)):
+        raise UserError(f"{what}: {why}")
     return Limit(name, op, value)
 
 
@@ -253,6 +292,7 @@ def route_command(
     may set thickness_m (default: the design's). Example: upsidedown/data/figure2_route.toml.
     """
     route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 20)
+    check_out_folder(out)
     result = _evaluate(route, robot, resolution=resolution, magnet_model=magnet_model)
     try:
         paths = write_route_outputs(result, out)
@@ -276,8 +316,8 @@ def design_command(
     ),
     design: Path = DesignOption,
     seed: int = typer.Option(0, "--seed", help="seed of the search (reproducible)"),
-    popsize: int = typer.Option(12, "--popsize", help="population per varied parameter"),
-    maxiter: int = typer.Option(60, "--maxiter", help="generations at most"),
+    popsize: int = typer.Option(12, "--popsize", help="population per varied parameter (4..100)"),
+    maxiter: int = typer.Option(60, "--maxiter", help="generations at most (1..1000)"),
     resolution: float = typer.Option(
         0.5, "--resolution", help="route sampling during the search (1 = full)"
     ),
@@ -298,12 +338,20 @@ def design_command(
 
     if not vary:
         raise UserError("give at least one --vary NAME=LOW:HIGH (e.g. --vary t=1mm:6mm)")
-    ranges = dict(parse_vary(v) for v in vary)
-    if len(ranges) != len(vary):
-        raise UserError("--vary: a parameter is given twice")
+    ranges: dict[str, tuple[float, float]] = {}
+    for text in vary:
+        name, bounds = parse_vary(text)
+        if name in ranges:
+            raise UserError(f"--vary: {name} is given twice; give one range for each parameter")
+        ranges[name] = bounds
     limits = [parse_limit(x) for x in (limit or [])]
-    if popsize < 4 or maxiter < 1:
-        raise UserError("--popsize must be >= 4 and --maxiter >= 1")
+    check_seed(seed)
+    for option, value, (lo, hi) in (("--popsize", popsize, POPSIZE_RANGE),
+                                    ("--maxiter", maxiter, MAXITER_RANGE)):  # fmt: skip
+        if not lo <= value <= hi:
+            raise UserError(f"{option}: must be between {lo} and {hi}, got {value}")
+    if write is not None:
+        check_output_location(write, "--write")
     route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
     try:
         result = search_design(
@@ -311,7 +359,10 @@ def design_command(
             resolution=resolution, magnet_model=magnet_model,
         )  # fmt: skip
     except ValueError as err:  # RouteError included
-        raise UserError(str(err)) from None
+        message = str(err)
+        if any(message.startswith((f"{name} ", f"{name}:")) for name in ranges):
+            message = f"--vary {message}"  # a range the design (or the search) cannot use
+        raise UserError(message) from None
     if write is not None and result.feasible and result.robot is not None:
         from ..io import write_design
 
@@ -361,7 +412,9 @@ def robust_command(
     tol: list[str] = typer.Option(
         None, "--tol", help="NAME=AMOUNT or NAME=PCT%: friction=10%, t=0.2mm, mass=5%, ..."
     ),
-    samples: int = typer.Option(10_000, "--samples", "-n", help="Monte Carlo samples"),
+    samples: str = typer.Option(
+        "10000", "--samples", "-n", help="Monte Carlo samples (1 .. 10000000; 1e4 is fine)"
+    ),
     seed: int = typer.Option(0, "--seed", help="seed of the draws (reproducible)"),
     distribution: str = typer.Option(
         "uniform", "--distribution", help="uniform (within +-tol) or normal (sigma = tol)"
@@ -380,25 +433,30 @@ def robust_command(
     coefficients), mass (both carts) and magnet_moment (each magnet drawn on its own);
     t and t_park apply to every sheet thickness / parking gap of the route.
     """
-    from ..robust import monte_carlo
+    from ..robust import check_tolerances, monte_carlo
 
     if not tol:
         raise UserError("give at least one --tol NAME=AMOUNT (e.g. --tol friction=10%)")
     tolerances = [parse_tolerance(x) for x in tol]
-    if not 1 <= samples <= 10_000_000:
-        raise UserError(f"--samples must lie between 1 and 10000000, got {samples}")
+    try:
+        check_tolerances(tolerances)
+    except ValueError as err:
+        raise UserError(f"--tol: {err}") from None
+    count = parse_count(samples, "--samples", *SAMPLES_RANGE)
+    check_seed(seed)
     if distribution not in ("uniform", "normal"):
         raise UserError(f"--distribution: expected 'uniform' or 'normal', got {distribution!r}")
     route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
     try:
         result = monte_carlo(
-            route, robot, tolerances, samples=samples, seed=seed, distribution=distribution,
+            route, robot, tolerances, samples=count, seed=seed, distribution=distribution,
             resolution=resolution, magnet_model=magnet_model,
         )  # fmt: skip
-    except RouteError as err:
-        raise UserError(str(err)) from None
-    except ValueError as err:
-        raise UserError(str(err)) from None
+    except ValueError as err:  # RouteError included
+        message = str(err)
+        if message.startswith("the tolerance of"):  # too wide for the design or the route
+            message = f"--tol: {message}"
+        raise UserError(message) from None
     if json_out:
         emit_json(result.to_dict())
         return
