@@ -372,3 +372,27 @@ def test_malformed_segment_lists_explain_the_tables(capsys, tmp_path, content, m
     status, text = run(capsys, "route", str(path), "--out", str(tmp_path / "out"))
     assert status == 2 and message in text, text
     assert "Input should be" not in text
+
+
+@pytest.mark.parametrize(
+    ("limits", "message"),
+    [(["motor_torque=1.2", "motor_torque=2"],
+      "--limit: motor_torque= is given twice (motor_torque=1.2 and motor_torque=2); keep one"),
+     (["t<=5mm", "t<=4mm"], "--limit: t<= is given twice (t<=5mm and t<=4mm); keep one")],
+)  # fmt: skip
+def test_repeated_limit_is_refused(capsys, no_search, limits, message):
+    args = [x for lim in limits for x in ("--limit", lim)]
+    status, text = run(capsys, "design", "--vary", "t=1mm:6mm", *args)
+    assert (status, text) == (2, f"error: {message}")
+
+
+def test_a_lower_and_an_upper_limit_on_one_name_are_fine(capsys, monkeypatch):
+    seen = []
+
+    def stand_in(route, robot, ranges, limits, **kwargs):
+        seen.extend(lim.text() for lim in limits)
+        raise ValueError("stop here")
+
+    monkeypatch.setattr(upsidedown.optimize, "search_design", stand_in)
+    run(capsys, "design", "--vary", "t=1mm:6mm", "--limit", "t>=2mm", "--limit", "t<=5mm")
+    assert seen == ["t >= 0.002", "t <= 0.005"]

@@ -332,7 +332,8 @@ def design_command(
 
     Parameters to vary: t, t_park, rho (lengths: 3mm), ramp_angle (deg), magnet_moment (both
     magnets), master_moment, slave_moment (A·m²), master_mass, slave_mass (kg), the friction
-    coefficients (master_wheel_friction, ...), magnet heights and master_com_x/_y (m).
+    coefficients (master_wheel_friction, ...), magnet heights and master_com_x/_y (m, may be
+    negative); each range must lie within what a design file accepts for the field.
     """
     from ..optimize import search_design
 
@@ -344,7 +345,18 @@ def design_command(
         if name in ranges:
             raise UserError(f"--vary: {name} is given twice; give one range for each parameter")
         ranges[name] = bounds
-    limits = [parse_limit(x) for x in (limit or [])]
+    limits = []
+    given: dict[tuple[str, str], str] = {}
+    for text in limit or []:
+        lim = parse_limit(text)
+        key = (lim.name, "=" if lim.name == "motor_torque" else lim.op)
+        if key in given:
+            raise UserError(
+                f"--limit: {lim.name}{key[1]} is given twice ({given[key]} and {text.strip()}); "
+                "keep one"
+            )
+        given[key] = text.strip()
+        limits.append(lim)
     check_seed(seed)
     for option, value, (lo, hi) in (("--popsize", popsize, POPSIZE_RANGE),
                                     ("--maxiter", maxiter, MAXITER_RANGE)):  # fmt: skip
