@@ -15,6 +15,10 @@ Prints, for one run on this machine:
    kind of points. Targets: >= 200,000/s and >= 100x the reference loop.
 3. Experiment 2 (16 slip angles on the 0.3 m bend), wall time. Target < 1 s.
 4. the full figure set (compute, draw, save to a temporary folder), wall time.
+5. finite magnets (``--magnet-model finite``, a cached spline table): batched equilibria per
+   second on a bend and a ramp (1,000 designs x 91 gravity angles), and the finite model's
+   poses evaluated per equilibrium (the search evaluates only the points still iterating).
+   The first run builds the table (about a minute), later ones read it from the disk cache.
 
 The machine is shared: numbers are the best of a few repeats. Nothing here asserts a time.
 """
@@ -174,10 +178,64 @@ def bench_figures() -> None:
     print(f"   {len(outputs)} figures ({', '.join(figure_names())}) in {wall:.2f} s")
 
 
+def bench_finite(n_designs: int) -> None:
+    print("\n5. finite magnets: batched equilibria (spline table)")
+    try:
+        from upsidedown.analysis import make_params
+        from upsidedown.finite import FiniteMagnetModel
+    except ImportError as err:
+        print(f"   skipped: {err}")
+        return
+    robot = ud.prototype()
+    start = time.perf_counter()
+    try:
+        make_params(robot, "finite")  # builds (once) or loads the table
+    except ImportError as err:
+        print(f"   skipped: {err}")
+        return
+    print(f"   table ready in {time.perf_counter() - start:.1f} s (built or read from the cache)")
+    theta = np.radians(np.linspace(-90.0, 90.0, 91))
+    t = robot.sheet.thickness_m
+    cases = {
+        "bend rho 0.3 m, magnet_moment": (
+            {"magnet_moment": np.linspace(0.6, 1.2, n_designs)[:, None]},
+            lambda p: ud.solve_cylinder(p, t, theta, 0.3),
+        ),
+        "ramp 15 deg, slave_mass": (
+            {"slave_mass": np.linspace(0.05, 0.4, n_designs)[:, None]},
+            lambda p: ud.solve_flat(p, t, theta, 0.02, math.radians(15.0)),
+        ),
+    }
+    original = FiniteMagnetModel.interaction
+    poses = [0]
+
+    def counted(self, rx, ry, phi):
+        poses[0] += np.broadcast(rx, ry, phi).size
+        return original(self, rx, ry, phi)
+
+    for name, (overrides, solve) in cases.items():
+        params = make_params(robot, "finite", **overrides)
+        points = n_designs * theta.size
+        wall = best_of(lambda solve=solve, params=params: solve(params), 2)
+        FiniteMagnetModel.interaction = counted
+        try:
+            poses[0] = 0
+            solve(params)
+        finally:
+            FiniteMagnetModel.interaction = original
+        print(
+            f"   {name:<30}: {points:,} points in {wall:.2f} s = {points / wall:>9,.0f} /s, "
+            f"{poses[0] / points:.1f} poses a point"
+        )
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     parser.add_argument("--skip-figures", action="store_true", help="leave out the figure set")
+    parser.add_argument(
+        "--skip-finite", action="store_true", help="leave out the finite-magnet model"
+    )
     args = parser.parse_args(argv)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     print(f"upsidedown {ud.__version__} benchmarks, {now}")
@@ -194,6 +252,8 @@ def main(argv=None) -> int:
     bench_experiment2()
     if not args.skip_figures:
         bench_figures()
+    if not args.skip_finite:
+        bench_finite(100 if args.quick else 1000)
     return 0
 
 

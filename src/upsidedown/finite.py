@@ -67,13 +67,13 @@ exactly far away.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 import json
 import logging
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -81,7 +81,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .io import DesignError
+from .io import DesignError, atomic_write
 from .magnetics import MU0, planar_dipole_interaction
 
 __all__ = [
@@ -275,27 +275,27 @@ class MagnetBody:
 
 
 def _corners(body: MagnetBody, cx, cy, angle):
-    """Corners of the body's outline in the plane, shape (..., 4, 2).
+    """Corners of the body's outline in the plane: ``(x, y)``, each of shape (..., 4).
 
     ``angle`` is the rotation of the body's own frame (0 for a frame whose +y is the body's
     axis pointing into its cart). The outline is the section by the plane of motion, which for
     these bodies (axes in the plane) contains every other section.
     """
     hw, hl = body.width_m / 2, body.length_m / 2
-    local = np.array([[-hw, -hl], [hw, -hl], [hw, hl], [-hw, hl]])
+    local_x = np.array([-hw, hw, hw, -hw])
+    local_y = np.array([-hl, -hl, hl, hl])
     c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
-    x = cx[..., None] + c * local[:, 0] - s * local[:, 1]
-    y = cy[..., None] + s * local[:, 0] + c * local[:, 1]
-    return np.stack([x, y], axis=-1)
+    x = cx[..., None] + c * local_x - s * local_y
+    y = cy[..., None] + s * local_x + c * local_y
+    return x, y
 
 
-def _point_segment_distance(p, a, b):
-    """Distance of points ``p`` (..., 2) from segments ``a-b`` (..., 2)."""
-    ab = b - a
-    t = np.sum((p - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300)
+def _point_edge_distance(px, py, ax, ay, abx, aby, length2):
+    """Distance of points ``(px, py)`` from the segments from ``a`` to ``a + ab`` (squared
+    length ``length2``, at least 1e-300); arrays that broadcast."""
+    t = ((px - ax) * abx + (py - ay) * aby) / length2
     t = np.clip(t, 0.0, 1.0)
-    d = p - (a + t[..., None] * ab)
-    return np.hypot(d[..., 0], d[..., 1])
+    return np.hypot(px - (ax + t * abx), py - (ay + t * aby))
 
 
 def body_gap(master: MagnetBody, slave: MagnetBody, rx: ArrayLike, ry: ArrayLike, phi: ArrayLike):
@@ -316,29 +316,27 @@ def body_gap(master: MagnetBody, slave: MagnetBody, rx: ArrayLike, ry: ArrayLike
     """
     rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
     zero = np.zeros_like(rx)
-    a = _corners(master, zero, zero, zero)
-    b = _corners(slave, rx, ry, phi)
+    one = np.ones_like(rx)
+    ax, ay = _corners(master, zero, zero, zero)  # (..., 4) each
+    bx, by = _corners(slave, rx, ry, phi)
     # separating-axis test: the two rectangles' edge normals
-    axes = [
-        np.stack([np.ones_like(rx), zero], -1),
-        np.stack([zero, np.ones_like(rx)], -1),
-        np.stack([np.cos(phi), np.sin(phi)], -1),
-        np.stack([-np.sin(phi), np.cos(phi)], -1),
-    ]
+    cos, sin = np.cos(phi), np.sin(phi)
+    axes = [(one, zero), (zero, one), (cos, sin), (-sin, cos)]
     separation = np.full(rx.shape, -np.inf)
-    for n in axes:
-        pa = np.sum(a * n[..., None, :], axis=-1)
-        pb = np.sum(b * n[..., None, :], axis=-1)
+    for nx, ny in axes:
+        nx, ny = nx[..., None], ny[..., None]
+        pa = ax * nx + ay * ny
+        pb = bx * nx + by * ny
         sep = np.maximum(pb.min(-1) - pa.max(-1), pa.min(-1) - pb.max(-1))
         separation = np.maximum(separation, sep)
+    # every corner of one body against the four edges of the other (edge j: corner j to j+1)
     dist = np.full(rx.shape, np.inf)
-    for p_set, q_set in ((a, b), (b, a)):
+    for (px, py), (qx, qy) in (((ax, ay), (bx, by)), ((bx, by), (ax, ay))):
+        ex, ey = np.roll(qx, -1, axis=-1) - qx, np.roll(qy, -1, axis=-1) - qy
+        length2 = np.maximum(ex * ex + ey * ey, 1e-300)
         for i in range(4):
-            for j in range(4):
-                d = _point_segment_distance(
-                    p_set[..., i, :], q_set[..., j, :], q_set[..., (j + 1) % 4, :]
-                )
-                dist = np.minimum(dist, d)
+            d = _point_edge_distance(px[..., i, None], py[..., i, None], qx, qy, ex, ey, length2)
+            dist = np.minimum(dist, d.min(-1))
     return np.where(separation > 0, dist, separation)
 
 
@@ -633,7 +631,10 @@ class ForceTable:
 
     def coordinates(self, rx, ry, phi):
         """``(psi, w, delta, xi)`` of poses; ``xi = r_in / r`` (> 1 inside the boundary)."""
-        r = np.hypot(rx, ry)
+        return self._coordinates(np.hypot(rx, ry), rx, ry, phi)
+
+    def _coordinates(self, r, rx, ry, phi):
+        """:meth:`coordinates` with ``r = hypot(rx, ry)`` given."""
         psi = np.arctan2(rx, -ry)
         with np.errstate(divide="ignore", invalid="ignore"):
             xi = self.inner_radius(psi) / r
@@ -740,16 +741,12 @@ def cache_dir() -> Path:
 
 
 def _atomic_save(path: Path, values: Array) -> None:
+    """Write a table to the cache: a temporary file renamed into place (readers never see a
+    partial file), with the permissions :func:`open` would give it (not ``mkstemp``'s 0600:
+    a cache folder shared by a group stays readable to it)."""
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, values=values)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+        with atomic_write(path, "wb") as fh:
+            np.savez(fh, values=values)
     except OSError as err:  # a read-only cache only costs time
         log.warning("could not cache the force table at %s: %s", path, err)
 
@@ -775,7 +772,7 @@ class FiniteMagnetModel:
         self.slave_moment = np.asarray(slave_moment, dtype=float)
         self.mu0 = float(mu0)
         m, f = table.master, table.slave
-        self._warned = False
+        self._state = {"warned": False}  # shared with the views of :meth:`take`
         self._touch_radius = (
             math.hypot(m.width_m, m.length_m) + math.hypot(f.width_m, f.length_m)
         ) / 2
@@ -796,7 +793,28 @@ class FiniteMagnetModel:
 
     def touching(self, rx, ry, phi) -> NDArray[np.bool_]:
         """Where the bodies touch or overlap (the interaction is NaN there)."""
-        return self.gap(rx, ry, phi) <= 0
+        rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+        out = np.zeros(rx.shape, dtype=bool)
+        # only poses within the bodies' circumscribed circles (with a margin) can touch
+        near = np.hypot(rx, ry) <= self._touch_radius * (1 + 1e-9)
+        if np.any(near):
+            out[near] = self.gap(rx[near], ry[near], phi[near]) <= 0
+        return out
+
+    def take(self, index: NDArray[np.intp], shape: tuple[int, ...]) -> FiniteMagnetModel:
+        """The model of the points ``index`` (flat C-order indices, 1-D) of a batch of
+        ``shape``: its moments broadcast to ``shape``, flattened and picked (a moment that is
+        one value stays one). It shares the table (and the warning given once) with this one.
+
+        The statics' equilibrium search asks about only the points still iterating through it;
+        their interaction is the same, bit for bit, as in the whole batch's.
+        """
+        view = copy.copy(self)
+        view.master_moment, view.slave_moment = (
+            m.reshape(()) if m.size == 1 else np.broadcast_to(m, shape).reshape(-1)[index]
+            for m in (self.master_moment, self.slave_moment)
+        )
+        return view
 
     def interaction(self, rx, ry, phi):
         """``(Fx, Fy, tau_slave, tau_master)``; see :class:`~upsidedown.magnetics.MagneticModel`.
@@ -814,13 +832,15 @@ class FiniteMagnetModel:
                 (0.0, -1.0), (-np.sin(phi), np.cos(phi)), rx, ry, mu0
             )
         )
-        psi, w, delta, xi = tab.coordinates(rx, ry, phi)
+        dist = np.hypot(rx, ry)
+        psi, w, delta, xi = tab._coordinates(dist, rx, ry, phi)
         finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)
         covered = finite & (np.abs(psi) <= spec.psi_max_rad) & (np.abs(delta) <= spec.delta_max_rad)
         in_table = covered & (xi <= 1.0)
         inside = covered & (xi > 1.0)
-        if not self._warned and np.any(finite & ~covered & (xi > _FALLBACK_WARN_XI)):
-            self._warned = True  # once per model: the statics call this very often
+        warned = self._state["warned"]
+        if not warned and np.any(finite & ~covered & (xi > _FALLBACK_WARN_XI)):
+            self._state["warned"] = True  # once per model: the statics call this very often
             log.warning(
                 "finite magnets: poses beyond the force table (|psi| > %.0f deg or tilt > "
                 "%.0f deg) near the master use the point-dipole force",
@@ -828,7 +848,7 @@ class FiniteMagnetModel:
                 math.degrees(spec.delta_max_rad),
             )
         if np.any(in_table):
-            r = np.hypot(rx[in_table], ry[in_table])
+            r = dist[in_table]
             c = tab.correction(psi[in_table], w[in_table], delta[in_table])
             f0 = 3 * mu0 / (4 * np.pi * r**4)
             t0 = mu0 / (4 * np.pi * r**3)
@@ -849,7 +869,7 @@ class FiniteMagnetModel:
             )
             fx[idx], fy[idx], tf[idx] = f_d[:, 0], f_d[:, 1], t_d[:, 2]
         # bodies touching or overlapping (possible within the bodies' circumscribed circles)
-        near = np.flatnonzero(finite & (np.hypot(rx, ry) < self._touch_radius))
+        near = np.flatnonzero(finite & (dist < self._touch_radius))
         if near.size:
             gap = body_gap(self.master_geometry, self.slave_geometry, rx[near], ry[near], phi[near])
             bad = near[gap <= 0]

@@ -377,7 +377,10 @@ def illinois(
 class _Track:
     """How the slave's position ``q`` maps to its pose, for one kind of sheet."""
 
-    pose: object  # callable q -> (qx, qy, phi)
+    #: ``pose_fn(q, *pose_args) -> (qx, qy, phi)``; the arguments are arrays (or scalars) that
+    #: broadcast with the batch, so that a subset of its points can be posed on its own
+    pose_fn: object
+    pose_args: tuple
     aligned: Array  # q at the aligned pose
     half_window: Array  # search window half-width around ``aligned`` (units of q)
     length_per_q: Array  # metres of slave-magnet travel per unit of q
@@ -390,6 +393,11 @@ class _Track:
     #: cylinder: ``{"mx", "my", "fx", "fy", "sign"}`` (axes in both frames, beta = pi + sign q)
     pose_data: dict = field(default_factory=dict)
 
+    def pose(self, q):
+        """``(qx, qy, phi)``: the slave magnet centre in the master frame (m) and the slave
+        frame's rotation (rad) at positions ``q`` (broadcasting with the batch)."""
+        return self.pose_fn(q, *self.pose_args)
+
 
 def _flat_track(p: Params, thickness, travel, ramp_angle) -> _Track:
     thickness = np.asarray(thickness, dtype=float)
@@ -398,9 +406,6 @@ def _flat_track(p: Params, thickness, travel, ramp_angle) -> _Track:
     m, s = p.master, p.slave
     gap = thickness + travel * np.tan(gamma)
     distance = m.height + gap + s.height / np.cos(gamma)
-
-    def pose(q):
-        return planar_slave_pose(q, thickness, m.height, s.height, travel, gamma)
 
     # 0-d, not batch-shaped: the slave matrix (and its inverse) then stays one per design
     one = np.ones(())
@@ -413,7 +418,8 @@ def _flat_track(p: Params, thickness, travel, ramp_angle) -> _Track:
         "phi": np.pi - gamma,
     }
     return _Track(
-        pose=pose,
+        pose_fn=planar_slave_pose,
+        pose_args=(thickness, m.height, s.height, travel, gamma),
         aligned=travel / np.cos(gamma),
         half_window=1.5 * distance,
         length_per_q=one,
@@ -442,11 +448,12 @@ def _cylinder_track(p: Params, thickness, radius, concave: bool) -> _Track:
     aligned = aligned_slave_angle(mc.axis, sc.axis, concave)
     distance = m.height + thickness + s.height
 
-    def pose(q):
-        return cylinder_slave_pose(q, mc.axis, sc.axis, concave)
+    def pose(q, mx, my, fx, fy):
+        return cylinder_slave_pose(q, (mx, my), (fx, fy), concave)
 
     return _Track(
-        pose=pose,
+        pose_fn=pose,
+        pose_args=(*mc.axis, *sc.axis),
         aligned=aligned,
         half_window=1.5 * distance / arm,
         length_per_q=arm,
@@ -636,9 +643,81 @@ class _Kernel:
         return -(i40 * (mfx + wx) + i41 * (mfy + wy) + i44 * torque)
 
 
+def _flatten(value, shape: tuple[int, ...]):
+    """A per-point array broadcast to ``shape`` and flattened (C order); one value: a float."""
+    value = np.asarray(value, dtype=float)
+    if value.size == 1:
+        return float(value.reshape(()))
+    return np.broadcast_to(value, shape).ravel()
+
+
+class _PointEvaluator:
+    """``F_eps_f(q)`` of a whole batch, flattened to 1-D, on any subset of its points, for
+    magnetic models other than point dipoles that can be restricted to a subset of the batch:
+    ``model.take(index, shape)``, the model of the points ``index`` (flat C-order indices) of a
+    batch of ``shape`` (:meth:`upsidedown.finite.FiniteMagnetModel.take`).
+
+    The arithmetic of :meth:`_Solver.virtual_force`, term by term, on the points asked for:
+    every per-point array of the solver and the track is broadcast and flattened once (one
+    value stays a scalar), and a call poses, and asks the model about, only its own points.
+    ``aligned_values`` holds ``F_eps_f`` at every point's aligned pose (computed to find the
+    batch's shape, reused by the grid search).
+    """
+
+    def __init__(self, solver: _Solver):
+        p, tr, s = solver.p, solver.track, solver.p.slave
+        inv = solver.slave_inv
+        weight = s.mass * p.gravity
+        self.pose_fn = tr.pose_fn
+        self.aligned_values = np.asarray(
+            solver.virtual_force(np.asarray(tr.aligned, dtype=float)), dtype=float
+        )
+        self.shape = self.aligned_values.shape
+        self.size = int(np.prod(self.shape))
+        self.aligned_values = self.aligned_values.ravel()
+        pieces = {
+            "i40": inv[..., 4, 0],
+            "i41": inv[..., 4, 1],
+            "i44": inv[..., 4, 4],
+            "gx": weight * solver.gx,
+            "gy": weight * solver.gy,
+            "com_x": s.com_x,
+            "com_y": s.com_y,
+            "aligned": tr.aligned,
+            "half": tr.half_window,
+            "length_per_q": tr.length_per_q,
+        }
+        self.v = {key: _flatten(value, self.shape) for key, value in pieces.items()}
+        self.pose_args = [_flatten(value, self.shape) for value in tr.pose_args]
+        # the model's per-point parameters flattened once; a call then only indexes them
+        self.model = solver.magnets.take(np.arange(self.size), self.shape)
+
+    def full(self, key: str) -> Array:
+        """A per-point array (or scalar) expanded to all points, 1-D."""
+        return np.broadcast_to(self.v[key], (self.size,))
+
+    def __call__(self, q: Array, idx: NDArray[np.intp] | None = None) -> Array:
+        """``F_eps_f`` (N) at positions ``q`` (1-D) of the points ``idx`` (all if None)."""
+        if idx is None:
+            idx = np.arange(self.size)
+        pick = lambda v: v if isinstance(v, float) else v[idx]  # noqa: E731
+        i40, i41, i44, gx, gy, cx, cy = (
+            pick(self.v[k]) for k in ("i40", "i41", "i44", "gx", "gy", "com_x", "com_y")
+        )
+        qx, qy, phi = self.pose_fn(q, *(pick(a) for a in self.pose_args))
+        fx, fy, tau_f, _ = self.model.take(idx, (self.size,)).interaction(qx, qy, phi)
+        # _Solver.slave_loads and virtual_force (geometry.rotate by -phi, its cos and sin once)
+        c, sn = np.cos(-phi), np.sin(-phi)
+        wx, wy = c * gx - sn * gy, sn * gx + c * gy
+        mfx, mfy = c * fx - sn * fy, sn * fx + c * fy
+        torque = tau_f + _cross(cx, cy, wx, wy)
+        return -(i40 * (mfx + wx) + i41 * (mfy + wy) + i44 * torque)
+
+
 class _FullEvaluator:
-    """Fallback for magnetic models other than point dipoles: evaluates the whole batch
-    through :meth:`_Solver.virtual_force` and picks the points asked for."""
+    """Fallback for magnetic models that cannot be restricted to a subset of the batch (no
+    ``take``, see :class:`_PointEvaluator`): evaluates the whole batch through
+    :meth:`_Solver.virtual_force` and picks the points asked for."""
 
     def __init__(self, solver: _Solver):
         tr = solver.track
@@ -741,7 +820,12 @@ def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e
     evaluating only the points still iterating.
     """
     magnets = solver.magnets
-    ev = _Kernel(solver) if type(magnets) is DipoleModel else _FullEvaluator(solver)
+    if type(magnets) is DipoleModel:
+        ev = _Kernel(solver)
+    elif callable(getattr(magnets, "take", None)):
+        ev = _PointEvaluator(solver)
+    else:
+        ev = _FullEvaluator(solver)
     shape, n = ev.shape, ev.size
     aligned, half = ev.full("aligned"), ev.full("half")
     offsets = np.linspace(-1.0, 1.0, grid_points)
@@ -755,8 +839,13 @@ def _find_equilibrium(solver: _Solver, grid_points: int = 25, xtol_m: float = 1e
             break
         group = np.flatnonzero(distance == d)  # ascending: the lower interval wins a tie
         for j in sorted({int(i) for i in group} | {int(i) + 1 for i in group}):
-            if j not in values:
-                values[j] = np.empty(n)
+            if j in values:
+                continue
+            values[j] = np.empty(n)
+            at_aligned = getattr(ev, "aligned_values", None)
+            if at_aligned is not None and offsets[j] == 0.0:  # the centre: known already
+                values[j][todo] = at_aligned[todo]
+            else:
                 values[j][todo] = ev(aligned[todo] + half[todo] * offsets[j], todo)
         for i in group:
             stable = (values[i][todo] > 0) & (values[i + 1][todo] <= 0)
