@@ -294,8 +294,6 @@ def _context(
             nominal = getattr(robot, cart).magnet.height_m
             overrides[height] = np.full((n, 1), nominal)
     params = make_params(robot, magnet_model, **overrides)
-    if magnet_model == "finite":
-        params = params.with_magnetic_model(_ChangedPoses(params.magnetic_model))
     sheet = robot.sheet
     return _Context(
         robot=robot,
