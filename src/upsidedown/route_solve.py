@@ -198,56 +198,6 @@ def _positive(value: Array, what: str) -> Array:
     return value
 
 
-class _ChangedPoses:
-    """Finite magnets that re-evaluate only the poses changed since the previous call.
-
-    For models other than point dipoles the core's equilibrium search
-    (``statics._FullEvaluator``) evaluates the whole batch at every step, the points no longer
-    iterating held at their aligned pose; with finite magnets (a spline table, about 0.5 us a
-    pose) most of a batch's time went into those unchanged poses. This keeps the unit-moment
-    values of the last call and recomputes where a pose changed: the same values, bit for bit
-    (2.4 times faster on a batch of the Figure 2 route).
-
-    Parameters
-    ----------
-    model : FiniteMagnetModel
-        The model whose moments (scalars or batch arrays, A·m²) and table are used.
-    """
-
-    def __init__(self, model) -> None:
-        from .finite import FiniteMagnetModel  # noqa: PLC0415 - optional dependency
-
-        self.model = model
-        self.mu0 = model.mu0
-        self.master_moment, self.slave_moment = model.master_moment, model.slave_moment
-        self._unit = FiniteMagnetModel(model.table, 1.0, 1.0, model.mu0)  # forces scale with m m
-        self._last: tuple[list[Array], list[Array]] | None = None
-
-    def touching(self, rx, ry, phi) -> NDArray[np.bool_]:
-        return self.model.touching(rx, ry, phi)
-
-    def interaction(self, rx, ry, phi):
-        """As :meth:`upsidedown.finite.FiniteMagnetModel.interaction`."""
-        arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (rx, ry, phi)))
-        shape = arrays[0].shape
-        poses = [a.ravel() for a in arrays]
-        last = self._last
-        if last is None or last[0][0].shape != poses[0].shape:
-            values = [np.asarray(a, dtype=float).ravel() for a in self._unit.interaction(*poses)]
-        else:
-            changed = np.flatnonzero(
-                (poses[0] != last[0][0]) | (poses[1] != last[0][1]) | (poses[2] != last[0][2])
-            )
-            values = [a.copy() for a in last[1]]
-            if changed.size:
-                new = self._unit.interaction(*(a[changed] for a in poses))
-                for value, part in zip(values, new, strict=True):
-                    value[changed] = part
-        self._last = ([a.copy() for a in poses], values)
-        scale = self.master_moment * self.slave_moment
-        return tuple(v.reshape(shape) * scale for v in values)
-
-
 def _magnet_ends(robot: Robot, params: Params) -> Array:
     """``(h_r - a_r) + (h_f - a_f)``, m: the magnets' free gap across a sheet of thickness 0.
 

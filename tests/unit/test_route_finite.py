@@ -102,27 +102,3 @@ def test_finite_model_needs_magnet_dimensions(tmp_path, command):
     result = CliRunner().invoke(app, args if command == ["route"] else args[:-2])
     assert result.exit_code == 2
     assert "dimensions" in result.output
-
-
-def test_only_changed_poses_are_recomputed_and_the_values_are_the_models():
-    from upsidedown.finite import finite_model
-    from upsidedown.route_solve import _ChangedPoses
-
-    moments = np.array([[0.9], [1.3]])  # a batch of two designs, A·m²
-    model = finite_model(ROBOT, make_params(ROBOT, magnet_moment=moments))
-    fast = _ChangedPoses(model)
-    rng = np.random.default_rng(3)
-    rx = rng.uniform(-0.01, 0.01, (2, 6))
-    ry = -rng.uniform(0.012, 0.03, (2, 6))
-    phi = np.pi + rng.uniform(-0.2, 0.2, (2, 6))
-    asked = []
-    inner = fast._unit.interaction
-    fast._unit.interaction = lambda *a: asked.append(a[0].size) or inner(*a)
-    for step in range(4):
-        if step:
-            rx, ry, phi = rx.copy(), ry.copy(), phi.copy()
-            rx[step % 2, step] += 1e-3  # one pose moves
-        for got, want in zip(fast.interaction(rx, ry, phi), model.interaction(rx, ry, phi),
-                             strict=True):  # fmt: skip
-            np.testing.assert_array_equal(got, want)
-    assert asked == [12, 1, 1, 1]
