@@ -394,44 +394,40 @@ def _getft_chunks(make_pair, n_poses: int, cells: int, meshing, eps: float):
     return np.concatenate(forces), np.concatenate(torques)
 
 
-def _slave_side(master, slave, rx, ry, phi, mesh_level, eps, mu0):
-    """Force on the slave and its torque about ``Q_f`` for flat pose arrays (p,)."""
+def _side_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0, on_slave: bool):
+    """Magpylib force and torque (about the target's centre) for flat pose arrays (p,).
+
+    The target is the slave (``on_slave``: the master is the source) or the master (the slave
+    is the source); the slave sits at ``(rx, ry)`` turned by ``phi``. Returns (p, 3) arrays.
+    """
+    import magpylib as magpy  # noqa: PLC0415
+
     n = rx.size
     if n == 0:
         return np.zeros((0, 3)), np.zeros((0, 3))
     positions = np.stack([rx, ry, np.zeros_like(rx)], -1)
     rots = _orientations(phi)
-    source = master.magpylib_object(orientation=_master_orientation())
+    fixed = master.magpylib_object(orientation=_master_orientation())
+    target = slave if on_slave else master
 
     def make_pair(sl):
-        return source, slave.magpylib_object(position=positions[sl], orientation=rots[sl])
+        moving = slave.magpylib_object(position=positions[sl], orientation=rots[sl])
+        return (fixed, moving) if on_slave else (moving, fixed)
 
-    cells = int(np.prod(slave.meshing(mesh_level)))
-    f, t = _getft_chunks(make_pair, n, cells, slave.meshing(mesh_level), eps)
-    import magpylib as magpy  # noqa: PLC0415
-
+    meshing = target.meshing(mesh_level)
+    f, t = _getft_chunks(make_pair, n, int(np.prod(meshing)), meshing, eps)
     scale = mu0 / magpy.mu_0
     return f * scale, t * scale
+
+
+def _slave_side(master, slave, rx, ry, phi, mesh_level, eps, mu0):
+    """Force on the slave and its torque about ``Q_f`` for flat pose arrays (p,)."""
+    return _side_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0, on_slave=True)
 
 
 def _master_side(master, slave, rx, ry, phi, mesh_level, eps, mu0):
     """Force on the master and its torque about ``Q_r`` (slave as the source)."""
-    import magpylib as magpy  # noqa: PLC0415
-
-    n = rx.size
-    if n == 0:
-        return np.zeros((0, 3)), np.zeros((0, 3))
-    positions = np.stack([rx, ry, np.zeros_like(rx)], -1)
-    rots = _orientations(phi)
-    target = master.magpylib_object(orientation=_master_orientation())
-
-    def make_pair(sl):
-        return slave.magpylib_object(position=positions[sl], orientation=rots[sl]), target
-
-    cells = int(np.prod(master.meshing(mesh_level)))
-    f, t = _getft_chunks(make_pair, n, cells, master.meshing(mesh_level), eps)
-    scale = mu0 / magpy.mu_0
-    return f * scale, t * scale
+    return _side_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0, on_slave=False)
 
 
 def direct_forces(
