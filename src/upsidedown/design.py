@@ -469,6 +469,10 @@ ASSUMPTIONS: dict[str, str] = {
     "sheet.bend_radius_m": "bend radius 0.3 m (Experiment 2)",
     "master.magnet.diameter_m": "NdFeB cylinder 13.5 mm x 6.7 mm at 1.3 T has the paper's moment",
     "slave.magnet.diameter_m": "NdFeB cylinder 13.5 mm x 6.7 mm at 1.3 T has the paper's moment",
+    "master.magnet.length_m": "cylinder 6.7 mm long (with 13.5 mm and 1.3 T: the paper's moment)",
+    "slave.magnet.length_m": "cylinder 6.7 mm long (with 13.5 mm and 1.3 T: the paper's moment)",
+    "master.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
+    "slave.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
 }
 
 
