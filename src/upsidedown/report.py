@@ -414,9 +414,6 @@ def _magnet_models_section(ctx: ReportContext) -> str:
         ds = dipole_error_map(ctx.robot, points=max(5, min(int(points), 31)))
         axes = plot_dipole_error_map(ds)
         files = save_figure(axes[0].figure, ctx.out_dir / FIGURES_DIR / "dipole_error")
-        import matplotlib.pyplot as plt  # noqa: PLC0415
-
-        plt.close(axes[0].figure)
         rel = Path(os.path.relpath(files["png"], ctx.out_dir)).as_posix()
         figure = (
             f'<figure id="dipole_error"><a href="{e(rel)}"><img src="{e(rel)}" '

@@ -893,9 +893,7 @@ def _master_flags(r0, r1, margin, torque, torque_limit) -> NDArray[np.int64]:
     return flags
 
 
-def _assemble(
-    solver: _Solver, q, found, converged, iterations, theta_shape_ref, parked: bool
-) -> Equilibrium:
+def _assemble(solver: _Solver, q, found, converged, iterations, parked: bool) -> Equilibrium:
     p, tr = solver.p, solver.track
     q_eval = np.where(np.isfinite(q), q, tr.aligned)
     (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
@@ -958,7 +956,7 @@ def _ride(params: Params, track: _Track, theta) -> Equilibrium:
     """The slave dragged along ``track``: its stable equilibrium, then the master and conditions."""
     solver = _Solver(params, track, theta)
     q, found, converged, iterations = _find_equilibrium(solver)
-    return _assemble(solver, q, found, converged, iterations, theta, parked=False)
+    return _assemble(solver, q, found, converged, iterations, parked=False)
 
 
 def solve_flat(
@@ -1009,7 +1007,7 @@ def solve_parked(
     q = -np.asarray(park_offset, dtype=float)
     shape = np.broadcast_shapes(q.shape, np.shape(thickness), np.shape(theta))
     true = np.ones(shape, dtype=bool)
-    return _assemble(solver, q + np.zeros(shape), true, true, np.zeros(shape, int), theta, True)
+    return _assemble(solver, q + np.zeros(shape), true, true, np.zeros(shape, int), True)
 
 
 def solve_master_alone(params: Params, theta: ArrayLike) -> Equilibrium:

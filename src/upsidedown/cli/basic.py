@@ -249,8 +249,6 @@ def run(
     if json_out:
         emit_json(data)
         return
-    from .. import analysis as _a  # noqa: F401
-
     verdicts = [analysis.PhaseVerdict(**v) for v in data["phases"]]
     _phase_table(verdicts, f"{robot.name}: operating conditions by phase")
     failing = [v for v in verdicts if not v.works]
