@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
-from .conditions import Failure, explain, failure_names
+from .conditions import Failure, explain, failure_names, ranked_margin
 from .design import Robot
 from .statics import (
     Equilibrium,
@@ -33,6 +33,7 @@ __all__ = [
     "operating_point",
     "ParkingResult",
     "parking_profile",
+    "drive_away_offsets",
     "RampResult",
     "ramp_profile",
     "ramp_travel_to_park",
@@ -186,17 +187,11 @@ class ParkingResult:
 
     @property
     def worst_margin(self) -> float:
-        margin = np.where(
-            np.isnan(self.equilibrium.traction_margin), -np.inf, self.equilibrium.traction_margin
-        )
-        return float(np.min(margin))
+        return float(np.min(ranked_margin(self.equilibrium.traction_margin)))
 
     @property
     def worst_offset_m(self) -> float:
-        margin = np.where(
-            np.isnan(self.equilibrium.traction_margin), -np.inf, self.equilibrium.traction_margin
-        )
-        return float(self.offsets_m[np.argmin(margin)])
+        return float(self.offsets_m[np.argmin(ranked_margin(self.equilibrium.traction_margin))])
 
     @property
     def failures(self) -> int:
@@ -224,9 +219,7 @@ def parking_profile(
 ) -> ParkingResult:
     """Traction margin and forces while the master drives away from the parked slave."""
     t = robot.sheet.park_thickness_m if thickness_m is None else thickness_m
-    if offsets_m is None:
-        span = PARK_SEARCH_DISTANCES * float(_magnet_distance(robot, t))
-        offsets_m = np.linspace(0.0, span, PARK_SEARCH_POINTS)
+    offsets_m = drive_away_offsets(robot, t) if offsets_m is None else offsets_m
     offsets_m = np.asarray(offsets_m, dtype=float)
     params = make_params(robot, magnet_model, **overrides)
     eq = solve_parked(params, t, theta_rad, offsets_m)
@@ -234,10 +227,16 @@ def parking_profile(
     return ParkingResult(t, theta_rad, offsets_m, eq, approach)
 
 
+def drive_away_offsets(robot: Robot, thickness_m: float) -> np.ndarray:
+    """How far ahead of the parked slave the master is checked (m): from 0 to
+    :data:`PARK_SEARCH_DISTANCES` magnet distances at the parking gap."""
+    span = PARK_SEARCH_DISTANCES * float(_magnet_distance(robot, thickness_m))
+    return np.linspace(0.0, span, PARK_SEARCH_POINTS)
+
+
 def _worst_park_margin(params: Params, robot: Robot, t: float, theta: float) -> float:
-    span = PARK_SEARCH_DISTANCES * float(_magnet_distance(robot, t))
-    offsets = np.linspace(0.0, span, PARK_SEARCH_POINTS)
-    eq = solve_parked(params, t, theta, offsets)
+    eq = solve_parked(params, t, theta, drive_away_offsets(robot, t))
+    # a lifted wheel counts as -1 (not -inf) so that brentq sees a finite function
     margin = np.where(np.isnan(eq.traction_margin), -1.0, eq.traction_margin)
     return float(np.min(margin))
 
@@ -353,7 +352,7 @@ def _verdict(phase, description, eq: Equilibrium, labels: list[str], extra_flags
     flags_each = np.asarray(eq.failures).ravel()
     margin = np.asarray(eq.traction_margin, dtype=float).ravel()
     all_flags = int(np.bitwise_or.reduce(flags_each)) | extra_flags
-    safe = np.where(np.isnan(margin), -np.inf, margin)
+    safe = ranked_margin(margin)
     k = int(np.argmin(safe))
     first_bad = np.nonzero(flags_each)[0]
     if first_bad.size:

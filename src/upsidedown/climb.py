@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .analysis import MagnetModelName, PhaseVerdict, make_params
-from .conditions import explain, failure_names
+from .conditions import explain, failure_names, ranked_margin
 from .design import Robot
 from .statics import Equilibrium, solve_cylinder
 
@@ -126,8 +126,7 @@ class ClimbProfile:
     @property
     def worst_margin(self) -> Array:
         """Lowest traction margin on the grid (B); ``-inf`` where the wheel lifts somewhere."""
-        margin = self.equilibrium.traction_margin
-        return np.min(np.where(np.isnan(margin), -np.inf, margin), axis=-1)
+        return np.min(ranked_margin(self.equilibrium.traction_margin), axis=-1)
 
     def failure(self, index: tuple[int, ...] = ()) -> list[str]:
         """Names of the conditions failing at the slip angle of one configuration."""
@@ -360,7 +359,7 @@ def bend_phases(robot: Robot, magnet_model: MagnetModelName = "dipole") -> list[
     climb = climb_profile(robot, magnet_model=magnet_model)
     eq = climb.equilibrium
     all_flags = int(np.bitwise_or.reduce(np.asarray(eq.failures).ravel()))
-    margin = np.where(np.isnan(eq.traction_margin), -np.inf, eq.traction_margin)
+    margin = ranked_margin(eq.traction_margin)
     k = int(np.argmin(margin))
     if climb.reaches_top[()]:
         where = (

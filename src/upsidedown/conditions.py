@@ -11,7 +11,14 @@ import enum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Failure", "traction_margin", "failure_names", "explain", "EXPLANATIONS"]
+__all__ = [
+    "Failure",
+    "traction_margin",
+    "ranked_margin",
+    "failure_names",
+    "explain",
+    "EXPLANATIONS",
+]
 
 
 class Failure(enum.IntFlag):
@@ -66,6 +73,13 @@ def traction_margin(
         margin = 1.0 - traction / capacity
     margin = np.where(capacity > 0, margin, np.where(traction == 0, 1.0, -np.inf))
     return np.where(np.asarray(wheel_normal) > 0, margin, np.nan)
+
+
+def ranked_margin(margin: ArrayLike) -> NDArray[np.float64]:
+    """Traction margins for finding the worst one: an undefined margin (NaN, the wheel lifted
+    off) ranks below every defined value, as ``-inf``."""
+    margin = np.asarray(margin, dtype=float)
+    return np.where(np.isnan(margin), -np.inf, margin)
 
 
 def failure_names(flags: int) -> list[str]:

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .analysis import MagnetModelName
-from .conditions import Failure, explain, failure_names
+from .conditions import Failure, explain, failure_names, ranked_margin
 from .design import Robot
 from .route_file import ParkSegment, Route, check_route
 from .route_solve import (
@@ -247,7 +247,7 @@ def evaluate_route(
             edge = (j == 0) if action == "park" else (j == npts - 1)
             return _describe(res.parameter_name, float(v), seg.kind, edge, action)
 
-        margin = np.where(np.isnan(arrays["traction_margin"]), -np.inf, arrays["traction_margin"])
+        margin = ranked_margin(arrays["traction_margin"])
         k = int(np.argmin(margin))
         bad = np.nonzero(flags)[0]
         seg_first = None
@@ -359,7 +359,7 @@ def _reduce(route: Route, ctx: _Context, resolution: float) -> BatchResult:
         [np.full(res.flags.shape[1], i) for i, (_, _, res) in enumerate(solved)]
     )
     margin = arrays["traction_margin"]
-    safe = np.where(np.isnan(margin), -np.inf, margin)
+    safe = ranked_margin(margin)
     worst_point = np.argmin(safe, axis=1)
     worst = np.take_along_axis(safe, worst_point[:, None], 1)[:, 0]
     bad = flags != 0
