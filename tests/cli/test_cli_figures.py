@@ -85,3 +85,32 @@ def test_run_writes_the_html_report_with_the_figures(tmp_path, monkeypatch):
     assert 'href="summary.json"' in page and 'href="phases.csv"' in page
     assert "Verdict by phase" in page and "Experiment 2" in page
     assert "index.html" in result.output
+
+
+def test_a_long_output_path_is_printed_whole(tmp_path, monkeypatch):
+    """Rich must not wrap a path at 80 columns (a user copies it from the terminal)."""
+    import upsidedown.figures as figures
+
+    monkeypatch.setattr(figures, "FIGURES", {"fig5": figures.FIGURES["fig5"]})
+    out = tmp_path / ("a-rather-long-folder-name-" * 6) / "[report]" / "upsidedown-report"
+    result = runner.invoke(app, ["run", "--out", str(out), "--points", "8"])
+    assert result.exit_code == 0, result.output
+    assert len(str(out)) > 200
+    assert f"report written to {out / 'index.html'} (data and figures beside it)" in result.output
+
+
+def test_tables_fold_long_cells_instead_of_cutting_them():
+    """A cell too wide for the terminal goes on the next line; no digit is replaced by "…"."""
+    from rich.console import Console
+
+    from upsidedown.cli.common import new_table
+
+    table = new_table(title="t")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_row("a quantity with a long name " * 3, "0.123456789012345678")
+    console = Console(width=40, record=True, soft_wrap=True)
+    console.print(table)
+    text = console.export_text()
+    assert "…" not in text
+    assert "0.12345678901234" in text.replace("│", "").replace(" ", "").replace("\n", "")

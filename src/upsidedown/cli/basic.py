@@ -20,9 +20,11 @@ from .common import (
     console,
     emit_json,
     magnet_check,
+    new_table,
     parse_angle,
     parse_length,
     robot_from,
+    shown,
 )
 from .figures import POINTS_HELP, check_figure_points
 
@@ -69,9 +71,7 @@ _FIELD_LABELS = [
 
 def print_point(result: dict, title: str) -> None:
     """A readable table of one operating point."""
-    from rich.table import Table
-
-    table = Table(title=title, show_header=True)
+    table = new_table(title=title, show_header=True)
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("unit")
@@ -169,9 +169,7 @@ def experiment_park(
     if json_out:
         emit_json({"points": points, "master_wheel_friction": robot.master.wheel_friction})
         return
-    from rich.table import Table
-
-    table = Table(title="Experiment 1 (model): break-free sheet thickness in parking")
+    table = new_table(title="Experiment 1 (model): break-free sheet thickness in parking")
     for col in ("master mass (kg)", "t_min (mm)", "index t/mu_0r (mm)"):
         table.add_column(col, justify="right")
     for p in points:
@@ -182,9 +180,7 @@ def experiment_park(
 
 
 def _phase_table(verdicts, title: str) -> None:
-    from rich.table import Table
-
-    table = Table(title=title)
+    table = new_table(title=title)
     table.add_column("phase")
     table.add_column("verdict")
     table.add_column("worst T_mu", justify="right")
@@ -259,7 +255,7 @@ def run(
             out_console.print(f"    {text}")
     if "route" in data:
         out_console.print(f"route {data['route']['route']}: {data['route']['verdict']}")
-    out_console.print(f"report written to {out / 'index.html'} (data and figures beside it)")
+    out_console.print(f"report written to {shown(out / 'index.html')} (data and figures beside it)")
 
 
 def _write_phase_csv(phases: list[dict], path: Path) -> None:

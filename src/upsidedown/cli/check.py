@@ -27,6 +27,7 @@ from .common import (
     check_magnet_model,
     console,
     emit_json,
+    new_table,
     robot_from,
 )
 
@@ -151,10 +152,8 @@ def _fmt_margin(c: dict) -> str:
 
 
 def _print(result: dict) -> None:
-    from rich.table import Table
-
     out = console()
-    table = Table(
+    table = new_table(
         title=f"{result['design']}: phases (min traction margin {result['min_margin']:g}, "
         f"{result['magnet_model']} model)"
     )
@@ -168,7 +167,7 @@ def _print(result: dict) -> None:
         what = p["where"] + ("" if p["works"] else ": " + ", ".join(p["failures"]))
         table.add_row(p["phase"], verdict, "undefined" if margin is None else f"{margin:.3f}", what)
     out.print(table)
-    table = Table(title="operating conditions on a straight sheet, floor to ceiling")
+    table = new_table(title="operating conditions on a straight sheet, floor to ceiling")
     for col in ("condition", "holds", "worst margin", "meaning"):
         table.add_column(col, justify="right" if col == "worst margin" else "left")
     for c in result["conditions"]:

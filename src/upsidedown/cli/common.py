@@ -34,6 +34,8 @@ __all__ = [
     "JsonOption",
     "MagnetModelOption",
     "console",
+    "shown",
+    "new_table",
 ]
 
 
@@ -287,6 +289,33 @@ MagnetModelOption = typer.Option(
 
 
 def console():
+    """The Rich console of command output (stdout).
+
+    Lines are never wrapped (``soft_wrap``): a path or a value printed on one line stays one
+    line whatever the terminal's width, so it can be copied or read by a script.
+    """
     from rich.console import Console
 
-    return Console()
+    return Console(soft_wrap=True)
+
+
+def shown(value: object) -> str:
+    """``value`` (a path, a name the user typed) as text for Rich markup: brackets escaped."""
+    from rich.markup import escape
+
+    return escape(str(value))
+
+
+def new_table(title: str | None = None, **kwargs: Any):
+    """A Rich table whose cells fold onto the next line instead of being cut with "…".
+
+    ``add_column`` defaults to ``overflow="fold"``: a number in a narrow terminal keeps all its
+    digits.
+    """
+    from rich.table import Table
+
+    class FoldingTable(Table):
+        def add_column(self, *args: Any, overflow: str = "fold", **options: Any) -> None:
+            super().add_column(*args, overflow=overflow, **options)
+
+    return FoldingTable(title=title, **kwargs)

@@ -17,6 +17,7 @@ from .common import (
     check_sheet,
     console,
     emit_json,
+    new_table,
     parse_length,
     parse_number,
     robot_from,
@@ -40,13 +41,11 @@ def _fmt(value: float | None, scale: float = 1.0, digits: str = ".3f") -> str:
 
 
 def _print_climb(result: dict, step_deg: float) -> None:
-    from rich.table import Table
-
     title = (
         f"climbing a bend: rho = {result['rho_m'] * 1e3:g} mm, t = {result['t_m'] * 1e3:g} mm, "
         f"master on the {result['face']} face"
     )
-    table = Table(title=title, caption="forces in N; status details below the table")
+    table = new_table(title=title, caption="forces in N; status details below the table")
     for col in ("θ (°)", "T_mu", "R⊥0r", "R⊥1r", "Rμ0r", "F⊥0f", "F⊥1f", "α (°)", "status"):
         table.add_column(col, justify="left" if col == "status" else "right")
     slip = result["theta_slip_deg"]
@@ -162,9 +161,9 @@ def experiment_slip(
     if json_out:
         emit_json({"rho_m": rho_m, "points": points})
         return
-    from rich.table import Table
-
-    table = Table(title=f"Experiment 2 (model): slip angle climbing a bend of rho = {rho_m:g} m")
+    table = new_table(
+        title=f"Experiment 2 (model): slip angle climbing a bend of rho = {rho_m:g} m"
+    )
     for col in ("master mass (kg)", "t (mm)", "theta_slip (deg)", "failing condition"):
         table.add_column(col, justify="right")
     for p in points:

@@ -16,6 +16,7 @@ from .common import (
     check_output_location,
     console,
     robot_from,
+    shown,
 )
 
 #: Grid points per axis that ``figures --points`` and ``run --points`` accept. The figures'
@@ -106,5 +107,5 @@ def figures(
     show = console()
     for r in results:
         files = ", ".join(p.name for p in r.files.values())
-        show.print(f"[bold]{r.name}[/]: {r.title} -> {files}")
-    show.print(f"{len(results)} figure(s) written to {out}/")
+        show.print(f"[bold]{r.name}[/]: {shown(r.title)} -> {shown(files)}")
+    show.print(f"{len(results)} figure(s) written to {shown(out)}/")

@@ -17,6 +17,7 @@ from .common import (
     console,
     emit_json,
     robot_from,
+    shown,
 )
 
 #: Most random poses ``finite-table`` checks (a minute of direct Magpylib calls).
@@ -107,7 +108,7 @@ def dipole_error(
         text.print(
             f"on the axis the dipole pull is within ±10 % beyond a {trusted * 1e3:.0f} mm gap"
         )
-    text.print(f"written: {', '.join(str(p) for p in files.values())}")
+    text.print(f"written: {shown(', '.join(str(p) for p in files.values()))}")
 
 
 @app.command("finite-table")
@@ -177,7 +178,7 @@ def finite_table(
         emit_json(summary)
         return
     out = console()
-    out.print(f"force table: {summary['cache_file']} (ready in {seconds:.1f} s)")
+    out.print(f"force table: {shown(summary['cache_file'])} (ready in {seconds:.1f} s)")
     out.print(
         f"table vs direct Magpylib at {samples} poses: force error max "
         f"{summary['force_error_max']:.2e}, median {summary['force_error_median']:.2e} "

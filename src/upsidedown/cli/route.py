@@ -37,10 +37,12 @@ from .common import (
     check_output_location,
     console,
     emit_json,
+    new_table,
     parse_angle,
     parse_length,
     parse_number,
     robot_from,
+    shown,
 )
 
 __all__ = [
@@ -241,10 +243,8 @@ def route_for_run(robot, route_path: Path | None, out: Path, magnet_model: str =
 
 
 def _route_table(result: RouteResult) -> None:
-    from rich.table import Table
-
     magnets = "" if result.magnet_model == "dipole" else f" ({result.magnet_model} magnets)"
-    table = Table(title=f"route {result.route.name}: {result.robot.name}{magnets}")
+    table = new_table(title=f"route {result.route.name}: {result.robot.name}{magnets}")
     for col, justify in (("#", "right"), ("segment", "left"), ("kind", "left"),
                          ("s (m)", "right"), ("verdict", "left"), ("worst T_mu", "right"),
                          ("weakest / first failure", "left")):  # fmt: skip
@@ -302,7 +302,7 @@ def route_command(
         emit_json({**result.to_dict(), "files": {k: str(v) for k, v in paths.items()}})
         return
     _route_table(result)
-    console().print(f"plot, profile and summary written to {out}/")
+    console().print(f"plot, profile and summary written to {shown(out)}/")
 
 
 @app.command("design")
@@ -391,10 +391,10 @@ def design_command(
 
 
 def _design_table(result) -> None:
-    from rich.table import Table
-
     out = console()
-    table = Table(title="design search: " + ("optimum" if result.feasible else "closest design"))
+    table = new_table(
+        title="design search: " + ("optimum" if result.feasible else "closest design")
+    )
     for col in ("parameter", "range", "value", "feasible window", "ends by"):
         table.add_column(col)
     windows = {w.name: w for w in result.windows}
@@ -472,11 +472,9 @@ def robust_command(
     if json_out:
         emit_json(result.to_dict())
         return
-    from rich.table import Table
-
     out = console()
     out.print(result.summary())
-    table = Table(title="first failure: segment and condition")
+    table = new_table(title="first failure: segment and condition")
     table.add_column("where: condition")
     table.add_column("samples", justify="right")
     table.add_column("share", justify="right")

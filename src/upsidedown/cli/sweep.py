@@ -22,6 +22,7 @@ from .common import (
     parse_length,
     parse_number,
     robot_from,
+    shown,
 )
 
 # parameters typed as lengths (unit suffixes allowed) and which may be zero
@@ -143,7 +144,7 @@ def _summary(ds, out: Path, elapsed: float) -> None:
         from ..conditions import failure_names
 
         text.print("failures seen: " + ", ".join(failure_names(failed)))
-    text.print(f"written to {out}")
+    text.print(f"written to {shown(out)}")
 
 
 @app.command("sweep")
