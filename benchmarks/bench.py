@@ -182,7 +182,7 @@ def bench_finite(n_designs: int) -> None:
     print("\n5. finite magnets: batched equilibria (spline table)")
     try:
         from upsidedown.analysis import make_params
-        from upsidedown.finite import FiniteMagnetModel
+        from upsidedown.magnetics.finite import FiniteMagnetModel
     except ImportError as err:
         print(f"   skipped: {err}")
         return

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,6 +25,9 @@ from .statics import (
     solve_master_alone,
     solve_parked,
 )
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 __all__ = [
     "MagnetModelName",
@@ -73,20 +76,24 @@ PARK_SEARCH_POINTS = 1201
 
 
 def make_params(
-    robot: Robot, magnet_model: MagnetModelName = "dipole", **overrides: ArrayLike
+    robot: Robot,
+    magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
+    **overrides: ArrayLike,
 ) -> Params:
     """Array parameters of ``robot`` for the batched core, with the chosen magnet model.
 
     ``magnet_model="finite"`` uses real cylinder/block magnets through Magpylib
-    (:mod:`upsidedown.finite`, the ``upsidedown[finite]`` extra).
+    (:mod:`upsidedown.magnetics.finite`, the ``upsidedown[finite]`` extra), with the force
+    table on the grid ``table_spec`` (default: the full grid).
     """
     params = Params.from_robot(robot, **overrides)
     if magnet_model == "dipole":
         return params
     if magnet_model == "finite":
-        from .finite import finite_model  # noqa: PLC0415 - optional, heavy dependency
+        from .magnetics.finite import finite_model  # noqa: PLC0415 - optional, heavy
 
-        return params.with_magnetic_model(finite_model(robot, params))
+        return params.with_magnetic_model(finite_model(robot, params, table_spec))
     raise ValueError(f"magnet_model must be 'dipole' or 'finite', got {magnet_model!r}")
 
 
@@ -136,6 +143,7 @@ def operating_point(
     travel_m: float = 0.0,
     park_offset_m: float | None = None,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> OperatingPoint:
     """Solve one configuration. Thickness, radius and face default to the design's sheet.
 
@@ -147,7 +155,7 @@ def operating_point(
     parked = park_offset_m is not None and surface == "flat"
     default_t = sheet.park_thickness_m if parked else sheet.thickness_m
     t = default_t if thickness_m is None else thickness_m
-    params = make_params(robot, magnet_model)
+    params = make_params(robot, magnet_model, table_spec)
     inputs: dict = {"surface": surface, "thickness_m": t, "theta_deg": math.degrees(theta_rad)}
     if surface == "cylinder":
         rho = sheet.bend_radius_m if bend_radius_m is None else bend_radius_m
@@ -215,13 +223,14 @@ def parking_profile(
     theta_rad: float = -math.pi / 2,
     offsets_m: ArrayLike | None = None,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
     **overrides: ArrayLike,
 ) -> ParkingResult:
     """Traction margin and forces while the master drives away from the parked slave."""
     t = robot.sheet.park_thickness_m if thickness_m is None else thickness_m
     offsets_m = drive_away_offsets(robot, t) if offsets_m is None else offsets_m
     offsets_m = np.asarray(offsets_m, dtype=float)
-    params = make_params(robot, magnet_model, **overrides)
+    params = make_params(robot, magnet_model, table_spec, **overrides)
     eq = solve_parked(params, t, theta_rad, offsets_m)
     approach = solve_flat(params, t, theta_rad)
     return ParkingResult(t, theta_rad, offsets_m, eq, approach)
@@ -246,6 +255,7 @@ def break_free_thickness(
     theta_rad: float = -math.pi / 2,
     t_range_m: tuple[float, float] = (1e-4, 0.2),
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
     **overrides: float,
 ) -> float | None:
     """Smallest parking gap (m) at which the master breaks free of the parked slave.
@@ -254,7 +264,7 @@ def break_free_thickness(
     When the master already breaks free at ``t_range_m[0]`` that value is returned; None
     when it breaks free at no gap of the range.
     """
-    params = make_params(robot, magnet_model, **overrides)
+    params = make_params(robot, magnet_model, table_spec, **overrides)
     lo, hi = t_range_m
     f_lo = _worst_park_margin(params, robot, lo, theta_rad)
     f_hi = _worst_park_margin(params, robot, hi, theta_rad)
@@ -271,12 +281,15 @@ def experiment_park(
     robot: Robot,
     master_masses_kg: ArrayLike = (0.2, 0.4, 0.6, 1.2),
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> list[dict]:
     """Experiment 1, model side: break-free thickness and index ``t / mu_0r`` per master mass."""
     mu = robot.master.wheel_friction
     points = []
     for mass in np.asarray(master_masses_kg, dtype=float):
-        t_min = break_free_thickness(robot, magnet_model=magnet_model, master_mass=float(mass))
+        t_min = break_free_thickness(
+            robot, magnet_model=magnet_model, table_spec=table_spec, master_mass=float(mass)
+        )
         points.append(
             {
                 "master_mass_kg": float(mass),
@@ -318,6 +331,7 @@ def ramp_profile(
     theta_rad: float = -math.pi / 2,
     points: int = 201,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> RampResult:
     """Slave equilibrium and master balance along the ramp, up to ``L(t_park)``."""
     sheet = robot.sheet
@@ -325,7 +339,7 @@ def ramp_profile(
     t = sheet.thickness_m if thickness_m is None else thickness_m
     length = float(ramp_travel_to_park(t, sheet.park_thickness_m, gamma))
     travel = np.linspace(0.0, length, points)
-    eq = solve_flat(make_params(robot, magnet_model), t, theta_rad, travel, gamma)
+    eq = solve_flat(make_params(robot, magnet_model, table_spec), t, theta_rad, travel, gamma)
     return RampResult(gamma, travel, eq)
 
 
@@ -370,10 +384,12 @@ def _verdict(phase, description, eq: Equilibrium, labels: list[str], extra_flags
     )
 
 
-def flat_phases(robot: Robot, magnet_model: MagnetModelName = "dipole") -> list[PhaseVerdict]:
+def flat_phases(
+    robot: Robot, magnet_model: MagnetModelName = "dipole", table_spec: TableSpec | None = None
+) -> list[PhaseVerdict]:
     """Verdicts on every flat-sheet phase: floor, wall, ceiling, inclined, ramp, parking,
     and the master alone on the floor (Phases A, C, D, E, F of the paper)."""
-    params = make_params(robot, magnet_model)
+    params = make_params(robot, magnet_model, table_spec)
     t = robot.sheet.thickness_m
     verdicts = []
     for name, deg, text in (
@@ -393,7 +409,7 @@ def flat_phases(robot: Robot, magnet_model: MagnetModelName = "dipole") -> list[
             [f"theta = {a:+.0f} deg" for a in angles],
         )
     )
-    ramp = ramp_profile(robot, magnet_model=magnet_model)
+    ramp = ramp_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
     verdicts.append(
         _verdict(
             "ramp",
@@ -404,7 +420,8 @@ def flat_phases(robot: Robot, magnet_model: MagnetModelName = "dipole") -> list[
             [f"L = {x * 1e3:.1f} mm" for x in ramp.travel_m],
         )
     )
-    park = parking_profile(robot, magnet_model=magnet_model)
+    park = parking_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
+
     verdict = _verdict(
         "parking",
         f"master drives away from the parked slave at t_park = "

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -35,6 +35,9 @@ from .analysis import MagnetModelName, PhaseVerdict, make_params
 from .conditions import explain, failure_names, ranked_margin
 from .design import Robot
 from .statics import Equilibrium, solve_cylinder
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 __all__ = [
     "ClimbProfile",
@@ -192,6 +195,7 @@ def climb_profile(
     face: Face | None = None,
     magnet_model: MagnetModelName = "dipole",
     xtol_rad: float = 1e-7,
+    table_spec: TableSpec | None = None,
     **overrides: ArrayLike,
 ) -> ClimbProfile:
     """Traction margin and contact forces up a bend, and the first failing angle.
@@ -205,6 +209,7 @@ def climb_profile(
         ``-pi/2`` (floor) to ``pi/2`` (ceiling), 1 degree apart.
     face : "concave" or "convex" — face the master drives on; default the design's.
     magnet_model : "dipole" or "finite" — see :func:`upsidedown.analysis.make_params`.
+    table_spec : TableSpec, optional — the finite-magnet table's grid (default: the full one).
     xtol_rad : float, rad — width to which the slip-angle bracket is narrowed.
     **overrides : arrays (B) — any of :data:`upsidedown.statics.OVERRIDES`, e.g.
         ``master_mass=[0.2, 0.3]`` (kg).
@@ -237,7 +242,10 @@ def climb_profile(
     t_b = np.broadcast_to(t_a, batch)
     # a trailing length-1 axis on every batch array broadcasts it against the angle axis
     params = make_params(
-        robot, magnet_model, **{k: (v + np.zeros(batch))[..., None] for k, v in overrides.items()}
+        robot,
+        magnet_model,
+        table_spec,
+        **{k: (v + np.zeros(batch))[..., None] for k, v in overrides.items()},
     )
     concave = face == "concave"
     rho_x, t_x = rho_b[..., None], t_b[..., None]
@@ -300,6 +308,7 @@ def experiment_slip(
     rho: float = EXPERIMENT2_RHO_M,
     face: Face | None = None,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> list[dict]:
     """Experiment 2, model side (Section 5.2, Fig. 17): slip angle climbing a bend.
 
@@ -330,6 +339,7 @@ def experiment_slip(
         t=t[None, :],
         face=face,
         magnet_model=magnet_model,
+        table_spec=table_spec,
         master_mass=m[:, None],
     )
     points = []
@@ -348,7 +358,9 @@ def experiment_slip(
     return points
 
 
-def bend_phases(robot: Robot, magnet_model: MagnetModelName = "dipole") -> list[PhaseVerdict]:
+def bend_phases(
+    robot: Robot, magnet_model: MagnetModelName = "dipole", table_spec: TableSpec | None = None
+) -> list[PhaseVerdict]:
     """Verdict on the design's bend (Phase B): its ``rho``, ``t`` and face, floor to ceiling.
 
     ``worst_margin`` is the lowest traction margin on the 1-degree grid; ``where`` gives the
@@ -356,7 +368,8 @@ def bend_phases(robot: Robot, magnet_model: MagnetModelName = "dipole") -> list[
     lists every condition failing anywhere on the way up.
     """
     sheet = robot.sheet
-    climb = climb_profile(robot, magnet_model=magnet_model)
+    climb = climb_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
+
     eq = climb.equilibrium
     all_flags = int(np.bitwise_or.reduce(np.asarray(eq.failures).ravel()))
     margin = ranked_margin(eq.traction_margin)

@@ -26,6 +26,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from .design import ASSUMPTIONS, Robot, prototype
+from .errors import DesignError, FolderExistsError
 
 __all__ = [
     "DesignError",
@@ -42,10 +43,6 @@ __all__ = [
     "write_json",
     "to_jsonable",
 ]
-
-
-class DesignError(ValueError):
-    """A design file or design dictionary that cannot be used; the message names the field."""
 
 
 def _merge(base: dict, update: dict) -> dict:
@@ -473,10 +470,6 @@ def _make_temp_folder(path: Path, suffix: str) -> Path:
             continue
         return tmp
     raise FileExistsError(f"no free temporary name beside {path}")  # pragma: no cover
-
-
-class FolderExistsError(FileExistsError):
-    """The output folder exists and is not empty, and overwriting it was not asked for."""
 
 
 #: Written into every folder made by :func:`atomic_folder`: ``--force`` replaces only these.

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -44,6 +44,9 @@ from .route import (
     nominal_value,
 )
 from .statics import OVERRIDES
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 __all__ = [
     "Limit",
@@ -231,6 +234,7 @@ def search_design(
     window_points: int = 41,
     windows: bool = True,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> DesignSearch:
     """Find the design maximising the worst traction margin over ``route``.
 
@@ -255,7 +259,9 @@ def search_design(
         Compute the feasible windows (1-D scans) around the optimum, at full route resolution
         (a window found at the search's coarser sampling could include a short failure).
     magnet_model : {"dipole", "finite"}
-        Point dipoles or finite magnets (:mod:`upsidedown.finite`).
+        Point dipoles or finite magnets (:mod:`upsidedown.magnetics.finite`).
+    table_spec : TableSpec, optional
+        The finite magnets' force-table grid (default: the full grid).
     """
     limits = list(limits)
     if not ranges:
@@ -281,14 +287,13 @@ def search_design(
     robot = _limited_robot(robot, limits)
     bounds, problems = _bounds(robot, ranges, limits)
     names = list(bounds)
-    proto_route = evaluate_route(
-        route, robot, resolution=1.0, refine=False, magnet_model=magnet_model
-    )
+    models = {"magnet_model": magnet_model, "table_spec": table_spec}
+    proto_route = evaluate_route(route, robot, resolution=1.0, refine=False, **models)
     proto_margin = proto_route.worst_margin
 
     if problems:
         values = {k: 0.5 * (lo + hi) for k, (lo, hi) in ranges.items()}
-        result = evaluate_route(route, robot, magnet_model=magnet_model, **values)
+        result = evaluate_route(route, robot, **models, **values)
         return DesignSearch(
             feasible=False,
             values=values,
@@ -315,9 +320,7 @@ def search_design(
         nonlocal evaluations
         n = len(next(iter(columns.values())))
         evaluations += n
-        batch = evaluate_batch(
-            route, robot, columns, n=n, resolution=res, magnet_model=magnet_model
-        )
+        batch = evaluate_batch(route, robot, columns, n=n, resolution=res, **models)
         return batch, _derived_violation(limits, columns, robot, n)
 
     def columns_of(x: np.ndarray) -> dict[str, np.ndarray]:
@@ -364,7 +367,8 @@ def search_design(
     best.update({k: bounds[k][0] for k in fixed})
     batch, derived = batch_of({k: np.array([v]) for k, v in best.items()}, 1.0)
     score = float(score_batch(batch, derived)[0])
-    result = evaluate_route(route, robot, magnet_model=magnet_model, **best)
+    result = evaluate_route(route, robot, **models, **best)
+
     feasible = bool(result.ok and derived[0] == 0)
 
     try:

@@ -30,13 +30,16 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel
 
 from . import __version__
 from .design import ASSUMPTIONS, Robot
 from .io import atomic_write
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 __all__ = [
     "ReportContext",
@@ -66,6 +69,7 @@ class ReportContext:
     figures: list = field(default_factory=list)  # figures.FigureOutput
     data_files: list[tuple[str, str]] = field(default_factory=list)  # (label, relative path)
     extras: dict[str, Any] = field(default_factory=dict)
+    table_spec: TableSpec | None = None  # the finite magnets' force-table grid
 
     def add_data_file(self, path: str | os.PathLike, label: str) -> None:
         """List a file written under ``out_dir`` in the data section (relative link)."""
@@ -162,21 +166,29 @@ def design_rows(robot: Robot) -> list[dict]:
     return rows
 
 
-def compute_analyses(robot: Robot, magnet_model: str = "dipole") -> dict:
-    """The analyses of ``upsidedown run`` (phases, both experiments) as plain data."""
+def compute_analyses(
+    robot: Robot, magnet_model: str = "dipole", table_spec: TableSpec | None = None
+) -> dict:
+    """The analyses of ``upsidedown run`` (phases, both experiments) as plain data;
+    ``table_spec`` is the finite magnets' force-table grid (default: the full grid)."""
     from . import analysis, climb  # noqa: PLC0415
 
     def phases(model: str) -> list[dict]:
-        verdicts = analysis.flat_phases(robot, magnet_model=model)
-        verdicts += climb.bend_phases(robot, magnet_model=model)
+        verdicts = analysis.flat_phases(robot, magnet_model=model, table_spec=table_spec)
+        verdicts += climb.bend_phases(robot, magnet_model=model, table_spec=table_spec)
         return [v.to_dict() for v in verdicts]
+
+    def park(model: str) -> list[dict]:
+        return analysis.experiment_park(robot, magnet_model=model, table_spec=table_spec)
 
     result = {
         "phases": phases(magnet_model),
-        "experiment_park": analysis.experiment_park(robot, magnet_model=magnet_model),
+        "experiment_park": park(magnet_model),
         "experiment_slip": {
             "rho_m": climb.EXPERIMENT2_RHO_M,
-            "points": climb.experiment_slip(robot, magnet_model=magnet_model),
+            "points": climb.experiment_slip(
+                robot, magnet_model=magnet_model, table_spec=table_spec
+            ),
         },
     }
     if compares_magnet_models(robot, magnet_model):
@@ -186,7 +198,7 @@ def compute_analyses(robot: Robot, magnet_model: str = "dipole") -> dict:
             other: phases(other),
             "experiment_park": {
                 magnet_model: result["experiment_park"],
-                other: analysis.experiment_park(robot, magnet_model=other),
+                other: park(other),
             },
         }
     return result
@@ -411,7 +423,9 @@ def _magnet_models_section(ctx: ReportContext) -> str:
         from .figures.dipole_error import dipole_error_map, plot_dipole_error_map  # noqa: PLC0415
 
         points = ctx.extras.get("points") or 31
-        ds = dipole_error_map(ctx.robot, points=max(5, min(int(points), 31)))
+        ds = dipole_error_map(
+            ctx.robot, points=max(5, min(int(points), 31)), table_spec=ctx.table_spec
+        )
         axes = plot_dipole_error_map(ds)
         files = save_figure(axes[0].figure, ctx.out_dir / FIGURES_DIR / "dipole_error")
         rel = Path(os.path.relpath(files["png"], ctx.out_dir)).as_posix()
@@ -564,6 +578,7 @@ def build_report(
     points: int | None = None,
     progress: bool = False,
     extras: dict[str, Any] | None = None,
+    table_spec: TableSpec | None = None,
 ) -> Path:
     """Write ``out_dir/index.html`` and the figures (``out_dir/figures/``); returns the page.
 
@@ -579,13 +594,14 @@ def build_report(
     points : int — grid points per axis of the figures (None: their defaults).
     progress : bool — progress bars in the sweeps.
     extras : dict — anything extra for added sections (``ctx.extras``).
+    table_spec : TableSpec — the finite magnets' force-table grid (default: the full grid).
     """
     from .figures import make_figures  # noqa: PLC0415
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if analyses is None:
-        analyses = compute_analyses(robot, magnet_model)
+        analyses = compute_analyses(robot, magnet_model, table_spec)
     names = None if figures is None else list(figures)
     outputs = []
     if names is None or names:
@@ -596,6 +612,7 @@ def build_report(
             magnet_model=magnet_model,
             progress=progress,
             points=points,
+            table_spec=table_spec,
         )
     ctx = ReportContext(
         robot=robot,
@@ -604,6 +621,7 @@ def build_report(
         analyses=analyses,
         figures=outputs,
         extras={"points": points, **(extras or {})},
+        table_spec=table_spec,
     )
     bodies = [(name, builder(ctx) or "") for name, builder in SECTIONS]
     header = next((b for n, b in bodies if n == "header"), "")

@@ -26,7 +26,7 @@ import math
 import time
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -44,6 +44,9 @@ from .route import (
     evaluate_route,
     nominal_value,
 )
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 __all__ = [
     "Tolerance",
@@ -298,6 +301,7 @@ def monte_carlo(
     resolution: float = 0.5,
     chunk: int = 1000,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> RobustResult:
     """Probability that ``route`` succeeds under ``tolerances``, and what fails where.
 
@@ -316,8 +320,10 @@ def monte_carlo(
     chunk : int
         Samples per call of the core (memory bound).
     magnet_model : {"dipole", "finite"}
-        Point dipoles or finite magnets (:mod:`upsidedown.finite`; moments may vary, the
-        magnets' dimensions are the design's).
+        Point dipoles or finite magnets (:mod:`upsidedown.magnetics.finite`; moments may
+        vary, the magnets' dimensions are the design's).
+    table_spec : TableSpec, optional
+        The finite magnets' force-table grid (default: the full grid).
     """
     if samples < 1:
         raise ValueError("samples must be >= 1")
@@ -327,14 +333,13 @@ def monte_carlo(
     rng = np.random.default_rng(seed)
     thinnest = _thinnest(route, robot)
     values, unit = _draw(list(tolerances), robot, samples, rng, distribution, thinnest)
-    nominal = evaluate_route(
-        route, robot, resolution=resolution, refine=False, magnet_model=magnet_model
-    )
+    models = {"magnet_model": magnet_model, "table_spec": table_spec}
+    nominal = evaluate_route(route, robot, resolution=resolution, refine=False, **models)
     start = time.perf_counter()
     batch = evaluate_batch(
-        route, robot, values, n=samples, resolution=resolution, chunk=chunk,
-        magnet_model=magnet_model,
+        route, robot, values, n=samples, resolution=resolution, chunk=chunk, **models
     )  # fmt: skip
+
     elapsed = time.perf_counter() - start
 
     first_condition: Counter[str] = Counter()

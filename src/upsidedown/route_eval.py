@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,6 +32,9 @@ from .route_solve import (
     _run,
     _solve_segment,
 )
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 Array = NDArray[np.float64]
 
@@ -204,6 +208,7 @@ def evaluate_route(
     resolution: float = 1.0,
     refine: bool = True,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
     **values: float,
 ) -> RouteResult:
     """Evaluate ``robot`` along ``route``: profile, segment verdicts and the first failure.
@@ -216,12 +221,14 @@ def evaluate_route(
     refine : bool
         Bisect the first failure's position between the last good and the first bad sample.
     magnet_model : {"dipole", "finite"}
-        Point dipoles (the paper's) or finite magnets (:mod:`upsidedown.finite`).
+        Point dipoles (the paper's) or finite magnets (:mod:`upsidedown.magnetics.finite`).
+    table_spec : TableSpec, optional
+        The finite magnets' force-table grid (default: the full grid).
     **values : float
         Design values to use instead of ``robot``'s (:data:`DESIGN_VARIABLES`, SI, radians).
     """
     check_route(route, robot)
-    ctx = _context(robot, values, 1, magnet_model)
+    ctx = _context(robot, values, 1, magnet_model, table_spec)
     solved = _run(route, ctx, resolution)
     start = 0.0
     parts, seg_idx, flags_all, summaries, labels = [], [], [], [], []
@@ -411,6 +418,7 @@ def evaluate_batch(
     resolution: float = 1.0,
     chunk: int = 1000,
     magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> BatchResult:
     """Evaluate a batch of designs along ``route``; per-design reductions (vectorised).
 
@@ -431,6 +439,8 @@ def evaluate_batch(
     magnet_model : {"dipole", "finite"}
         Point dipoles or finite magnets (the same table for every design: moments may vary,
         magnet dimensions are the design's).
+    table_spec : TableSpec, optional
+        The finite magnets' force-table grid (default: the full grid).
     """
     values = dict(values or {})
     check_route(route, robot)
@@ -445,7 +455,9 @@ def evaluate_batch(
     parts = []
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
-        ctx = _context(robot, {k: v[lo:hi] for k, v in arrays.items()}, hi - lo, magnet_model)
+        part = {k: v[lo:hi] for k, v in arrays.items()}
+        ctx = _context(robot, part, hi - lo, magnet_model, table_spec)
+
         parts.append(_reduce(route, ctx, resolution))
     if len(parts) == 1:
         return parts[0]

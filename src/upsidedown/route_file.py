@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .design import Robot
+from .errors import RouteError
 from .io import _BOUNDS, _describe, _suggest, _unit
 
 Array = NDArray[np.float64]
@@ -206,10 +207,6 @@ class Route(BaseModel):
     def label(self, index: int) -> str:
         seg = self.segment[index]
         return seg.name or seg.kind
-
-
-class RouteError(ValueError):
-    """A route file or route dictionary that cannot be used; the message names the field."""
 
 
 #: How a route file lists its segments (for the messages about a missing or malformed list).

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -37,6 +37,9 @@ from .statics import (
     solve_master_alone,
     solve_parked,
 )
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 Array = NDArray[np.float64]
 
@@ -216,11 +219,16 @@ def _magnet_ends(robot: Robot, params: Params) -> Array:
 
 
 def _context(
-    robot: Robot, values: dict[str, ArrayLike], n: int, magnet_model: MagnetModelName = "dipole"
+    robot: Robot,
+    values: dict[str, ArrayLike],
+    n: int,
+    magnet_model: MagnetModelName = "dipole",
+    table_spec: TableSpec | None = None,
 ) -> _Context:
     """Resolve design values (``DESIGN_VARIABLES`` names plus the sheet tolerance terms
     ``t_scale``, ``t_delta``, ``t_park_scale``, ``t_park_delta``) to ``(n, 1)`` arrays, with
-    the magnet model (``dipole`` or ``finite``, :func:`upsidedown.analysis.make_params`)."""
+    the magnet model (``dipole`` or ``finite`` on the table grid ``table_spec``,
+    :func:`upsidedown.analysis.make_params`)."""
     extra = {"t_scale", "t_delta", "t_park_scale", "t_park_delta"}
     unknown = set(values) - set(DESIGN_VARIABLES) - extra
     if unknown:
@@ -243,7 +251,8 @@ def _context(
         if frictions & set(overrides) and height not in overrides:
             nominal = getattr(robot, cart).magnet.height_m
             overrides[height] = np.full((n, 1), nominal)
-    params = make_params(robot, magnet_model, **overrides)
+    params = make_params(robot, magnet_model, table_spec, **overrides)
+
     sheet = robot.sheet
     return _Context(
         robot=robot,

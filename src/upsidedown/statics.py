@@ -655,7 +655,7 @@ class _PointEvaluator:
     """``F_eps_f(q)`` of a whole batch, flattened to 1-D, on any subset of its points, for
     magnetic models other than point dipoles that can be restricted to a subset of the batch:
     ``model.take(index, shape)``, the model of the points ``index`` (flat C-order indices) of a
-    batch of ``shape`` (:meth:`upsidedown.finite.FiniteMagnetModel.take`).
+    batch of ``shape`` (:meth:`upsidedown.magnetics.finite.FiniteMagnetModel.take`).
 
     The arithmetic of :meth:`_Solver.virtual_force`, term by term, on the points asked for:
     every per-point array of the solver and the track is broadcast and flattened once (one
@@ -919,7 +919,8 @@ def _assemble(solver: _Solver, q, found, converged, iterations, parked: bool) ->
         flag(found & (bc(n1) <= 0), Failure.SLAVE_SKID_LIFTED)
     master = _master_flags(bc(r0), bc(r1), bc(margin), bc(torque), p.motor_torque_limit)
     flags = flags | np.where(found, master, 0)
-    touching = getattr(solver.magnets, "touching", None)  # finite magnets (upsidedown.finite)
+    touching = getattr(solver.magnets, "touching", None)  # finite magnets have it
+
     if touching is not None:
         flag(bc(touching(qx, qy, phi)), Failure.MAGNETS_TOUCH)
 

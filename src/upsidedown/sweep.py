@@ -24,7 +24,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,7 +32,11 @@ from numpy.typing import ArrayLike, NDArray
 from .analysis import POINT_KEYS, make_params
 from .conditions import Failure
 from .design import Robot
+from .errors import SweepError
 from .statics import solve_cylinder, solve_flat, solve_parked
+
+if TYPE_CHECKING:
+    from .magnetics.finite import TableSpec
 
 __all__ = [
     "MAX_POINTS",
@@ -43,10 +47,6 @@ __all__ = [
     "save",
     "load",
 ]
-
-
-class SweepError(ValueError):
-    """A sweep that cannot be run as asked (unknown name, bad range, wrong surface)."""
 
 
 #: Largest grid one :func:`sweep` solves. Every result is gathered in memory (about 130 bytes
@@ -194,6 +194,7 @@ class _Spec:
     parking: bool
     quantities: tuple[str, ...]
     magnet_model: str
+    table_spec: TableSpec | None = None
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -235,7 +236,7 @@ def _solve_block(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
     overrides = {
         PARAMETERS[n].override: si(n) for n in values if PARAMETERS[n].override is not None
     }
-    params = make_params(spec.robot, spec.magnet_model, **overrides)
+    params = make_params(spec.robot, spec.magnet_model, spec.table_spec, **overrides)
     if spec.surface == "cylinder":
         eq = solve_cylinder(params, si("t"), si("theta"), si("rho"), concave=spec.concave)
     elif spec.parking:
@@ -255,7 +256,7 @@ def _default_quantities(surface: str) -> list[str]:
     return keys
 
 
-def _prepare(robot, over, surface, quantities, fixed, magnet_model) -> _Spec:
+def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) -> _Spec:
     if surface not in ("flat", "cylinder"):
         raise SweepError(f"surface must be 'flat' or 'cylinder', got {surface!r}")
     if magnet_model not in ("dipole", "finite"):
@@ -353,6 +354,7 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model) -> _Spec:
         parking=parking,
         quantities=tuple(quantities),
         magnet_model=magnet_model,
+        table_spec=table_spec,
     )
 
 
@@ -438,6 +440,7 @@ def sweep(
     quantities: list[str] | None = None,
     fixed: Mapping[str, float] | None = None,
     magnet_model: str = "dipole",
+    table_spec: TableSpec | None = None,
     chunk_size: int = 200_000,
     progress: bool = False,
     dask: str | None = None,
@@ -463,6 +466,8 @@ def sweep(
         "convex" on a cylinder. Defaults: the design's sheet thickness (its parking gap when
         parking), ``theta = -90`` (floor), the design's ``rho``, no ramp.
     magnet_model : "dipole" or "finite"
+    table_spec : TableSpec, optional
+        The finite magnets' force-table grid (default: the full grid).
     chunk_size : int
         Points solved at once; memory use grows with it (about 2 kB a point in the solver).
     progress : bool
@@ -495,7 +500,8 @@ def sweep(
         raise SweepError(
             f"dask must be 'local' or a scheduler address like tcp://host:8786, got {dask!r}"
         )
-    spec = _prepare(robot, over, surface, quantities, fixed, magnet_model)
+    spec = _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec)
+
     size = spec.size
     bounds = [(a, min(a + chunk_size, size)) for a in range(0, size, chunk_size)]
     outputs = {q: np.empty(size) for q in spec.quantities}

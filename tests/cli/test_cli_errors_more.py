@@ -91,7 +91,7 @@ def test_finite_magnets_without_dimensions_name_the_field(capsys, bare, tmp_path
 def test_counts_and_seeds_are_checked_before_computing(
     capsys, tmp_path, monkeypatch, args, message
 ):
-    import upsidedown.finite as finite
+    import upsidedown.magnetics.finite as finite
     import upsidedown.sweep as sweep_mod
     from upsidedown.figures import dipole_error
 
@@ -308,11 +308,12 @@ def test_a_decimal_comma_gets_a_hint(capsys, args):
 def test_finite_model_without_magpylib_says_which_extra_to_install(
     capsys, tmp_path, monkeypatch, command
 ):
-    import upsidedown.finite as finite
+    import upsidedown.magnetics.finite as finite
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setenv("UPSIDEDOWN_CACHE", str(tmp_path / "cache"))  # the table must be built
-    monkeypatch.setattr(finite, "_MEMORY", {})
+    # a fresh cache folder: the table must be built (the process's memory is per folder)
+    monkeypatch.setenv(finite.CACHE_VARIABLE, str(tmp_path / "cache"))
+
     monkeypatch.setitem(sys.modules, "magpylib", None)  # as if it were not installed
     status, _, err = run(capsys, *command, "--magnet-model", "finite")
     assert status == 2, err

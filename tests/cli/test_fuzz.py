@@ -187,7 +187,7 @@ def test_random_point_command_lines(capsys, args):
         json.loads(out)
 
 
-def _quick_evaluate(robot, magnet_model="dipole", min_margin=0.05):
+def _quick_evaluate(robot, magnet_model="dipole", min_margin=0.05, table_spec=None):
     return {"design": robot.name, "magnet_model": magnet_model, "min_margin": min_margin,
             "ok": True, "phases": [], "conditions": [], "problems": []}  # fmt: skip
 

@@ -1,4 +1,4 @@
-"""Finite-magnet model (upsidedown.finite): physics consistency and the table's accuracy.
+"""Finite-magnet model (upsidedown.magnetics.finite): physics consistency and the table's accuracy.
 
 Truths used: the point-dipole limit far away, Newton's third law and angular momentum balance
 computed both ways round with Magpylib, the mirror symmetry of the pair, the exact geometry of
@@ -15,21 +15,22 @@ import math
 import numpy as np
 import pytest
 
-from upsidedown import finite
 from upsidedown.analysis import POINT_KEYS, make_params, operating_point
 from upsidedown.conditions import Failure
 from upsidedown.design import prototype
-from upsidedown.finite import (
+from upsidedown.magnetics import DipoleModel, finite
+from upsidedown.magnetics.finite import (
+    CACHE_VARIABLE,
     FiniteMagnetModel,
     ForceTable,
     MagnetBody,
+    TableCache,
     TableSpec,
     body_gap,
     direct_forces,
     direct_interaction,
     finite_model,
 )
-from upsidedown.magnetics import DipoleModel
 from upsidedown.statics import solve_flat
 
 BODY = MagnetBody.cylinder(0.0135, 0.0067, 0.995)
@@ -45,7 +46,7 @@ def cache(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def table(cache):
-    return ForceTable.load_or_build(BODY, BODY, SPEC, cache)
+    return TableCache(cache).load(BODY, BODY, SPEC)
 
 
 @pytest.fixture(scope="module")
@@ -55,9 +56,9 @@ def model(table):
 
 @pytest.fixture
 def fast_default(monkeypatch, cache):
-    """``finite_model`` (and so ``--magnet-model finite``) on the coarse-mesh table."""
-    monkeypatch.setattr(finite, "DEFAULT_TABLE", SPEC)
-    monkeypatch.setenv("UPSIDEDOWN_CACHE", str(cache))
+    """The shared cache (``--magnet-model finite``) in the folder of the coarse-mesh table;
+    the tests pass ``SPEC`` as the table grid (the command line: ``Cli(SPEC)``)."""
+    monkeypatch.setenv(CACHE_VARIABLE, str(cache))
 
 
 def random_poses(table, n, gap_factor, tilt):
@@ -152,7 +153,7 @@ def test_table_against_direct_magpylib(model, gap_factor, tilt, tol_max):
 def test_block_slave_under_a_cylinder_master(cache):
     """Unequal magnets (a cylinder above, a block below): table vs Magpylib, and the far field."""
     block = MagnetBody.block(0.010, 0.005, 0.012, 0.5)
-    table = ForceTable.load_or_build(BODY, block, SPEC, cache)
+    table = TableCache(cache).load(BODY, block, SPEC)
     pair = FiniteMagnetModel(table, 0.995, 0.5)
     rx, ry, phi = random_poses(table, 60, (0.3, 2.0), 0.5)
     keep = body_gap(BODY, block, rx, ry, phi) > 0
@@ -194,7 +195,7 @@ def test_beyond_the_table_is_the_dipole_and_inside_is_direct(table, caplog):
     model = FiniteMagnetModel(table, 0.995, 0.995)
     dipole = DipoleModel(0.995, 0.995)
     # tilt beyond delta_max: the point dipoles, and a warning (once)
-    with caplog.at_level(logging.WARNING, logger="upsidedown.finite"):
+    with caplog.at_level(logging.WARNING, logger="upsidedown.magnetics.finite"):
         got = model.interaction(0.003, -0.02, np.pi + 1.0)
         model.interaction(0.003, -0.02, np.pi + 1.0)
     assert np.allclose(got, dipole.interaction(0.003, -0.02, np.pi + 1.0), rtol=1e-12)
@@ -230,7 +231,7 @@ def test_touching_magnets_are_nan_and_flagged(model, fast_default):
     assert np.isfinite(fy[1])
     assert model.touching(0.0, -0.004, np.pi) and not model.touching(0.0, -0.02, np.pi)
     # a sheet of negative thickness puts the magnets into each other: flagged, not hidden
-    params = make_params(prototype(), "finite")
+    params = make_params(prototype(), "finite", SPEC)
     eq = solve_flat(params, np.array([-0.012, 0.003]), 0.0)
     assert eq.failures[0] & Failure.MAGNETS_TOUCH
     assert not eq.failures[1] & Failure.MAGNETS_TOUCH
@@ -241,7 +242,9 @@ def test_touching_magnets_are_nan_and_flagged(model, fast_default):
 
 def test_prototype_operating_point_with_finite_magnets(fast_default):
     robot = prototype()  # on the ceiling (Phase A), where the prototype works either way
-    fin = operating_point(robot, math.pi / 2, thickness_m=0.003, magnet_model="finite")
+    fin = operating_point(
+        robot, math.pi / 2, thickness_m=0.003, magnet_model="finite", table_spec=SPEC
+    )
     dip = operating_point(robot, math.pi / 2, thickness_m=0.003, magnet_model="dipole")
     d = fin.to_dict()
     assert d["converged"] and d["ok"], d["failures"]
@@ -256,7 +259,12 @@ def test_prototype_operating_point_with_finite_magnets(fast_default):
 
 def test_cylinder_sheet_with_finite_magnets(fast_default):
     point = operating_point(
-        prototype(), math.radians(30), thickness_m=0.003, surface="cylinder", magnet_model="finite"
+        prototype(),
+        math.radians(30),
+        thickness_m=0.003,
+        surface="cylinder",
+        magnet_model="finite",
+        table_spec=SPEC,
     )
     d = point.to_dict()
     assert d["converged"]
@@ -265,7 +273,7 @@ def test_cylinder_sheet_with_finite_magnets(fast_default):
 
 def test_moment_sweep_uses_the_scaled_table(fast_default):
     moments = np.array([0.5, 0.995, 2.0])
-    params = make_params(prototype(), "finite", magnet_moment=moments)
+    params = make_params(prototype(), "finite", SPEC, magnet_moment=moments)
     fx, fy, tf, tr = params.magnets().interaction(0.002, -0.017, np.pi + 0.05)
     for a in (fx, fy, tf, tr):
         np.testing.assert_allclose(a / a[1], (moments / 0.995) ** 2, rtol=1e-12)
@@ -281,13 +289,9 @@ def test_point_dipoles_without_dimensions_are_refused():
         finite_model(robot)
 
 
-def test_cli_point_with_finite_magnets(fast_default):
-    from typer.testing import CliRunner
-
-    from upsidedown.cli import app
-
-    result = CliRunner().invoke(
-        app, ["point", "--t", "3mm", "--theta", "0", "--magnet-model", "finite", "--json"]
+def test_cli_point_with_finite_magnets(fast_default, make_cli):
+    result = make_cli(SPEC)(
+        "point", "--t", "3mm", "--theta", "0", "--magnet-model", "finite", "--json"
     )
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
@@ -300,16 +304,15 @@ def test_cli_point_with_finite_magnets(fast_default):
 
 def test_cache_is_reused_and_survives_corruption(tmp_path, monkeypatch, caplog):
     spec = TableSpec(n_psi=9, n_w=6, n_delta=5, mesh_level=1)
-    first = ForceTable.load_or_build(BODY, BODY, spec, tmp_path)
+    first = TableCache(tmp_path).load(BODY, BODY, spec)
     files = list(tmp_path.glob("force-table-*.npz"))
     assert len(files) == 1 and not list(tmp_path.glob("*.tmp"))
-    finite._MEMORY.clear()
 
     def refuse(*args, **kwargs):
         raise AssertionError("rebuilt a cached table")
 
     monkeypatch.setattr(ForceTable, "build", refuse)
-    again = ForceTable.load_or_build(BODY, BODY, spec, tmp_path)
+    again = TableCache(tmp_path).load(BODY, BODY, spec)
     np.testing.assert_array_equal(again.values, first.values)
     # another geometry has another key
     assert ForceTable.key(BODY, BODY, spec) != ForceTable.key(
@@ -318,12 +321,37 @@ def test_cache_is_reused_and_survives_corruption(tmp_path, monkeypatch, caplog):
     # the moment is not part of the key (the table is normalised)
     assert ForceTable.key(BODY, BODY, spec) == ForceTable.key(BODY.with_moment(3.0), BODY, spec)
     monkeypatch.undo()
-    finite._MEMORY.clear()
     files[0].write_bytes(b"not a table")
-    with caplog.at_level(logging.WARNING, logger="upsidedown.finite"):
-        rebuilt = ForceTable.load_or_build(BODY, BODY, spec, tmp_path)
+    with caplog.at_level(logging.WARNING, logger="upsidedown.magnetics.finite"):
+        rebuilt = TableCache(tmp_path).load(BODY, BODY, spec)
     assert "unreadable" in caplog.text
     np.testing.assert_allclose(rebuilt.values, first.values, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("damage", ["truncated", "empty", "wrong shape"])
+def test_a_damaged_cache_file_is_rebuilt_with_a_warning_naming_it(tmp_path, caplog, damage):
+    """A truncated archive (BadZipFile), an empty file (EOFError) or values of another shape
+    are rebuilt, not an internal error; the warning names the file; the new file is good."""
+    spec = TableSpec(n_psi=9, n_w=6, n_delta=5, mesh_level=1)
+    first = TableCache(tmp_path).load(BODY, BODY, spec)
+    [path] = tmp_path.glob("force-table-*.npz")
+    data = path.read_bytes()
+    if damage == "truncated":
+        path.write_bytes(data[: len(data) // 2])
+    elif damage == "empty":
+        path.write_bytes(b"")
+    else:
+        np.savez(path, values=np.zeros((2, 2, 2, 3)))
+    with caplog.at_level(logging.WARNING, logger="upsidedown.magnetics.finite"):
+        rebuilt = TableCache(tmp_path).load(BODY, BODY, spec)
+    assert f"the cached force table {path} is unreadable" in caplog.text
+    assert "rebuilding it" in caplog.text
+    np.testing.assert_allclose(rebuilt.values, first.values, rtol=1e-12, atol=1e-15)
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="upsidedown.magnetics.finite"):
+        again = TableCache(tmp_path).load(BODY, BODY, spec)  # the rebuilt file reads back
+    assert caplog.text == ""
+    np.testing.assert_array_equal(again.values, rebuilt.values)
 
 
 # ----------------------------------------------------------------------- the error map
@@ -334,9 +362,8 @@ def error_map(cache):
     from upsidedown.figures.dipole_error import dipole_error_map
 
     with pytest.MonkeyPatch.context() as mp:  # the coarse-mesh table, as ``fast_default``
-        mp.setattr(finite, "DEFAULT_TABLE", SPEC)
-        mp.setenv("UPSIDEDOWN_CACHE", str(cache))
-        return dipole_error_map(prototype(), points=7, mesh_level=4)
+        mp.setenv(CACHE_VARIABLE, str(cache))
+        return dipole_error_map(prototype(), points=7, mesh_level=4, table_spec=SPEC)
 
 
 def test_error_map_matches_the_models_it_compares(error_map, fast_default):
@@ -367,15 +394,11 @@ def test_error_map_plot(error_map, tmp_path):
     assert files["png"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_cli_dipole_error(tmp_path, fast_default):
-    from typer.testing import CliRunner
-
-    from upsidedown.cli import app
-
-    runner = CliRunner()
-    bad = runner.invoke(app, ["dipole-error", "--out", str(tmp_path), "--points", "2"])
+def test_cli_dipole_error(tmp_path, fast_default, make_cli):
+    cli = make_cli(SPEC)
+    bad = cli("dipole-error", "--out", str(tmp_path), "--points", "2")
     assert bad.exit_code == 2 and "at least 5" in bad.output
-    result = runner.invoke(app, ["dipole-error", "--out", str(tmp_path), "--points", "5", "--json"])
+    result = cli("dipole-error", "--out", str(tmp_path), "--points", "5", "--json")
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["normal_ratio_on_axis_at_design_gap"] > 1.2
@@ -388,17 +411,13 @@ def test_cli_dipole_error(tmp_path, fast_default):
     assert rows == 2 + 5 * 5
 
 
-def test_cli_finite_table(fast_default, cache):
-    from typer.testing import CliRunner
-
-    from upsidedown.cli import app
-
-    result = CliRunner().invoke(app, ["finite-table", "--samples", "8", "--json"])
+def test_cli_finite_table(fast_default, cache, make_cli):
+    result = make_cli(SPEC)("finite-table", "--samples", "8", "--json")
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["cache_file"].startswith(str(cache))
     assert data["force_error_max"] < 1e-2  # the statics' region of the table
     fine, finer = data["pull_at_design_gap_N"][1:]
     assert abs(fine - finer) < 0.02 * finer  # mesh converged to ~1 % at level 2 vs 4
-    bad = CliRunner().invoke(app, ["finite-table", "--samples", "0"])
+    bad = make_cli(SPEC)("finite-table", "--samples", "0")
     assert bad.exit_code == 2

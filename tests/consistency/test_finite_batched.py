@@ -1,7 +1,8 @@
 """Finite magnets in the batched core: a batch gives every point what it gets on its own.
 
 The equilibrium search evaluates only the points still iterating, through
-``FiniteMagnetModel.take`` (statics._PointEvaluator). Truths used: the same design solved
+``FiniteMagnetModel.take`` (the statics' point evaluator).
+ Truths used: the same design solved
 alone, point by point; the whole-batch evaluation the core falls back to for models it cannot
 restrict to a subset; the model's own interaction on the whole batch.
 
@@ -15,9 +16,9 @@ import stat
 import numpy as np
 import pytest
 
-from upsidedown import finite
 from upsidedown.design import prototype
-from upsidedown.finite import FiniteMagnetModel, TableSpec, finite_model
+from upsidedown.magnetics import finite
+from upsidedown.magnetics.finite import FiniteMagnetModel, TableSpec, finite_model
 from upsidedown.statics import Params, solve_cylinder, solve_flat
 
 SPEC = TableSpec(n_psi=21, n_w=9, n_delta=7, mesh_level=1)
@@ -30,7 +31,7 @@ THETA = np.radians(np.array([-90.0, -40.0, 0.0, 35.0, 90.0]))
 
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("upsidedown-cache-batched")
+    return finite.TableCache(tmp_path_factory.mktemp("upsidedown-cache-batched"))
 
 
 def params_for(cache, **overrides) -> Params:
@@ -118,7 +119,7 @@ def test_take_shares_the_fallback_warning(cache, caplog):
     model = params_for(cache).magnetic_model
     view = model.take(np.arange(1), (1,))
     tilted = (np.array([0.0]), np.array([-0.02]), np.array([np.pi + 1.2]))  # beyond the table
-    with caplog.at_level("WARNING", logger="upsidedown.finite"):
+    with caplog.at_level("WARNING", logger="upsidedown.magnetics.finite"):
         view.interaction(*tilted)
         model.interaction(*tilted)
         view.take(np.arange(1), (1,)).interaction(*tilted)
@@ -132,7 +133,7 @@ def test_cache_file_has_normal_permissions(tmp_path):
     os.umask(mask)
     values = np.arange(12.0).reshape(2, 2, 3)
     path = folder / "force-table-x.npz"
-    finite._atomic_save(path, values)
+    finite.cache.save_table(path, values)
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask  # not mkstemp's 0600
     with np.load(path) as data:
         np.testing.assert_array_equal(data["values"], values)

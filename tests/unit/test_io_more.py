@@ -8,11 +8,12 @@ import stat
 import numpy as np
 import pytest
 
-from upsidedown import finite
 from upsidedown.analysis import make_params
 from upsidedown.design import prototype
+from upsidedown.errors import MagnetDimensionsError
 from upsidedown.geometry import cart_contacts
 from upsidedown.io import DesignError, atomic_folder, atomic_path, atomic_write, design_from_dict
+from upsidedown.magnetics import finite
 from upsidedown.statics import solve_cylinder, solve_flat, solve_parked
 
 
@@ -161,11 +162,11 @@ def test_finite_model_without_dimensions_is_a_design_error_naming_the_fields():
     )
     with pytest.raises(DesignError) as caught:
         finite.finite_model(robot)
-    assert isinstance(caught.value, finite.MagnetDimensionsError)
+    assert isinstance(caught.value, MagnetDimensionsError)
     text = str(caught.value)
     assert "master.magnet.length_m" in text and "slave.magnet.diameter_m" in text
     assert "[master.magnet] and [slave.magnet]" in text
-    with pytest.raises(finite.MagnetDimensionsError, match=r"slave\.magnet\.diameter_m"):
+    with pytest.raises(MagnetDimensionsError, match=r"slave\.magnet\.diameter_m"):
         finite.MagnetBody.from_magnet(robot.slave.magnet, where="slave.magnet")
 
 

@@ -25,8 +25,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import j0, j1
 
-from upsidedown.finite import MagnetBody, direct_forces
 from upsidedown.magnetics import MU0, DipoleModel
+from upsidedown.magnetics.finite import MagnetBody, direct_forces
 
 pytestmark = pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 

@@ -21,6 +21,7 @@ app.add_typer(experiment_app, name="experiment")
 
 # Command modules register themselves on ``app`` / ``experiment_app`` when imported.
 from . import basic, check, curved, figures, finite, route, sweep  # noqa: E402,F401
+from .common import Settings  # noqa: E402
 
 #: Exit statuses of the command line.
 EXIT_OK, EXIT_FAILS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -76,13 +77,14 @@ def _internal_error(err: Exception) -> int:
     return EXIT_FAILS
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None) -> int:
     """Run the command line; returns the exit status (0 works, 1 fails, 2 bad input, 130 ^C).
 
     Typer runs in non-standalone mode so that every way out is mapped here: a
     :class:`~upsidedown.cli.common.UserError` or usage error prints one clear message and
     exits 2, Ctrl-C exits 130, ``--help`` exits 0; an unexpected internal error prints a
     short message instead of a traceback (set ``UPSIDEDOWN_DEBUG=1`` to see it).
+    ``settings`` (:class:`~upsidedown.cli.common.Settings`) reach every command.
     """
     from ..io import DesignError
     from .common import UserError
@@ -90,7 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     args = list(sys.argv[1:] if argv is None else argv)
     try:
-        rv = app(args=args, prog_name="upsidedown", standalone_mode=False)
+        rv = app(args=args, prog_name="upsidedown", standalone_mode=False, obj=settings)
     except UserError as err:
         err.show()
         return EXIT_USAGE

@@ -24,6 +24,7 @@ from .common import (
     parse_angle,
     parse_length,
     robot_from,
+    settings,
     shown,
 )
 from .figures import POINTS_HELP, check_figure_points
@@ -93,6 +94,7 @@ def print_point(result: dict, title: str) -> None:
 
 @app.command()
 def point(
+    ctx: typer.Context,
     t: str = typer.Option(None, "--t", help="sheet thickness (m, or with unit: 3mm)"),
     theta: str = typer.Option(
         "-90", "--theta", help="gravity angle in degrees: -90 floor, 0 wall, 90 ceiling"
@@ -143,6 +145,7 @@ def point(
             travel_m=travel_m,
             park_offset_m=offset,
             magnet_model=_magnet_model(magnet_model),
+            table_spec=settings(ctx).table_spec,
         ).to_dict()
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
@@ -159,13 +162,18 @@ def point(
 
 @experiment_app.command("park")
 def experiment_park(
+    ctx: typer.Context,
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
 ) -> None:
     """Experiment 1: minimum parking gap at which the master breaks free of the slave."""
     robot = robot_from(design)
-    points = analysis.experiment_park(robot, magnet_model=check_magnet_model(robot, magnet_model))
+    points = analysis.experiment_park(
+        robot,
+        magnet_model=check_magnet_model(robot, magnet_model),
+        table_spec=settings(ctx).table_spec,
+    )
     if json_out:
         emit_json({"points": points, "master_wheel_friction": robot.master.wheel_friction})
         return
@@ -193,15 +201,16 @@ def _phase_table(verdicts, title: str) -> None:
     console().print(table)
 
 
-def run_analyses(robot, magnet_model: str) -> dict:
+def run_analyses(robot, magnet_model: str, table_spec=None) -> dict:
     """Everything ``upsidedown run`` computes, as plain data (see ``report.compute_analyses``)."""
     from ..report import compute_analyses
 
-    return compute_analyses(robot, magnet_model)
+    return compute_analyses(robot, magnet_model, table_spec)
 
 
 @app.command()
 def run(
+    ctx: typer.Context,
     design: Path = DesignOption,
     out: Path = typer.Option(Path("upsidedown-report"), "--out", "-o", help="output folder"),
     magnet_model: str = MagnetModelOption,
@@ -222,22 +231,31 @@ def run(
 
     robot = robot_from(design)
     magnet_model = check_magnet_model(robot, magnet_model)
+    table_spec = settings(ctx).table_spec
     check_figure_points(points)  # before the analyses: --points 100000 needs 75 GB
     try:
         check_output_folder(out, force)
         with atomic_folder(out, force) as tmp:
-            data = run_analyses(robot, magnet_model)
+            data = run_analyses(robot, magnet_model, table_spec)
             extras = {}
             if route is not None:  # issue 8: the route's plot, CSV, JSON and report section
                 from .route import route_for_run
 
-                routed = route_for_run(robot, route, tmp, magnet_model)
+                routed = route_for_run(robot, route, tmp, magnet_model, table_spec)
                 data["route"], extras["route"] = routed["summary"], routed["result"]
             write_json({"design": robot, **data}, tmp / "summary.json")
             _write_phase_csv(data["phases"], tmp / "phases.csv")
             from ..report import build_report
 
-            build_report(robot, tmp, magnet_model, analyses=data, points=points, extras=extras)
+            build_report(
+                robot,
+                tmp,
+                magnet_model,
+                analyses=data,
+                points=points,
+                extras=extras,
+                table_spec=table_spec,
+            )
     except FolderExistsError as err:
         raise UserError(str(err)) from None
     except OSError as err:

@@ -29,6 +29,7 @@ from .common import (
     emit_json,
     new_table,
     robot_from,
+    settings,
 )
 
 __all__ = ["check", "evaluate"]
@@ -42,18 +43,15 @@ def _finite(value) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _phases(robot: Robot, magnet_model: str) -> list[dict]:
-    verdicts = list(analysis.flat_phases(robot, magnet_model=magnet_model))
-    try:
-        from ..climb import bend_phases
-    except ImportError:  # pragma: no cover - the bend module is optional
-        bend_phases = None
-    if bend_phases is not None:
-        verdicts.extend(bend_phases(robot, magnet_model=magnet_model))
+def _phases(robot: Robot, magnet_model: str, table_spec=None) -> list[dict]:
+    from ..climb import bend_phases
+
+    verdicts = list(analysis.flat_phases(robot, magnet_model, table_spec))
+    verdicts.extend(bend_phases(robot, magnet_model, table_spec))
     return [v.to_dict() for v in verdicts]
 
 
-def _conditions(robot: Robot, magnet_model: str, min_margin: float) -> list[dict]:
+def _conditions(robot: Robot, magnet_model: str, min_margin: float, table_spec=None) -> list[dict]:
     """Operating conditions (Eq. 19-20) on a straight sheet at every inclination, with margins.
 
     Margins are in the condition's own unit: the traction margin T_mu (dimensionless, must
@@ -62,7 +60,7 @@ def _conditions(robot: Robot, magnet_model: str, min_margin: float) -> list[dict
     """
     t = robot.sheet.thickness_m
     theta = np.radians(np.linspace(-90.0, 90.0, 181))
-    eq = solve_flat(analysis.make_params(robot, magnet_model), t, theta)
+    eq = solve_flat(analysis.make_params(robot, magnet_model, table_spec), t, theta)
     flags = int(np.bitwise_or.reduce(np.asarray(eq.failures).ravel()))
     found = ~(np.asarray(eq.failures) & int(Failure.NO_SLAVE_EQUILIBRIUM)).astype(bool)
 
@@ -111,10 +109,12 @@ def _conditions(robot: Robot, magnet_model: str, min_margin: float) -> list[dict
     return rows
 
 
-def evaluate(robot: Robot, magnet_model: str = "dipole", min_margin: float = 0.05) -> dict:
+def evaluate(
+    robot: Robot, magnet_model: str = "dipole", min_margin: float = 0.05, table_spec=None
+) -> dict:
     """Everything ``upsidedown check`` reports, as plain data (NaN already None)."""
-    phases = _phases(robot, magnet_model)
-    conditions = _conditions(robot, magnet_model, min_margin)
+    phases = _phases(robot, magnet_model, table_spec)
+    conditions = _conditions(robot, magnet_model, min_margin, table_spec)
     problems: list[str] = []
     for p in phases:
         if not p["works"]:
@@ -184,6 +184,7 @@ def _print(result: dict) -> None:
 
 @app.command()
 def check(
+    ctx: typer.Context,
     design: Path = typer.Argument(
         None, help="TOML design file (default: the built-in prototype)", dir_okay=False
     ),
@@ -209,7 +210,7 @@ def check(
     robot = robot_from(design)
     magnet_model = check_magnet_model(robot, magnet_model)
     try:
-        result = evaluate(robot, magnet_model, min_margin)
+        result = evaluate(robot, magnet_model, min_margin, settings(ctx).table_spec)
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
     if json_out:

@@ -6,8 +6,9 @@ import json
 import math
 import re
 import sys
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import typer
 
@@ -19,7 +20,11 @@ except ImportError:  # pragma: no cover - older Typer on the real click
 from ..design import Robot, design_warnings, prototype
 from ..io import DesignError, load_design, to_jsonable
 
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 __all__ = [
+    "Settings",
+    "settings",
     "UserError",
     "parse_length",
     "parse_angle",
@@ -37,6 +42,29 @@ __all__ = [
     "shown",
     "new_table",
 ]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the command line hands the library beyond the options typed.
+
+    Given by whoever runs the app: ``main(argv, settings=...)`` or Typer's
+    ``CliRunner().invoke(app, args, obj=Settings(...))``; a user gets the defaults.
+
+    Attributes
+    ----------
+    table_spec : TableSpec or None
+        Grid and mesh of the finite magnets' force table (None: the full grid; tests use a
+        coarse one that builds in a second).
+    """
+
+    table_spec: TableSpec | None = None
+
+
+def settings(ctx: typer.Context) -> Settings:
+    """The :class:`Settings` of this invocation (the defaults when none were given)."""
+    obj = ctx.find_root().obj
+    return obj if isinstance(obj, Settings) else Settings()
 
 
 class UserError(_ClickException):
@@ -255,7 +283,7 @@ def check_magnet_model(robot: Robot, name: str, what: str = "--magnet-model fini
     if name not in ("dipole", "finite"):
         raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
     if name == "finite":
-        from ..finite import missing_dimensions
+        from ..magnetics.finite import missing_dimensions
 
         missing = [
             field

@@ -21,6 +21,7 @@ from .common import (
     parse_length,
     parse_number,
     robot_from,
+    settings,
 )
 
 
@@ -98,6 +99,7 @@ def _print_climb(result: dict, step_deg: float) -> None:
 
 @app.command()
 def climb(
+    ctx: typer.Context,
     rho: str = typer.Option(None, "--rho", help="bend radius of the master's face (m, or 30cm)"),
     t: str = typer.Option(None, "--t", help="sheet thickness (m, or with unit: 3mm)"),
     face: str = typer.Option(None, "--face", help="concave (default) or convex"),
@@ -128,6 +130,7 @@ def climb(
             theta_rad_array=theta,
             face=_face(face),
             magnet_model=_magnet_model(magnet_model),
+            table_spec=settings(ctx).table_spec,
         ).to_dict()
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
@@ -140,6 +143,7 @@ def climb(
 
 @experiment_app.command("slip")
 def experiment_slip(
+    ctx: typer.Context,
     rho: str = typer.Option("0.3", "--rho", help="bend radius (m); the paper used 0.3 m"),
     face: str = typer.Option(None, "--face", help="concave (default) or convex"),
     design: Path = DesignOption,
@@ -154,7 +158,11 @@ def experiment_slip(
     check_sheet(robot, None, rho_m, _face(face), options="--rho/--face")
     try:
         points = climb_mod.experiment_slip(
-            robot, rho=rho_m, face=_face(face), magnet_model=_magnet_model(magnet_model)
+            robot,
+            rho=rho_m,
+            face=_face(face),
+            magnet_model=_magnet_model(magnet_model),
+            table_spec=settings(ctx).table_spec,
         )
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None

@@ -16,6 +16,7 @@ from .common import (
     check_output_location,
     console,
     robot_from,
+    settings,
     shown,
 )
 
@@ -59,6 +60,7 @@ def _names(only: list[str] | None) -> list[str] | None:
 
 @app.command()
 def figures(
+    ctx: typer.Context,
     out: Path = typer.Option(
         Path("upsidedown-figures"), "--out", "-o", help="folder for the PNG, SVG and data files"
     ),
@@ -92,7 +94,13 @@ def figures(
             created = created.parent
     try:
         results = make_figures(
-            robot, out, only=names, magnet_model=magnet_model, progress=progress, points=points
+            robot,
+            out,
+            only=names,
+            magnet_model=magnet_model,
+            progress=progress,
+            points=points,
+            table_spec=settings(ctx).table_spec,
         )
     except BaseException as err:
         if created is not None:  # nothing half-written is left in folders made for this run

@@ -17,6 +17,7 @@ from .common import (
     console,
     emit_json,
     robot_from,
+    settings,
     shown,
 )
 
@@ -29,6 +30,7 @@ MAX_POINTS = 201
 
 @app.command("dipole-error")
 def dipole_error(
+    ctx: typer.Context,
     out: Path = typer.Option(
         Path("upsidedown-dipole-error"), "--out", "-o", help="folder for the PNG, SVG and data"
     ),
@@ -63,7 +65,7 @@ def dipole_error(
     )
 
     try:
-        ds = dipole_error_map(robot, points=points)
+        ds = dipole_error_map(robot, points=points, table_spec=settings(ctx).table_spec)
     except ValueError as err:
         raise UserError(str(err)) from None
     try:
@@ -113,6 +115,7 @@ def dipole_error(
 
 @app.command("finite-table")
 def finite_table(
+    ctx: typer.Context,
     design: Path = DesignOption,
     samples: int = typer.Option(40, "--samples", help="random poses checked against Magpylib"),
     seed: int = typer.Option(0, "--seed", help="random seed of the checked poses"),
@@ -128,7 +131,7 @@ def finite_table(
 
     import numpy as np
 
-    from .. import finite
+    from ..magnetics import finite
 
     if not 1 <= samples <= MAX_SAMPLES:
         raise UserError(
@@ -140,7 +143,7 @@ def finite_table(
     robot = robot_from(design)
     start = time.perf_counter()
     try:
-        model = finite.finite_model(robot)
+        model = finite.finite_model(robot, spec=settings(ctx).table_spec)
     except ValueError as err:
         raise UserError(str(err)) from None
     seconds = time.perf_counter() - start
@@ -164,9 +167,9 @@ def finite_table(
         float(finite.direct_slave_force(master, slave, 0.0, ry0, np.pi, lvl, mu0=robot.mu0)[1])
         for lvl in levels
     ]
-    key = finite.ForceTable.key(model.master_geometry, model.slave_geometry, spec)
+    cache_file = finite.shared_cache().path(model.master_geometry, model.slave_geometry, spec)
     summary = {
-        "cache_file": str(finite.cache_dir() / f"force-table-{key}.npz"),
+        "cache_file": str(cache_file),
         "seconds": seconds,
         "poses_checked": samples,
         "force_error_max": float(np.max(err)),

@@ -42,6 +42,7 @@ from .common import (
     parse_length,
     parse_number,
     robot_from,
+    settings,
     shown,
 )
 
@@ -221,13 +222,16 @@ def write_route_outputs(result: RouteResult, out: Path) -> dict[str, Path]:
     return paths
 
 
-def route_for_run(robot, route_path: Path | None, out: Path, magnet_model: str = "dipole") -> dict:
+def route_for_run(
+    robot, route_path: Path | None, out: Path, magnet_model: str = "dipole", table_spec=None
+) -> dict:
     """For ``upsidedown run --route``: evaluate, write the files into ``out`` and register the
     report's route section (it reads ``ctx.extras["route"]``). Returns the JSON-ready summary.
     """
     from ..report import register_section
 
-    result = _evaluate(load_route_arg(route_path), robot, magnet_model=magnet_model)
+    route = load_route_arg(route_path)
+    result = _evaluate(route, robot, magnet_model=magnet_model, table_spec=table_spec)
     paths = write_route_outputs(result, out)
 
     def section(ctx) -> str:
@@ -272,6 +276,7 @@ def _route_table(result: RouteResult) -> None:
 
 @app.command("route")
 def route_command(
+    ctx: typer.Context,
     route_file: Path = RouteArgument,
     design: Path = DesignOption,
     out: Path = typer.Option(
@@ -293,7 +298,13 @@ def route_command(
     """
     route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 20)
     check_out_folder(out)
-    result = _evaluate(route, robot, resolution=resolution, magnet_model=magnet_model)
+    result = _evaluate(
+        route,
+        robot,
+        resolution=resolution,
+        magnet_model=magnet_model,
+        table_spec=settings(ctx).table_spec,
+    )
     try:
         paths = write_route_outputs(result, out)
     except OSError as err:
@@ -307,6 +318,7 @@ def route_command(
 
 @app.command("design")
 def design_command(
+    ctx: typer.Context,
     route_file: Path = RouteArgument,
     vary: list[str] = typer.Option(
         None, "--vary", help="NAME=LOW:HIGH to search, e.g. t=1mm:6mm, ramp_angle=5:30 (deg)"
@@ -369,6 +381,7 @@ def design_command(
         result = search_design(
             route, robot, ranges, limits, seed=seed, popsize=popsize, maxiter=maxiter,
             resolution=resolution, magnet_model=magnet_model,
+            table_spec=settings(ctx).table_spec,
         )  # fmt: skip
     except ValueError as err:  # RouteError included
         message = str(err)
@@ -420,6 +433,7 @@ def _design_table(result) -> None:
 
 @app.command("robust")
 def robust_command(
+    ctx: typer.Context,
     route_file: Path = RouteArgument,
     tol: list[str] = typer.Option(
         None, "--tol", help="NAME=AMOUNT or NAME=PCT%: friction=10%, t=0.2mm, mass=5%, ..."
@@ -463,6 +477,7 @@ def robust_command(
         result = monte_carlo(
             route, robot, tolerances, samples=count, seed=seed, distribution=distribution,
             resolution=resolution, magnet_model=magnet_model,
+            table_spec=settings(ctx).table_spec,
         )  # fmt: skip
     except ValueError as err:  # RouteError included
         message = str(err)

@@ -22,6 +22,7 @@ from .common import (
     parse_length,
     parse_number,
     robot_from,
+    settings,
     shown,
 )
 
@@ -149,6 +150,7 @@ def _summary(ds, out: Path, elapsed: float) -> None:
 
 @app.command("sweep")
 def sweep_command(
+    ctx: typer.Context,
     over: list[str] = typer.Option(
         ...,
         "--over",
@@ -251,6 +253,7 @@ def sweep_command(
             quantities=list(quantity) if quantity else None,
             fixed=values,
             magnet_model=magnet_model,
+            table_spec=settings(ctx).table_spec,
             chunk_size=chunk_size,
             progress=total > chunk_size,
             dask=dask,

@@ -14,8 +14,9 @@ Modules: :mod:`.magnetic` (Fig. 3), :mod:`.slave` (Fig. 5, 7, 9), :mod:`.surface
 (Fig. 11-14), :mod:`.experiments` (Fig. 16, 17).
 
 To add a figure (it then appears in ``upsidedown figures --only`` and in the report), put a
-:class:`FigureSpec` in :data:`FIGURES`; ``compute`` must accept ``points``, ``magnet_model``
-and ``progress`` keywords and return a Dataset with a ``title`` attribute::
+:class:`FigureSpec` in :data:`FIGURES`; ``compute`` must accept ``points``, ``magnet_model``,
+``progress`` and ``table_spec`` keywords and return a Dataset with a ``title`` attribute::
+
 
     FIGURES["route"] = FigureSpec("route", "Route margins", "caption", compute, plot)
 """
@@ -27,9 +28,13 @@ import os
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..design import Robot
 from . import experiments, magnetic, slave, surfaces
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 
 __all__ = ["FigureSpec", "FigureOutput", "FIGURES", "make_figures", "figure_names", "draw"]
 
@@ -183,6 +188,7 @@ def make_figures(
     magnet_model: str = "dipole",
     progress: bool = False,
     points: int | None = None,
+    table_spec: TableSpec | None = None,
 ) -> list[FigureOutput]:
     """Compute, draw and save the figures ``only`` (default: all of :data:`FIGURES`).
 
@@ -196,6 +202,7 @@ def make_figures(
     progress : bool — passed to the sweeps.
     points : int or None — grid points per axis of every figure (None: each figure's
         default; small values make quick previews).
+    table_spec : TableSpec, optional — the finite magnets' force-table grid.
 
     Returns one :class:`FigureOutput` per figure, in registry order.
     """
@@ -215,7 +222,13 @@ def make_figures(
             continue
         spec = FIGURES[name]
         log.info("computing %s", name)
-        data = spec.compute(robot, points=points, magnet_model=magnet_model, progress=progress)
+        data = spec.compute(
+            robot,
+            points=points,
+            magnet_model=magnet_model,
+            progress=progress,
+            table_spec=table_spec,
+        )
         fig = draw(spec, data)
         files = save_figure(fig, out / name)
         files.update(save_data(data, out / name))

@@ -8,9 +8,14 @@ the sweep's :class:`xarray.Dataset` back with the requested quantities, ``failur
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..design import Robot
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 
 __all__ = ["response_surface"]
 
@@ -23,6 +28,7 @@ def response_surface(
     fixed: dict[str, float] | None = None,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Quantities over the grid ``over`` (outer product); other inputs from ``fixed``/design."""
     from ..sweep import sweep  # noqa: PLC0415 - xarray only when a figure is made
@@ -34,6 +40,7 @@ def response_surface(
         quantities=list(quantities),
         fixed=fixed,
         magnet_model=magnet_model,
+        table_spec=table_spec,
         progress=progress,
     )
     ds.attrs["engine"] = "upsidedown.sweep"

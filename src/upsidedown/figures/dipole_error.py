@@ -1,12 +1,14 @@
 """Where the paper's point-dipole model can be trusted: its error against finite magnets.
 
-Issue 7. The design's magnets (cylinders or blocks, see :class:`upsidedown.finite.MagnetBody`)
-face each other across the sheet, aligned axes (``phi = pi``); the slave magnet is offset
+The design's magnets (cylinders or blocks, see
+:class:`upsidedown.magnetics.finite.MagnetBody`) face each other across the sheet, aligned axes
+(``phi = pi``); the slave magnet is offset
+
 laterally by ``offset`` along the direction of travel, and the magnets' end faces are ``gap``
 apart along the axis. At each pose the force on the slave is computed
 
 * by the paper's point dipoles (:class:`upsidedown.magnetics.DipoleModel`, Eq. 3), and
-* by Magpylib directly (:func:`upsidedown.finite.direct_slave_force`, no table),
+* by Magpylib directly (:func:`upsidedown.magnetics.finite.direct_slave_force`, no table),
 
 with the same moments, and the ratio dipole / finite of the normal force (``Fy``, across the
 sheet) and of the lateral force (``Fx``, along the track) is mapped. A ratio of 1 means the
@@ -22,15 +24,19 @@ is the design's: ``gap = t + (h_r - l_r/2) + (h_f - l_f/2)``.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..analysis import make_params
 from ..design import Robot
-from ..finite import MagnetBody, direct_slave_force
 from ..magnetics import DipoleModel
+from ..magnetics.finite import MagnetBody, direct_slave_force
 from ..statics import solve_parked
 from ._style import new_figure, styled
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 
 __all__ = ["dipole_error_map", "plot_dipole_error_map", "trusted_gap", "split_tables"]
 
@@ -54,6 +60,7 @@ def dipole_error_map(
     offset_max_m: float = 60e-3,
     theta_rad: float = -math.pi / 2,
     mesh_level: int = 6,
+    table_spec: TableSpec | None = None,
 ):
     """Dipole-model error against finite magnets over gap and lateral offset (issue 7).
 
@@ -76,6 +83,8 @@ def dipole_error_map(
     mesh_level : int
         Magpylib mesh level of the direct evaluations (6: within ~0.5 % of converged, far
         inside the ±10 % band this map is about).
+    table_spec : TableSpec, optional
+        The force-table grid of the finite model's traction margins (default: the full grid).
 
     Returns
     -------
@@ -125,7 +134,7 @@ def dipole_error_map(
     thickness = np.geomspace(max(lo, 1e-4), max(hi - clearance, 2 * lo), n)
     margins = {}
     for name in ("dipole", "finite"):
-        params = make_params(robot, name)
+        params = make_params(robot, name, table_spec)
         eq = solve_parked(params, thickness[:, None], theta_rad, offset[None, :])
         margins[name] = eq.traction_margin
     ds = xr.Dataset(

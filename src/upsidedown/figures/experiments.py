@@ -13,12 +13,16 @@ and say so; no measured value is drawn or invented.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..analysis import experiment_park
 from ..design import Robot
 from ._style import model_label, new_figure, styled
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 
 __all__ = [
     "experiment1",
@@ -53,6 +57,7 @@ def experiment1(
     masses_kg=(0.2, 0.4, 0.6, 1.2),
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Experiment 1, model side (Fig. 16): break-free thickness per master mass.
 
@@ -63,7 +68,7 @@ def experiment1(
     import xarray as xr  # noqa: PLC0415
 
     del points, progress
-    rows = experiment_park(robot, masses_kg, magnet_model=magnet_model)
+    rows = experiment_park(robot, masses_kg, magnet_model=magnet_model, table_spec=table_spec)
     mass = np.array([r["master_mass_kg"] for r in rows])
     return xr.Dataset(
         {
@@ -129,6 +134,7 @@ def experiment2(
     radius_m: float = 0.3,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Experiment 2, model side (Fig. 17): ``theta_slip`` over master mass x thickness.
 
@@ -144,7 +150,10 @@ def experiment2(
     del points, progress
     masses = np.asarray(masses_kg, dtype=float)
     ts = np.asarray(thicknesses_m, dtype=float)
-    rows = experiment_slip(robot, masses, ts, rho=radius_m, magnet_model=magnet_model)
+    rows = experiment_slip(
+        robot, masses, ts, rho=radius_m, magnet_model=magnet_model, table_spec=table_spec
+    )
+
     slip = np.full((masses.size, ts.size), np.nan)
     failure = np.full((masses.size, ts.size), "", dtype=object)
     for k, row in enumerate(rows):  # mass-major, as documented by experiment_slip

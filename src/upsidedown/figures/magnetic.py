@@ -11,11 +11,16 @@ by default) with the design's moments.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..analysis import make_params
 from ..design import Robot
 from ._style import model_label, new_figure, styled
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 
 __all__ = ["dipole_force_map", "plot_dipole_force_map"]
 
@@ -26,6 +31,7 @@ def dipole_force_map(
     span_m: float | None = None,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Force on a slave-like dipole at each point around the master dipole (Figure 3).
 
@@ -60,7 +66,8 @@ def dipole_force_map(
     excluded = np.hypot(X, Y) < r_min
     Xs = np.where(excluded, r_min, X)
     Ys = np.where(excluded, r_min, Y)
-    magnets = make_params(robot, magnet_model).magnets()
+    magnets = make_params(robot, magnet_model, table_spec).magnets()
+
     # slave frame turned by pi: the second moment is parallel to the master's (attracting)
     fx, fy, _, _ = magnets.interaction(Xs, Ys, np.full(X.shape, np.pi))
     fx = np.where(excluded, np.nan, fx)

@@ -17,6 +17,7 @@ downwards (the root nearest the aligned pose).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +26,9 @@ from ..conditions import Failure
 from ..design import Robot
 from ..statics import _cylinder_track, _flat_track, _Solver, solve_cylinder, solve_flat
 from ._style import failure_label, model_label, new_figure, styled
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 
 __all__ = [
     "virtual_force_flat",
@@ -71,6 +75,7 @@ def virtual_force_flat(
     theta_deg=ORIENTATIONS_DEG,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """``F_eps_f(s)`` on a flat sheet (Figure 5) and the stable ``s_eq`` per orientation.
 
@@ -90,7 +95,7 @@ def virtual_force_flat(
     n = 401 if points is None else int(points)
     t = robot.sheet.thickness_m if thickness_m is None else float(thickness_m)
     theta = np.radians(np.asarray(theta_deg, dtype=float))
-    params = make_params(robot, magnet_model)
+    params = make_params(robot, magnet_model, table_spec)
     track = _flat_track(params, t, 0.0, 0.0)
     distance = robot.master.magnet.height_m + t + robot.slave.magnet.height_m
     s = np.linspace(-2 * distance, 2 * distance, n)
@@ -112,6 +117,7 @@ def virtual_force_cylinder(
     theta_deg=ORIENTATIONS_DEG,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """``F_eps_f(alpha)`` on the bent sheet (Figure 7) and the stable ``alpha_eq``.
 
@@ -126,7 +132,7 @@ def virtual_force_cylinder(
     rho = sheet.bend_radius_m if radius_m is None else float(radius_m)
     concave = sheet.face == "concave"
     theta = np.radians(np.asarray(theta_deg, dtype=float))
-    params = make_params(robot, magnet_model)
+    params = make_params(robot, magnet_model, table_spec)
     track = _cylinder_track(params, t, rho, concave)
     aligned = float(track.aligned)
     half = 4.0 / 3.0 * float(track.half_window)
@@ -215,6 +221,7 @@ def parking_forces(
     theta_deg: float = -90.0,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Forces vs the master's offset ``s`` ahead of the parked slave (Figure 9).
 
@@ -244,6 +251,7 @@ def parking_forces(
         theta_rad=math.radians(theta_deg),
         offsets_m=offsets,
         magnet_model=magnet_model,
+        table_spec=table_spec,
     )
     eq = res.equilibrium
     mu = robot.master.wheel_friction

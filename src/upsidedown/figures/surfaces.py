@@ -15,6 +15,8 @@ mm; the data files keep SI.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..analysis import ramp_travel_to_park
@@ -22,6 +24,9 @@ from ..conditions import Failure
 from ..design import Robot
 from ._grid import response_surface
 from ._style import model_label, new_figure, styled, surface_panel
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
 
 __all__ = [
     "curved_thickness_surface",
@@ -74,12 +79,14 @@ def _n(points, default):
 _THREE = tuple(p[0] for p in PANELS)
 
 
-def _surface(robot, name, title, over, x_dim, y_dim, quantities, magnet_model, progress, **kw):
+def _surface(robot, name, title, over, x_dim, y_dim, quantities, models, progress, **kw):
     """One figure's surface from the sweep engine, labelled for :func:`plot_response_surface`.
 
-    ``over`` is the grid (``{dimension: values}``, sweep units); ``kw`` holds the sweep's
-    ``surface`` and ``fixed`` inputs, the rest are attributes of the Dataset.
+    ``over`` is the grid (``{dimension: values}``, sweep units); ``models`` is the pair
+    ``(magnet_model, table_spec)``; ``kw`` holds the sweep's ``surface`` and ``fixed`` inputs,
+    the rest are attributes of the Dataset.
     """
+    magnet_model, table_spec = models
     ds = response_surface(
         robot,
         over,
@@ -87,6 +94,7 @@ def _surface(robot, name, title, over, x_dim, y_dim, quantities, magnet_model, p
         quantities=quantities,
         fixed=kw.pop("fixed"),
         magnet_model=magnet_model,
+        table_spec=table_spec,
         progress=progress,
     )
     ds.attrs.update(
@@ -107,6 +115,7 @@ def curved_thickness_surface(
     radius_m: float | None = None,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Fig. 11: the bent sheet (design ``rho``, default 0.3 m) over ``t`` x ``theta``.
 
@@ -124,7 +133,7 @@ def curved_thickness_surface(
         "theta",
         "t",
         _THREE,
-        magnet_model,
+        (magnet_model, table_spec),
         progress,
         surface="cylinder",
         fixed={"rho": rho},
@@ -139,6 +148,7 @@ def curved_radius_surface(
     thickness_m: float | None = None,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Fig. 12: the bent sheet at the design's ``t`` over ``rho`` (m) x ``theta`` (deg)."""
     n = _n(points, 61)
@@ -151,7 +161,7 @@ def curved_radius_surface(
         "theta",
         "rho",
         _THREE,
-        magnet_model,
+        (magnet_model, table_spec),
         progress,
         surface="cylinder",
         fixed={"t": t},
@@ -166,6 +176,7 @@ def ceiling_mass_surface(
     t_range_m: tuple[float, float] = (0.001, 0.006),
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Fig. 13: upside down on a flat ceiling (``theta = +90 deg``) over master mass x ``t``."""
     n = _n(points, 61)
@@ -177,7 +188,7 @@ def ceiling_mass_surface(
         "master_mass",
         "t",
         _THREE,
-        magnet_model,
+        (magnet_model, table_spec),
         progress,
         surface="flat",
         fixed={"theta": 90.0},
@@ -192,6 +203,7 @@ def parking_surface(
     theta_deg: float = -90.0,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Fig. 14a: ``T_mu`` driving away from the parked slave over offset ``s`` x gap ``t``."""
     n = _n(points, 61)
@@ -203,7 +215,7 @@ def parking_surface(
         "park_offset",
         "t",
         ("traction_margin",),
-        magnet_model,
+        (magnet_model, table_spec),
         progress,
         surface="flat",
         fixed={"theta": float(theta_deg)},
@@ -220,6 +232,7 @@ def ramp_surface(
     theta_deg: float = -90.0,
     magnet_model: str = "dipole",
     progress: bool = False,
+    table_spec: TableSpec | None = None,
 ):
     """Fig. 14b: ``T_mu`` on the ramp over travel ``L`` (m) x angle ``gamma`` (deg).
 
@@ -237,7 +250,7 @@ def ramp_surface(
         "travel",
         "gamma",
         ("traction_margin",),
-        magnet_model,
+        (magnet_model, table_spec),
         progress,
         surface="flat",
         fixed={"t": t, "theta": float(theta_deg)},

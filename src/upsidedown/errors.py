@@ -1,0 +1,40 @@
+"""The library's exception types, in one place.
+
+Bad input is an exception whose message names the field and the value; every type here but
+:class:`FolderExistsError` derives from :class:`ValueError`, so ``except ValueError`` catches
+them all. The command line turns each into one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "DesignError",
+    "MagnetDimensionsError",
+    "RouteError",
+    "SweepError",
+    "FolderExistsError",
+]
+
+
+class DesignError(ValueError):
+    """A design file or design dictionary that cannot be used; the message names the field."""
+
+
+class MagnetDimensionsError(DesignError):
+    """A design whose magnets have no dimensions, used with the finite-magnet model.
+
+    A :class:`DesignError` (bad input, exit status 2 on the command line); the message names
+    the missing fields, e.g. ``master.magnet.diameter_m``.
+    """
+
+
+class RouteError(ValueError):
+    """A route file or route dictionary that cannot be used; the message names the field."""
+
+
+class SweepError(ValueError):
+    """A sweep that cannot be run as asked (unknown name, bad range, wrong surface)."""
+
+
+class FolderExistsError(FileExistsError):
+    """The output folder exists and is not empty, and overwriting it was not asked for."""

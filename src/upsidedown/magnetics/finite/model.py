@@ -1,0 +1,189 @@
+"""The finite-magnet :class:`~upsidedown.magnetics.dipole.MagneticModel` the statics call."""
+
+from __future__ import annotations
+
+import copy
+import logging
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..dipole import MU0, planar_dipole_interaction
+from .bodies import MagnetBody, body_gap, magnet_dimensions_error, missing_dimensions
+from .cache import TableCache, shared_cache
+from .direct import slave_side_forces
+from .table import ForceTable, TableSpec
+
+__all__ = ["FiniteMagnetModel", "finite_model"]
+
+log = logging.getLogger("upsidedown.magnetics.finite")
+
+Array = NDArray[np.float64]
+
+#: Beyond the table, the dipole fallback is worth a warning closer than ``r_in / r`` = this
+#: (the correction is then above ~1 %).
+_FALLBACK_WARN_XI = 0.1
+
+
+class FiniteMagnetModel:
+    """Finite magnets: the :class:`~upsidedown.magnetics.MagneticModel` of Magpylib's physics.
+
+    Parameters
+    ----------
+    table : ForceTable
+        The pair's normalised table (geometry only).
+    master_moment, slave_moment : float or array, A·m²
+        Moments in use (they broadcast with the poses; sweeps over moments scale the force).
+    mu0 : float, N/A²
+    """
+
+    def __init__(self, table: ForceTable, master_moment, slave_moment, mu0: float = MU0):
+        self.table = table
+        self.master_moment = np.asarray(master_moment, dtype=float)
+        self.slave_moment = np.asarray(slave_moment, dtype=float)
+        self.mu0 = float(mu0)
+        m, f = table.master, table.slave
+        self._state = {"warned": False}  # shared with the views of :meth:`take`
+        self._touch_radius = (
+            math.hypot(m.width_m, m.length_m) + math.hypot(f.width_m, f.length_m)
+        ) / 2
+
+    @property
+    def master_geometry(self) -> MagnetBody:
+        """The master magnet's shape, with a unit moment (the moments in use are separate)."""
+        return self.table.master
+
+    @property
+    def slave_geometry(self) -> MagnetBody:
+        """The slave magnet's shape, with a unit moment (the moments in use are separate)."""
+        return self.table.slave
+
+    def gap(self, rx, ry, phi) -> Array:
+        """Distance between the magnets' bodies, m (<= 0: touching or overlapping)."""
+        return body_gap(self.master_geometry, self.slave_geometry, rx, ry, phi)
+
+    def touching(self, rx, ry, phi) -> NDArray[np.bool_]:
+        """Where the bodies touch or overlap (the interaction is NaN there)."""
+        rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+        out = np.zeros(rx.shape, dtype=bool)
+        # only poses within the bodies' circumscribed circles (with a margin) can touch
+        near = np.hypot(rx, ry) <= self._touch_radius * (1 + 1e-9)
+        if np.any(near):
+            out[near] = self.gap(rx[near], ry[near], phi[near]) <= 0
+        return out
+
+    def take(self, index: NDArray[np.intp], shape: tuple[int, ...]) -> FiniteMagnetModel:
+        """The model of the points ``index`` (flat C-order indices, 1-D) of a batch of
+        ``shape``: its moments broadcast to ``shape``, flattened and picked (a moment that is
+        one value stays one). It shares the table (and the warning given once) with this one.
+
+        The statics' equilibrium search asks about only the points still iterating through it;
+        their interaction is the same, bit for bit, as in the whole batch's.
+        """
+        view = copy.copy(self)
+        view.master_moment, view.slave_moment = (
+            m.reshape(()) if m.size == 1 else np.broadcast_to(m, shape).reshape(-1)[index]
+            for m in (self.master_moment, self.slave_moment)
+        )
+        return view
+
+    def interaction(self, rx, ry, phi):
+        """``(Fx, Fy, tau_slave, tau_master)``; see :class:`~upsidedown.magnetics.MagneticModel`.
+
+        Arrays of any broadcastable shapes (moments included); N and N·m.
+        """
+        rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+        shape = rx.shape
+        rx, ry, phi = rx.ravel(), ry.ravel(), phi.ravel()
+        tab, spec, mu0 = self.table, self.table.spec, self.mu0
+        # unit moments here; the moments in use multiply at the end
+        fx, fy, tf, _ = (
+            np.array(a, dtype=float).reshape(-1)
+            for a in planar_dipole_interaction(
+                (0.0, -1.0), (-np.sin(phi), np.cos(phi)), rx, ry, mu0
+            )
+        )
+        dist = np.hypot(rx, ry)
+        psi, w, delta, xi = tab.coordinates_at(dist, rx, ry, phi)
+        finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)
+        covered = finite & (np.abs(psi) <= spec.psi_max_rad) & (np.abs(delta) <= spec.delta_max_rad)
+        in_table = covered & (xi <= 1.0)
+        inside = covered & (xi > 1.0)
+        warned = self._state["warned"]
+        if not warned and np.any(finite & ~covered & (xi > _FALLBACK_WARN_XI)):
+            self._state["warned"] = True  # once per model: the statics call this very often
+            log.warning(
+                "finite magnets: poses beyond the force table (|psi| > %.0f deg or tilt > "
+                "%.0f deg) near the master use the point-dipole force",
+                math.degrees(spec.psi_max_rad),
+                math.degrees(spec.delta_max_rad),
+            )
+        if np.any(in_table):
+            r = dist[in_table]
+            c = tab.correction(psi[in_table], w[in_table], delta[in_table])
+            f0 = 3 * mu0 / (4 * np.pi * r**4)
+            t0 = mu0 / (4 * np.pi * r**3)
+            fx[in_table] += f0 * c[:, 0]
+            fy[in_table] += f0 * c[:, 1]
+            tf[in_table] += t0 * c[:, 2]
+        if np.any(inside):
+            idx = np.flatnonzero(inside)
+            f_d, t_d = slave_side_forces(
+                self.master_geometry,
+                self.slave_geometry,
+                rx[idx],
+                ry[idx],
+                phi[idx],
+                spec.mesh_level,
+                spec.eps_m,
+                mu0,
+            )
+            fx[idx], fy[idx], tf[idx] = f_d[:, 0], f_d[:, 1], t_d[:, 2]
+        # bodies touching or overlapping (possible within the bodies' circumscribed circles)
+        near = np.flatnonzero(finite & (dist < self._touch_radius))
+        if near.size:
+            gap = body_gap(self.master_geometry, self.slave_geometry, rx[near], ry[near], phi[near])
+            bad = near[gap <= 0]
+            fx[bad] = fy[bad] = tf[bad] = np.nan
+        # angular momentum balance: tau_r + tau_f + r x F = 0
+        tr = -tf - (rx * fy - ry * fx)
+        scale = self.master_moment * self.slave_moment
+        return tuple(a.reshape(shape) * scale for a in (fx, fy, tf, tr))
+
+
+def finite_model(
+    robot,
+    params=None,
+    spec: TableSpec | None = None,
+    cache: TableCache | None = None,
+) -> FiniteMagnetModel:
+    """The finite-magnet model of ``robot``'s magnets (cylinders or blocks, Magpylib).
+
+    Parameters
+    ----------
+    robot : Robot
+        Its magnets need dimensions (see :meth:`MagnetBody.from_magnet`).
+    params : Params, optional
+        The statics' parameters; their (possibly swept) moments are used. Default: the design's.
+    spec : TableSpec, optional
+        Table grid and mesh (default ``TableSpec()``: the full grid, mesh level 8).
+    cache : TableCache, optional
+        Where the table is kept (default :func:`~.cache.shared_cache`).
+    """
+    problems = {
+        where: missing
+        for where in ("master.magnet", "slave.magnet")
+        if (missing := missing_dimensions(getattr(robot, where.split(".")[0]).magnet, where))
+    }
+    if problems:
+        raise magnet_dimensions_error(problems)
+    master = MagnetBody.from_magnet(robot.master.magnet, where="master.magnet")
+    slave = MagnetBody.from_magnet(robot.slave.magnet, where="slave.magnet")
+    spec = TableSpec() if spec is None else spec
+    table = (shared_cache() if cache is None else cache).load(master, slave, spec)
+    if params is None:
+        m_r, m_f, mu0 = robot.master.magnet.moment_Am2, robot.slave.magnet.moment_Am2, robot.mu0
+    else:
+        m_r, m_f, mu0 = params.master.moment, params.slave.moment, params.mu0
+    return FiniteMagnetModel(table, m_r, m_f, mu0)

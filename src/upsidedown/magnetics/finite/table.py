@@ -1,0 +1,200 @@
+"""The force table: normalised finite-minus-dipole corrections on a grid over the pose.
+
+Pure: a table is built from Magpylib calls (:mod:`.direct`) and interpolated; reading and
+writing it is :mod:`.cache`'s job. See :mod:`upsidedown.magnetics.finite` for its coordinates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..dipole import MU0, planar_dipole_interaction
+from .bodies import MagnetBody
+from .direct import DEFAULT_EPS, DEFAULT_MESH, slave_side_forces
+
+__all__ = ["TableSpec", "ForceTable"]
+
+Array = NDArray[np.float64]
+
+#: Version of the table's content; bump when the tabulated quantity changes.
+_TABLE_FORMAT = 2
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """Grid and mesh of a :class:`ForceTable` (see the module notes for the coordinates).
+
+    Parameters
+    ----------
+    n_psi : int - nodes over ``psi`` in ``[-psi_max, psi_max]`` (odd: includes 0).
+    psi_max_rad : float, rad
+    n_w : int - nodes over the radial coordinate ``w`` in ``[0, 1]``.
+    n_delta : int - nodes over the tilt ``delta`` in ``[-delta_max, delta_max]`` (odd).
+    delta_max_rad : float, rad
+    gap_min_m : float, m - the inner boundary stays this far outside the touching outline.
+    mesh_level : int - Magpylib mesh level of the target.
+    eps_m : float, m - Magpylib finite-difference step.
+    """
+
+    n_psi: int = 61
+    psi_max_rad: float = math.pi / 2
+    n_w: int = 21
+    n_delta: int = 11
+    delta_max_rad: float = math.radians(45.0)
+    gap_min_m: float = 0.3e-3
+    mesh_level: int = DEFAULT_MESH
+    eps_m: float = DEFAULT_EPS
+
+    def __post_init__(self) -> None:
+        if self.n_psi < 5 or self.n_psi % 2 == 0:
+            raise ValueError(f"n_psi must be odd and >= 5, got {self.n_psi}")
+        if self.n_delta < 5 or self.n_delta % 2 == 0:
+            raise ValueError(f"n_delta must be odd and >= 5, got {self.n_delta}")
+        if self.n_w < 5:
+            raise ValueError(f"n_w must be >= 5, got {self.n_w}")
+        if not 0 < self.psi_max_rad <= math.pi / 2:
+            raise ValueError("psi_max_rad must be in (0, pi/2]")
+        if not 0 < self.delta_max_rad < math.pi:
+            raise ValueError("delta_max_rad must be in (0, pi)")
+        if self.gap_min_m <= 0:
+            raise ValueError("gap_min_m must be > 0")
+
+    @property
+    def psi(self) -> Array:
+        return np.linspace(-self.psi_max_rad, self.psi_max_rad, self.n_psi)
+
+    @property
+    def w(self) -> Array:
+        return np.linspace(0.0, 1.0, self.n_w)
+
+    @property
+    def delta(self) -> Array:
+        return np.linspace(-self.delta_max_rad, self.delta_max_rad, self.n_delta)
+
+
+#: Stretch ``k`` of the radial table coordinate ``w`` (node density near contact / far: e^k).
+_W_STRETCH = 3.0
+
+#: Exponent of the super-ellipse of the table's inner boundary (even: analytic in psi).
+_SUPER = 8
+
+
+def _wrap(angle):
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+
+
+class ForceTable:
+    """Normalised finite-minus-dipole force and torque on the slave, on a pose grid.
+
+    Build with :meth:`build` (or load it with :class:`~.cache.TableCache`). ``values`` has
+    shape ``(n_psi, n_w, n_delta, 3)``: ``(Fx - Fx_dip) / F0``, ``(Fy - Fy_dip) / F0``,
+    ``(tau_f - tau_f_dip) / T0``.
+    """
+
+    def __init__(self, master: MagnetBody, slave: MagnetBody, spec: TableSpec, values: Array):
+        from scipy.interpolate import NdBSpline, make_interp_spline  # noqa: PLC0415
+
+        self.master, self.slave, self.spec = master, slave, spec
+        self.values = np.asarray(values, dtype=float)
+        expected = (spec.n_psi, spec.n_w, spec.n_delta, 3)
+        if self.values.shape != expected:
+            raise ValueError(f"table values have shape {self.values.shape}, expected {expected}")
+        # tensor-product cubic interpolating spline (not-a-knot), one axis at a time
+        coef = self.values
+        knots = []
+        for axis, grid in enumerate((spec.psi, spec.w, spec.delta)):
+            spl = make_interp_spline(grid, coef, k=3, axis=axis)
+            coef = np.moveaxis(spl.c, 0, axis)  # BSpline keeps the fitted axis first
+            knots.append(spl.t)
+        self._spline = NdBSpline(tuple(knots), coef, 3)
+        ax = (master.width_m + slave.width_m) / 2 + spec.gap_min_m
+        ay = (master.length_m + slave.length_m) / 2 + spec.gap_min_m
+        grow = 2.0 ** (1.0 / _SUPER)
+        self._semi = (ax * grow, ay * grow)
+
+    # -- coordinates
+    def inner_radius(self, psi: ArrayLike) -> Array:
+        """Radius ``r_in(psi)`` of the table's inner boundary, m."""
+        a, b = self._semi
+        psi = np.asarray(psi, dtype=float)
+        return ((np.sin(psi) / a) ** _SUPER + (np.cos(psi) / b) ** _SUPER) ** (-1.0 / _SUPER)
+
+    def pose(self, psi, w, delta):
+        """``(rx, ry, phi)`` of table coordinates (``w < 1``)."""
+        psi, w, delta = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (psi, w, delta)))
+        r = self.inner_radius(psi) / (1.0 - np.expm1(_W_STRETCH * w) / math.expm1(_W_STRETCH))
+        return r * np.sin(psi), -r * np.cos(psi), np.pi + delta
+
+    def coordinates(self, rx, ry, phi):
+        """``(psi, w, delta, xi)`` of poses; ``xi = r_in / r`` (> 1 inside the boundary)."""
+        return self.coordinates_at(np.hypot(rx, ry), rx, ry, phi)
+
+    def coordinates_at(self, r, rx, ry, phi):
+        """:meth:`coordinates` with the distance ``r = hypot(rx, ry)`` (m) already known."""
+        psi = np.arctan2(rx, -ry)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xi = self.inner_radius(psi) / r
+        w = np.log1p(np.clip(1.0 - xi, 0.0, 1.0) * math.expm1(_W_STRETCH)) / _W_STRETCH
+        return psi, w, _wrap(np.asarray(phi) - np.pi), xi
+
+    def correction(self, psi, w, delta) -> Array:
+        """Interpolated normalised corrections at table coordinates, shape (..., 3)."""
+        pts = np.stack(np.broadcast_arrays(psi, w, delta), axis=-1)
+        return self._spline(pts.reshape(-1, 3)).reshape(pts.shape[:-1] + (3,))
+
+    # -- building and caching
+    @staticmethod
+    def key(master: MagnetBody, slave: MagnetBody, spec: TableSpec) -> str:
+        """Hash of everything the table depends on: geometries, grid, mesh, code version."""
+        import magpylib as magpy  # noqa: PLC0415
+
+        payload = {
+            "format": _TABLE_FORMAT,
+            "super": _SUPER,
+            "stretch": _W_STRETCH,
+            "magpylib": ".".join(magpy.__version__.split(".")[:2]),
+            "master": master.geometry_key(),
+            "slave": slave.geometry_key(),
+            "spec": dataclasses.asdict(spec),
+        }
+        text = json.dumps(payload, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+    @classmethod
+    def build(cls, master: MagnetBody, slave: MagnetBody, spec: TableSpec) -> ForceTable:
+        """Compute the table with Magpylib (``n_psi * (n_w - 1) * n_delta / 2`` poses).
+
+        Uses the mirror symmetry of the pair (a half turn about the master's axis maps
+        ``(psi, delta)`` to ``(-psi, -delta)``, ``Fx`` and the torque change sign) to compute
+        only ``psi >= 0``.
+        """
+        unit = 1.0  # the table is moment-independent; compute with unit moments
+        m_r, m_f = master.with_moment(unit), slave.with_moment(unit)
+        values = np.zeros((spec.n_psi, spec.n_w, spec.n_delta, 3))
+        tmp = cls(master, slave, spec, values)  # for the coordinate maps
+        half = spec.n_psi // 2
+        psi = spec.psi[half:]
+        w = spec.w[:-1]  # w = 1 is infinitely far: correction 0
+        P, W, D = np.meshgrid(psi, w, spec.delta, indexing="ij")
+        rx, ry, phi = tmp.pose(P, W, D)
+        flat = [a.ravel() for a in (rx, ry, phi)]
+        f, t = slave_side_forces(m_r, m_f, *flat, spec.mesh_level, spec.eps_m, MU0)
+        fx_d, fy_d, tf_d, _ = planar_dipole_interaction(
+            (0.0, -unit), (-unit * np.sin(flat[2]), unit * np.cos(flat[2])), flat[0], flat[1], MU0
+        )
+        r = np.hypot(flat[0], flat[1])
+        f0 = 3 * MU0 * unit * unit / (4 * np.pi * r**4)
+        t0 = MU0 * unit * unit / (4 * np.pi * r**3)
+        corr = np.stack([(f[:, 0] - fx_d) / f0, (f[:, 1] - fy_d) / f0, (t[:, 2] - tf_d) / t0], -1)
+        values[half:, :-1] = corr.reshape(P.shape + (3,))
+        # mirror: (psi, delta) -> (-psi, -delta); Fx, tau odd, Fy even
+        mirrored = values[half + 1 :][::-1, :, ::-1] * np.array([-1.0, 1.0, -1.0])
+        values[:half] = mirrored
+        return cls(master, slave, spec, values)
