@@ -243,8 +243,9 @@ def _context(
 
     overrides = {k: col(k, 0.0) for k in values if k in OVERRIDES}
     # The core's contact matrices need the contact geometry to broadcast with batched skid /
-    # wheel frictions (statics._slave_matrix/_master_matrix stack rows of one shape): give the
-    # magnet height the batch shape when a friction of that cart varies.
+    # wheel frictions (statics.balances.slave_matrix and master_matrix stack rows of one
+    # shape): give the magnet height the batch shape when a friction of that cart varies.
+
     for cart in ("master", "slave"):
         frictions = {f"{cart}_skid_friction", f"{cart}_wheel_friction"}
         height = f"{cart}_magnet_height"

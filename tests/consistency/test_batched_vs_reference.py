@@ -187,17 +187,18 @@ def test_marginal_equilibrium_between_grid_points_is_found():
     """Regression: F_eps_f rises above zero only on a hump narrower than the core's bracketing
     grid (the slave about to be left behind). The grid alone reported no equilibrium; the
     reference's fine scan finds one, and so must the core."""
-    from upsidedown.statics import _find_equilibrium, _flat_track, _Solver
+    from upsidedown.statics import Balances, flat_track
+    from upsidedown.statics.roots import find_equilibrium
 
     robot, rng = designs(1)[0]
     t = rng.uniform(0.001, 0.008, N_POSES)[2]
     theta = rng.uniform(-math.pi / 2, math.pi / 2, N_POSES)[2]
     params = Params.from_robot(robot)
-    solver = _Solver(params, _flat_track(params, t, 0.0, 0.0), theta)
+    solver = Balances(params, flat_track(params, t, 0.0, 0.0), theta)
     tr = solver.track
     grid = tr.aligned + tr.half_window * np.linspace(-1.0, 1.0, 25)
     assert np.all(solver.virtual_force(grid) < 0)  # invisible on the grid
-    q, found, converged, _ = _find_equilibrium(solver)
+    q, found, converged, _ = find_equilibrium(solver)
     assert found and converged
     ref = reference_point(robot, "flat", t, theta)
     assert ref.failures != 0 and not ref.failures & 1  # an equilibrium exists (master fails)

@@ -271,13 +271,13 @@ def test_force_and_moment_balance_along_the_path(concave, rho):
 @pytest.mark.parametrize("concave", [True, False])
 def test_virtual_force_vanishes_and_root_is_stable(concave):
     """``F_eps_f(alpha_eq) = 0`` along the whole path, and ``dF_eps_f/dalpha < 0`` there."""
-    from upsidedown.statics import _cylinder_track, _Solver
+    from upsidedown.statics import Balances, cylinder_track
 
     t = np.array([0.002, 0.003, 0.005])[:, None]
     eq = solve_cylinder(PARAMS, t, THETA, 0.3, concave=concave)
     assert eq.converged.all()
     np.testing.assert_allclose(eq.slave_virtual_force_N, 0.0, atol=1e-9)
-    solver = _Solver(PARAMS, _cylinder_track(PARAMS, t, 0.3, concave), THETA)
+    solver = Balances(PARAMS, cylinder_track(PARAMS, t, 0.3, concave), THETA)
     h = 1e-6
     lo = solver.virtual_force(eq.slave_angle_rad - h)
     hi = solver.virtual_force(eq.slave_angle_rad + h)
@@ -296,13 +296,13 @@ def test_virtual_force_is_the_energy_gradient_without_friction(concave):
     ``F_eps_f * |Q_f - Omega| = -dU/dalpha`` with ``U = -m_f . B_r(Q_f) - m_f g . G_f``."""
     from upsidedown.geometry import cylinder_slave_pose
     from upsidedown.magnetics import dipole_energy
-    from upsidedown.statics import _cylinder_track, _Solver
+    from upsidedown.statics import Balances, cylinder_track
 
     params = Params.from_robot(ROBOT, slave_wheel_friction=0.0, slave_skid_friction=0.0)
     t, rho = 0.003, 0.3
     theta = np.radians([-90.0, -30.0, 0.0, 60.0, 90.0])[:, None]
-    track = _cylinder_track(params, t, rho, concave)
-    solver = _Solver(params, track, theta)
+    track = cylinder_track(params, t, rho, concave)
+    solver = Balances(params, track, theta)
     alpha = track.aligned + np.linspace(-0.03, 0.03, 7)
     s, m = params.slave, params.master
     gx, gy = gravity_direction(theta)

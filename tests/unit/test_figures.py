@@ -178,14 +178,14 @@ def test_fig3_force_is_the_dipole_force(made, robot):
 def test_fig5_marks_the_stable_root_of_the_virtual_force(made, robot):
     ds = made[1]["fig5"].data
     params = analysis.make_params(robot)
-    from upsidedown.statics import _flat_track, _Solver, solve_flat
+    from upsidedown.statics import Balances, flat_track, solve_flat
 
     for k, theta in enumerate(ds.theta.values):
         s_eq = float(ds.s_eq[k])
         eq = solve_flat(params, robot.sheet.thickness_m, math.radians(theta))
         assert s_eq == pytest.approx(float(eq.slave_position), abs=1e-12)
-        solver = _Solver(
-            params, _flat_track(params, robot.sheet.thickness_m, 0, 0), math.radians(theta)
+        solver = Balances(
+            params, flat_track(params, robot.sheet.thickness_m, 0, 0), math.radians(theta)
         )
         assert abs(float(solver.virtual_force(s_eq))) < 1e-6
         # restoring: pushes forward just behind it, backward just ahead of it

@@ -24,7 +24,7 @@ import numpy as np
 from ..analysis import make_params, parking_profile
 from ..conditions import Failure
 from ..design import Robot
-from ..statics import _cylinder_track, _flat_track, _Solver, solve_cylinder, solve_flat
+from ..statics import cylinder_track, flat_track, solve_cylinder, solve_flat, virtual_force
 from ._style import failure_label, model_label, new_figure, styled
 
 if TYPE_CHECKING:
@@ -96,10 +96,10 @@ def virtual_force_flat(
     t = robot.sheet.thickness_m if thickness_m is None else float(thickness_m)
     theta = np.radians(np.asarray(theta_deg, dtype=float))
     params = make_params(robot, magnet_model, table_spec)
-    track = _flat_track(params, t, 0.0, 0.0)
+    track = flat_track(params, t, 0.0, 0.0)
     distance = robot.master.magnet.height_m + t + robot.slave.magnet.height_m
     s = np.linspace(-2 * distance, 2 * distance, n)
-    f = _Solver(params, track, theta[:, None]).virtual_force(s[None, :])
+    f = virtual_force(params, track, theta[:, None], s[None, :])
     eq = solve_flat(params, t, theta)
     attrs = {
         "title": f"Fig. 5 - slave virtual force on a flat sheet, {model_label(magnet_model)}",
@@ -133,11 +133,11 @@ def virtual_force_cylinder(
     concave = sheet.face == "concave"
     theta = np.radians(np.asarray(theta_deg, dtype=float))
     params = make_params(robot, magnet_model, table_spec)
-    track = _cylinder_track(params, t, rho, concave)
+    track = cylinder_track(params, t, rho, concave)
     aligned = float(track.aligned)
     half = 4.0 / 3.0 * float(track.half_window)
     alpha = np.linspace(aligned - half, aligned + half, n)
-    f = _Solver(params, track, theta[:, None]).virtual_force(alpha[None, :])
+    f = virtual_force(params, track, theta[:, None], alpha[None, :])
     eq = solve_cylinder(params, t, theta, rho, concave=concave)
     attrs = {
         "title": f"Fig. 7 - slave virtual force on the bent sheet, {model_label(magnet_model)}",

@@ -1,0 +1,170 @@
+"""The slave's and the master's balances as linear maps (paper Eq. 11-13 and 15-18).
+
+The contact geometry of each cart does not move with the slave, so the slave's 5x5 matrix
+``A_f`` (Eq. 16) and the master's 4x4 matrix ``A_r`` (Eq. 11) are built and inverted once per
+design; :class:`Balances` then maps the magnetic force, torque and gravity at a pose to the
+contact forces, the slave's virtual force ``F_eps_f`` and the master's unknowns.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..conditions import Failure
+from ..geometry import CartContacts, gravity_direction, rotate
+from .params import Params
+from .tracks import Track
+
+__all__ = [
+    "cross",
+    "stack_matrix",
+    "slave_matrix",
+    "master_matrix",
+    "inverse",
+    "Balances",
+    "master_flags",
+]
+
+Array = NDArray[np.float64]
+
+
+def cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+def stack_matrix(rows: list[list[Array]]) -> Array:
+    """Stack matrix entries (arrays of any broadcastable shapes) into ``(..., n, m)``."""
+    flat = np.broadcast_arrays(*(np.asarray(e, dtype=float) for row in rows for e in row))
+    width = len(rows[0])
+    return np.stack(
+        [np.stack(flat[i * width : (i + 1) * width], axis=-1) for i in range(len(rows))], axis=-2
+    )
+
+
+def slave_matrix(c: CartContacts, mu_wheel, mu_skid, virtual: tuple[Array, Array]) -> Array:
+    """``A_f`` of Eq. 16 in the slave frame; unknowns (N0, N1, Fmu0, Fmu1, F_eps).
+
+    Friction acts along the cart's own +x' tangent: the slave is dragged along -x'.
+    """
+    (p0x, p0y), (p1x, p1y) = c.wheel, c.skid
+    (n0x, n0y), (n1x, n1y) = c.wheel_normal, c.skid_normal
+    (t0x, t0y), (t1x, t1y) = c.wheel_tangent, c.skid_tangent
+    ex, ey = virtual
+    zero = np.zeros_like(p0x + ex)
+    one = np.ones_like(zero)
+    mu_wheel = mu_wheel + zero
+    mu_skid = mu_skid + zero
+    rows = [
+        [n0x, n1x, t0x, t1x, ex],
+        [n0y, n1y, t0y, t1y, ey],
+        [mu_wheel, zero, -one, zero, zero],
+        [zero, mu_skid, zero, -one, zero],
+        [
+            cross(p0x, p0y, n0x, n0y),
+            cross(p1x, p1y, n1x, n1y),
+            cross(p0x, p0y, t0x, t0y),
+            cross(p1x, p1y, t1x, t1y),
+            zero,
+        ],
+    ]
+    return stack_matrix(rows)
+
+
+def master_matrix(c: CartContacts, mu_skid) -> Array:
+    """``A_r`` of Eq. 11; unknowns (N0, N1, Fmu1, R_mu0). Skid friction along -t, traction +t."""
+    (p0x, p0y), (p1x, p1y) = c.wheel, c.skid
+    (n0x, n0y), (n1x, n1y) = c.wheel_normal, c.skid_normal
+    (t0x, t0y), (t1x, t1y) = c.wheel_tangent, c.skid_tangent
+    zero = np.zeros_like(p0x)
+    one = np.ones_like(zero)
+    mu_skid = mu_skid + zero
+    rows = [
+        [n0x, n1x, -t1x, t0x],
+        [n0y, n1y, -t1y, t0y],
+        [zero, mu_skid, -one, zero],
+        [
+            cross(p0x, p0y, n0x, n0y),
+            cross(p1x, p1y, n1x, n1y),
+            cross(p1x, p1y, -t1x, -t1y),
+            cross(p0x, p0y, t0x, t0y),
+        ],
+    ]
+    return stack_matrix(rows)
+
+
+def inverse(matrix: Array, what: str) -> Array:
+    try:
+        return np.linalg.inv(matrix)
+    except np.linalg.LinAlgError as err:  # pragma: no cover - guarded by design validation
+        raise ValueError(f"the {what} balance is singular for this geometry") from err
+
+
+class Balances:
+    """Precomputed linear maps for one batch; evaluates slave and master balances."""
+
+    def __init__(self, p: Params, track: Track, theta):
+        self.p = p
+        self.track = track
+        self.magnets = p.magnets()
+        gx, gy = gravity_direction(theta)
+        self.gx, self.gy = gx, gy
+        self.slave_inv = inverse(
+            slave_matrix(
+                track.slave_contacts, p.slave.wheel_friction, p.slave.skid_friction, track.virtual
+            ),
+            "slave",
+        )
+        self.master_inv = inverse(
+            master_matrix(track.master_contacts, p.master.skid_friction), "master"
+        )
+
+    def slave_loads(self, q):
+        """External loads on the slave in its own frame: (Fx', Fy', tau), plus the pose."""
+        p, s = self.p, self.p.slave
+        qx, qy, phi = self.track.pose(q)
+        fx, fy, tau_f, tau_r = self.magnets.interaction(qx, qy, phi)
+        weight = s.mass * p.gravity
+        wx, wy = rotate(weight * self.gx, weight * self.gy, -phi)
+        mfx, mfy = rotate(fx, fy, -phi)
+        torque = tau_f + cross(s.com_x, s.com_y, wx, wy)
+        return (mfx + wx, mfy + wy, torque), (qx, qy, phi, fx, fy, tau_r)
+
+    def virtual_force(self, q):
+        """``F_eps_f(q)``, N: net force on the slave along its track (forward positive)."""
+        (fx, fy, tau), _ = self.slave_loads(q)
+        inv = self.slave_inv
+        return -(inv[..., 4, 0] * fx + inv[..., 4, 1] * fy + inv[..., 4, 4] * tau)
+
+    def slave_unknowns(self, q):
+        (fx, fy, tau), extra = self.slave_loads(q)
+        inv = self.slave_inv
+        x = [-(inv[..., i, 0] * fx + inv[..., i, 1] * fy + inv[..., i, 4] * tau) for i in range(5)]
+        return x, extra
+
+    def master_unknowns(self, fx_slave, fy_slave, tau_master):
+        """Master contact forces (N0, N1, Fmu1, R_mu0), Eq. 11-13; F_mr = -F_mf."""
+        p, m = self.p, self.p.master
+        weight = m.mass * p.gravity
+        wx, wy = weight * self.gx, weight * self.gy
+        b0 = -(wx - fx_slave)
+        b1 = -(wy - fy_slave)
+        b3 = -cross(m.com_x, m.com_y, wx, wy) - tau_master
+        inv = self.master_inv
+        return [inv[..., i, 0] * b0 + inv[..., i, 1] * b1 + inv[..., i, 3] * b3 for i in range(4)]
+
+
+def master_flags(r0, r1, margin, torque, torque_limit) -> NDArray[np.int64]:
+    """The master's operating conditions (Eq. 20) as failure flags.
+
+    ``r0``, ``r1``: wheel and skid normal forces (N) that must be positive; ``margin``: the
+    traction margin (checked where the wheel is loaded); ``torque`` (N·m) against the motor's
+    ``torque_limit`` (None: no limit). Arrays of one shape or broadcastable.
+    """
+    r0, r1 = np.asarray(r0), np.asarray(r1)
+    flags = np.where(r0 <= 0, int(Failure.MASTER_WHEEL_LIFTED), 0)
+    flags = flags | np.where(r1 <= 0, int(Failure.MASTER_SKID_LIFTED), 0)
+    flags = flags | np.where((r0 > 0) & (np.asarray(margin) <= 0), int(Failure.WHEEL_SLIP), 0)
+    if torque_limit is not None:
+        flags = flags | np.where(np.asarray(torque) > torque_limit, int(Failure.MOTOR_TORQUE), 0)
+    return flags

@@ -1,0 +1,196 @@
+"""The public solvers: driving on flat and bent sheets, parking, the master alone.
+
+Each solve poses the slave on its track (:mod:`.tracks`), finds its stable equilibrium
+(:mod:`.roots`), then the master's contact forces (Eq. 11-13) and the operating conditions
+(Eq. 19-20), and builds the :class:`~.result.Equilibrium`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..conditions import Failure, traction_margin
+from .balances import Balances, master_flags
+from .params import Params
+from .result import Equilibrium, build_equilibrium
+from .roots import find_equilibrium
+from .tracks import Track, cylinder_track, flat_track
+
+__all__ = [
+    "solve_flat",
+    "solve_cylinder",
+    "solve_parked",
+    "solve_master_alone",
+    "virtual_force",
+]
+
+
+def assemble(solver: Balances, q, found, converged, iterations, parked: bool) -> Equilibrium:
+    """Contact forces, the master's balance and the operating conditions at slave positions
+    ``q`` (NaN: no equilibrium ``found``), as an :class:`~.result.Equilibrium`. A ``parked``
+    slave rests against the bumper: its lifting contacts are no condition (Section 3.4)."""
+    p, tr = solver.p, solver.track
+    q_eval = np.where(np.isfinite(q), q, tr.aligned)
+    (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
+    r0, r1, rmu1, rmu0 = solver.master_unknowns(fx, fy, tau_r)
+    margin = traction_margin(rmu0, r0, p.master.wheel_friction)
+    torque = np.abs(rmu0) * p.master.wheel_radius
+    arrays = np.broadcast_arrays(
+        q, n0, n1, fmu0, fmu1, f_eps, fx, fy, tau_r, r0, r1, rmu1, rmu0, margin, torque, qx, qy
+    )
+    shape = arrays[0].shape
+    bc = lambda a: np.broadcast_to(np.asarray(a), shape)  # noqa: E731
+    found, converged, iterations = bc(found), bc(converged), bc(iterations)
+    flags = np.zeros(shape, dtype=np.int64)
+
+    def flag(mask, what):
+        nonlocal flags
+        flags = flags | np.where(mask, int(what), 0)
+
+    flag(~found, Failure.NO_SLAVE_EQUILIBRIUM)
+    flag(found & ~converged, Failure.NOT_CONVERGED)
+    if not parked:
+        flag(found & (bc(n0) <= 0), Failure.SLAVE_WHEEL_LIFTED)
+        flag(found & (bc(n1) <= 0), Failure.SLAVE_SKID_LIFTED)
+    master = master_flags(bc(r0), bc(r1), bc(margin), bc(torque), p.motor_torque_limit)
+    flags = flags | np.where(found, master, 0)
+    touching = getattr(solver.magnets, "touching", None)  # finite magnets have it
+    if touching is not None:
+        flag(bc(touching(qx, qy, phi)), Failure.MAGNETS_TOUCH)
+
+    nan_if_lost = lambda a: np.where(found, bc(a), np.nan)  # noqa: E731
+    aligned = bc(tr.aligned)
+    offset = (bc(q) - aligned) * bc(tr.length_per_q)
+    angle = {"slave_angle_rad": bc(q).astype(float)} if tr.is_angle else {}
+    return build_equilibrium(
+        shape,
+        flags,
+        np.array(converged),
+        np.array(iterations, dtype=np.int64),
+        slave_position=bc(q).astype(float),
+        slave_offset_m=offset,
+        **angle,
+        slave_x_m=nan_if_lost(qx),
+        slave_y_m=nan_if_lost(qy),
+        slave_wheel_normal_N=nan_if_lost(n0),
+        slave_skid_normal_N=nan_if_lost(n1),
+        slave_wheel_friction_N=nan_if_lost(fmu0),
+        slave_skid_friction_N=nan_if_lost(fmu1),
+        slave_virtual_force_N=nan_if_lost(f_eps),
+        magnetic_force_x_N=nan_if_lost(-bc(fx)),
+        magnetic_force_y_N=nan_if_lost(-bc(fy)),
+        magnetic_torque_master_Nm=nan_if_lost(tau_r),
+        master_wheel_normal_N=nan_if_lost(r0),
+        master_skid_normal_N=nan_if_lost(r1),
+        master_skid_friction_N=nan_if_lost(rmu1),
+        wheel_traction_N=nan_if_lost(rmu0),
+        traction_margin=nan_if_lost(margin),
+        wheel_torque_Nm=nan_if_lost(torque),
+    )
+
+
+def ride(params: Params, track: Track, theta) -> Equilibrium:
+    """The slave dragged along ``track``: its stable equilibrium, then the master and conditions."""
+    solver = Balances(params, track, theta)
+    search = find_equilibrium(solver)
+    return assemble(
+        solver, search.position, search.found, search.converged, search.iterations, parked=False
+    )
+
+
+def virtual_force(params: Params, track: Track, theta: ArrayLike, q: ArrayLike):
+    """The slave's virtual force ``F_eps_f(q)``, N: the net force along its track (forward
+    positive) with the slave at positions ``q`` of ``track`` (Eq. 10 on flat sheets, Eq. 15-18
+    on a cylinder). The stable equilibrium is where it crosses zero downwards.
+
+    Parameters
+    ----------
+    params : Params
+    track : Track — from :func:`~.tracks.flat_track` or :func:`~.tracks.cylinder_track`.
+    theta : array, rad — gravity orientation.
+    q : array, m on flat sheets (``s``) or rad on a cylinder (``alpha``); broadcasts with
+        the batch.
+    """
+    return Balances(params, track, theta).virtual_force(q)
+
+
+def solve_flat(
+    params: Params,
+    thickness: ArrayLike,
+    theta: ArrayLike,
+    travel: ArrayLike = 0.0,
+    ramp_angle: ArrayLike = 0.0,
+) -> Equilibrium:
+    """Driving on flat sheets (Phases A, C, D): slave equilibrium, master balance, conditions.
+
+    Parameters
+    ----------
+    params : Params
+    thickness : array, m — sheet thickness ``t`` at the ramp's start.
+    theta : array, rad — gravity orientation ``theta`` (-pi/2 floor, 0 wall, pi/2 ceiling).
+    travel : array, m — ramp travel ``L`` (0 off the ramp).
+    ramp_angle : array, rad — ramp angle ``gamma`` (> 0: the sheets diverge forward).
+    """
+    return ride(params, flat_track(params, thickness, travel, ramp_angle), theta)
+
+
+def solve_cylinder(
+    params: Params,
+    thickness: ArrayLike,
+    theta: ArrayLike,
+    radius: ArrayLike,
+    concave: bool = True,
+) -> Equilibrium:
+    """Driving on a sheet bent with radius ``rho`` (Phase B, Eq. 14-18).
+
+    ``radius`` is the radius of the master's face (m); the slave rides on the other face at
+    ``rho + t`` (master on the concave face) or ``rho - t`` (convex).
+    """
+    return ride(params, cylinder_track(params, thickness, radius, concave), theta)
+
+
+def solve_parked(
+    params: Params, thickness: ArrayLike, theta: ArrayLike, park_offset: ArrayLike
+) -> Equilibrium:
+    """Parking (Phase E, Section 3.4): slave held by the bumper, master ``park_offset`` ahead.
+
+    ``L = 0``, ``gamma = 0``, ``t = t_park``; the slave sits at ``s = -park_offset`` and the
+    bumper takes ``F_eps_f`` (reported as ``slave_virtual_force_N``).
+    """
+    track = flat_track(params, thickness, 0.0, 0.0)
+    solver = Balances(params, track, theta)
+    q = -np.asarray(park_offset, dtype=float)
+    shape = np.broadcast_shapes(q.shape, np.shape(thickness), np.shape(theta))
+    true = np.ones(shape, dtype=bool)
+    return assemble(solver, q + np.zeros(shape), true, true, np.zeros(shape, int), True)
+
+
+def solve_master_alone(params: Params, theta: ArrayLike) -> Equilibrium:
+    """The master on its own (Phase F, free floor driving): no slave, no magnetic force."""
+    track = flat_track(params, params.master.height * 0 + 1.0, 0.0, 0.0)
+    solver = Balances(params, track, theta)
+    m = params.master
+    zero = np.zeros(np.broadcast_shapes(np.shape(theta), m.mass.shape))
+    r0, r1, rmu1, rmu0 = solver.master_unknowns(zero, zero, zero)
+    margin = traction_margin(rmu0, r0, m.wheel_friction)
+    torque = np.abs(rmu0) * m.wheel_radius
+    shape = np.broadcast_shapes(np.shape(r0), np.shape(margin))
+    flags = np.zeros(shape, dtype=np.int64) | master_flags(
+        r0, r1, margin, torque, params.motor_torque_limit
+    )
+    return build_equilibrium(  # the slave's fields stay NaN: there is none
+        shape,
+        flags,
+        np.ones(shape, bool),
+        np.zeros(shape, np.int64),
+        magnetic_force_x_N=0.0,
+        magnetic_force_y_N=0.0,
+        magnetic_torque_master_Nm=0.0,
+        master_wheel_normal_N=r0,
+        master_skid_normal_N=r1,
+        master_skid_friction_N=rmu1,
+        wheel_traction_N=rmu0,
+        traction_margin=margin,
+        wheel_torque_Nm=torque,
+    )
