@@ -152,9 +152,9 @@ def bench_equilibria(n_t: int, n_theta: int, n_ref: int) -> None:
 def bench_experiment2() -> None:
     print("\n3. Experiment 2 (16 slip angles on the 0.3 m bend)")
     try:
-        from upsidedown.climb import experiment_slip
+        from upsidedown.analysis import experiment_slip
     except ImportError:
-        print("   skipped: upsidedown.climb.experiment_slip is not available")
+        print("   skipped: upsidedown.analysis.experiment_slip is not available")
         return
     robot = ud.prototype()
     experiment_slip(robot)  # warm-up

@@ -171,11 +171,11 @@ def compute_analyses(
 ) -> dict:
     """The analyses of ``upsidedown run`` (phases, both experiments) as plain data;
     ``table_spec`` is the finite magnets' force-table grid (default: the full grid)."""
-    from . import analysis, climb  # noqa: PLC0415
+    from . import analysis  # noqa: PLC0415
 
     def phases(model: str) -> list[dict]:
         verdicts = analysis.flat_phases(robot, magnet_model=model, table_spec=table_spec)
-        verdicts += climb.bend_phases(robot, magnet_model=model, table_spec=table_spec)
+        verdicts += analysis.bend_phases(robot, magnet_model=model, table_spec=table_spec)
         return [v.to_dict() for v in verdicts]
 
     def park(model: str) -> list[dict]:
@@ -185,8 +185,8 @@ def compute_analyses(
         "phases": phases(magnet_model),
         "experiment_park": park(magnet_model),
         "experiment_slip": {
-            "rho_m": climb.EXPERIMENT2_RHO_M,
-            "points": climb.experiment_slip(
+            "rho_m": analysis.EXPERIMENT2_RHO_M,
+            "points": analysis.experiment_slip(
                 robot, magnet_model=magnet_model, table_spec=table_spec
             ),
         },

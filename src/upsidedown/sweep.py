@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import POINT_KEYS, make_params
+from .analysis import POINT_KEYS, check_magnet_model, make_params
 from .conditions import Failure
 from .design import Robot
 from .errors import SweepError
@@ -259,8 +259,10 @@ def _default_quantities(surface: str) -> list[str]:
 def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) -> _Spec:
     if surface not in ("flat", "cylinder"):
         raise SweepError(f"surface must be 'flat' or 'cylinder', got {surface!r}")
-    if magnet_model not in ("dipole", "finite"):
-        raise SweepError(f"magnet_model must be 'dipole' or 'finite', got {magnet_model!r}")
+    try:
+        check_magnet_model(magnet_model)
+    except ValueError as err:
+        raise SweepError(str(err)) from None
     if not over:
         raise SweepError("nothing to sweep: give at least one name in 'over'")
     fixed = dict(fixed or {})

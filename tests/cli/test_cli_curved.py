@@ -7,8 +7,8 @@ import math
 
 import pytest
 
+from upsidedown.analysis import climb_profile, experiment_slip
 from upsidedown.cli import main
-from upsidedown.climb import climb_profile, experiment_slip
 from upsidedown.design import prototype
 from upsidedown.statics import Params, solve_cylinder
 

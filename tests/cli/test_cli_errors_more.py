@@ -157,7 +157,7 @@ def test_a_huge_sweep_says_how_to_split_it(capsys, tmp_path):
     ids=lambda a: " ".join(a) if isinstance(a, list) else None,
 )
 def test_bend_and_option_checks(capsys, tmp_path, monkeypatch, args, message):
-    import upsidedown.climb as climb_mod
+    import upsidedown.analysis as climb_mod
     import upsidedown.sweep as sweep_mod
 
     monkeypatch.setattr(climb_mod, "climb_profile", _never)

@@ -209,7 +209,7 @@ def test_random_command_lines(capsys, command, rest):
     args = [*command, *rest]
     with tempfile.TemporaryDirectory() as folder, pytest.MonkeyPatch.context() as mp:
         mp.chdir(folder)
-        mp.setattr(check, "evaluate", _quick_evaluate)
+        mp.setattr(check, "check_design", _quick_evaluate)
         mp.setattr("upsidedown.cli.basic.analysis.experiment_park", lambda *a, **k: [])
         status, out, err = _invoke(capsys, args)
     assert status in (0, 2), (args, status, out, err)

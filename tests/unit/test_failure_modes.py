@@ -12,8 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from upsidedown.analysis import operating_point, parking_profile
-from upsidedown.cli.check import evaluate
+from upsidedown.analysis import check_design, operating_point, parking_profile
 from upsidedown.cli.common import magnet_check
 from upsidedown.conditions import EXPLANATIONS, Failure, explain, failure_names
 from upsidedown.design import prototype
@@ -116,7 +115,7 @@ def test_magnets_touch():
     data = magnet_check(operating_point(robot, math.radians(FLOOR)).to_dict(), robot, None)
     assert "magnets_touch" in data["failures"] and not data["ok"]
     assert data["magnet_clearance_m"] < 0
-    result = evaluate(robot)
+    result = check_design(robot)
     clear = next(c for c in result["conditions"] if c["condition"] == "magnets_clear")
     assert not clear["holds"] and clear["margin"] < 0
     assert any(EXPLANATIONS[Failure.MAGNETS_TOUCH] in p for p in result["problems"])

@@ -2,7 +2,7 @@
 
 The data behind every figure is checked against direct evaluations of the same points through
 another path (``analysis.operating_point``, ``statics``, ``magnetics.dipole_force``,
-``analysis.experiment_park``, ``climb.experiment_slip``).
+``analysis.experiment_park``, ``analysis.experiment_slip``).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 
-from upsidedown import analysis, climb, magnetics, prototype
+from upsidedown import analysis, magnetics, prototype
 from upsidedown.conditions import Failure
 from upsidedown.figures import FIGURES, figure_names, make_figures
 
@@ -238,7 +238,7 @@ def test_fig16_is_experiment_park(made, robot):
 
 def test_fig17_is_experiment_slip(made, robot):
     ds = made[1]["fig17"].data
-    rows = climb.experiment_slip(robot)
+    rows = analysis.experiment_slip(robot)
     assert ds.theta_slip.shape == (4, 4)
     for r in rows:
         value = float(ds.theta_slip.sel(master_mass=r["master_mass_kg"], t=r["t_m"]))

@@ -8,8 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from upsidedown import prototype
-from upsidedown.analysis import parking_profile
-from upsidedown.climb import climb_profile
+from upsidedown.analysis import climb_profile, parking_profile
 from upsidedown.conditions import Failure
 from upsidedown.design import magnet_half_length_m
 from upsidedown.route import (

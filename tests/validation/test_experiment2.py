@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from upsidedown.climb import (
+from upsidedown.analysis import (
     EXPERIMENT2_MASSES_KG,
     EXPERIMENT2_THICKNESSES_M,
     climb_profile,

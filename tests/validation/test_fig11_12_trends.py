@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from upsidedown.climb import climb_profile
+from upsidedown.analysis import climb_profile
 from upsidedown.design import prototype
 from upsidedown.statics import Params, solve_cylinder, solve_flat
 

@@ -20,6 +20,7 @@ from .common import (
     console,
     emit_json,
     magnet_check,
+    magnet_model_name,
     new_table,
     parse_angle,
     parse_length,
@@ -28,12 +29,6 @@ from .common import (
     shown,
 )
 from .figures import POINTS_HELP, check_figure_points
-
-
-def _magnet_model(name: str) -> str:
-    if name not in ("dipole", "finite"):
-        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
-    return name
 
 
 @app.command()
@@ -144,7 +139,7 @@ def point(
             ramp_angle_rad=gamma_rad,
             travel_m=travel_m,
             park_offset_m=offset,
-            magnet_model=_magnet_model(magnet_model),
+            magnet_model=magnet_model_name(magnet_model),
             table_spec=settings(ctx).table_spec,
         ).to_dict()
     except (ValueError, DesignError) as err:

@@ -33,6 +33,7 @@ __all__ = [
     "check_sheet",
     "check_output_location",
     "check_magnet_model",
+    "magnet_model_name",
     "magnet_check",
     "emit_json",
     "DesignOption",
@@ -274,22 +275,27 @@ def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
     return result
 
 
+def magnet_model_name(name: str) -> str:
+    """``--magnet-model``: the name, refused (exit 2) unless it names a magnet model."""
+    from ..analysis import check_magnet_model as library_check
+
+    try:
+        return library_check(name, "--magnet-model")
+    except ValueError as err:
+        raise UserError(str(err)) from None
+
+
 def check_magnet_model(robot: Robot, name: str, what: str = "--magnet-model finite") -> str:
     """The magnet model name, refused (exit 2) when unknown or when the design cannot use it.
 
     The finite-magnet model needs each magnet's dimensions (a cylinder or a block); a bare
     point dipole has none.
     """
-    if name not in ("dipole", "finite"):
-        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
+    name = magnet_model_name(name)
     if name == "finite":
-        from ..magnetics.finite import missing_dimensions
+        from ..magnetics.finite import robot_missing_dimensions
 
-        missing = [
-            field
-            for cart in ("master", "slave")
-            for field in missing_dimensions(getattr(robot, cart).magnet, f"{cart}.magnet")
-        ]
+        missing = [field for fields in robot_missing_dimensions(robot).values() for field in fields]
         if missing:
             raise UserError(
                 f"{what}: the magnets need dimensions; {', '.join(missing)} "

@@ -1,4 +1,4 @@
-"""Commands: climb, experiment slip (issue 3). No physics here: see :mod:`upsidedown.climb`."""
+"""Commands: climb, experiment slip. No physics here: see :mod:`upsidedown.analysis.climb`."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from pathlib import Path
 
 import typer
 
+from .. import analysis
 from ..io import DesignError
 from . import app, experiment_app
 from .common import (
@@ -17,18 +18,13 @@ from .common import (
     check_sheet,
     console,
     emit_json,
+    magnet_model_name,
     new_table,
     parse_length,
     parse_number,
     robot_from,
     settings,
 )
-
-
-def _magnet_model(name: str) -> str:
-    if name not in ("dipole", "finite"):
-        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {name!r}")
-    return name
 
 
 def _face(face: str | None) -> str | None:
@@ -110,7 +106,6 @@ def climb(
     json_out: bool = JsonOption,
 ) -> None:
     """Climb a bend from floor to ceiling: margin and contact forces, and where it fails."""
-    from .. import climb as climb_mod
 
     robot = robot_from(design)
     rho_m = None if rho is None else parse_length(rho, "--rho")
@@ -123,13 +118,13 @@ def climb(
     check_sheet(robot, t_m, rho_m, _face(face))
     theta = [(-0.5 + k / (points - 1)) * math.pi for k in range(points)]
     try:
-        result = climb_mod.climb_profile(
+        result = analysis.climb_profile(
             robot,
             rho=rho_m,
             t=t_m,
             theta_rad_array=theta,
             face=_face(face),
-            magnet_model=_magnet_model(magnet_model),
+            magnet_model=magnet_model_name(magnet_model),
             table_spec=settings(ctx).table_spec,
         ).to_dict()
     except (ValueError, DesignError) as err:
@@ -151,17 +146,16 @@ def experiment_slip(
     json_out: bool = JsonOption,
 ) -> None:
     """Experiment 2: slip angle climbing a bend, 4 master masses x 4 sheet thicknesses."""
-    from .. import climb as climb_mod
 
     robot = robot_from(design)
     rho_m = parse_length(rho, "--rho")
     check_sheet(robot, None, rho_m, _face(face), options="--rho/--face")
     try:
-        points = climb_mod.experiment_slip(
+        points = analysis.experiment_slip(
             robot,
             rho=rho_m,
             face=_face(face),
-            magnet_model=_magnet_model(magnet_model),
+            magnet_model=magnet_model_name(magnet_model),
             table_spec=settings(ctx).table_spec,
         )
     except (ValueError, DesignError) as err:

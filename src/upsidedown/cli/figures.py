@@ -15,6 +15,7 @@ from .common import (
     check_magnet_model,
     check_output_location,
     console,
+    magnet_model_name,
     robot_from,
     settings,
     shown,
@@ -76,8 +77,7 @@ def figures(
     progress: bool = typer.Option(False, "--progress", help="show sweep progress"),
 ) -> None:
     """Draw the paper's figures from the model: NAME.png, NAME.svg and data (NAME.nc, .csv)."""
-    if magnet_model not in ("dipole", "finite"):
-        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {magnet_model!r}")
+    magnet_model_name(magnet_model)
     check_figure_points(points)
     names = _names(only)
     robot = robot_from(design)

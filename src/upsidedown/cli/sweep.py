@@ -18,6 +18,7 @@ from .common import (
     check_output_location,
     check_sheet,
     console,
+    magnet_model_name,
     parse_angle,
     parse_length,
     parse_number,
@@ -192,8 +193,7 @@ def sweep_command(
         raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
     if surface == "flat" and (rho is not None or face is not None):
         raise UserError("--rho and --face apply to --surface cylinder only")
-    if magnet_model not in ("dipole", "finite"):
-        raise UserError(f"--magnet-model: expected 'dipole' or 'finite', got {magnet_model!r}")
+    magnet_model_name(magnet_model)
     if chunk_size < 1:
         raise UserError(f"--chunk-size: must be at least 1, got {chunk_size}")
     if dask is not None and dask != "local" and "://" not in dask:

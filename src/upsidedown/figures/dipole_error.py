@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis import make_params
+from ..analysis import check_magnet_model, make_params
 from ..design import Robot
 from ..magnetics import DipoleModel
 from ..magnetics.finite import MagnetBody, direct_slave_force
@@ -101,8 +101,7 @@ def dipole_error_map(
     import xarray as xr  # noqa: PLC0415
 
     del progress
-    if magnet_model not in ("dipole", "finite"):
-        raise ValueError(f"magnet_model must be 'dipole' or 'finite', got {magnet_model!r}")
+    check_magnet_model(magnet_model)
     n = 51 if points is None else int(points)
     if n < 5:
         raise ValueError(f"points must be at least 5, got {n}")

@@ -7,7 +7,7 @@ and say so; no measured value is drawn or invented.
   the master breaks free of the parked slave, vs master mass
   (:func:`upsidedown.analysis.experiment_park`).
 - Fig. 17 (Experiment 2): the slip angle ``theta_slip`` climbing the bend ``rho = 0.3 m`` from
-  the floor, over master mass x sheet thickness (:func:`upsidedown.climb.experiment_slip`).
+  the floor, over master mass x sheet thickness (:func:`upsidedown.analysis.experiment_slip`).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis import experiment_park
+from ..analysis import experiment_park, experiment_slip
 from ..design import Robot
 from ._style import model_label, new_figure, styled
 
@@ -144,8 +144,6 @@ def experiment2(
     the condition that fails there, "" when none).
     """
     import xarray as xr  # noqa: PLC0415
-
-    from ..climb import experiment_slip  # noqa: PLC0415
 
     del points, progress
     masses = np.asarray(masses_kg, dtype=float)

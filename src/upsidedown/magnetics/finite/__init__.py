@@ -69,7 +69,13 @@ given to Magpylib by their magnetisation ``M = m / V`` and its forces rescaled b
 exactly far away.
 """
 
-from .bodies import MagnetBody, body_gap, magnet_dimensions_error, missing_dimensions
+from .bodies import (
+    MagnetBody,
+    body_gap,
+    magnet_dimensions_error,
+    missing_dimensions,
+    robot_missing_dimensions,
+)
 from .cache import CACHE_VARIABLE, TableCache, cache_dir, shared_cache
 from .direct import (
     DEFAULT_EPS,
@@ -85,6 +91,7 @@ from .table import ForceTable, TableSpec
 __all__ = [
     "MagnetBody",
     "missing_dimensions",
+    "robot_missing_dimensions",
     "magnet_dimensions_error",
     "body_gap",
     "DEFAULT_MESH",

@@ -20,6 +20,7 @@ from ...errors import MagnetDimensionsError
 __all__ = [
     "MagnetBody",
     "missing_dimensions",
+    "robot_missing_dimensions",
     "magnet_dimensions_error",
     "body_gap",
 ]
@@ -42,6 +43,16 @@ def missing_dimensions(magnet, where: str = "magnet") -> list[str]:
         return []
     best = min(lacking, key=len)
     return [f"{where}.{f}" for f in best]
+
+
+def robot_missing_dimensions(robot) -> dict[str, list[str]]:
+    """The fields each magnet of ``robot`` lacks for the finite model, by magnet
+    (``{"master.magnet": ["master.magnet.length_m"]}``); empty when both have enough."""
+    return {
+        where: missing
+        for where in ("master.magnet", "slave.magnet")
+        if (missing := missing_dimensions(getattr(robot, where.split(".")[0]).magnet, where))
+    }
 
 
 def magnet_dimensions_error(problems: dict[str, list[str]]) -> MagnetDimensionsError:

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..dipole import MU0, planar_dipole_interaction
-from .bodies import MagnetBody, body_gap, magnet_dimensions_error, missing_dimensions
+from .bodies import MagnetBody, body_gap, magnet_dimensions_error, robot_missing_dimensions
 from .cache import TableCache, shared_cache
 from .direct import slave_side_forces
 from .table import ForceTable, TableSpec
@@ -171,11 +171,7 @@ def finite_model(
     cache : TableCache, optional
         Where the table is kept (default :func:`~.cache.shared_cache`).
     """
-    problems = {
-        where: missing
-        for where in ("master.magnet", "slave.magnet")
-        if (missing := missing_dimensions(getattr(robot, where.split(".")[0]).magnet, where))
-    }
+    problems = robot_missing_dimensions(robot)
     if problems:
         raise magnet_dimensions_error(problems)
     master = MagnetBody.from_magnet(robot.master.magnet, where="master.magnet")

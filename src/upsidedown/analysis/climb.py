@@ -31,25 +31,16 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import MagnetModelName, PhaseVerdict, make_params
-from .conditions import explain, failure_names, ranked_margin
-from .design import Robot
-from .statics import Equilibrium, solve_cylinder
+from ..conditions import explain, failure_names, ranked_margin
+from ..design import Robot
+from ..statics import Equilibrium, solve_cylinder
+from .models import MagnetModelName, make_params
+from .point import finite_or_none
 
 if TYPE_CHECKING:
-    from .magnetics.finite import TableSpec
+    from ..magnetics.finite import TableSpec
 
-__all__ = [
-    "ClimbProfile",
-    "climb_profile",
-    "experiment_slip",
-    "bend_phases",
-    "PROFILE_KEYS",
-    "DEFAULT_POINTS",
-    "EXPERIMENT2_RHO_M",
-    "EXPERIMENT2_MASSES_KG",
-    "EXPERIMENT2_THICKNESSES_M",
-]
+__all__ = ["ClimbProfile", "climb_profile", "PROFILE_KEYS", "DEFAULT_POINTS", "Face"]
 
 Array = NDArray[np.float64]
 Face = Literal["concave", "convex"]
@@ -57,17 +48,6 @@ Face = Literal["concave", "convex"]
 #: Grid angles from floor to ceiling used unless the caller gives its own (1 degree apart).
 DEFAULT_POINTS = 181
 
-
-def _scalar(value) -> float | None:
-    """A finite float, or None for NaN/inf (JSON has no NaN)."""
-    value = float(np.asarray(value))
-    return value if math.isfinite(value) else None
-
-
-#: Experiment 2 (Section 5.2): bend radius, master masses and sheet thicknesses.
-EXPERIMENT2_RHO_M = 0.3
-EXPERIMENT2_MASSES_KG = (0.2, 0.3, 0.4, 0.5)
-EXPERIMENT2_THICKNESSES_M = (0.002, 0.003, 0.004, 0.005)
 
 #: Quantities of a profile point in :meth:`ClimbProfile.profile_dicts` (SI).
 PROFILE_KEYS = (
@@ -137,7 +117,7 @@ class ClimbProfile:
 
     def theta_slip_deg(self, index: tuple[int, ...] = ()) -> float | None:
         """Slip angle of one configuration in degrees, None when it reaches the top."""
-        value = _scalar(self.theta_slip_rad[index])
+        value = finite_or_none(self.theta_slip_rad[index])
         return None if value is None else math.degrees(value)
 
     def profile_dicts(self, index: tuple[int, ...] = ()) -> list[dict]:
@@ -150,7 +130,7 @@ class ClimbProfile:
     def _row(self, eq: Equilibrium, at: tuple[int, ...], theta: float | None = None) -> dict:
         theta = self.theta_slip_rad[at] if theta is None else theta
         row = {"theta_deg": math.degrees(float(theta))}
-        row.update({key: _scalar(getattr(eq, key)[at]) for key in PROFILE_KEYS})
+        row.update({key: finite_or_none(getattr(eq, key)[at]) for key in PROFILE_KEYS})
         row["failures"] = failure_names(int(eq.failures[at]))
         return row
 
@@ -166,7 +146,7 @@ class ClimbProfile:
             "failure": names[0] if names else None,
             "failures": names,
             "explanations": explain(int(self.slip_failures[index])),
-            "worst_margin": _scalar(self.worst_margin[index]),
+            "worst_margin": finite_or_none(self.worst_margin[index]),
             "at_slip": None if self.reaches_top[index] else self._row(self.at_slip, index),
             "profile": self.profile_dicts(index),
         }
@@ -283,9 +263,7 @@ def climb_profile(
     at_slip = solve_cylinder(
         params, t_x, np.where(fails, hi, theta[-1])[..., None], rho_x, concave=concave
     )
-    at_slip = Equilibrium(
-        **{k: np.broadcast_to(v, batch + (1,))[..., 0] for k, v in at_slip.as_dict().items()}
-    )
+    at_slip = at_slip.apply(lambda a: np.broadcast_to(a, batch + (1,))[..., 0])
     return ClimbProfile(
         face=face,
         rho_m=np.array(rho_b),
@@ -299,100 +277,3 @@ def climb_profile(
         iterations=iterations,
         at_slip=at_slip,
     )
-
-
-def experiment_slip(
-    robot: Robot,
-    masses: ArrayLike = EXPERIMENT2_MASSES_KG,
-    thicknesses: ArrayLike = EXPERIMENT2_THICKNESSES_M,
-    rho: float = EXPERIMENT2_RHO_M,
-    face: Face | None = None,
-    magnet_model: MagnetModelName = "dipole",
-    table_spec: TableSpec | None = None,
-) -> list[dict]:
-    """Experiment 2, model side (Section 5.2, Fig. 17): slip angle climbing a bend.
-
-    Every (master mass, sheet thickness) pair is solved in one batched call, the master mass
-    as an array override.
-
-    Parameters
-    ----------
-    masses : array (M,), kg — master masses.
-    thicknesses : array (T,), m — sheet thicknesses.
-    rho : float, m — bend radius (0.3 m in the paper).
-
-    Returns
-    -------
-    list of M*T dicts, mass-major: ``master_mass_kg``, ``t_m``, ``theta_slip_deg`` (None when
-    the robot reaches the top), ``failure`` (name of the condition failing there, the most
-    fundamental first if several, None when it reaches the top) and ``failures`` (all names).
-    """
-    m = np.asarray(masses, dtype=float).ravel()
-    t = np.asarray(thicknesses, dtype=float).ravel()
-    if m.size == 0 or t.size == 0:
-        raise ValueError("give at least one master mass and one sheet thickness")
-    if np.any(m <= 0):
-        raise ValueError("master masses must be > 0")
-    climb = climb_profile(
-        robot,
-        rho=rho,
-        t=t[None, :],
-        face=face,
-        magnet_model=magnet_model,
-        table_spec=table_spec,
-        master_mass=m[:, None],
-    )
-    points = []
-    for i, mass in enumerate(m):
-        for j, thickness in enumerate(t):
-            names = climb.failure((i, j))
-            points.append(
-                {
-                    "master_mass_kg": float(mass),
-                    "t_m": float(thickness),
-                    "theta_slip_deg": climb.theta_slip_deg((i, j)),
-                    "failure": names[0] if names else None,
-                    "failures": names,
-                }
-            )
-    return points
-
-
-def bend_phases(
-    robot: Robot, magnet_model: MagnetModelName = "dipole", table_spec: TableSpec | None = None
-) -> list[PhaseVerdict]:
-    """Verdict on the design's bend (Phase B): its ``rho``, ``t`` and face, floor to ceiling.
-
-    ``worst_margin`` is the lowest traction margin on the 1-degree grid; ``where`` gives the
-    slip angle (to 1e-7 rad) when a condition fails, else the weakest angle; ``failures``
-    lists every condition failing anywhere on the way up.
-    """
-    sheet = robot.sheet
-    climb = climb_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
-
-    eq = climb.equilibrium
-    all_flags = int(np.bitwise_or.reduce(np.asarray(eq.failures).ravel()))
-    margin = ranked_margin(eq.traction_margin)
-    k = int(np.argmin(margin))
-    if climb.reaches_top[()]:
-        where = (
-            f"reaches the ceiling; weakest at theta = {math.degrees(climb.theta_rad[k]):+.0f} deg"
-        )
-    else:
-        where = f"first fails at theta = {climb.theta_slip_deg():+.2f} deg"
-    worst = float(margin[k])
-    return [
-        PhaseVerdict(
-            phase="bend",
-            description=(
-                f"climbing a bend of rho = {sheet.bend_radius_m * 1e3:.0f} mm on its "
-                f"{climb.face} face from floor to ceiling, t = {sheet.thickness_m * 1e3:.1f} mm "
-                "(Phase B)"
-            ),
-            works=all_flags == 0,
-            worst_margin=worst if math.isfinite(worst) else None,
-            where=where,
-            failures=failure_names(all_flags),
-            explanations=explain(all_flags),
-        )
-    ]

@@ -1,0 +1,66 @@
+"""Analyses a designer asks for, on top of the batched core.
+
+Operating points (:mod:`.point`), parking and the break-free thickness (:mod:`.parking`), the
+ramp (:mod:`.ramp`), climbing a bend (:mod:`.climb`), the paper's two experiments
+(:mod:`.experiments`), verdicts by phase and the design check (:mod:`.phases`); the magnet
+model and the core's parameters (:mod:`.models`).
+
+Inputs are SI (angles in radians); results are dataclasses that keep the solver's arrays
+and say in words which operating condition fails.
+"""
+
+from .climb import DEFAULT_POINTS, PROFILE_KEYS, ClimbProfile, climb_profile
+from .experiments import (
+    EXPERIMENT2_MASSES_KG,
+    EXPERIMENT2_RHO_M,
+    EXPERIMENT2_THICKNESSES_M,
+    experiment_park,
+    experiment_slip,
+)
+from .models import MAGNET_MODELS, MagnetModelName, check_magnet_model, make_params
+from .parking import (
+    PARK_SEARCH_DISTANCES,
+    PARK_SEARCH_POINTS,
+    ParkingResult,
+    break_free_thickness,
+    drive_away_offsets,
+    parking_profile,
+)
+from .phases import DEFAULT_MIN_MARGIN, PhaseVerdict, bend_phases, check_design, flat_phases
+from .point import POINT_KEYS, OperatingPoint, finite_or_none, operating_point, point_dict
+from .ramp import RampResult, ramp_profile, ramp_travel_to_park
+
+__all__ = [
+    "MagnetModelName",
+    "MAGNET_MODELS",
+    "check_magnet_model",
+    "make_params",
+    "OperatingPoint",
+    "operating_point",
+    "point_dict",
+    "finite_or_none",
+    "POINT_KEYS",
+    "ParkingResult",
+    "parking_profile",
+    "drive_away_offsets",
+    "break_free_thickness",
+    "PARK_SEARCH_DISTANCES",
+    "PARK_SEARCH_POINTS",
+    "RampResult",
+    "ramp_profile",
+    "ramp_travel_to_park",
+    "ClimbProfile",
+    "climb_profile",
+    "PROFILE_KEYS",
+    "DEFAULT_POINTS",
+    "experiment_park",
+    "experiment_slip",
+    "EXPERIMENT2_RHO_M",
+    "EXPERIMENT2_MASSES_KG",
+    "EXPERIMENT2_THICKNESSES_M",
+    "PhaseVerdict",
+    "flat_phases",
+    "bend_phases",
+    "check_design",
+    "DEFAULT_MIN_MARGIN",
+]
