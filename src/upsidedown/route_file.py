@@ -43,7 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from .design import Robot
 from .errors import RouteError
-from .io import _BOUNDS, _describe, _suggest, _unit
+from .io.messages import BOUND_WORDS, describe_value, did_you_mean, unit_of
 
 Array = NDArray[np.float64]
 
@@ -242,10 +242,10 @@ def _format_route_errors(err: ValidationError, source: str) -> str:
         value = e.get("input")
         kind = e["type"]
         ctx = e.get("ctx") or {}
-        unit = _unit(str(loc[-1])) if loc else ""
-        given = "" if isinstance(value, (dict, list)) else f" = {_describe(value)}"
+        unit = unit_of(str(loc[-1])) if loc else ""
+        given = "" if isinstance(value, (dict, list)) else f" = {describe_value(value)}"
         if kind == "extra_forbidden":
-            hint = _suggest(str(loc[-1]), fields)
+            hint = did_you_mean(str(loc[-1]), fields)
             more = f" (did you mean {hint!r}?)" if hint else f"; known keys: {', '.join(fields)}"
             lines.append(f"  {where}{given}: unknown key{more}")
         elif kind == "missing" and where == "segment":
@@ -267,12 +267,12 @@ def _format_route_errors(err: ValidationError, source: str) -> str:
         elif kind in ("union_tag_not_found", "union_tag_invalid"):
             kinds = ", ".join(_SEGMENT_TYPES)
             got = value.get("kind") if isinstance(value, dict) else None
-            hint = _suggest(str(got), list(_SEGMENT_TYPES)) if got is not None else None
+            hint = did_you_mean(str(got), list(_SEGMENT_TYPES)) if got is not None else None
             more = f" (did you mean {hint!r}?)" if hint else ""
             shown = "is missing" if got is None else f"is {got!r}{more}"
             lines.append(f"  {where}: segment kind {shown}; expected one of {kinds}")
-        elif kind in _BOUNDS:
-            bound = _BOUNDS[kind].format(**{k: ctx.get(k) for k in ("gt", "ge", "lt", "le")})
+        elif kind in BOUND_WORDS:
+            bound = BOUND_WORDS[kind].format(**{k: ctx.get(k) for k in ("gt", "ge", "lt", "le")})
             expected = f"expected a number {bound}" + (f" ({unit})" if unit else "")
             lines.append(f"  {where}{given}: {expected}")
         elif kind in ("float_type", "float_parsing", "int_type", "int_parsing"):

@@ -17,7 +17,6 @@ degrees for the angles a person types, kilograms, A·m²); the quantities are SI
 
 from __future__ import annotations
 
-import difflib
 import json
 import math
 import os
@@ -33,6 +32,7 @@ from .analysis import POINT_KEYS, check_magnet_model, make_params
 from .conditions import Failure
 from .design import Robot
 from .errors import SweepError
+from .io.messages import suggestion
 from .statics import solve_cylinder, solve_flat, solve_parked
 
 if TYPE_CHECKING:
@@ -146,7 +146,7 @@ _RESERVED = ("failures", "ok")
 
 
 #: Words people type for the sweep's names, for "did you mean" hints.
-_ALIASES = {
+ALIASES = {
     "thickness": "t",
     "sheet_thickness": "t",
     "radius": "rho",
@@ -162,12 +162,8 @@ _ALIASES = {
 
 
 def _suggest(name: str, known) -> str:
-    """`` (did you mean 'x'?)`` for a mistyped name, or an empty string."""
-    known = list(known)
-    if _ALIASES.get(name) in known:
-        return f" (did you mean {_ALIASES[name]!r}?)"
-    match = difflib.get_close_matches(name, known, n=1, cutoff=0.5)
-    return f" (did you mean {match[0]!r}?)" if match else ""
+    """`` (did you mean 'x'?)`` for a mistyped sweep name or quantity, or an empty string."""
+    return suggestion(name, known, ALIASES, cutoff=0.5)
 
 
 def _check_value(name: str, value: float) -> None:

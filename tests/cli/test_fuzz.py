@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 from upsidedown.cli import main
 from upsidedown.design import Robot
-from upsidedown.io import _known_keys
+from upsidedown.io import known_keys
 
 #: ``UPSIDEDOWN_FUZZ_EXAMPLES=2000 pytest tests/cli/test_fuzz.py`` fuzzes deeper, at random.
 DEEP = int(os.environ.get("UPSIDEDOWN_FUZZ_EXAMPLES", "0"))
@@ -33,7 +33,7 @@ SETTINGS = settings(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
 
-KNOWN_KEYS = [k for k in _known_keys(Robot)]
+KNOWN_KEYS = [k for k in known_keys(Robot)]
 
 
 def _invoke(capsys, args: list[str]) -> tuple[int, str, str]:

@@ -215,7 +215,7 @@ def check_sheet(
     """
     from pydantic import ValidationError
 
-    from ..io import _format_validation
+    from ..io import format_validation
 
     changes: dict[str, object] = {}
     if thickness_m is not None:
@@ -228,7 +228,7 @@ def check_sheet(
     try:
         return robot.replace(**changes)
     except ValidationError as err:
-        problems = _format_validation(err, options).splitlines()[1:]
+        problems = format_validation(err, options).splitlines()[1:]
         details = "; ".join(p.strip() for p in problems)
         raise UserError(f"{options} do not fit the design: {details}") from None
 

@@ -9,13 +9,13 @@
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 from pathlib import Path
 
 import typer
 
+from ..io import suggestion
 from ..route import (
     DESIGN_VARIABLES,
     RouteError,
@@ -129,8 +129,7 @@ def _evaluate(route, robot, **kwargs) -> RouteResult:
 def _variable(name: str, what: str, extra: tuple[str, ...] = ()):
     known = list(dict.fromkeys([*DESIGN_VARIABLES, *extra]))
     if name not in known:
-        hint = difflib.get_close_matches(name, known, n=1)
-        more = f" (did you mean {hint[0]!r}?)" if hint else ""
+        more = suggestion(name, known)
         raise UserError(f"{what}: unknown parameter {name!r}{more}; known: {', '.join(known)}")
     return DESIGN_VARIABLES.get(name)
 

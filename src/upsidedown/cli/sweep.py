@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 from pathlib import Path
@@ -10,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import typer
 
+from ..io import suggestion
 from . import app
 from .common import (
     DesignOption,
@@ -39,7 +39,7 @@ def _known_names() -> list[str]:
 
 
 def _check_name(name: str, option: str) -> str:
-    from ..sweep import _suggest
+    from ..sweep import ALIASES
 
     known = _known_names()
     if name in ("face", "surface"):
@@ -48,7 +48,7 @@ def _check_name(name: str, option: str) -> str:
             f"({'concave or convex' if name == 'face' else 'flat or cylinder'})"
         )
     if name not in known:
-        hint = _suggest(name, known)
+        hint = suggestion(name, known, ALIASES, cutoff=0.5)
         raise UserError(f"{option}: unknown parameter {name!r}{hint}; known: {', '.join(known)}")
     return name
 
@@ -220,8 +220,7 @@ def sweep_command(
         values["face"] = face
     for q in quantity or []:
         if q not in QUANTITIES:
-            match = difflib.get_close_matches(q, list(QUANTITIES), n=1, cutoff=0.5)
-            hint = f" (did you mean {match[0]!r}?)" if match else ""
+            hint = suggestion(q, QUANTITIES, cutoff=0.5)
             raise UserError(f"--quantity: unknown quantity {q!r}{hint}")
     from .. import sweep as sweep_mod
 

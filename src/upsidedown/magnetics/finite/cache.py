@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...io import atomic_write
+from ...io.atomic import atomic_write
 from .bodies import MagnetBody
 from .table import ForceTable, TableSpec
 
