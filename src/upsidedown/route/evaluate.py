@@ -1,6 +1,6 @@
 """A route evaluated: one design's profile and verdicts, or per-design reductions of a batch.
 
-Departures and choices (see MODEL.md):
+Departures and choices (docs/model.md, "Routes"):
 
 * The ramp ends where the gap under the master reaches the end thickness,
   ``L = (t_end - t) / tan(gamma)`` (the core's gap ``t + L tan gamma``); the paper's dashed curve
@@ -18,23 +18,33 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import MagnetModelName
-from .conditions import Failure, explain, failure_names, ranked_margin
-from .design import Robot
-from .route_file import ParkSegment, Route, check_route
-from .route_solve import (
+from ..analysis import MagnetModelName
+from ..conditions import Failure, explain, failure_names, ranked_margin
+from ..design import Robot
+from .schema import ParkSegment, Route, check_route
+from .solve import (
     PROFILE_KEYS,
-    _concat,
-    _Context,
-    _context,
-    _path_u,
-    _refine,
-    _run,
-    _solve_segment,
+    DesignBatch,
+    concat_segments,
+    design_batch,
+    path_positions,
+    refine_failure,
+    solve_route,
+    solve_segment,
 )
 
 if TYPE_CHECKING:
-    from .magnetics.finite import TableSpec
+    from ..magnetics.finite import TableSpec
+
+__all__ = [
+    "FailurePoint",
+    "SegmentSummary",
+    "RouteResult",
+    "evaluate_route",
+    "BatchResult",
+    "SLACK_KEYS",
+    "evaluate_batch",
+]
 
 Array = NDArray[np.float64]
 
@@ -228,14 +238,14 @@ def evaluate_route(
         Design values to use instead of ``robot``'s (:data:`DESIGN_VARIABLES`, SI, radians).
     """
     check_route(route, robot)
-    ctx = _context(robot, values, 1, magnet_model, table_spec)
-    solved = _run(route, ctx, resolution)
+    ctx = design_batch(robot, values, 1, magnet_model, table_spec)
+    solved = solve_route(route, ctx, resolution)
     start = 0.0
     parts, seg_idx, flags_all, summaries, labels = [], [], [], [], []
     first: FailurePoint | None = None
     for i, (seg, u, res) in enumerate(solved):
         length = float(res.length[0, 0])
-        pu = _path_u(seg, u)[0]
+        pu = path_positions(seg, u)[0]
         s = start + length * pu
         arrays = {k: v[0] for k, v in res.arrays.items()}
         arrays["s_m"] = s
@@ -268,8 +278,8 @@ def evaluate_route(
             j_ok = j - 1
             if refine and not is_ride and j_ok >= (1 if action == "park" else 0):
                 uo, ub = float(pu[j_ok]), float(pu[j])
-                ub = _refine(seg, ctx, uo, ub)
-                res1 = _solve_segment(seg, ctx, np.array([[ub]]))
+                ub = refine_failure(seg, ctx, uo, ub)
+                res1 = solve_segment(seg, ctx, np.array([[ub]]))
                 k1 = 1 if action == "park" else 0
                 value = float(res1.arrays["parameter"][0, k1])
                 s_fail = start + length * ub
@@ -356,9 +366,9 @@ SLACK_KEYS = (
 )
 
 
-def _reduce(route: Route, ctx: _Context, resolution: float) -> BatchResult:
-    solved = _run(route, ctx, resolution)
-    arrays = _concat([res.arrays for _, _, res in solved])
+def _reduce(route: Route, ctx: DesignBatch, resolution: float) -> BatchResult:
+    solved = solve_route(route, ctx, resolution)
+    arrays = concat_segments([res.arrays for _, _, res in solved])
     flags = np.concatenate([np.broadcast_to(res.flags, (ctx.n, res.flags.shape[1]))
                             for _, _, res in solved], axis=1)  # fmt: skip
     checked = np.concatenate([res.slave_checked for _, _, res in solved], axis=1)
@@ -456,7 +466,7 @@ def evaluate_batch(
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
         part = {k: v[lo:hi] for k, v in arrays.items()}
-        ctx = _context(robot, part, hi - lo, magnet_model, table_spec)
+        ctx = design_batch(robot, part, hi - lo, magnet_model, table_spec)
 
         parts.append(_reduce(route, ctx, resolution))
     if len(parts) == 1:

@@ -18,18 +18,10 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import PARK_SEARCH_DISTANCES, MagnetModelName, make_params
-from .conditions import Failure
-from .design import Robot, magnet_half_length_m
-from .route_file import (
-    BendSegment,
-    FloorSegment,
-    ParkSegment,
-    RampSegment,
-    Route,
-    StraightSegment,
-)
-from .statics import (
+from ..analysis import PARK_SEARCH_DISTANCES, MagnetModelName, make_params
+from ..conditions import Failure
+from ..design import Robot, magnet_half_length_m
+from ..statics import (
     OVERRIDES,
     Params,
     solve_cylinder,
@@ -37,15 +29,39 @@ from .statics import (
     solve_master_alone,
     solve_parked,
 )
+from .schema import (
+    BendSegment,
+    FloorSegment,
+    ParkSegment,
+    RampSegment,
+    Route,
+    StraightSegment,
+)
 
 if TYPE_CHECKING:
-    from .magnetics.finite import TableSpec
+    from ..magnetics.finite import TableSpec
+
+__all__ = [
+    "DesignVariable",
+    "DESIGN_VARIABLES",
+    "nominal_value",
+    "DEFAULT_POINTS",
+    "PROFILE_KEYS",
+    "DesignBatch",
+    "design_batch",
+    "SegmentSolution",
+    "solve_segment",
+    "segment_positions",
+    "path_positions",
+    "concat_segments",
+    "solve_route",
+    "refine_failure",
+]
 
 Array = NDArray[np.float64]
 
 # Flags that mean "the master's wheel cannot drive" (turned into CANNOT_DRIVE_AWAY in the slot).
 _DRIVE = int(Failure.WHEEL_SLIP | Failure.MASTER_WHEEL_LIFTED)
-_SLAVE_LIFTED = int(Failure.SLAVE_WHEEL_LIFTED | Failure.SLAVE_SKID_LIFTED)
 
 
 @dataclass(frozen=True)
@@ -167,7 +183,7 @@ DEFAULT_POINTS = {"bend": 91, "straight": 61, "ramp": 41, "park": 81}
 
 
 @dataclass
-class _Context:
+class DesignBatch:
     """A design batch, resolved: arrays of shape ``(n, 1)`` (SI)."""
 
     robot: Robot
@@ -218,13 +234,13 @@ def _magnet_ends(robot: Robot, params: Params) -> Array:
     return total
 
 
-def _context(
+def design_batch(
     robot: Robot,
     values: dict[str, ArrayLike],
     n: int,
     magnet_model: MagnetModelName = "dipole",
     table_spec: TableSpec | None = None,
-) -> _Context:
+) -> DesignBatch:
     """Resolve design values (``DESIGN_VARIABLES`` names plus the sheet tolerance terms
     ``t_scale``, ``t_delta``, ``t_park_scale``, ``t_park_delta``) to ``(n, 1)`` arrays, with
     the magnet model (``dipole`` or ``finite`` on the table grid ``table_spec``,
@@ -255,7 +271,7 @@ def _context(
     params = make_params(robot, magnet_model, table_spec, **overrides)
 
     sheet = robot.sheet
-    return _Context(
+    return DesignBatch(
         robot=robot,
         params=params,
         n=n,
@@ -290,7 +306,7 @@ PROFILE_KEYS = (
 
 
 @dataclass
-class _SegOut:
+class SegmentSolution:
     """One segment solved for a design batch; arrays ``(n, P)``."""
 
     arrays: dict[str, Array]
@@ -315,7 +331,8 @@ def _from_eq(eq, shape, bumper: bool = False) -> dict[str, Array]:
     }
 
 
-def _concat(parts: list[dict[str, Array]]) -> dict[str, Array]:
+def concat_segments(parts: list[dict[str, Array]]) -> dict[str, Array]:
+    """Profiles of consecutive stretches ``(n, P_i)`` joined along the path axis."""
     return {k: np.concatenate([p[k] for p in parts], axis=1) for k in parts[0]}
 
 
@@ -329,16 +346,16 @@ def _resolved_points(seg, resolution: float) -> int:
     return max(3, int(round(DEFAULT_POINTS[seg.kind] * resolution)))
 
 
-def _constant(shape: tuple[int, int], eq, length: Array, name: str) -> _SegOut:
+def _constant(shape: tuple[int, int], eq, length: Array, name: str) -> SegmentSolution:
     """A segment with the same conditions all along: solved once, repeated at its ends."""
     n, p = shape
     arrays = _from_eq(eq, (n, 1))
     arrays = {k: np.repeat(v, p, axis=1) for k, v in arrays.items()}
     flags = np.repeat(np.broadcast_to(eq.failures, (n, 1)), p, axis=1)
-    return _SegOut(arrays, flags, length, name, np.ones((1, p), bool))
+    return SegmentSolution(arrays, flags, length, name, np.ones((1, p), bool))
 
 
-def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
+def solve_segment(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
     """Solve one segment at normalised positions ``u`` (shape ``(1, P)`` or ``(n, P)``).
 
     Magnets touching (``MAGNETS_TOUCH``) is checked where the slave rides with the master:
@@ -354,7 +371,7 @@ def _solve_segment(seg, ctx: _Context, u: Array) -> _SegOut:
     return out
 
 
-def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
+def _solve_core(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
     """The segment's configurations from the batched core, arrays ``(n, P)``."""
     p, n = ctx.params, ctx.n
     u = np.asarray(u, dtype=float)
@@ -382,7 +399,7 @@ def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
         else:
             theta = a + (b - a) * u
             eq = solve_flat(p, t, theta)
-            out = _SegOut(
+            out = SegmentSolution(
                 _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), length, "theta_deg",
                 np.ones((1, shape[1]), bool),
             )  # fmt: skip
@@ -398,7 +415,7 @@ def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
         theta = a + (b - a) * u
         eq = solve_cylinder(p, t, theta, rho, concave=face == "concave")
         flags = np.broadcast_to(eq.failures, shape)
-        out = _SegOut(
+        out = SegmentSolution(
             _from_eq(eq, shape), flags, rho * abs(b - a), "theta_deg", np.ones((1, shape[1]), bool)
         )
         out.arrays["parameter"] = np.broadcast_to(np.degrees(theta), shape).copy()
@@ -417,7 +434,7 @@ def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
         else:
             eq = solve_flat(p, thick, theta, travel, -gamma)
             gap = thick - travel * np.tan(gamma)
-        out = _SegOut(
+        out = SegmentSolution(
             _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), length, "L_m",
             np.ones((1, shape[1]), bool),
         )  # fmt: skip
@@ -445,7 +462,7 @@ def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
                 drive & _DRIVE, (drive & ~int(Failure.WHEEL_SLIP)) | int(Failure.CANNOT_DRIVE_AWAY),
                 drive,
             )  # fmt: skip
-            arrays = _concat([ride_arrays, _from_eq(eq, shape, bumper=True)])
+            arrays = concat_segments([ride_arrays, _from_eq(eq, shape, bumper=True)])
             flags = np.concatenate([ride_flags, drive], axis=1)
             param = np.concatenate([np.zeros((n, 1)), np.broadcast_to(offset, shape)], axis=1)
             checked = np.zeros((1, shape[1] + 1), bool)
@@ -453,23 +470,25 @@ def _solve_core(seg, ctx: _Context, u: Array) -> _SegOut:
         else:
             offset = length * (1.0 - u)  # parked slave this far ahead of the master
             eq = solve_parked(p, gap, theta, -offset)
-            arrays = _concat([_from_eq(eq, shape, bumper=True), ride_arrays])
+            arrays = concat_segments([_from_eq(eq, shape, bumper=True), ride_arrays])
             flags = np.concatenate([np.broadcast_to(eq.failures, shape), ride_flags], axis=1)
             param = np.concatenate([np.broadcast_to(offset, shape), np.zeros((n, 1))], axis=1)
             checked = np.zeros((1, shape[1] + 1), bool)
             checked[0, -1] = True
-        out = _SegOut(arrays, flags, np.broadcast_to(length, (n, 1)), "offset_m", checked)
+        out = SegmentSolution(arrays, flags, np.broadcast_to(length, (n, 1)), "offset_m", checked)
         out.arrays["parameter"] = param
         out.arrays["thickness_m"] = np.broadcast_to(gap, param.shape).copy()
         return out
     raise TypeError(f"unknown segment {seg!r}")  # pragma: no cover
 
 
-def _segment_u(seg, points: int) -> Array:
+def segment_positions(points: int) -> Array:
+    """``points`` normalised positions ``u`` from the start (0) to the end (1) of a segment,
+    shape ``(1, points)``."""
     return np.linspace(0.0, 1.0, points)[None, :]
 
 
-def _path_u(seg, u: Array) -> Array:
+def path_positions(seg, u: Array) -> Array:
     """Normalised path position of each output point (park adds its ride-along point)."""
     if isinstance(seg, ParkSegment):
         if seg.action == "park":
@@ -478,22 +497,24 @@ def _path_u(seg, u: Array) -> Array:
     return u
 
 
-def _run(route: Route, ctx: _Context, resolution: float):
-    """All segments for a batch: list of (segment, u, _SegOut)."""
+def solve_route(route: Route, ctx: DesignBatch, resolution: float):
+    """Every segment of ``route`` for the design batch ``ctx``, sampled at ``resolution`` times
+    the default points per segment: a list of ``(segment, u, SegmentSolution)``."""
     out = []
     for seg in route.segment:
-        u = _segment_u(seg, _resolved_points(seg, resolution))
-        res = _solve_segment(seg, ctx, u)
+        u = segment_positions(_resolved_points(seg, resolution))
+        res = solve_segment(seg, ctx, u)
         res.length = np.broadcast_to(res.length, (ctx.n, 1))
         out.append((seg, u, res))
     return out
 
 
-def _refine(seg, ctx: _Context, u_ok: float, u_bad: float, iterations: int = 30) -> float:
-    """Bisect the first failing position inside a sampled interval (one design)."""
+def refine_failure(seg, ctx: DesignBatch, u_ok: float, u_bad: float, iterations: int = 30) -> float:
+    """The first failing position ``u`` of ``seg`` between a working ``u_ok`` and a failing
+    ``u_bad`` (normalised positions), bisected ``iterations`` times (one design)."""
     for _ in range(iterations):
         mid = 0.5 * (u_ok + u_bad)
-        res = _solve_segment(seg, ctx, np.array([[mid]]))
+        res = solve_segment(seg, ctx, np.array([[mid]]))
         k = 1 if (isinstance(seg, ParkSegment) and seg.action == "park") else 0
         if res.flags[0, k] != 0:
             u_bad = mid

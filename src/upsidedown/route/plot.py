@@ -11,9 +11,15 @@ import os
 import numpy as np
 from numpy.typing import NDArray
 
-from .conditions import failure_names
-from .route_eval import RouteResult
-from .route_solve import PROFILE_KEYS
+from ..conditions import failure_names
+from .evaluate import RouteResult
+from .solve import PROFILE_KEYS
+
+__all__ = [
+    "plot_route",
+    "write_profile_csv",
+    "route_report_section",
+]
 
 Array = NDArray[np.float64]
 
@@ -99,7 +105,7 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
     )
     fig.tight_layout()
     if path is not None:
-        from .io import atomic_write  # noqa: PLC0415
+        from ..io import atomic_write  # noqa: PLC0415
 
         with atomic_write(path, "wb") as fh:
             fig.savefig(fh, format="png", dpi=110)
@@ -111,7 +117,7 @@ def write_profile_csv(result: RouteResult, path: str | os.PathLike) -> None:
     """The profile along the route as CSV (SI units in the column names)."""
     import csv  # noqa: PLC0415
 
-    from .io import atomic_write  # noqa: PLC0415
+    from ..io import atomic_write  # noqa: PLC0415
 
     keys = [k for k in PROFILE_KEYS if k != "s_m"]
     with atomic_write(path) as fh:

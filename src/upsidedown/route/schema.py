@@ -41,9 +41,25 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from .design import Robot
-from .errors import RouteError
-from .io.messages import BOUND_WORDS, describe_value, did_you_mean, unit_of
+from ..design import Robot
+from ..errors import RouteError
+from ..io.messages import BOUND_WORDS, describe_value, did_you_mean, unit_of
+
+__all__ = [
+    "BUILTIN_ROUTE",
+    "FloorSegment",
+    "StraightSegment",
+    "BendSegment",
+    "RampSegment",
+    "ParkSegment",
+    "Segment",
+    "Route",
+    "RouteError",
+    "route_from_dict",
+    "load_route",
+    "builtin_route",
+    "check_route",
+]
 
 Array = NDArray[np.float64]
 
