@@ -39,7 +39,7 @@ import numpy as np
 import upsidedown as ud
 from upsidedown.magnetics import dipole_force, dipole_torque, planar_dipole_interaction
 from upsidedown.reference import reference_point
-from upsidedown.sweep import sweep
+from upsidedown.studies.sweep import sweep
 
 
 def best_of(fn, repeats: int) -> float:

@@ -92,7 +92,7 @@ def test_counts_and_seeds_are_checked_before_computing(
     capsys, tmp_path, monkeypatch, args, message
 ):
     import upsidedown.magnetics.finite as finite
-    import upsidedown.sweep as sweep_mod
+    import upsidedown.studies.sweep as sweep_mod
     from upsidedown.figures import dipole_error
 
     monkeypatch.chdir(tmp_path)
@@ -158,7 +158,7 @@ def test_a_huge_sweep_says_how_to_split_it(capsys, tmp_path):
 )
 def test_bend_and_option_checks(capsys, tmp_path, monkeypatch, args, message):
     import upsidedown.analysis as climb_mod
-    import upsidedown.sweep as sweep_mod
+    import upsidedown.studies.sweep as sweep_mod
 
     monkeypatch.setattr(climb_mod, "climb_profile", _never)
     monkeypatch.setattr(climb_mod, "experiment_slip", _never)
@@ -180,7 +180,7 @@ def test_climb_on_a_bend_that_fits_still_works(capsys):
 
 
 def test_outputs_that_cannot_be_written_are_refused_before_computing(capsys, tmp_path, monkeypatch):
-    import upsidedown.sweep as sweep_mod
+    import upsidedown.studies.sweep as sweep_mod
     from upsidedown.figures import dipole_error
 
     monkeypatch.setattr(sweep_mod, "_solve_chunk", _never)
@@ -281,7 +281,7 @@ def test_console_script_starts_from_the_interrupt_safe_entry():
 
 
 def test_sweep_help_states_the_limit(capsys):
-    from upsidedown.sweep import MAX_POINTS
+    from upsidedown.studies.sweep import MAX_POINTS
 
     status, out, _ = run(capsys, "sweep", "--help")
     assert status == 0

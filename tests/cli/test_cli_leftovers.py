@@ -15,8 +15,8 @@ import pytest
 from pydantic import TypeAdapter, ValidationError
 
 import upsidedown.figures
-import upsidedown.optimize
-import upsidedown.robust
+import upsidedown.studies.optimize
+import upsidedown.studies.robust
 from upsidedown import prototype
 from upsidedown.cli import main
 from upsidedown.cli.route import parse_vary
@@ -40,12 +40,12 @@ def _never(*args, **kwargs):
 
 @pytest.fixture
 def no_search(monkeypatch):
-    monkeypatch.setattr(upsidedown.optimize, "search_design", _never)
+    monkeypatch.setattr(upsidedown.studies.optimize, "search_design", _never)
 
 
 @pytest.fixture
 def no_monte_carlo(monkeypatch):
-    monkeypatch.setattr(upsidedown.robust, "monte_carlo", _never)
+    monkeypatch.setattr(upsidedown.studies.robust, "monte_carlo", _never)
 
 
 # ------------------------------------------------------------- --vary bounds = design fields
@@ -106,7 +106,7 @@ def test_design_searches_a_negative_centre_of_mass_range(capsys, monkeypatch):
         seen.update(ranges)
         raise ValueError("stop here")
 
-    monkeypatch.setattr(upsidedown.optimize, "search_design", stand_in)
+    monkeypatch.setattr(upsidedown.studies.optimize, "search_design", stand_in)
     status, text = run(capsys, "design", "--vary", "master_com_x=-0.03:0.03")
     assert seen == {"master_com_x": pytest.approx((-0.03, 0.03))}
     assert status == 2 and "must be >= 0" not in text
@@ -156,10 +156,14 @@ def test_negative_seed_names_the_option(capsys, no_search, no_monte_carlo, comma
 def test_library_refuses_a_negative_seed():
     route, robot = builtin_route(), prototype()
     with pytest.raises(ValueError, match="seed must be a whole number >= 0, got -1"):
-        upsidedown.optimize.search_design(route, robot, {"t": (0.001, 0.006)}, seed=-1)
+        upsidedown.studies.optimize.search_design(route, robot, {"t": (0.001, 0.006)}, seed=-1)
     with pytest.raises(ValueError, match="seed must be a whole number >= 0, got -1"):
-        upsidedown.robust.monte_carlo(
-            route, robot, [upsidedown.robust.Tolerance("mass", 0.05, True)], samples=2, seed=-1
+        upsidedown.studies.robust.monte_carlo(
+            route,
+            robot,
+            [upsidedown.studies.robust.Tolerance("mass", 0.05, True)],
+            samples=2,
+            seed=-1,
         )
 
 
@@ -206,7 +210,7 @@ def test_robust_samples_in_exponent_form_are_accepted(capsys, monkeypatch):
         seen["samples"] = samples
         raise ValueError("stop here")
 
-    monkeypatch.setattr(upsidedown.robust, "monte_carlo", stand_in)
+    monkeypatch.setattr(upsidedown.studies.robust, "monte_carlo", stand_in)
     status, _ = run(capsys, "robust", "--tol", "mass=5%", "--samples", "1e3")
     assert status == 2 and seen == {"samples": 1000}
 
@@ -393,6 +397,6 @@ def test_a_lower_and_an_upper_limit_on_one_name_are_fine(capsys, monkeypatch):
         seen.extend(lim.text() for lim in limits)
         raise ValueError("stop here")
 
-    monkeypatch.setattr(upsidedown.optimize, "search_design", stand_in)
+    monkeypatch.setattr(upsidedown.studies.optimize, "search_design", stand_in)
     run(capsys, "design", "--vary", "t=1mm:6mm", "--limit", "t>=2mm", "--limit", "t<=5mm")
     assert seen == ["t >= 0.002", "t <= 0.005"]

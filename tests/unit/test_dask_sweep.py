@@ -7,7 +7,7 @@ import pytest
 import xarray as xr
 
 from upsidedown.design import prototype
-from upsidedown.sweep import SweepError, sweep
+from upsidedown.studies.sweep import SweepError, sweep
 
 pytest.importorskip("distributed")
 

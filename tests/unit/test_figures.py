@@ -74,7 +74,7 @@ def test_netcdf_round_trip(made):
 def test_surfaces_come_from_the_sweep_engine(made):
     _, results = made
     for name in ("fig11", "fig12", "fig13", "fig14a", "fig14b"):
-        assert results[name].data.attrs["engine"] == "upsidedown.sweep"
+        assert results[name].data.attrs["engine"] == "upsidedown.studies.sweep"
 
 
 def _check_point(ds, index: dict, point: analysis.OperatingPoint, names):

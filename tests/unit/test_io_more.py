@@ -111,7 +111,7 @@ def test_atomic_folder_gets_mkdir_permissions(tmp_path, umask):
 
 @pytest.mark.parametrize("suffix", [".nc", ".csv"])
 def test_sweep_save_files_get_normal_permissions(tmp_path, umask, suffix):
-    from upsidedown.sweep import load, save, sweep
+    from upsidedown.studies.sweep import load, save, sweep
 
     umask(0o022)
     ds = sweep(prototype(), {"t": [0.002, 0.003]}, quantities=["traction_margin"])
@@ -184,7 +184,7 @@ def test_missing_dimensions():
 
 
 def test_sweep_refuses_a_grid_over_the_limit(monkeypatch):
-    from upsidedown import sweep as sweep_mod
+    from upsidedown.studies import sweep as sweep_mod
 
     monkeypatch.setattr(sweep_mod, "MAX_POINTS", 100)
     grid = {"t": np.linspace(0.001, 0.006, 11), "theta": np.linspace(-90, 90, 10)}
@@ -195,7 +195,7 @@ def test_sweep_refuses_a_grid_over_the_limit(monkeypatch):
 
 
 def test_sweep_range_check_names_the_first_bad_value():
-    from upsidedown.sweep import SweepError, sweep
+    from upsidedown.studies.sweep import SweepError, sweep
 
     values = np.linspace(0.001, 0.006, 1000)
     values[700] = 0.7

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from upsidedown import prototype
-from upsidedown.optimize import Limit, apply_values, score_batch, search_design
 from upsidedown.route import builtin_route, evaluate_batch, evaluate_route, route_from_dict
+from upsidedown.studies.optimize import Limit, apply_values, score_batch, search_design
 
 ROBOT = prototype()
 ROUTE = builtin_route()

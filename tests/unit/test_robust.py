@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from upsidedown import prototype
-from upsidedown.optimize import apply_values
-from upsidedown.robust import Tolerance, monte_carlo
 from upsidedown.route import builtin_route, evaluate_route, route_from_dict
 from upsidedown.statics import Params, solve_flat
+from upsidedown.studies.optimize import apply_values
+from upsidedown.studies.robust import Tolerance, monte_carlo
 
 ROBOT = prototype()
 ROUTE = builtin_route()

@@ -12,10 +12,10 @@ import pytest
 
 from upsidedown import prototype
 from upsidedown.analysis import make_params
-from upsidedown.optimize import search_design
-from upsidedown.robust import Tolerance, monte_carlo
 from upsidedown.route import builtin_route, evaluate_batch, evaluate_route, route_from_dict
 from upsidedown.statics import solve_cylinder
+from upsidedown.studies.optimize import search_design
+from upsidedown.studies.robust import Tolerance, monte_carlo
 
 ROBOT = prototype()
 BEND = {"name": "bend", "segment": [{"kind": "bend", "theta_from_deg": -90,

@@ -1,4 +1,4 @@
-"""The sweep engine (upsidedown.sweep) and its command line (upsidedown sweep)."""
+"""The sweep engine (upsidedown.studies.sweep) and its command line (upsidedown sweep)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from upsidedown.cli import main
 from upsidedown.conditions import Failure
 from upsidedown.design import prototype
 from upsidedown.reference import reference_point
-from upsidedown.sweep import PARAMETERS, QUANTITIES, SweepError, load, save, sweep
+from upsidedown.studies.sweep import PARAMETERS, QUANTITIES, SweepError, load, save, sweep
 
 ROBOT = prototype()
 T = np.linspace(0.001, 0.006, 6)

@@ -161,7 +161,7 @@ def parse_vary(text: str) -> tuple[str, tuple[float, float]]:
 
 def parse_limit(text: str):
     """``NAME<=V``, ``NAME>=V`` or ``NAME=V`` (``motor_torque=1.2`` N·m, ``total_mass<=0.3``)."""
-    from ..optimize import DERIVED_LIMITS, Limit
+    from ..studies.optimize import DERIVED_LIMITS, Limit
 
     what = f"--limit {text}"
     match = re.fullmatch(r"\s*([A-Za-z_]\w*)\s*(<=|>=|=)\s*(.+?)\s*", text)
@@ -184,7 +184,7 @@ def parse_limit(text: str):
 
 def parse_tolerance(text: str):
     """``NAME=AMOUNT`` (SI or with a unit) or ``NAME=AMOUNT%`` (relative)."""
-    from ..robust import TOLERANCE_GROUPS, Tolerance
+    from ..studies.robust import TOLERANCE_GROUPS, Tolerance
 
     what = f"--tol {text}"
     match = re.fullmatch(r"\s*([A-Za-z_]\w*)\s*=\s*(.+?)\s*", text)
@@ -346,7 +346,7 @@ def design_command(
     coefficients (master_wheel_friction, ...), magnet heights and master_com_x/_y (m, may be
     negative); each range must lie within what a design file accepts for the field.
     """
-    from ..optimize import search_design
+    from ..studies.optimize import search_design
 
     if not vary:
         raise UserError("give at least one --vary NAME=LOW:HIGH (e.g. --vary t=1mm:6mm)")
@@ -458,7 +458,7 @@ def robust_command(
     coefficients), mass (both carts) and magnet_moment (each magnet drawn on its own);
     t and t_park apply to every sheet thickness / parking gap of the route.
     """
-    from ..robust import check_tolerances, monte_carlo
+    from ..studies.robust import check_tolerances, monte_carlo
 
     if not tol:
         raise UserError("give at least one --tol NAME=AMOUNT (e.g. --tol friction=10%)")

@@ -1,4 +1,4 @@
-"""Commands: sweep (issues 4, 5). No physics here: see :mod:`upsidedown.sweep`."""
+"""Commands: sweep (issues 4, 5). No physics here: see :mod:`upsidedown.studies.sweep`."""
 
 from __future__ import annotations
 
@@ -33,13 +33,13 @@ _ANGLES = ("theta", "gamma")
 
 
 def _known_names() -> list[str]:
-    from ..sweep import PARAMETERS
+    from ..studies.sweep import PARAMETERS
 
     return list(PARAMETERS)
 
 
 def _check_name(name: str, option: str) -> str:
-    from ..sweep import ALIASES
+    from ..studies.sweep import ALIASES
 
     known = _known_names()
     if name in ("face", "surface"):
@@ -55,7 +55,7 @@ def _check_name(name: str, option: str) -> str:
 
 def _value(name: str, text: str, option: str) -> float:
     """One value of ``name`` in the sweep's units (m, deg, kg, A·m², 1), range checked."""
-    from ..sweep import PARAMETERS, SweepError, _check_value
+    from ..studies.sweep import PARAMETERS, SweepError, _check_value
 
     what = f"{option} {name}"
     if name in _LENGTHS:
@@ -88,7 +88,7 @@ def parse_over(text: str) -> tuple[str, np.ndarray]:
     if len(parts) != 3:
         raise UserError(f"--over {name}: expected START:STOP:COUNT, got {rng!r}")
     start, stop = (_value(name, p, "--over") for p in parts[:2])
-    from .. import sweep as sweep_mod
+    from ..studies import sweep as sweep_mod
 
     try:
         count = int(parts[2])
@@ -185,7 +185,7 @@ def sweep_command(
     """
     import time
 
-    from ..sweep import QUANTITIES, save, sweep
+    from ..studies.sweep import QUANTITIES, save, sweep
 
     if surface not in ("flat", "cylinder"):
         raise UserError(f"--surface: expected 'flat' or 'cylinder', got {surface!r}")
@@ -222,7 +222,7 @@ def sweep_command(
         if q not in QUANTITIES:
             hint = suggestion(q, QUANTITIES, cutoff=0.5)
             raise UserError(f"--quantity: unknown quantity {q!r}{hint}")
-    from .. import sweep as sweep_mod
+    from ..studies import sweep as sweep_mod
 
     too_many = sweep_mod._too_many_points(
         {name: len(v) for name, v in grid.items()}, sweep_mod.MAX_POINTS

@@ -1,4 +1,4 @@
-"""Response surfaces for the figures, from the sweep engine (:func:`upsidedown.sweep.sweep`).
+"""Response surfaces for the figures, from the sweep engine (:mod:`upsidedown.studies.sweep`).
 
 The figures ask for a grid of operating points as ``{dimension: values}`` in the sweep's own
 units (t, rho, travel, park_offset in m; theta, gamma in degrees; master_mass in kg) and get
@@ -31,7 +31,7 @@ def response_surface(
     table_spec: TableSpec | None = None,
 ):
     """Quantities over the grid ``over`` (outer product); other inputs from ``fixed``/design."""
-    from ..sweep import sweep  # noqa: PLC0415 - xarray only when a figure is made
+    from ..studies.sweep import sweep  # noqa: PLC0415 - xarray only when a figure is made
 
     ds = sweep(
         robot,
@@ -43,5 +43,5 @@ def response_surface(
         table_spec=table_spec,
         progress=progress,
     )
-    ds.attrs["engine"] = "upsidedown.sweep"
+    ds.attrs["engine"] = "upsidedown.studies.sweep"
     return ds

@@ -1,6 +1,6 @@
 """Figures 11-14: response surfaces of the traction margin and contact forces (Section 4).
 
-Every surface comes from the sweep engine (:mod:`upsidedown.sweep`, through
+Every surface comes from the sweep engine (:mod:`upsidedown.studies.sweep`, through
 :func:`._grid.response_surface`) as an :class:`xarray.Dataset` whose dimensions are the two
 swept inputs in the sweep's units (m, deg, kg). Plots show thickness, offsets and travel in
 mm; the data files keep SI.

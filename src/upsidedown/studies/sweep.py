@@ -8,8 +8,9 @@ result is the same :class:`xarray.Dataset` either way: one dimension per swept n
 order given, coordinates with ``units`` and ``long_name``, the requested quantities, the
 failure bit flags (:class:`~upsidedown.conditions.Failure`) and ``ok``.
 
-:func:`save` writes it to NetCDF (``.nc``) or to a long-format CSV (``.csv``, one row per
-point, with the metadata as ``#`` comment lines), atomically; :func:`load` reads either back.
+:func:`~.sweep_files.save` writes it to NetCDF (``.nc``) or to a long-format CSV (``.csv``,
+one row per point, with the metadata as ``#`` comment lines), atomically;
+:func:`~.sweep_files.load` reads either back (both are importable from here too).
 
 Units: coordinates and ``fixed`` values are in the units of :data:`PARAMETERS` (metres,
 degrees for the angles a person types, kilograms, A·m²); the quantities are SI.
@@ -17,26 +18,24 @@ degrees for the angles a person types, kilograms, A·m²); the quantities are SI
 
 from __future__ import annotations
 
-import json
 import math
-import os
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import POINT_KEYS, check_magnet_model, make_params
-from .conditions import Failure
-from .design import Robot
-from .errors import SweepError
-from .io.messages import suggestion
-from .statics import solve_cylinder, solve_flat, solve_parked
+from ..analysis import POINT_KEYS, check_magnet_model, make_params
+from ..conditions import Failure
+from ..design import Robot
+from ..errors import SweepError
+from ..io.messages import suggestion
+from ..statics import solve_cylinder, solve_flat, solve_parked
+from .sweep_files import load, save
 
 if TYPE_CHECKING:
-    from .magnetics.finite import TableSpec
+    from ..magnetics.finite import TableSpec
 
 __all__ = [
     "MAX_POINTS",
@@ -52,7 +51,7 @@ __all__ = [
 #: Largest grid one :func:`sweep` solves. Every result is gathered in memory (about 130 bytes
 #: a point with the default quantities, whether the chunks run here or on Dask), so this
 #: bounds memory to a few GB and the run to a minute or so; a larger study is several sweeps
-#: over parts of a range. Raise it (``upsidedown.sweep.MAX_POINTS = ...``) on a machine
+#: over parts of a range. Raise it (``upsidedown.studies.sweep.MAX_POINTS = ...``) on a machine
 #: with the memory for it.
 MAX_POINTS = 20_000_000
 
@@ -552,88 +551,3 @@ def sweep(
         attrs[f"fixed_{name}"] = value
         attrs[f"fixed_{name}_units"] = PARAMETERS[name].units
     return xr.Dataset(data, coords=coords, attrs=attrs)
-
-
-# --------------------------------------------------------------------------- files
-
-
-def _netcdf_engine() -> str:
-    try:
-        import h5netcdf  # noqa: F401
-        import h5py  # noqa: F401  (h5netcdf's backend)
-    except ImportError:  # pragma: no cover - both are dependencies
-        return "scipy"
-    return "h5netcdf"
-
-
-def _csv_header(ds) -> str:
-    meta = {
-        "dims": list(ds.dims),
-        "attrs": ds.attrs,
-        "coords": {name: dict(ds[name].attrs) for name in ds.coords},
-        "variables": {name: dict(ds[name].attrs) for name in ds.data_vars},
-    }
-    text = json.dumps(meta, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o))
-    return f"# upsidedown sweep, long format: one row per grid point\n# meta: {text}\n"
-
-
-def save(ds, path: str | os.PathLike) -> Path:
-    """Write a sweep to NetCDF (``.nc``) or CSV (``.csv``, long format) by suffix, atomically.
-
-    The file appears only once it is complete (a temporary file beside it is renamed into
-    place); an error leaves an existing file as it was. Returns the path written.
-    """
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in (".nc", ".csv"):
-        raise SweepError(f"{path}: unknown output type {path.suffix!r}; use .nc or .csv")
-    from .io import atomic_path
-
-    with atomic_path(path) as tmp:
-        if suffix == ".nc":
-            ds.to_netcdf(tmp, engine=_netcdf_engine())
-        else:
-            frame = ds.to_dataframe().reset_index()
-            with open(tmp, "w", newline="") as fh:
-                fh.write(_csv_header(ds))
-                frame.to_csv(fh, index=False, float_format="%.17g")
-    return path
-
-
-def load(path: str | os.PathLike):
-    """Read a sweep written by :func:`save` (NetCDF or CSV) back into an ``xarray.Dataset``."""
-    import pandas as pd
-    import xarray as xr
-
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".nc":
-        return xr.load_dataset(path, engine=_netcdf_engine())
-    if suffix != ".csv":
-        raise SweepError(f"{path}: unknown file type {path.suffix!r}; expected .nc or .csv")
-    meta = None
-    skip = 0
-    with open(path) as fh:
-        for line in fh:
-            if not line.startswith("#"):
-                break
-            skip += 1
-            if line.startswith("# meta: "):
-                meta = json.loads(line[len("# meta: ") :])
-    if meta is None:
-        raise SweepError(f"{path}: not a sweep CSV written by upsidedown (no metadata line)")
-    frame = pd.read_csv(path, skiprows=skip)
-    dims = meta["dims"]
-    order = {d: pd.unique(frame[d]) for d in dims}
-    ds = xr.Dataset.from_dataframe(frame.set_index(dims)).reindex(order)
-    ds = ds.transpose(*dims)
-    for name, attrs in meta["coords"].items():
-        ds[name].attrs.update(attrs)
-    for name, attrs in meta["variables"].items():
-        ds[name].attrs.update(attrs)
-    ds.attrs.update(meta["attrs"])
-    ds["failures"] = ds["failures"].astype(np.int32)
-    ds["ok"] = ds["ok"].astype(bool)
-    if "iterations" in ds:
-        ds["iterations"] = ds["iterations"].astype(np.int64)
-    return ds

@@ -30,10 +30,10 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from .analysis import MagnetModelName
-from .conditions import Failure, failure_names
-from .design import Robot
-from .route import (
+from ..analysis import MagnetModelName
+from ..conditions import Failure, failure_names
+from ..design import Robot
+from ..route import (
     DESIGN_VARIABLES,
     FloorSegment,
     ParkSegment,
@@ -46,7 +46,7 @@ from .route import (
 )
 
 if TYPE_CHECKING:
-    from .magnetics.finite import TableSpec
+    from ..magnetics.finite import TableSpec
 
 __all__ = [
     "Tolerance",

@@ -29,11 +29,10 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from .analysis import MagnetModelName
-from .conditions import failure_names
-from .design import Robot
-from .robust import check_seed
-from .route import (
+from ..analysis import MagnetModelName
+from ..conditions import failure_names
+from ..design import Robot
+from ..route import (
     DESIGN_VARIABLES,
     SLACK_KEYS,
     BatchResult,
@@ -43,10 +42,11 @@ from .route import (
     evaluate_route,
     nominal_value,
 )
-from .statics import OVERRIDES
+from ..statics import OVERRIDES
+from .robust import check_seed
 
 if TYPE_CHECKING:
-    from .magnetics.finite import TableSpec
+    from ..magnetics.finite import TableSpec
 
 __all__ = [
     "Limit",
