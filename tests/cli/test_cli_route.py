@@ -150,12 +150,15 @@ def test_run_route_adds_the_route_to_the_report(tmp_path):
     # what ``upsidedown run --route`` does, with a report without the paper's figures
     from upsidedown import prototype
     from upsidedown.cli.route import route_for_run
-    from upsidedown.report import build_report
+    from upsidedown.report import DEFAULT_SECTIONS, build_report, with_section
 
     robot = prototype()
     routed = route_for_run(robot, None, tmp_path)
     assert routed["summary"]["route"] == "figure2"
-    page = build_report(robot, tmp_path, figures=[], extras={"route": routed["result"]})
+    sections = with_section(DEFAULT_SECTIONS, "route", routed["section"], after="experiments")
+    page = build_report(
+        robot, tmp_path, figures=[], extras={"route": routed["result"]}, sections=sections
+    )
     html = page.read_text()
     assert "<h2>Route: figure2</h2>" in html and 'src="route.png"' in html
     assert 'href="route_profile.csv"' in html

@@ -105,22 +105,26 @@ def test_report_verdicts_and_experiments(built):
     assert "model (point-dipole)" in text
 
 
-def test_added_section_appears_and_text_is_escaped(tmp_path, monkeypatch):
-    monkeypatch.setattr(report, "SECTIONS", list(report.SECTIONS))
-
+def test_added_section_appears_and_text_is_escaped(tmp_path):
     def route(ctx):
         (ctx.out_dir / "route.csv").write_text("x\n1\n")
         ctx.add_data_file(ctx.out_dir / "route.csv", "route margins (CSV)")
         return f"<h2>Route</h2><p>{ctx.extras['msg']}</p>"
 
-    report.register_section("route", route, after="experiments")
-    names = [n for n, _ in report.SECTIONS]
+    sections = report.with_section(report.DEFAULT_SECTIONS, "route", route, after="experiments")
+    names = [n for n, _ in sections]
     assert names[names.index("experiments") + 1] == "route" and names[-1] == "data"
+    assert "route" not in [n for n, _ in report.DEFAULT_SECTIONS]  # a new sequence, no state
     with pytest.raises(KeyError, match="no section"):
-        report.register_section("x", lambda ctx: "", before="nowhere")
+        report.with_section(sections, "x", lambda ctx: "", before="nowhere")
     robot = prototype().replace(name="<script>alert(1)</script>")
     page = report.build_report(
-        robot, tmp_path, analyses={"phases": []}, figures=[], extras={"msg": "route ok"}
+        robot,
+        tmp_path,
+        analyses={"phases": []},
+        figures=[],
+        extras={"msg": "route ok"},
+        sections=sections,
     )
     text = page.read_text(encoding="utf-8")
     assert '<section id="route"><h2>Route</h2><p>route ok</p></section>' in text

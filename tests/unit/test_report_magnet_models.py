@@ -1,7 +1,8 @@
 """The report puts point dipoles and finite magnets side by side (issue 7)."""
 
 from upsidedown import prototype
-from upsidedown.report import ReportContext, _magnet_models_section, compares_magnet_models
+from upsidedown.report import ReportContext, compares_magnet_models
+from upsidedown.report.sections import magnet_models_section
 
 
 def test_comparison_only_when_finite_magnets_are_in_play():
@@ -35,7 +36,7 @@ def test_section_shows_both_models_and_the_error_map(tmp_path):
         analyses={"magnet_model_comparison": comparison},
         extras={"points": 5},
     )
-    html = _magnet_models_section(ctx)
+    html = magnet_models_section(ctx)
     assert "point dipoles (paper)" in html and "finite magnets (Magpylib)" in html
     assert "-0.41" in html and "-0.00" in html
     assert "8.500" in html and "7.000" in html
@@ -46,4 +47,4 @@ def test_section_shows_both_models_and_the_error_map(tmp_path):
 
 def test_section_absent_without_comparison(tmp_path):
     ctx = ReportContext(robot=prototype(), out_dir=tmp_path, magnet_model="dipole", analyses={})
-    assert _magnet_models_section(ctx) == ""
+    assert magnet_models_section(ctx) == ""

@@ -231,17 +231,19 @@ def run(
     try:
         check_output_folder(out, force)
         with atomic_folder(out, force) as tmp:
+            from ..report import DEFAULT_SECTIONS, build_report, with_section
+
             data = run_analyses(robot, magnet_model, table_spec)
             extras = {}
-            if route is not None:  # issue 8: the route's plot, CSV, JSON and report section
+            sections = DEFAULT_SECTIONS
+            if route is not None:  # the route's plot, CSV, JSON and report section
                 from .route import route_for_run
 
                 routed = route_for_run(robot, route, tmp, magnet_model, table_spec)
                 data["route"], extras["route"] = routed["summary"], routed["result"]
+                sections = with_section(sections, "route", routed["section"], after="experiments")
             write_json({"design": robot, **data}, tmp / "summary.json")
             _write_phase_csv(data["phases"], tmp / "phases.csv")
-            from ..report import build_report
-
             build_report(
                 robot,
                 tmp,
@@ -250,6 +252,7 @@ def run(
                 points=points,
                 extras=extras,
                 table_spec=table_spec,
+                sections=sections,
             )
     except FolderExistsError as err:
         raise UserError(str(err)) from None

@@ -224,11 +224,12 @@ def write_route_outputs(result: RouteResult, out: Path) -> dict[str, Path]:
 def route_for_run(
     robot, route_path: Path | None, out: Path, magnet_model: str = "dipole", table_spec=None
 ) -> dict:
-    """For ``upsidedown run --route``: evaluate, write the files into ``out`` and register the
-    report's route section (it reads ``ctx.extras["route"]``). Returns the JSON-ready summary.
-    """
-    from ..report import register_section
+    """For ``upsidedown run --route``: evaluate and write the files into ``out``.
 
+    Returns the JSON-ready ``summary``, the ``result``, the ``files`` and the report's route
+    ``section`` (a builder reading ``ctx.extras["route"]``, for
+    :func:`upsidedown.report.with_section`).
+    """
     route = load_route_arg(route_path)
     result = _evaluate(route, robot, magnet_model=magnet_model, table_spec=table_spec)
     paths = write_route_outputs(result, out)
@@ -241,8 +242,7 @@ def route_for_run(
             ctx.add_data_file(ctx.out_dir / ROUTE_FILES[key], label)
         return route_report_section(res, ROUTE_FILES["plot"])
 
-    register_section("route", section, after="experiments")
-    return {"summary": result.to_dict(), "result": result, "files": paths}
+    return {"summary": result.to_dict(), "result": result, "files": paths, "section": section}
 
 
 def _route_table(result: RouteResult) -> None:

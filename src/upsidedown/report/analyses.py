@@ -1,0 +1,57 @@
+"""The analyses behind the report of ``upsidedown run``, as plain data."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ..design import Robot
+
+if TYPE_CHECKING:
+    from ..magnetics.finite import TableSpec
+
+__all__ = ["compute_analyses", "compares_magnet_models"]
+
+
+def compute_analyses(
+    robot: Robot, magnet_model: str = "dipole", table_spec: TableSpec | None = None
+) -> dict:
+    """The analyses of ``upsidedown run`` (phases, both experiments) as plain data;
+    ``table_spec`` is the finite magnets' force-table grid (default: the full grid)."""
+    from .. import analysis  # noqa: PLC0415
+
+    def phases(model: str) -> list[dict]:
+        verdicts = analysis.flat_phases(robot, magnet_model=model, table_spec=table_spec)
+        verdicts += analysis.bend_phases(robot, magnet_model=model, table_spec=table_spec)
+        return [v.to_dict() for v in verdicts]
+
+    def park(model: str) -> list[dict]:
+        return analysis.experiment_park(robot, magnet_model=model, table_spec=table_spec)
+
+    result = {
+        "phases": phases(magnet_model),
+        "experiment_park": park(magnet_model),
+        "experiment_slip": {
+            "rho_m": analysis.EXPERIMENT2_RHO_M,
+            "points": analysis.experiment_slip(
+                robot, magnet_model=magnet_model, table_spec=table_spec
+            ),
+        },
+    }
+    if compares_magnet_models(robot, magnet_model):
+        other = "dipole" if magnet_model == "finite" else "finite"
+        result["magnet_model_comparison"] = {
+            magnet_model: result["phases"],
+            other: phases(other),
+            "experiment_park": {
+                magnet_model: result["experiment_park"],
+                other: park(other),
+            },
+        }
+    return result
+
+
+def compares_magnet_models(robot: Robot, magnet_model: str) -> bool:
+    """Whether the report shows dipole and finite magnets side by side (issue 7): when the
+    finite model is in use, or the design describes its magnets as cylinders or blocks."""
+    finite_shapes = {robot.master.magnet.shape, robot.slave.magnet.shape} - {"dipole"}
+    return magnet_model == "finite" or bool(finite_shapes)
