@@ -115,16 +115,15 @@ def bench_dipoles(sizes) -> None:
 def bench_equilibria(n_t: int, n_theta: int, n_ref: int) -> None:
     print("\n2. full planar equilibria (slave s_eq + master + traction margin) per second")
     robot = ud.prototype()
-    over = {"t": np.linspace(0.001, 0.006, n_t), "theta": np.linspace(-90.0, 90.0, n_theta)}
+    theta = np.radians(np.linspace(-90.0, 90.0, n_theta))  # the sweep takes radians
+    over = {"t": np.linspace(0.001, 0.006, n_t), "theta": theta}
     points = n_t * n_theta
     sweep(robot, {"t": over["t"][:3], "theta": over["theta"][:3]})  # warm-up (imports)
     t_sweep = best_of(lambda: sweep(robot, over), 3)
     cpu_sweep = best_cpu_of(lambda: sweep(robot, over), 2)
     ds = sweep(robot, over, quantities=["traction_margin"])
     params = ud.Params.from_robot(robot)
-    t_core = best_of(
-        lambda: ud.solve_flat(params, over["t"][:, None], np.radians(over["theta"])[None, :]), 3
-    )
+    t_core = best_of(lambda: ud.solve_flat(params, over["t"][:, None], over["theta"][None, :]), 3)
     rng = np.random.default_rng(1)
     ts = rng.uniform(0.001, 0.006, n_ref)
     thetas = rng.uniform(-math.pi / 2, math.pi / 2, n_ref)

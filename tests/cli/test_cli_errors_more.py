@@ -146,7 +146,7 @@ def test_a_huge_sweep_says_how_to_split_it(capsys, tmp_path):
         ),
         (
             ["sweep", "--over", "t=1mm:3mm:3", "--fixed", "master_wheel_friction=3"],
-            "--fixed master_wheel_friction: 3 is out of range [0, 2]",
+            "--fixed master_wheel_friction: 3 is out of range (0, 2]",
         ),
         (["sweep", "--over", "gamma=0:95:5"], "--over gamma: 95 degrees is out of range [-89, 89]"),
         (

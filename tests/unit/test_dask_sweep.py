@@ -15,7 +15,7 @@ ROBOT = prototype()
 
 
 def test_local_cluster_matches_in_memory_flat_and_cylinder():
-    over = {"t": np.linspace(0.001, 0.006, 5), "theta": np.linspace(-90.0, 90.0, 9)}
+    over = {"t": np.linspace(0.001, 0.006, 5), "theta": np.radians(np.linspace(-90.0, 90.0, 9))}
     for surface in ("flat", "cylinder"):
         direct = sweep(ROBOT, over, surface=surface, chunk_size=7)
         remote = sweep(ROBOT, over, surface=surface, chunk_size=7, dask="local")

@@ -95,9 +95,9 @@ PANELS = ("traction_margin", "master_wheel_normal_N", "master_skid_normal_N")
 @pytest.mark.parametrize("i,j", [(0, 0), (3, 5), (7, 7)])
 def test_fig11_matches_operating_points(made, robot, i, j):
     ds = made[1]["fig11"].data
-    t, theta = float(ds.t[i]), float(ds.theta[j])
+    t, theta = float(ds.t[i]), float(ds.theta[j])  # SI: theta in radians
     point = analysis.operating_point(
-        robot, math.radians(theta), thickness_m=t, surface="cylinder", bend_radius_m=0.3
+        robot, theta, thickness_m=t, surface="cylinder", bend_radius_m=0.3
     )
     _check_point(ds, {"t": i, "theta": j}, point, PANELS)
 
@@ -105,10 +105,8 @@ def test_fig11_matches_operating_points(made, robot, i, j):
 @pytest.mark.parametrize("i,j", [(0, 2), (5, 6)])
 def test_fig12_matches_operating_points(made, robot, i, j):
     ds = made[1]["fig12"].data
-    rho, theta = float(ds.rho[i]), float(ds.theta[j])
-    point = analysis.operating_point(
-        robot, math.radians(theta), surface="cylinder", bend_radius_m=rho
-    )
+    rho, theta = float(ds.rho[i]), float(ds.theta[j])  # SI: theta in radians
+    point = analysis.operating_point(robot, theta, surface="cylinder", bend_radius_m=rho)
     _check_point(ds, {"rho": i, "theta": j}, point, PANELS)
 
 
@@ -142,13 +140,11 @@ def test_fig14a_matches_parked_points(made, robot, i, j):
 @pytest.mark.parametrize("i,j", [(0, 0), (3, 4), (7, 1)])
 def test_fig14b_matches_ramp_points_and_dashed_curve(made, robot, i, j):
     ds = made[1]["fig14b"].data
-    gamma, travel = float(ds.gamma[i]), float(ds.travel[j])
-    point = analysis.operating_point(
-        robot, -math.pi / 2, ramp_angle_rad=math.radians(gamma), travel_m=travel
-    )
+    gamma, travel = float(ds.gamma[i]), float(ds.travel[j])  # SI: gamma in radians
+    point = analysis.operating_point(robot, -math.pi / 2, ramp_angle_rad=gamma, travel_m=travel)
     _check_point(ds, {"gamma": i, "travel": j}, point, ("traction_margin",))
     sheet = robot.sheet
-    expected = (sheet.park_thickness_m - sheet.thickness_m) / math.sin(math.radians(gamma))
+    expected = (sheet.park_thickness_m - sheet.thickness_m) / math.sin(gamma)
     assert float(ds.L_park[i]) == pytest.approx(expected, rel=1e-12)
 
 

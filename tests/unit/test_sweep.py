@@ -18,7 +18,8 @@ from upsidedown.studies.sweep import PARAMETERS, QUANTITIES, SweepError, load, s
 
 ROBOT = prototype()
 T = np.linspace(0.001, 0.006, 6)
-THETA = np.linspace(-90.0, 90.0, 7)
+THETA_DEG = np.linspace(-90.0, 90.0, 7)
+THETA = np.radians(THETA_DEG)  # the Python API is SI: radians
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +39,7 @@ def test_layout_dims_coords_units_attrs(flat):
     assert flat.sizes == {"t": 6, "theta": 7}
     np.testing.assert_array_equal(flat["t"].values, T)
     np.testing.assert_array_equal(flat["theta"].values, THETA)
-    assert flat["t"].attrs["units"] == "m" and flat["theta"].attrs["units"] == "deg"
+    assert flat["t"].attrs["units"] == "m" and flat["theta"].attrs["units"] == "rad"
     assert all("long_name" in flat[c].attrs for c in flat.coords)
     expected = [k for k in POINT_KEYS if k != "slave_angle_rad"] + ["failures", "ok"]
     assert list(flat.data_vars) == expected
@@ -57,7 +58,7 @@ def test_layout_dims_coords_units_attrs(flat):
 def test_values_match_the_scalar_reference(flat):
     """Unit conversion and grid layout: points against the independent per-point solver."""
     for i, j in [(0, 0), (2, 3), (5, 6), (4, 1)]:
-        ref = reference_point(ROBOT, "flat", float(T[i]), math.radians(THETA[j]))
+        ref = reference_point(ROBOT, "flat", float(T[i]), math.radians(THETA_DEG[j]))
         point = flat.isel(t=i, theta=j)
         assert int(point["failures"]) == ref.failures
         for key in ("master_wheel_normal_N", "wheel_traction_N", "slave_offset_m"):
@@ -136,19 +137,19 @@ def test_parking_mode_and_its_default_thickness():
     assert float(got["traction_margin"]) == pytest.approx(ref.traction_margin, rel=1e-9)
 
 
-def test_ramp_sweep_in_degrees():
-    ds = sweep(ROBOT, {"travel": np.array([0.0, 0.03]), "gamma": np.array([5.0, 15.0])})
+def test_ramp_sweep_in_radians():
+    ds = sweep(ROBOT, {"travel": np.array([0.0, 0.03]), "gamma": np.radians([5.0, 15.0])})
     ref = reference_point(ROBOT, "flat", travel=0.03, ramp_angle=math.radians(15.0))
     got = ds.isel(travel=1, gamma=1)
     assert float(got["traction_margin"]) == pytest.approx(ref.traction_margin, rel=1e-7)
-    assert ds["gamma"].attrs["units"] == "deg"
+    assert ds["gamma"].attrs["units"] == "rad"
 
 
 def test_cylinder_sweep(cylinder):
     assert cylinder.attrs["surface"] == "cylinder" and cylinder.attrs["face"] == "concave"
     assert "slave_angle_rad" in cylinder and cylinder["slave_angle_rad"].attrs["units"] == "rad"
     ref = reference_point(ROBOT, "cylinder", theta=math.radians(30.0), radius=1.0)
-    got = cylinder.sel(theta=30.0, rho=1.0)
+    got = cylinder.sel(theta=math.radians(30.0), rho=1.0)
     assert float(got["master_skid_normal_N"]) == pytest.approx(ref.master_skid_normal_N, rel=1e-8)
     convex = sweep(
         ROBOT, {"theta": np.array([0.0])}, surface="cylinder", fixed={"face": "convex", "rho": 0.2}
@@ -165,13 +166,16 @@ def test_cylinder_sweep(cylinder):
         (dict(over={"t": [0.003]}, quantities=["traction_margn"]), "did you mean"),
         (dict(over={"t": [0.003]}, quantities=["failures"]), "always in the result"),
         (dict(over={"t": [-0.001]}), "out of range"),
-        (dict(over={"theta": [200.0]}), "out of range"),
+        (dict(over={"theta": [math.radians(200.0)]}), "out of range"),
         (dict(over={"t": [0.003, 0.003]}), "distinct"),
         (dict(over={"t": []}), "at least one"),
         (dict(over={"t": [[0.001, 0.002]]}), "1-D"),
         (dict(over={"rho": [0.3]}), "cylinder"),
-        (dict(over={"gamma": [5.0]}, surface="cylinder"), "flat"),
-        (dict(over={"park_offset": [0.01]}, fixed={"gamma": 5.0}), "cannot be combined"),
+        (dict(over={"gamma": [math.radians(5.0)]}, surface="cylinder"), "flat"),
+        (
+            dict(over={"park_offset": [0.01]}, fixed={"gamma": math.radians(5.0)}),
+            "cannot be combined",
+        ),
         (dict(over={"t": [0.003]}, fixed={"t": 0.002}), "both"),
         (dict(over={"t": [0.003]}, fixed={"master_mass": float("nan")}), "finite"),
         (dict(over={"t": [0.003]}, chunk_size=0), "chunk_size"),
@@ -180,7 +184,7 @@ def test_cylinder_sweep(cylinder):
         (dict(over={}), "nothing to sweep"),
         (
             dict(
-                over={"t": [0.003, 0.5]}, surface="cylinder", fixed={"face": "convex", "rho": 0.1}
+                over={"t": [0.003, 0.15]}, surface="cylinder", fixed={"face": "convex", "rho": 0.1}
             ),
             "thinner",
         ),
@@ -194,7 +198,7 @@ def test_bad_requests_are_named(kwargs, message):
 
 def test_every_parameter_has_units_and_range():
     for name, par in PARAMETERS.items():
-        assert par.units and par.long_name and par.lo < par.hi, name
+        assert par.unit and par.long_name and par.low < par.high, name
 
 
 # --------------------------------------------------------------------------- files

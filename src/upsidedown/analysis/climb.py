@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..conditions import explain, failure_names, ranked_margin
 from ..design import Robot
+from ..quantities import CLIMB_PROFILE_KEYS
 from ..statics import Equilibrium, solve_cylinder
 from .models import MagnetModelName, make_params
 from .point import finite_or_none
@@ -50,17 +51,7 @@ DEFAULT_POINTS = 181
 
 
 #: Quantities of a profile point in :meth:`ClimbProfile.profile_dicts` (SI).
-PROFILE_KEYS = (
-    "traction_margin",
-    "master_wheel_normal_N",
-    "master_skid_normal_N",
-    "wheel_traction_N",
-    "wheel_torque_Nm",
-    "slave_wheel_normal_N",
-    "slave_skid_normal_N",
-    "slave_angle_rad",
-    "slave_offset_m",
-)
+PROFILE_KEYS = CLIMB_PROFILE_KEYS
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..conditions import explain, failure_names
 from ..design import Robot
+from ..quantities import POINT_KEYS
 from ..statics import Equilibrium, solve_cylinder, solve_flat, solve_parked
 from .models import MagnetModelName, make_params
 
@@ -17,26 +18,6 @@ if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
 __all__ = ["POINT_KEYS", "finite_or_none", "point_dict", "OperatingPoint", "operating_point"]
-
-#: Keys of an operating point's JSON (and the quantities a sweep can report).
-POINT_KEYS = (
-    "traction_margin",
-    "master_wheel_normal_N",
-    "master_skid_normal_N",
-    "master_skid_friction_N",
-    "wheel_traction_N",
-    "wheel_torque_Nm",
-    "slave_offset_m",
-    "slave_angle_rad",
-    "slave_wheel_normal_N",
-    "slave_skid_normal_N",
-    "slave_wheel_friction_N",
-    "slave_skid_friction_N",
-    "slave_virtual_force_N",
-    "magnetic_force_x_N",
-    "magnetic_force_y_N",
-    "magnetic_torque_master_Nm",
-)
 
 
 def finite_or_none(value) -> float | None:

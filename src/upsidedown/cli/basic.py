@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import typer
 
 from .. import analysis
 from ..io import DesignError, write_design, write_json
+from ..quantities import OUTPUTS, POINT_KEYS
 from . import app, experiment_app
 from .common import (
     DesignOption,
@@ -48,35 +48,21 @@ def init(
     typer.echo(f"wrote the prototype design to {file}")
 
 
-_FIELD_LABELS = [
-    ("traction_margin", "traction margin T_mu", "", 1.0),
-    ("master_wheel_normal_N", "master wheel normal R_perp0r", "N", 1.0),
-    ("master_skid_normal_N", "master skid normal R_perp1r", "N", 1.0),
-    ("master_skid_friction_N", "master skid friction F_mu1r", "N", 1.0),
-    ("wheel_traction_N", "wheel traction R_mu0r", "N", 1.0),
-    ("wheel_torque_Nm", "wheel torque", "N·m", 1.0),
-    ("slave_offset_m", "slave offset (along its track)", "mm", 1e3),
-    ("slave_angle_rad", "slave misalignment angle alpha", "deg", 180 / math.pi),
-    ("slave_wheel_normal_N", "slave wheel normal F_perp0f", "N", 1.0),
-    ("slave_skid_normal_N", "slave skid normal F_perp1f", "N", 1.0),
-    ("slave_virtual_force_N", "slave virtual force F_eps_f (bumper when parked)", "N", 1.0),
-    ("magnetic_force_x_N", "magnetic force on master, x", "N", 1.0),
-    ("magnetic_force_y_N", "magnetic force on master, y", "N", 1.0),
-]
-
-
 def print_point(result: dict, title: str) -> None:
     """A readable table of one operating point."""
     table = new_table(title=title, show_header=True)
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("unit")
-    for key, label, unit, scale in _FIELD_LABELS:
+    for key in POINT_KEYS:
+        quantity = OUTPUTS[key]
+        if not quantity.label:  # not one of the table's rows
+            continue
         value = result.get(key)
         if value is None and key == "slave_angle_rad":
             continue
-        shown = "undefined" if value is None else f"{value * scale:.4g}"
-        table.add_row(label, shown, unit)
+        shown = "undefined" if value is None else f"{value * quantity.display_scale:.4g}"
+        table.add_row(quantity.label, shown, quantity.shown_unit)
     out = console()
     out.print(table)
     if result["ok"]:

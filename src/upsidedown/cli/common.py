@@ -19,6 +19,7 @@ except ImportError:  # pragma: no cover - older Typer on the real click
 
 from ..design import Robot, design_warnings, prototype
 from ..io import DesignError, load_design, to_jsonable
+from ..quantities import PLAUSIBLE_MAX_M
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -28,11 +29,13 @@ __all__ = [
     "UserError",
     "parse_length",
     "parse_angle",
+    "parse_degrees",
     "parse_number",
     "robot_from",
     "check_sheet",
     "check_output_location",
     "check_magnet_model",
+    "check_seed",
     "magnet_model_name",
     "magnet_check",
     "emit_json",
@@ -119,24 +122,6 @@ def _split_unit(text: str, what: str, units: dict[str, float], default: str) -> 
     return parse_number(number, what) * units[unit]
 
 
-#: Plausible largest value (m) of a length, by option or parameter name (``--t``, ``--vary t=..``,
-#: ``--over t``); a larger bare number is almost always millimetres typed as metres. Lengths
-#: not listed get ``max_m`` (default 10 m).
-PLAUSIBLE_MAX_M = {
-    "t": 0.2,
-    "thickness": 0.2,
-    "t_park": 0.5,
-    "park_thickness": 0.5,
-    "park_offset": 2.0,
-    "travel": 5.0,
-    "rho": 1000.0,
-    "master_magnet_height": 1.0,
-    "slave_magnet_height": 1.0,
-    "master_com_x": 2.0,
-    "master_com_y": 2.0,
-}
-
-
 def _plausible_max(what: str) -> float | None:
     for token in re.findall(r"[A-Za-z_][\w-]*", what):
         name = token.strip("-").replace("-", "_")
@@ -154,7 +139,8 @@ def parse_length(
 ) -> float:
     """Metres from ``"0.003"``, ``"3mm"``, ``"0.3 m"``, ``"30cm"``.
 
-    A value above ``max_m`` (default: :data:`PLAUSIBLE_MAX_M` for the option, else 10 m) is
+    A value above ``max_m`` (default: :data:`upsidedown.quantities.PLAUSIBLE_MAX_M` for the
+    option, else 10 m) is
     refused with a hint when it reads as millimetres: ``--t 3`` -> "did you mean 3mm?".
     """
     value = _split_unit(text, what, _LENGTH_UNITS, "m")
@@ -175,7 +161,13 @@ def parse_length(
 
 
 def parse_angle(text: str, what: str, lo: float = -360.0, hi: float = 360.0) -> float:
-    """Radians from degrees (``"90"``, ``"90deg"``) or radians (``"1.2rad"``)."""
+    """Radians from degrees (``"90"``, ``"90deg"``) or radians (``"1.2rad"``); the range
+    ``[lo, hi]`` is in degrees."""
+    return math.radians(parse_degrees(text, what, lo, hi))
+
+
+def parse_degrees(text: str, what: str, lo: float = -360.0, hi: float = 360.0) -> float:
+    """Degrees from ``"90"``, ``"90deg"`` or ``"1.2rad"``, refused outside ``[lo, hi]``."""
     degrees = _split_unit(text, what, _ANGLE_UNITS, "deg")
     if not lo <= degrees <= hi:
         shown = (
@@ -184,7 +176,7 @@ def parse_angle(text: str, what: str, lo: float = -360.0, hi: float = 360.0) -> 
             else (f"{text!r} = {degrees:.4g} degrees")
         )
         raise UserError(f"{what}: {shown} is out of range [{lo:g}, {hi:g}] degrees")
-    return math.radians(degrees)
+    return degrees
 
 
 def robot_from(design: Path | None) -> Robot:
@@ -303,6 +295,18 @@ def check_magnet_model(robot: Robot, name: str, what: str = "--magnet-model fini
                 "for a cylinder, or width_m, depth_m and length_m for a block)"
             )
     return name
+
+
+def check_seed(seed: int) -> int:
+    """``--seed``: refused (exit 2) unless a whole number >= 0
+    (:func:`upsidedown.quantities.check_seed`)."""
+    from ..quantities import check_seed as library_check
+
+    try:
+        library_check(seed, "--seed:")
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    return seed
 
 
 def emit_json(data: Any) -> None:

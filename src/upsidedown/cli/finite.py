@@ -14,6 +14,7 @@ from .common import (
     UserError,
     check_magnet_model,
     check_output_location,
+    check_seed,
     console,
     emit_json,
     robot_from,
@@ -138,8 +139,7 @@ def finite_table(
             f"--samples: must be between 1 and {MAX_SAMPLES:,} (each pose is a direct Magpylib "
             f"call, about 6 ms), got {samples:,}"
         )
-    if seed < 0:
-        raise UserError(f"--seed: must be a whole number >= 0, got {seed}")
+    check_seed(seed)
     robot = robot_from(design)
     start = time.perf_counter()
     try:

@@ -35,6 +35,7 @@ from .common import (
     UserError,
     check_magnet_model,
     check_output_location,
+    check_seed,
     console,
     emit_json,
     new_table,
@@ -92,12 +93,6 @@ def parse_count(text: str, option: str, lo: int, hi: int) -> int:
     if not lo <= value <= hi:
         raise UserError(f"{option}: {bounds}, got {text}")
     return int(value)
-
-
-def check_seed(seed: int) -> int:
-    if seed < 0:
-        raise UserError(f"--seed: must be a whole number >= 0, got {seed}")
-    return seed
 
 
 def load_route_arg(path: Path | None):

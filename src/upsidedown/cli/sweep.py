@@ -19,17 +19,13 @@ from .common import (
     check_sheet,
     console,
     magnet_model_name,
-    parse_angle,
+    parse_degrees,
     parse_length,
     parse_number,
     robot_from,
     settings,
     shown,
 )
-
-# parameters typed as lengths (unit suffixes allowed) and which may be zero
-_LENGTHS = {"t": False, "rho": False, "park_offset": True, "travel": True}
-_ANGLES = ("theta", "gamma")
 
 
 def _known_names() -> list[str]:
@@ -53,32 +49,41 @@ def _check_name(name: str, option: str) -> str:
     return name
 
 
-def _value(name: str, text: str, option: str) -> float:
-    """One value of ``name`` in the sweep's units (m, deg, kg, A·m², 1), range checked."""
-    from ..studies.sweep import PARAMETERS, SweepError, _check_value
+def _typed(name: str, text: str, option: str) -> float:
+    """One value of ``name`` as typed: metres for lengths (``3mm`` -> 0.003), degrees for
+    angles, the SI unit for the rest; range checked against the registry (exit 2)."""
+    from ..studies.sweep import PARAMETERS
 
+    q = PARAMETERS[name]
     what = f"{option} {name}"
-    if name in _LENGTHS:
-        value = parse_length(text, what, allow_zero=_LENGTHS[name])
-    elif name in _ANGLES:
-        value = math.degrees(parse_angle(text, what, -180.0, 180.0))
+    if q.kind == "length":
+        value = parse_length(text, what, allow_zero=not q.low_open)
+    elif q.kind == "angle":
+        value = parse_degrees(text, what, -180.0, 180.0)
     else:
         value = parse_number(text.strip(), what)
-    try:
-        _check_value(name, value)
-    except SweepError as err:
-        units = {"1": "", "deg": " degrees"}.get(
-            PARAMETERS[name].units, f" {PARAMETERS[name].units}"
-        )
+    if not q.accepts(_si(name, value)):
+        angle = q.kind == "angle"
+        units = " degrees" if angle else ("" if q.unit == "1" else f" {q.unit}")
         bare = re.fullmatch(r"[-+]?[\d.]+(?:[eE][-+]?\d+)?", text.strip()) is not None
         shown = f"{text.strip()}{units}" if bare else f"{text.strip()} ({value:g}{units})"
-        reason = str(err).split(" is ", 1)[-1]
-        raise UserError(f"{what}: {shown} is {reason}") from None
+        scale = 180.0 / math.pi if angle else 1.0
+        raise UserError(f"{what}: {shown} is out of range {q.range_text(scale)}")
     return value
 
 
+def _si(name: str, typed):
+    """A typed value (or array) of ``name`` in SI units: degrees become radians."""
+    from ..studies.sweep import PARAMETERS
+
+    return np.radians(typed) if PARAMETERS[name].kind == "angle" else typed
+
+
 def parse_over(text: str) -> tuple[str, np.ndarray]:
-    """``NAME=START:STOP:COUNT`` -> (name, evenly spaced values, START and STOP included)."""
+    """``NAME=START:STOP:COUNT`` -> (name, evenly spaced values, START and STOP included).
+
+    The values are SI (angles typed in degrees are spaced in degrees, then turned into
+    radians)."""
     name, sep, rng = text.partition("=")
     name = name.strip()
     if not sep or not name:
@@ -87,7 +92,7 @@ def parse_over(text: str) -> tuple[str, np.ndarray]:
     parts = rng.split(":")
     if len(parts) != 3:
         raise UserError(f"--over {name}: expected START:STOP:COUNT, got {rng!r}")
-    start, stop = (_value(name, p, "--over") for p in parts[:2])
+    start, stop = (_typed(name, p, "--over") for p in parts[:2])
     from ..studies import sweep as sweep_mod
 
     try:
@@ -105,17 +110,17 @@ def parse_over(text: str) -> tuple[str, np.ndarray]:
         raise UserError(f"--over {name}: COUNT 1 needs START == STOP (or use --fixed {name}=VALUE)")
     if count > 1 and not stop > start:
         raise UserError(f"--over {name}: STOP must be greater than START, got {rng!r}")
-    return name, np.linspace(start, stop, count)
+    return name, _si(name, np.linspace(start, stop, count))
 
 
 def parse_fixed(text: str) -> tuple[str, float]:
-    """``NAME=VALUE`` -> (name, value in the sweep's units)."""
+    """``NAME=VALUE`` -> (name, value in SI units; angles typed in degrees, in radians)."""
     name, sep, value = text.partition("=")
     name = name.strip()
     if not sep or not name:
         raise UserError(f"--fixed: expected NAME=VALUE, got {text!r}")
     _check_name(name, "--fixed")
-    return name, _value(name, value, "--fixed")
+    return name, float(_si(name, _typed(name, value, "--fixed")))
 
 
 def _check_writable(out: Path) -> None:
@@ -180,6 +185,8 @@ def sweep_command(
     (degrees), master_mass, slave_mass (kg), magnet_moment (A·m², both magnets) and the
     friction coefficients. park_offset selects parking (slave held by the bumper).
 
+    The file is SI: its theta and gamma coordinates are in radians (typed in degrees here).
+
     A sweep has at most 20,000,000 points (the results are gathered in memory, with --dask
     too); split a larger study into several sweeps over parts of a range.
     """
@@ -224,7 +231,7 @@ def sweep_command(
             raise UserError(f"--quantity: unknown quantity {q!r}{hint}")
     from ..studies import sweep as sweep_mod
 
-    too_many = sweep_mod._too_many_points(
+    too_many = sweep_mod.too_many_points(
         {name: len(v) for name, v in grid.items()}, sweep_mod.MAX_POINTS
     )
     if too_many:

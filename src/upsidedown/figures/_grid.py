@@ -1,7 +1,7 @@
 """Response surfaces for the figures, from the sweep engine (:mod:`upsidedown.studies.sweep`).
 
-The figures ask for a grid of operating points as ``{dimension: values}`` in the sweep's own
-units (t, rho, travel, park_offset in m; theta, gamma in degrees; master_mass in kg) and get
+The figures ask for a grid of operating points as ``{dimension: values}`` in SI units (t, rho,
+travel, park_offset in m; theta, gamma in radians; master_mass in kg) and get
 the sweep's :class:`xarray.Dataset` back with the requested quantities, ``failures`` and
 ``ok``; ``ds.attrs["engine"]`` records where it came from.
 """

@@ -2,8 +2,8 @@
 
 Every surface comes from the sweep engine (:mod:`upsidedown.studies.sweep`, through
 :func:`._grid.response_surface`) as an :class:`xarray.Dataset` whose dimensions are the two
-swept inputs in the sweep's units (m, deg, kg). Plots show thickness, offsets and travel in
-mm; the data files keep SI.
+swept inputs in SI units (m, rad, kg). Plots show thickness, offsets and travel in mm and
+angles in degrees; the data files keep SI (angles in radians).
 
 - Fig. 11 a-c: ``T_mu``, ``R_perp0r``, ``R_perp1r`` on the bent sheet vs ``t`` and ``theta``.
 - Fig. 12 a-c: the same vs ``rho`` and ``theta`` at the design's ``t``.
@@ -15,6 +15,7 @@ mm; the data files keep SI.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -56,15 +57,15 @@ PANELS = (
     ),
 )
 
-#: How each swept dimension is shown: (scale from SI/sweep units, axis label).
+#: How each swept dimension is shown: (scale from SI, axis label).
 _AXES = {
     "t": (1e3, "sheet thickness t (mm)"),
-    "theta": (1.0, "gravity orientation ϑ (deg): −90 floor, 0 wall, +90 ceiling"),
+    "theta": (180 / np.pi, "gravity orientation ϑ (deg): −90 floor, 0 wall, +90 ceiling"),
     "rho": (1.0, "bend radius ρ (m)"),
     "master_mass": (1.0, "master mass m_r (kg)"),
     "park_offset": (1e3, "master ahead of the parked slave, s (mm)"),
     "travel": (1e3, "travel along the ramp L (mm)"),
-    "gamma": (1.0, "ramp angle γ (deg)"),
+    "gamma": (180 / np.pi, "ramp angle γ (deg)"),
 }
 
 
@@ -82,7 +83,7 @@ _THREE = tuple(p[0] for p in PANELS)
 def _surface(robot, name, title, over, x_dim, y_dim, quantities, models, progress, **kw):
     """One figure's surface from the sweep engine, labelled for :func:`plot_response_surface`.
 
-    ``over`` is the grid (``{dimension: values}``, sweep units); ``models`` is the pair
+    ``over`` is the grid (``{dimension: values}``, SI: radians for angles); ``models`` is the pair
     ``(magnet_model, table_spec)``; ``kw`` holds the sweep's ``surface`` and ``fixed`` inputs,
     the rest are attributes of the Dataset.
     """
@@ -119,7 +120,7 @@ def curved_thickness_surface(
 ):
     """Fig. 11: the bent sheet (design ``rho``, default 0.3 m) over ``t`` x ``theta``.
 
-    ``points`` per axis (default 61); ``t_range_m`` in m; ``theta`` spans -90..+90 deg.
+    ``points`` per axis (default 61); ``t_range_m`` in m; ``theta`` spans -pi/2..+pi/2 rad.
     Returns the sweep's Dataset (``traction_margin``, ``master_wheel_normal_N``,
     ``master_skid_normal_N``, ``failures``, ``ok``).
     """
@@ -129,7 +130,7 @@ def curved_thickness_surface(
         robot,
         "Fig. 11",
         f"bent sheet, ρ = {rho:g} m ({robot.sheet.face})",
-        {"t": np.linspace(*t_range_m, n), "theta": np.linspace(-90.0, 90.0, n)},
+        {"t": np.linspace(*t_range_m, n), "theta": np.radians(np.linspace(-90.0, 90.0, n))},
         "theta",
         "t",
         _THREE,
@@ -150,14 +151,14 @@ def curved_radius_surface(
     progress: bool = False,
     table_spec: TableSpec | None = None,
 ):
-    """Fig. 12: the bent sheet at the design's ``t`` over ``rho`` (m) x ``theta`` (deg)."""
+    """Fig. 12: the bent sheet at the design's ``t`` over ``rho`` (m) x ``theta`` (rad)."""
     n = _n(points, 61)
     t = robot.sheet.thickness_m if thickness_m is None else float(thickness_m)
     return _surface(
         robot,
         "Fig. 12",
         f"bent sheet, t = {t * 1e3:g} mm ({robot.sheet.face})",
-        {"rho": np.linspace(*rho_range_m, n), "theta": np.linspace(-90.0, 90.0, n)},
+        {"rho": np.linspace(*rho_range_m, n), "theta": np.radians(np.linspace(-90.0, 90.0, n))},
         "theta",
         "rho",
         _THREE,
@@ -191,7 +192,7 @@ def ceiling_mass_surface(
         (magnet_model, table_spec),
         progress,
         surface="flat",
-        fixed={"theta": 90.0},
+        fixed={"theta": math.radians(90.0)},
     )
 
 
@@ -218,7 +219,7 @@ def parking_surface(
         (magnet_model, table_spec),
         progress,
         surface="flat",
-        fixed={"theta": float(theta_deg)},
+        fixed={"theta": math.radians(theta_deg)},
         theta_deg=float(theta_deg),
     )
 
@@ -234,7 +235,7 @@ def ramp_surface(
     progress: bool = False,
     table_spec: TableSpec | None = None,
 ):
-    """Fig. 14b: ``T_mu`` on the ramp over travel ``L`` (m) x angle ``gamma`` (deg).
+    """Fig. 14b: ``T_mu`` on the ramp over travel ``L`` (m) x angle ``gamma`` (rad).
 
     The attributes carry ``park_thickness_m`` for the dashed curve
     ``L = (t_park - t) / sin(gamma)`` (variable ``L_park`` over ``gamma``, m).
@@ -246,21 +247,24 @@ def ramp_surface(
         robot,
         "Fig. 14b",
         f"ramp from t = {t * 1e3:g} mm, ϑ = {theta_deg:+g}°",
-        {"gamma": np.linspace(*gamma_range_deg, n), "travel": np.linspace(*travel_range_m, n)},
+        {
+            "gamma": np.radians(np.linspace(*gamma_range_deg, n)),
+            "travel": np.linspace(*travel_range_m, n),
+        },
         "travel",
         "gamma",
         ("traction_margin",),
         (magnet_model, table_spec),
         progress,
         surface="flat",
-        fixed={"t": t, "theta": float(theta_deg)},
+        fixed={"t": t, "theta": math.radians(theta_deg)},
         thickness_m=t,
         park_thickness_m=t_park,
         theta_deg=float(theta_deg),
     )
     ds["L_park"] = (
         ("gamma",),
-        ramp_travel_to_park(t, t_park, np.radians(ds.gamma.values)),
+        ramp_travel_to_park(t, t_park, ds.gamma.values),
         {"units": "m", "long_name": "travel reaching t_park, (t_park - t) / sin(gamma)"},
     )
     return ds

@@ -14,6 +14,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from ..design import Robot
+from ..quantities import field_unit
 
 __all__ = [
     "BOUND_WORDS",
@@ -36,17 +37,6 @@ def known_keys(model: type[BaseModel], prefix: str = "") -> list[str]:
     return keys
 
 
-#: Unit of a field, from the suffix of its name.
-UNIT_SUFFIXES = {
-    "_m": "m",
-    "_kg": "kg",
-    "_Am2": "A·m²",
-    "_deg": "degrees",
-    "_T": "T",
-    "_Nm": "N·m",
-    "_m_s2": "m/s²",
-}
-
 BOUND_WORDS = {
     "greater_than": "> {gt}",
     "greater_than_equal": ">= {ge}",
@@ -56,11 +46,10 @@ BOUND_WORDS = {
 
 
 def unit_of(path: str) -> str:
-    leaf = path.rsplit(".", 1)[-1]
-    for suffix in sorted(UNIT_SUFFIXES, key=len, reverse=True):
-        if leaf.endswith(suffix):
-            return UNIT_SUFFIXES[suffix]
-    return ""
+    """The unit of a design field in a message (``sheet.ramp_angle_deg`` -> ``degrees``), from
+    :func:`upsidedown.quantities.field_unit`."""
+    unit = field_unit(path)
+    return "degrees" if unit == "deg" else unit
 
 
 def describe_value(value: Any) -> str:

@@ -11,6 +11,7 @@ from pydantic import BaseModel
 
 from .. import __version__
 from ..design import ASSUMPTIONS, Robot
+from ..quantities import field_unit
 from .context import FIGURES_DIR, ReportContext, e, fmt_value, html_table
 
 __all__ = [
@@ -25,26 +26,13 @@ __all__ = [
 ]
 
 
-UNIT_SUFFIXES = (
-    ("_m_s2", "m/s²"),
-    ("_Am2", "A·m²"),
-    ("_Nm", "N·m"),
-    ("_kg", "kg"),
-    ("_deg", "deg"),
-    ("_T", "T"),
-    ("_m", "m"),
-)
-
-
 def unit_of_field(name: str) -> str:
+    """The unit column of the design table (:func:`upsidedown.quantities.field_unit`)."""
     if name == "mu0":
         return "N/A²"
     if "friction" in name:
         return "– (coefficient)"
-    for suffix, unit in UNIT_SUFFIXES:
-        if name.endswith(suffix):
-            return unit
-    return ""
+    return field_unit(name)
 
 
 def design_rows(robot: Robot) -> list[dict]:

@@ -50,7 +50,6 @@ from .solve import (
     DEFAULT_POINTS,
     DESIGN_VARIABLES,
     PROFILE_KEYS,
-    DesignVariable,
     nominal_value,
 )
 
@@ -66,7 +65,6 @@ __all__ = [
     "route_from_dict",
     "builtin_route",
     "BUILTIN_ROUTE",
-    "DesignVariable",
     "DESIGN_VARIABLES",
     "nominal_value",
     "RouteResult",

@@ -6,14 +6,15 @@ design batches (an optimiser's population, Monte Carlo samples) as a leading axi
 coordinate is metres of master travel: ``length_m`` on floors and straights, ``rho |dtheta|`` on
 bends, the ramp travel ``L`` and the drive-away distance in the slot.
 
-The quantities a design search or a Monte Carlo varies are :data:`DESIGN_VARIABLES`.
+The quantities a design search or a Monte Carlo varies are
+:data:`upsidedown.quantities.DESIGN_VARIABLES`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..analysis import PARK_SEARCH_DISTANCES, MagnetModelName, make_params
 from ..conditions import Failure
 from ..design import Robot, magnet_half_length_m
+from ..quantities import DESIGN_VARIABLES, ROUTE_PROFILE_KEYS, nominal_value
 from ..statics import (
     OVERRIDES,
     Params,
@@ -42,7 +44,6 @@ if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
 __all__ = [
-    "DesignVariable",
     "DESIGN_VARIABLES",
     "nominal_value",
     "DEFAULT_POINTS",
@@ -62,117 +63,6 @@ Array = NDArray[np.float64]
 
 # Flags that mean "the master's wheel cannot drive" (turned into CANNOT_DRIVE_AWAY in the slot).
 _DRIVE = int(Failure.WHEEL_SLIP | Failure.MASTER_WHEEL_LIFTED)
-
-
-@dataclass(frozen=True)
-class DesignVariable:
-    """A quantity the design search and the Monte Carlo can vary (SI inside).
-
-    ``kind`` says how a human writes it: ``length`` (m, or with a unit), ``angle`` (degrees),
-    ``number`` (SI units of ``unit``). ``low``/``high`` are the values a design file accepts
-    for the field at ``path`` (SI, radians; from the field's validation in
-    :mod:`upsidedown.design`), open (excluded) where ``low_open``/``high_open``: a centre-of-mass
-    offset may be negative, a friction coefficient 0, a mass only > 0.
-    """
-
-    name: str
-    kind: Literal["length", "angle", "number"]
-    unit: str
-    description: str
-    path: str  # design field holding the nominal value
-    low: float | None = 0.0
-    high: float | None = None
-    low_open: bool = True
-    high_open: bool = False
-    friction: bool = False
-
-    @property
-    def lowest(self) -> float | None:
-        """The lower bound of physical values (kept for callers of the former field)."""
-        return self.low
-
-    def show(self, value: float, digits: int = 4) -> str:
-        """``value`` (SI) as a human reads it: mm, degrees, or the SI unit."""
-        if self.kind == "length":
-            return f"{value * 1e3:.{digits}g} mm"
-        if self.kind == "angle":
-            return f"{math.degrees(value):.{digits}g} deg"
-        return f"{value:.{digits}g}" + (f" {self.unit}" if self.unit else "")
-
-    def check(self, value: float) -> str | None:
-        """Why ``value`` (SI) is not one a design file accepts, or None."""
-        if self.name == "ramp_angle" and not 0 < value < math.pi / 2:
-            return "the ramp angle must lie between 0 and 90 degrees"
-        got = f", got {self.show(value)}"
-        if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
-            op = ">" if self.low_open else ">="
-            return f"{self.name} must be {op} {self.show(self.low)}{got}"
-        if self.high is not None and (value > self.high or (self.high_open and value == self.high)):
-            op = "<" if self.high_open else "<="
-            return f"{self.name} must be {op} {self.show(self.high)}{got}"
-        return None
-
-
-def _field_bounds(path: str) -> dict[str, object]:
-    """``low``, ``high``, ``low_open``, ``high_open`` of the design field at ``path`` (SI;
-    a ``_deg`` field in radians), read from its validation in :mod:`upsidedown.design`."""
-    model: type = Robot
-    *parents, leaf = path.split(".")
-    for key in parents:
-        model = model.model_fields[key].annotation
-    out: dict[str, object] = {"low": None, "high": None, "low_open": False, "high_open": False}
-    for rule in model.model_fields[leaf].metadata:
-        for attr, key, is_open in (("gt", "low", True), ("ge", "low", False),
-                                   ("lt", "high", True), ("le", "high", False)):  # fmt: skip
-            bound = getattr(rule, attr, None)
-            if bound is not None:
-                out[key] = math.radians(bound) if leaf.endswith("_deg") else float(bound)
-                out[f"{key}_open"] = is_open
-    return out
-
-
-def _variable(name: str, kind: str, unit: str, description: str, path: str, **extra):
-    bounds = _field_bounds(path)
-    if name == "master_wheel_friction":  # Robot: the master's wheel needs friction to drive
-        bounds["low_open"] = True
-    return DesignVariable(name, kind, unit, description, path, **bounds, **extra)  # type: ignore[arg-type]
-
-
-def _variables() -> dict[str, DesignVariable]:
-    out = {
-        "t": _variable("t", "length", "m", "sheet thickness", "sheet.thickness_m"),
-        "t_park": _variable(
-            "t_park", "length", "m", "gap at the park slot", "sheet.park_thickness_m"
-        ),
-        "ramp_angle": _variable(
-            "ramp_angle", "angle", "rad", "ramp angle gamma", "sheet.ramp_angle_deg"
-        ),
-        "rho": _variable("rho", "length", "m", "bend radius", "sheet.bend_radius_m"),
-    }
-    units = {"mass": "kg", "moment": "A·m²", "friction": "", "height": "m", "com": "m"}
-    for name, paths in OVERRIDES.items():
-        if name == "gravity":
-            continue
-        unit = next((u for k, u in units.items() if k in name), "")
-        kind = "length" if unit == "m" else "number"
-        out[name] = _variable(
-            name, kind, unit, name.replace("_", " "), paths[0], friction="friction" in name
-        )
-    return out
-
-
-#: Everything ``--vary`` and ``--tol`` accept, by name.
-DESIGN_VARIABLES: dict[str, DesignVariable] = _variables()
-
-
-def nominal_value(robot: Robot, name: str) -> float:
-    """The design's value of a :data:`DESIGN_VARIABLES` entry, SI (angles in radians)."""
-    var = DESIGN_VARIABLES[name]
-    node = robot
-    for key in var.path.split("."):
-        node = getattr(node, key)
-    value = float(node)
-    return math.radians(value) if var.path.endswith("_deg") else value
 
 
 # --------------------------------------------------------------------------- evaluation
@@ -289,20 +179,7 @@ def design_batch(
 
 
 #: Per-point quantities of a route profile (arrays along the path).
-PROFILE_KEYS = (
-    "s_m",
-    "parameter",
-    "thickness_m",
-    "traction_margin",
-    "master_wheel_normal_N",
-    "master_skid_normal_N",
-    "wheel_traction_N",
-    "wheel_torque_Nm",
-    "slave_wheel_normal_N",
-    "slave_skid_normal_N",
-    "slave_offset_m",
-    "bumper_force_N",
-)
+PROFILE_KEYS = ROUTE_PROFILE_KEYS
 
 
 @dataclass

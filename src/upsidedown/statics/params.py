@@ -16,42 +16,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..design import Robot
 from ..magnetics import DipoleModel, MagneticModel
+from ..quantities import CART_FIELDS, OVERRIDES
 
 __all__ = ["OVERRIDES", "CART_FIELDS", "CartParams", "Params"]
 
 Array = NDArray[np.float64]
-
-#: Names accepted by :meth:`Params.from_robot` as array overrides, with the design field(s).
-OVERRIDES: dict[str, tuple[str, ...]] = {
-    "master_mass": ("master.mass_kg",),
-    "slave_mass": ("slave.mass_kg",),
-    "magnet_moment": ("master.magnet.moment_Am2", "slave.magnet.moment_Am2"),
-    "master_moment": ("master.magnet.moment_Am2",),
-    "slave_moment": ("slave.magnet.moment_Am2",),
-    "master_wheel_friction": ("master.wheel_friction",),
-    "master_skid_friction": ("master.skid_friction",),
-    "slave_wheel_friction": ("slave.wheel_friction",),
-    "slave_skid_friction": ("slave.skid_friction",),
-    "master_magnet_height": ("master.magnet.height_m",),
-    "slave_magnet_height": ("slave.magnet.height_m",),
-    "master_com_x": ("master.com_x_m",),
-    "master_com_y": ("master.com_y_m",),
-    "gravity": ("gravity_m_s2",),
-}
-
-#: Each cart parameter of the solvers and the design field it comes from (path in a Cart).
-CART_FIELDS: dict[str, str] = {
-    "mass": "mass_kg",
-    "height": "magnet.height_m",
-    "wheel_x": "wheel_x_m",
-    "skid_x": "skid_x_m",
-    "wheel_radius": "wheel_radius_m",
-    "com_x": "com_x_m",
-    "com_y": "com_y_m",
-    "wheel_friction": "wheel_friction",
-    "skid_friction": "skid_friction",
-    "moment": "magnet.moment_Am2",
-}
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """Design search: the design that maximises the worst traction margin along a route.
 
 The search is :func:`scipy.optimize.differential_evolution` over box ranges of
-:data:`upsidedown.route.DESIGN_VARIABLES`, with ``vectorized=True``: a whole population is one
+:data:`upsidedown.quantities.DESIGN_VARIABLES`, with ``vectorized=True``: a whole population is one
 call of the batched route evaluator (:func:`upsidedown.route.evaluate_batch`).
 
 Objective (minimised), per design:
@@ -32,18 +32,15 @@ from scipy.optimize import differential_evolution
 from ..analysis import MagnetModelName
 from ..conditions import failure_names
 from ..design import Robot
+from ..quantities import DESIGN_VARIABLES, check_seed, nominal_value
 from ..route import (
-    DESIGN_VARIABLES,
     SLACK_KEYS,
     BatchResult,
     Route,
     RouteResult,
     evaluate_batch,
     evaluate_route,
-    nominal_value,
 )
-from ..statics import OVERRIDES
-from .robust import check_seed
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -148,9 +145,7 @@ def apply_values(robot: Robot, values: dict[str, float]) -> Robot:
     """A copy of ``robot`` with design-variable values (SI, radians); validated."""
     changes: dict[str, object] = {}
     for name, value in values.items():
-        var = DESIGN_VARIABLES[name]
-        paths = OVERRIDES.get(name, (var.path,))
-        for path in paths:
+        for path in DESIGN_VARIABLES[name].paths:
             changes[path] = math.degrees(value) if path.endswith("_deg") else float(value)
     return robot.replace(**changes)
 
@@ -243,7 +238,7 @@ def search_design(
     route, robot
         The route and the base design (values not varied stay the design's).
     ranges : dict name -> (low, high)
-        Search box of :data:`~upsidedown.route.DESIGN_VARIABLES` (SI, angles in radians).
+        Search box of :data:`~upsidedown.quantities.DESIGN_VARIABLES` (SI, angles in radians).
     limits : list of Limit
         User limits: bounds on variables (narrow the box or check a fixed value),
         ``total_mass``, ``motor_torque`` (N·m at the wheel; replaces the design's).

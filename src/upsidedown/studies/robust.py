@@ -33,8 +33,8 @@ import numpy as np
 from ..analysis import MagnetModelName
 from ..conditions import Failure, failure_names
 from ..design import Robot
+from ..quantities import DESIGN_VARIABLES, check_seed, nominal_value
 from ..route import (
-    DESIGN_VARIABLES,
     FloorSegment,
     ParkSegment,
     RampSegment,
@@ -42,7 +42,6 @@ from ..route import (
     RouteResult,
     evaluate_batch,
     evaluate_route,
-    nominal_value,
 )
 
 if TYPE_CHECKING:
@@ -54,7 +53,6 @@ __all__ = [
     "RobustResult",
     "monte_carlo",
     "check_tolerances",
-    "check_seed",
 ]
 
 #: Tolerance names that expand to independent draws of several design variables.
@@ -197,14 +195,6 @@ def check_tolerances(tolerances: list[Tolerance]) -> None:
                 f"{both} give {name} two tolerances (the group {group} is "
                 f"{', '.join(TOLERANCE_GROUPS[group])}); keep one of them"
             )
-
-
-def check_seed(seed: int | None) -> None:
-    """Refuse a seed numpy cannot use (a negative or not whole number)."""
-    if seed is None:
-        return
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"the seed must be a whole number >= 0, got {seed!r}")
 
 
 def _spec(tol: Tolerance) -> str:

@@ -1,7 +1,7 @@
 """Parameter sweeps: the batched core over a grid of inputs, as a labelled xarray Dataset.
 
 :func:`sweep` solves every point of the outer product of the 1-D coordinates in ``over``
-(named inputs in their own units, listed in :data:`PARAMETERS`) with the batched statics, in
+(named inputs in SI units and radians, listed in :data:`PARAMETERS`) with the batched statics, in
 chunks of ``chunk_size`` points so that memory stays bounded whatever the grid's size, either
 in this process or as tasks on a Dask cluster (``dask="local"`` or a scheduler address). The
 result is the same :class:`xarray.Dataset` either way: one dimension per swept name, in the
@@ -12,8 +12,9 @@ failure bit flags (:class:`~upsidedown.conditions.Failure`) and ``ok``.
 one row per point, with the metadata as ``#`` comment lines), atomically;
 :func:`~.sweep_files.load` reads either back (both are importable from here too).
 
-Units: coordinates and ``fixed`` values are in the units of :data:`PARAMETERS` (metres,
-degrees for the angles a person types, kilograms, A·m²); the quantities are SI.
+Units: SI throughout. Coordinates and ``fixed`` values are in the units of :data:`PARAMETERS`
+(metres, radians, kilograms, A·m²), and so are the coordinates of the result; the command line
+converts the degrees and "3mm" a person types.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from ..conditions import Failure
 from ..design import Robot
 from ..errors import SweepError
 from ..io.messages import suggestion
+from ..quantities import OVERRIDE, SWEEP_PARAMETERS, SWEEP_QUANTITIES, aliases, cf_unit
 from ..statics import solve_cylinder, solve_flat, solve_parked
 from .sweep_files import load, save
 
@@ -41,6 +43,9 @@ __all__ = [
     "MAX_POINTS",
     "PARAMETERS",
     "QUANTITIES",
+    "ALIASES",
+    "check_value",
+    "too_many_points",
     "SweepError",
     "sweep",
     "save",
@@ -56,8 +61,9 @@ __all__ = [
 MAX_POINTS = 20_000_000
 
 
-def _too_many_points(sizes: dict[str, int], limit: int) -> str | None:
-    """Why a grid of these axis sizes is refused (None when it fits ``limit``)."""
+def too_many_points(sizes: dict[str, int], limit: int) -> str | None:
+    """Why a grid of these axis sizes (``{name: points}``) is refused, or None when it has no
+    more than ``limit`` points."""
     total = math.prod(sizes.values())
     if total <= limit:
         return None
@@ -70,94 +76,19 @@ def _too_many_points(sizes: dict[str, int], limit: int) -> str | None:
     )
 
 
-@dataclass(frozen=True)
-class _Parameter:
-    units: str
-    long_name: str
-    lo: float  # allowed range in the parameter's own units
-    hi: float
-    lo_open: bool = True  # lo itself is excluded
-    surface: str | None = None  # "flat" / "cylinder" when it only applies to one
-    override: str | None = None  # name in statics.OVERRIDES
-
-
-#: Names a sweep accepts in ``over`` and ``fixed``, with units and allowed ranges.
-PARAMETERS: dict[str, _Parameter] = {
-    "t": _Parameter("m", "sheet thickness t", 0.0, 0.5),
-    "theta": _Parameter(
-        "deg", "gravity angle theta (-90 floor, 0 wall, 90 ceiling)", -180.0, 180.0, False
-    ),
-    "rho": _Parameter("m", "bend radius rho of the master's face", 0.0, 1e3, surface="cylinder"),
-    "master_mass": _Parameter("kg", "master mass", 0.0, 1e3, override="master_mass"),
-    "slave_mass": _Parameter("kg", "slave mass", 0.0, 1e3, override="slave_mass"),
-    "magnet_moment": _Parameter(
-        "A m2", "magnet moment (both magnets)", 0.0, 1e3, override="magnet_moment"
-    ),
-    "park_offset": _Parameter(
-        "m", "master ahead of the parked slave", 0.0, 10.0, False, surface="flat"
-    ),
-    "travel": _Parameter("m", "travel L along the ramp", 0.0, 10.0, False, surface="flat"),
-    "gamma": _Parameter("deg", "ramp angle gamma", -89.0, 89.0, False, surface="flat"),
-    "master_wheel_friction": _Parameter(
-        "1", "master wheel friction mu_0r", 0.0, 2.0, False, override="master_wheel_friction"
-    ),
-    "master_skid_friction": _Parameter(
-        "1", "master skid friction mu_1r", 0.0, 2.0, False, override="master_skid_friction"
-    ),
-    "slave_wheel_friction": _Parameter(
-        "1",
-        "slave wheel rolling resistance mu_0f",
-        0.0,
-        2.0,
-        False,
-        override="slave_wheel_friction",
-    ),
-    "slave_skid_friction": _Parameter(
-        "1", "slave skid friction mu_1f", 0.0, 2.0, False, override="slave_skid_friction"
-    ),
-}
+#: Names a sweep accepts in ``over`` and ``fixed`` (SI, radians), with units and ranges: the
+#: registry's (:data:`upsidedown.quantities.SWEEP_PARAMETERS`).
+PARAMETERS = SWEEP_PARAMETERS
 
 #: Quantities a sweep can report: (units, long name). The default is analysis.POINT_KEYS.
 QUANTITIES: dict[str, tuple[str, str]] = {
-    "traction_margin": ("1", "traction margin T_mu (Eq. 19)"),
-    "master_wheel_normal_N": ("N", "master wheel normal force R_perp0r"),
-    "master_skid_normal_N": ("N", "master skid normal force R_perp1r"),
-    "master_skid_friction_N": ("N", "master skid friction F_mu1r"),
-    "wheel_traction_N": ("N", "traction the driven wheel transmits R_mu0r"),
-    "wheel_torque_Nm": ("N m", "torque at the driven wheel"),
-    "slave_position": ("m or rad", "slave position s (flat, m) or alpha (cylinder, rad)"),
-    "slave_offset_m": ("m", "slave offset along its track from the aligned pose"),
-    "slave_angle_rad": ("rad", "slave misalignment angle alpha (cylinder)"),
-    "slave_x_m": ("m", "slave magnet centre x, master frame"),
-    "slave_y_m": ("m", "slave magnet centre y, master frame"),
-    "slave_wheel_normal_N": ("N", "slave wheel normal force F_perp0f"),
-    "slave_skid_normal_N": ("N", "slave skid normal force F_perp1f"),
-    "slave_wheel_friction_N": ("N", "slave wheel rolling resistance F_mu0f"),
-    "slave_skid_friction_N": ("N", "slave skid friction F_mu1f"),
-    "slave_virtual_force_N": ("N", "slave virtual force F_eps_f (the bumper force if parked)"),
-    "magnetic_force_x_N": ("N", "magnetic force on the master, x (master frame)"),
-    "magnetic_force_y_N": ("N", "magnetic force on the master, y (master frame)"),
-    "magnetic_torque_master_Nm": ("N m", "magnetic torque on the master"),
-    "iterations": ("1", "equilibrium solver iterations"),
+    name: (cf_unit(out.unit), out.long_name) for name, out in SWEEP_QUANTITIES.items()
 }
 
 _RESERVED = ("failures", "ok")
 
-
 #: Words people type for the sweep's names, for "did you mean" hints.
-ALIASES = {
-    "thickness": "t",
-    "sheet_thickness": "t",
-    "radius": "rho",
-    "bend_radius": "rho",
-    "angle": "theta",
-    "gravity_angle": "theta",
-    "ramp_angle": "gamma",
-    "L": "travel",
-    "offset": "park_offset",
-    "moment": "magnet_moment",
-    "mass": "master_mass",
-}
+ALIASES = aliases(PARAMETERS)
 
 
 def _suggest(name: str, known) -> str:
@@ -165,15 +96,15 @@ def _suggest(name: str, known) -> str:
     return suggestion(name, known, ALIASES, cutoff=0.5)
 
 
-def _check_value(name: str, value: float) -> None:
-    par = PARAMETERS[name]
+def check_value(name: str, value: float) -> None:
+    """Refuse (:class:`~upsidedown.errors.SweepError`) a value of the sweep parameter ``name``
+    (SI, radians) that is not finite or out of its range."""
+    q = PARAMETERS[name]
     if not math.isfinite(value):
         raise SweepError(f"{name}: {value!r} is not a finite number")
-    below = value <= par.lo if par.lo_open else value < par.lo
-    if below or value > par.hi:
-        lo = "(" if par.lo_open else "["
-        units = {"1": "", "deg": " degrees"}.get(par.units, f" {par.units}")
-        raise SweepError(f"{name} = {value:g}{units} is out of range {lo}{par.lo:g}, {par.hi:g}]")
+    if not q.accepts(value):
+        unit = "" if q.unit == "1" else f" {q.unit}"
+        raise SweepError(f"{name} = {value:g}{unit} is out of range {q.range_text()}")
 
 
 @dataclass(frozen=True)
@@ -225,12 +156,9 @@ def _solve_block(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
         values[name] = spec.coords[axis][index[axis]]
 
     def si(name: str):
-        value = np.asarray(values[name], dtype=float)
-        return np.radians(value) if PARAMETERS[name].units == "deg" else value
+        return np.asarray(values[name], dtype=float)
 
-    overrides = {
-        PARAMETERS[n].override: si(n) for n in values if PARAMETERS[n].override is not None
-    }
+    overrides = {n: si(n) for n in values if OVERRIDE in PARAMETERS[n].roles}
     params = make_params(spec.robot, spec.magnet_model, spec.table_spec, **overrides)
     if spec.surface == "cylinder":
         eq = solve_cylinder(params, si("t"), si("theta"), si("rho"), concave=spec.concave)
@@ -291,17 +219,14 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) 
         if arr.ndim != 1 or arr.size < 1:
             raise SweepError(f"{name}: expected a 1-D array of at least one value")
         arrays[name] = arr
-    too_many = _too_many_points({n: a.size for n, a in arrays.items()}, MAX_POINTS)
+    too_many = too_many_points({n: a.size for n, a in arrays.items()}, MAX_POINTS)
     if too_many:
         raise SweepError(too_many)
     coords = []
     for name, arr in arrays.items():
-        par = PARAMETERS[name]
-        with np.errstate(invalid="ignore"):
-            below = arr <= par.lo if par.lo_open else arr < par.lo
-            bad = ~np.isfinite(arr) | below | (arr > par.hi)
+        bad = ~PARAMETERS[name].accepts_all(arr)
         if bad.any():
-            _check_value(name, float(arr[np.argmax(bad)]))
+            check_value(name, float(arr[np.argmax(bad)]))
         if np.unique(arr).size != arr.size:
             raise SweepError(f"{name}: coordinate values must be distinct")
         coords.append(arr.copy())
@@ -310,10 +235,13 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) 
             fixed[name] = float(value)
         except (TypeError, ValueError):
             raise SweepError(f"fixed {name}: {value!r} is not a number") from None
-        _check_value(name, fixed[name])
+        check_value(name, fixed[name])
 
     sheet = robot.sheet
-    defaults = {"t": sheet.park_thickness_m if parking else sheet.thickness_m, "theta": -90.0}
+    defaults = {
+        "t": sheet.park_thickness_m if parking else sheet.thickness_m,
+        "theta": math.radians(-90.0),  # the floor
+    }
     if surface == "cylinder":
         defaults["rho"] = sheet.bend_radius_m
     elif not parking:
@@ -450,7 +378,7 @@ def sweep(
         The design; every input not swept or fixed takes its value.
     over : dict name -> 1-D array
         Swept inputs, in the units of :data:`PARAMETERS` (``t``, ``rho``, ``travel``,
-        ``park_offset`` in m; ``theta``, ``gamma`` in degrees; masses in kg;
+        ``park_offset`` in m; ``theta``, ``gamma`` in radians; masses in kg;
         ``magnet_moment`` in A·m² for both magnets; friction coefficients). The result's
         dimensions are these names, in this order. ``park_offset`` (here or in ``fixed``)
         selects parking: the slave held by the bumper, the master that far ahead.
@@ -461,7 +389,7 @@ def sweep(
     fixed : dict name -> float, optional
         Values for inputs not swept (units as in ``over``); also ``face``: "concave" or
         "convex" on a cylinder. Defaults: the design's sheet thickness (its parking gap when
-        parking), ``theta = -90`` (floor), the design's ``rho``, no ramp.
+        parking), ``theta = -pi/2`` (floor), the design's ``rho``, no ramp.
     magnet_model : "dipole" or "finite"
     table_spec : TableSpec, optional
         The finite magnets' force-table grid (default: the full grid).
@@ -516,7 +444,7 @@ def sweep(
         name: (
             name,
             spec.coords[i],
-            {"units": PARAMETERS[name].units, "long_name": PARAMETERS[name].long_name},
+            {"units": cf_unit(PARAMETERS[name].unit), "long_name": PARAMETERS[name].long_name},
         )
         for i, name in enumerate(dims)
     }
@@ -549,5 +477,5 @@ def sweep(
         attrs["face"] = "concave" if spec.concave else "convex"
     for name, value in spec.fixed:
         attrs[f"fixed_{name}"] = value
-        attrs[f"fixed_{name}_units"] = PARAMETERS[name].units
+        attrs[f"fixed_{name}_units"] = cf_unit(PARAMETERS[name].unit)
     return xr.Dataset(data, coords=coords, attrs=attrs)
