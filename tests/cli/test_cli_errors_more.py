@@ -97,6 +97,7 @@ def test_counts_and_seeds_are_checked_before_computing(
 
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(finite, "finite_model", _never)
+    monkeypatch.setattr(finite, "table_accuracy", _never)
     monkeypatch.setattr(sweep_mod, "_solve_chunk", _never)
     monkeypatch.setattr(dipole_error, "dipole_error_map", _never)
     status, _, err = run(capsys, *args)

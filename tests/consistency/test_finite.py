@@ -382,8 +382,8 @@ def test_error_map_matches_the_models_it_compares(error_map, fast_default):
 
 
 def test_error_map_plot(error_map, tmp_path):
-    from upsidedown.figures._style import save_figure
     from upsidedown.figures.dipole_error import plot_dipole_error_map
+    from upsidedown.figures.style import save_figure
 
     axes = plot_dipole_error_map(error_map)
     assert len(axes) == 3

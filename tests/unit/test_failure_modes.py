@@ -12,8 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from upsidedown.analysis import check_design, operating_point, parking_profile
-from upsidedown.cli.common import magnet_check
+from upsidedown.analysis import check_design, magnet_check, operating_point, parking_profile
 from upsidedown.conditions import EXPLANATIONS, Failure, explain, failure_names
 from upsidedown.design import prototype
 

@@ -252,7 +252,7 @@ def test_unknown_figure_name_lists_the_valid_ones(tmp_path, robot):
 
 def test_plot_draws_on_given_axes(made):
     from upsidedown.figures import slave
-    from upsidedown.figures._style import new_figure
+    from upsidedown.figures.style import new_figure
 
     fig, ax = new_figure()
     assert slave.plot_virtual_force_flat(made[1]["fig5"].data, ax=ax) is ax
@@ -263,7 +263,7 @@ def test_plot_draws_on_given_axes(made):
 
 
 def test_surface_panel_names_failures_and_zero_line():
-    from upsidedown.figures._style import new_figure, surface_panel
+    from upsidedown.figures.style import new_figure, surface_panel
 
     x = np.linspace(0, 1, 6)
     y = np.linspace(0, 1, 5)

@@ -27,7 +27,14 @@ from .parking import (
     parking_profile,
 )
 from .phases import DEFAULT_MIN_MARGIN, PhaseVerdict, bend_phases, check_design, flat_phases
-from .point import POINT_KEYS, OperatingPoint, finite_or_none, operating_point, point_dict
+from .point import (
+    POINT_KEYS,
+    OperatingPoint,
+    finite_or_none,
+    magnet_check,
+    operating_point,
+    point_dict,
+)
 from .ramp import RampResult, ramp_profile, ramp_travel_to_park
 
 __all__ = [
@@ -38,6 +45,7 @@ __all__ = [
     "OperatingPoint",
     "operating_point",
     "point_dict",
+    "magnet_check",
     "finite_or_none",
     "POINT_KEYS",
     "ParkingResult",

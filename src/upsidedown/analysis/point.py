@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from ..conditions import explain, failure_names
-from ..design import Robot
+from ..conditions import EXPLANATIONS, Failure, explain, failure_names
+from ..design import Robot, magnet_clearance_m
 from ..quantities import POINT_KEYS
 from ..statics import Equilibrium, solve_cylinder, solve_flat, solve_parked
 from .models import MagnetModelName, make_params
@@ -17,7 +17,14 @@ from .models import MagnetModelName, make_params
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
-__all__ = ["POINT_KEYS", "finite_or_none", "point_dict", "OperatingPoint", "operating_point"]
+__all__ = [
+    "POINT_KEYS",
+    "finite_or_none",
+    "point_dict",
+    "OperatingPoint",
+    "operating_point",
+    "magnet_check",
+]
 
 
 def finite_or_none(value) -> float | None:
@@ -93,3 +100,20 @@ def operating_point(
         inputs.update(ramp_angle_deg=math.degrees(ramp_angle_rad), travel_m=travel_m)
     inputs["magnet_model"] = magnet_model
     return OperatingPoint(inputs=inputs, equilibrium=eq)
+
+
+def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
+    """Add the free gap between the magnets (``magnet_clearance_m``, m) to a point's result
+    dict (:meth:`OperatingPoint.to_dict`), and the ``magnets_touch`` failure when the magnets
+    overlap across a flat sheet of ``thickness_m`` (None: the design's); returns the dict.
+    """
+    clearance = magnet_clearance_m(robot, thickness_m)
+    result["magnet_clearance_m"] = clearance
+    name = Failure.MAGNETS_TOUCH.name.lower()
+    if clearance <= 0 and name not in result.get("failures", []):
+        result["ok"] = False
+        result.setdefault("failures", []).append(name)
+        result.setdefault("explanations", []).append(
+            f"{EXPLANATIONS[Failure.MAGNETS_TOUCH]} (free gap {clearance * 1e3:.2f} mm)"
+        )
+    return result

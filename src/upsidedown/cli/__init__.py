@@ -87,8 +87,10 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
     ``settings`` (:class:`~upsidedown.cli.common.Settings`) reach every command.
     """
     from ..io import DesignError
-    from .common import UserError
-    from .common import _ClickException as ClickException  # the class Typer itself raises
+    from .common import (
+        ClickException,  # the class Typer itself raises
+        UserError,
+    )
 
     args = list(sys.argv[1:] if argv is None else argv)
     try:

@@ -19,7 +19,6 @@ from .common import (
     check_sheet,
     console,
     emit_json,
-    magnet_check,
     magnet_model_name,
     new_table,
     parse_angle,
@@ -130,7 +129,7 @@ def point(
         ).to_dict()
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
-    magnet_check(result, robot, thickness)
+    analysis.magnet_check(result, robot, thickness)
     if json_out:
         emit_json(result)
     else:

@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING, Any
 import typer
 
 try:  # Typer >= 0.22 vendors its own copy of click; its exceptions are the ones it handles
-    from typer._click.exceptions import ClickException as _ClickException
+    from typer._click.exceptions import ClickException
 except ImportError:  # pragma: no cover - older Typer on the real click
-    from click import ClickException as _ClickException
+    from click import ClickException
 
 from ..design import Robot, design_warnings, prototype
 from ..io import DesignError, load_design, to_jsonable
@@ -37,7 +37,6 @@ __all__ = [
     "check_magnet_model",
     "check_seed",
     "magnet_model_name",
-    "magnet_check",
     "emit_json",
     "DesignOption",
     "JsonOption",
@@ -71,7 +70,7 @@ def settings(ctx: typer.Context) -> Settings:
     return obj if isinstance(obj, Settings) else Settings()
 
 
-class UserError(_ClickException):
+class UserError(ClickException):
     """A mistake in what the user typed or gave us: message to stderr, exit status 2.
 
     It derives from the click exception class that Typer itself catches (Typer vendors click),
@@ -248,23 +247,6 @@ def check_output_location(path: Path, option: str = "--out") -> None:
         raise UserError(
             f"{option} {path}: cannot write in {ancestor} ({err.strerror or err})"
         ) from None
-
-
-def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
-    """Add the ``magnets_touch`` failure to a point's result dict when the magnets overlap."""
-    from ..conditions import EXPLANATIONS, Failure
-    from ..design import magnet_clearance_m
-
-    clearance = magnet_clearance_m(robot, thickness_m)
-    result["magnet_clearance_m"] = clearance
-    name = Failure.MAGNETS_TOUCH.name.lower()
-    if clearance <= 0 and name not in result.get("failures", []):
-        result["ok"] = False
-        result.setdefault("failures", []).append(name)
-        result.setdefault("explanations", []).append(
-            f"{EXPLANATIONS[Failure.MAGNETS_TOUCH]} (free gap {clearance * 1e3:.2f} mm)"
-        )
-    return result
 
 
 def magnet_model_name(name: str) -> str:

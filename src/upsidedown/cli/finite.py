@@ -58,12 +58,13 @@ def dipole_error(
     if out.exists() and not out.is_dir():
         raise UserError(f"--out: {out} exists and is not a folder")
     check_output_location(out / "dipole_error.png")  # before the minute of Magpylib calls
-    from ..figures._style import save_data, save_figure  # noqa: PLC0415
     from ..figures.dipole_error import (  # noqa: PLC0415
         dipole_error_map,
         plot_dipole_error_map,
+        ratio_at_design_gap,
         split_tables,
     )
+    from ..figures.style import save_data, save_figure  # noqa: PLC0415
 
     try:
         ds = dipole_error_map(robot, points=points, table_spec=settings(ctx).table_spec)
@@ -80,12 +81,8 @@ def dipole_error(
         )
     except OSError as err:
         raise UserError(f"--out {out}: cannot write ({err.strerror or err})") from None
-    on_axis = ds["normal_ratio"].sel(offset=0.0, method="nearest")
     design_gap = ds.attrs["design_gap_m"]
-    import numpy as np  # noqa: PLC0415
-
-    # the gap axis is log-spaced: interpolate in log(gap) rather than take the nearest point
-    at_design = float(np.interp(np.log(design_gap), np.log(on_axis["gap"].values), on_axis.values))
+    at_design = ratio_at_design_gap(ds)
     trusted = ds.attrs["trusted_gap_on_axis_m"]
     summary = {
         "files": {k: str(v) for k, v in files.items()},
@@ -128,11 +125,7 @@ def finite_table(
     random poses the statics visit (sheets from 0.1 mm to 25 mm, offsets up to 0.1 m, tilts up
     to 0.2 rad), and the force's convergence with the Magpylib mesh at the design's gap.
     """
-    import time
-
-    import numpy as np
-
-    from ..magnetics import finite
+    from ..magnetics.finite import table_accuracy
 
     if not 1 <= samples <= MAX_SAMPLES:
         raise UserError(
@@ -141,42 +134,15 @@ def finite_table(
         )
     check_seed(seed)
     robot = robot_from(design)
-    start = time.perf_counter()
     try:
-        model = finite.finite_model(robot, spec=settings(ctx).table_spec)
+        summary = table_accuracy(robot, samples, seed, spec=settings(ctx).table_spec)
     except ValueError as err:
         raise UserError(str(err)) from None
-    seconds = time.perf_counter() - start
-    master = finite.MagnetBody.from_magnet(robot.master.magnet, where="master.magnet")
-    slave = finite.MagnetBody.from_magnet(robot.slave.magnet, where="slave.magnet")
-    spec = model.table.spec
-    rng = np.random.default_rng(seed)
-    distance = robot.master.magnet.height_m + robot.slave.magnet.height_m
-    ry = -(distance + rng.uniform(1e-4, 0.025, samples))
-    rx = rng.uniform(-0.1, 0.1, samples)
-    phi = np.pi + rng.uniform(-0.2, 0.2, samples)
-    got = model.interaction(rx, ry, phi)
-    want = finite.direct_interaction(
-        master, slave, rx, ry, phi, spec.mesh_level, spec.eps_m, robot.mu0
+    seconds, levels, pulls = (
+        summary["seconds"],
+        summary["mesh_levels"],
+        summary["pull_at_design_gap_N"],
     )
-    size = np.hypot(want[0], want[1])
-    err = np.hypot(got[0] - want[0], got[1] - want[1]) / size
-    ry0 = -(distance + robot.sheet.thickness_m)
-    levels = (spec.mesh_level // 2, spec.mesh_level, 2 * spec.mesh_level)
-    pulls = [
-        float(finite.direct_slave_force(master, slave, 0.0, ry0, np.pi, lvl, mu0=robot.mu0)[1])
-        for lvl in levels
-    ]
-    cache_file = finite.shared_cache().path(model.master_geometry, model.slave_geometry, spec)
-    summary = {
-        "cache_file": str(cache_file),
-        "seconds": seconds,
-        "poses_checked": samples,
-        "force_error_max": float(np.max(err)),
-        "force_error_median": float(np.median(err)),
-        "mesh_levels": list(levels),
-        "pull_at_design_gap_N": pulls,
-    }
     if json_out:
         emit_json(summary)
         return

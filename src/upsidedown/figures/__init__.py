@@ -206,7 +206,7 @@ def make_figures(
 
     Returns one :class:`FigureOutput` per figure, in registry order.
     """
-    from ._style import save_data, save_figure  # noqa: PLC0415
+    from .style import save_data, save_figure  # noqa: PLC0415
 
     names = figure_names() if only is None else list(dict.fromkeys(only))
     unknown = [n for n in names if n not in FIGURES]

@@ -33,12 +33,18 @@ from ..design import Robot
 from ..magnetics import DipoleModel
 from ..magnetics.finite import MagnetBody, direct_slave_force
 from ..statics import solve_parked
-from ._style import new_figure, styled
+from .style import new_figure, styled
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
-__all__ = ["dipole_error_map", "plot_dipole_error_map", "trusted_gap", "split_tables"]
+__all__ = [
+    "dipole_error_map",
+    "plot_dipole_error_map",
+    "trusted_gap",
+    "ratio_at_design_gap",
+    "split_tables",
+]
 
 #: The band in which the dipole model is called trustworthy (ratio dipole / finite).
 BAND = 0.10
@@ -173,6 +179,14 @@ def split_tables(ds):
     forces = ds[[v for v in ds.data_vars if "gap" in ds[v].dims]]
     margins = ds[[v for v in ds.data_vars if "thickness" in ds[v].dims]]
     return forces, margins
+
+
+def ratio_at_design_gap(ds) -> float:
+    """Dipole / finite normal force on the common axis at the design's face gap
+    (``ds.attrs["design_gap_m"]``), interpolated in log(gap): the gap axis is log-spaced."""
+    on_axis = ds["normal_ratio"].sel(offset=0.0, method="nearest")
+    gap = ds.attrs["design_gap_m"]
+    return float(np.interp(np.log(gap), np.log(on_axis["gap"].values), on_axis.values))
 
 
 def trusted_gap(ds) -> float:

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..analysis import experiment_park, experiment_slip
 from ..design import Robot
-from ._style import model_label, new_figure, styled
+from .style import model_label, new_figure, styled
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec

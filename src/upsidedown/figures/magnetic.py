@@ -17,7 +17,7 @@ import numpy as np
 
 from ..analysis import make_params
 from ..design import Robot
-from ._style import model_label, new_figure, styled
+from .style import model_label, new_figure, styled
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec

@@ -25,7 +25,7 @@ from ..analysis import make_params, parking_profile
 from ..conditions import Failure
 from ..design import Robot
 from ..statics import cylinder_track, flat_track, solve_cylinder, solve_flat, virtual_force
-from ._style import failure_label, model_label, new_figure, styled
+from .style import failure_label, model_label, new_figure, styled
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec

@@ -1,7 +1,7 @@
 """Figures 11-14: response surfaces of the traction margin and contact forces (Section 4).
 
 Every surface comes from the sweep engine (:mod:`upsidedown.studies.sweep`, through
-:func:`._grid.response_surface`) as an :class:`xarray.Dataset` whose dimensions are the two
+:func:`.grid.response_surface`) as an :class:`xarray.Dataset` whose dimensions are the two
 swept inputs in SI units (m, rad, kg). Plots show thickness, offsets and travel in mm and
 angles in degrees; the data files keep SI (angles in radians).
 
@@ -23,8 +23,8 @@ import numpy as np
 from ..analysis import ramp_travel_to_park
 from ..conditions import Failure
 from ..design import Robot
-from ._grid import response_surface
-from ._style import model_label, new_figure, styled, surface_panel
+from .grid import response_surface
+from .style import model_label, new_figure, styled, surface_panel
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec

@@ -83,7 +83,7 @@ def design_rows(robot: Robot) -> list[dict]:
 
 
 def header_section(ctx: ReportContext) -> str:
-    from ..figures._style import model_label  # noqa: PLC0415
+    from ..figures.style import model_label  # noqa: PLC0415
 
     phases = ctx.analyses.get("phases", [])
     failing = [p for p in phases if not p["works"]]
@@ -287,8 +287,8 @@ def magnet_models_section(ctx: ReportContext) -> str:
     ]
     figure = ""
     try:
-        from ..figures._style import save_figure  # noqa: PLC0415
         from ..figures.dipole_error import dipole_error_map, plot_dipole_error_map  # noqa: PLC0415
+        from ..figures.style import save_figure  # noqa: PLC0415
 
         points = ctx.extras.get("points") or 31
         ds = dipole_error_map(

@@ -69,6 +69,7 @@ given to Magpylib by their magnetisation ``M = m / V`` and its forces rescaled b
 exactly far away.
 """
 
+from .accuracy import table_accuracy  # noqa: E402 - after the modules it builds on
 from .bodies import (
     MagnetBody,
     body_gap,
@@ -108,4 +109,5 @@ __all__ = [
     "shared_cache",
     "FiniteMagnetModel",
     "finite_model",
+    "table_accuracy",
 ]
