@@ -3,7 +3,7 @@
 All quantities are SI and carry their unit in the field name (``height_m``, ``mass_kg``).
 Objects are immutable and validated; an unknown field is an error, never ignored.
 
-Geometry is given in each cart's own frame (MODEL.md, "Frames and signs"): origin at the
+Geometry is given in each cart's own frame (docs/model.md, "Frames and signs"): origin at the
 cart's magnet centre ``Q``, ``y`` normal to the cart's surface pointing from the sheet into the
 cart, so that the cart's surface is the line ``y = -h``. The master's ``+x`` is the direction
 of travel. The slave's frame is the master's turned by ``pi`` (Eq. 6; ``pi - gamma`` on the
@@ -490,7 +490,8 @@ def prototype() -> Robot:
         length_m=0.0067,
         polarization_T=1.3,
     )
-    # Table 1 and the assumed Figure 10 geometry (MODEL.md), as (master, slave); each cart's
+    # Table 1 and the assumed Figure 10 geometry (docs/model.md, "Assumptions of the
+    # prototype"), as (master, slave); each cart's
     # own frame: the slave's +x points against the direction of travel
     carts = {
         "mass_kg": (0.200, 0.045),

@@ -167,11 +167,13 @@ def planar_slave_pose(
     travel: ArrayLike = 0.0,
     ramp_angle: ArrayLike = 0.0,
 ) -> tuple[Array, Array, Array]:
-    """Slave magnet centre and frame rotation on flat sheets (Eq. 4-6, signs of MODEL.md).
+    """Slave magnet centre and frame rotation on flat sheets (Eq. 4-6; the signs of
+    docs/model.md, "Frames and signs").
 
     ``Q_f = Xi* + s (cos g, -sin g)`` with ``Xi* = (-L, -(h_r + t + h_f / cos g))``; the slave
     frame is the master frame turned by ``pi - g``. The paper prints ``+h_f/cos g`` and
-    ``pi + g`` with its own sign of ``g``; MODEL.md fixes them as used here.
+    ``pi + g`` with its own sign of ``g``; docs/model.md, "Departures from the printed paper",
+    fixes them as used here.
 
     Returns ``(Q_fx, Q_fy, phi)`` in m, m, rad.
     """

@@ -4,7 +4,8 @@ This is the slow, obvious implementation the batched core (:mod:`upsidedown.stat
 tested against. It shares only the design objects and the 3-D point-dipole functions
 (:func:`~upsidedown.magnetics.dipole_force`, :func:`~upsidedown.magnetics.dipole_torque`) with
 the core; contact geometry, poses, the two linear systems and the root search are written
-again from MODEL.md:
+again from the model notes (docs/model.md, "Slave on a flat or ramped sheet (Eq. 4–10)",
+"Master balance (Eq. 11–13)", "Cylindrical sheet (Eq. 14–18)"):
 
 * contact geometry of each cart in its own frame: flat sheet, or a cylinder of radius ``rho``
   on which the point-like skid lies and the wheel is tangent (found here with ``brentq`` on
@@ -212,7 +213,8 @@ def reference_point(
         mc = contacts(m["wheel_x"], m["skid_x"], m["height"], m["wheel_radius"])
         sc = contacts(f["wheel_x"], f["skid_x"], f["height"], f["wheel_radius"])
         cg, sg = math.cos(ramp_angle), math.sin(ramp_angle)
-        xi = np.array([-travel, -(m["height"] + t + f["height"] / cg)])  # Eq. 4, MODEL.md signs
+        # Eq. 4 with the signs of docs/model.md, "Frames and signs"
+        xi = np.array([-travel, -(m["height"] + t + f["height"] / cg)])
 
         def pose(q: float):  # Eq. 5-6: slave magnet centre and slave frame rotation
             return xi + q * np.array([cg, -sg]), math.pi - ramp_angle

@@ -1,4 +1,4 @@
-"""Commands: figures (issue 4). Every figure of the paper, from the model; no physics here."""
+"""Commands: figures. Every figure of the paper, from the model; no physics here."""
 
 from __future__ import annotations
 

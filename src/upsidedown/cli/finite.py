@@ -1,4 +1,4 @@
-"""Commands: finite-magnet commands (issue 7). No physics here."""
+"""Commands: dipole-error, finite-table (finite magnets). No physics here."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Commands: route, design, robust (issue 8). No physics here: parsing, tables and files.
+"""Commands: route, design, robust. No physics here: parsing, tables and files.
 
 * ``upsidedown route [ROUTE]`` evaluates a design along a route (default: the paper's Figure 2
   track) and writes the margin plot, the profile CSV and a JSON summary to ``--out``.

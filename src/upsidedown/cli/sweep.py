@@ -1,4 +1,4 @@
-"""Commands: sweep (issues 4, 5). No physics here: see :mod:`upsidedown.studies.sweep`."""
+"""Command: sweep. No physics here: see :mod:`upsidedown.studies.sweep`."""
 
 from __future__ import annotations
 

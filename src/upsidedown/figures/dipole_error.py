@@ -68,7 +68,7 @@ def dipole_error_map(
     mesh_level: int = 6,
     table_spec: TableSpec | None = None,
 ):
-    """Dipole-model error against finite magnets over gap and lateral offset (issue 7).
+    """Dipole-model error against finite magnets over gap and lateral offset.
 
     Parameters
     ----------

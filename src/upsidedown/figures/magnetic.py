@@ -1,7 +1,8 @@
 """Figure 3: the magnetic force around the master magnet (paper Section 3.1, Eq. 3).
 
 The master's moment sits at the origin of the master frame; a second moment like the slave's,
-parallel to it ("vertically aligned", MODEL.md), is placed at every point of a grid in the
+parallel to it ("vertically aligned", docs/model.md, "Magnetic model (Eq. 1–3)"), is placed at
+every point of a grid in the
 plane of motion. Arrows give the direction of the force on it, colour its vertical component
 ``F_y`` (along the master's surface normal, N), and the hatched region is where that vertical
 component pushes the second magnet away from the master's plane (``F_y y > 0``): the paper's

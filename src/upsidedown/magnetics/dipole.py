@@ -101,7 +101,7 @@ def dipole_force(
     """Force on ``m_target`` at offset ``r`` from ``m_source``, Eq. 3.
 
     The paper's Eq. 3 (after Yung et al.) lost a bracket in print; this is the exact
-    point-dipole force, as restated in MODEL.md::
+    point-dipole force, as restated in docs/model.md, "Magnetic model (Eq. 1–3)"::
 
         F = 3 mu0 / (4 pi |r|^4) [ (r_hat x m_s) x m_t + (r_hat x m_t) x m_s
                                    - 2 r_hat (m_s . m_t) + 5 r_hat ((r_hat x m_s) . (r_hat x m_t)) ]
@@ -241,7 +241,7 @@ class DipoleModel:
 
     Both moments are normal to their cart's surface. In its own frame the master moment is
     ``(0, -m_r)`` (pointing into the sheet) and the slave moment ``(0, +m_f)``; with the slave
-    frame turned by ``pi`` they are parallel and attract (MODEL.md, "Moments").
+    frame turned by ``pi`` they are parallel and attract (docs/model.md, "Frames and signs").
 
     Parameters
     ----------

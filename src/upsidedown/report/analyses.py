@@ -51,7 +51,7 @@ def compute_analyses(
 
 
 def compares_magnet_models(robot: Robot, magnet_model: str) -> bool:
-    """Whether the report shows dipole and finite magnets side by side (issue 7): when the
+    """Whether the report shows dipole and finite magnets side by side: when the
     finite model is in use, or the design describes its magnets as cylinders or blocks."""
     finite_shapes = {robot.master.magnet.shape, robot.slave.magnet.shape} - {"dipole"}
     return magnet_model == "finite" or bool(finite_shapes)

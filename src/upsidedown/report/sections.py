@@ -101,7 +101,7 @@ def header_section(ctx: ReportContext) -> str:
     return (
         f"<h1>upsidedown report: {e(ctx.robot.name)}</h1>"
         f'<p class="meta">{e(model_label(ctx.magnet_model))} · upsidedown {e(__version__)} · '
-        f"{stamp}. All results come from the quasistatic model of the paper (MODEL.md); the "
+        f"{stamp}. All results come from the quasistatic model of the paper (docs/model.md); the "
         "paper's measured points are not reproduced (it gives them only as plots).</p>" + summary
     )
 
