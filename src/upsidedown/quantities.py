@@ -416,11 +416,20 @@ SWEEP_PARAMETERS: dict[str, Quantity] = inputs_with(SWEEP)
 #: The quantities a sweep can record (the default is :data:`POINT_KEYS`).
 SWEEP_QUANTITIES: dict[str, Output] = {n: o for n, o in OUTPUTS.items() if o.sweepable}
 
+#: The master's condition quantities every table starts with.
+_MASTER_KEYS = ("traction_margin", "master_wheel_normal_N", "master_skid_normal_N")
+#: What a profile along a path (a climb, a route) shows of both carts.
+_PROFILE_KEYS = (
+    *_MASTER_KEYS,
+    "wheel_traction_N",
+    "wheel_torque_Nm",
+    "slave_wheel_normal_N",
+    "slave_skid_normal_N",
+)
+
 #: Keys of an operating point's JSON (and the quantities a sweep records by default).
 POINT_KEYS = _outputs(
-    "traction_margin",
-    "master_wheel_normal_N",
-    "master_skid_normal_N",
+    *_MASTER_KEYS,
     "master_skid_friction_N",
     "wheel_traction_N",
     "wheel_torque_Nm",
@@ -437,32 +446,11 @@ POINT_KEYS = _outputs(
 )
 
 #: Quantities of a point of a climb up a bend (SI).
-CLIMB_PROFILE_KEYS = _outputs(
-    "traction_margin",
-    "master_wheel_normal_N",
-    "master_skid_normal_N",
-    "wheel_traction_N",
-    "wheel_torque_Nm",
-    "slave_wheel_normal_N",
-    "slave_skid_normal_N",
-    "slave_angle_rad",
-    "slave_offset_m",
-)
+CLIMB_PROFILE_KEYS = _outputs(*_PROFILE_KEYS, "slave_angle_rad", "slave_offset_m")
 
 #: Per-point quantities of a route profile (arrays along the path).
 ROUTE_PROFILE_KEYS = _outputs(
-    "s_m",
-    "parameter",
-    "thickness_m",
-    "traction_margin",
-    "master_wheel_normal_N",
-    "master_skid_normal_N",
-    "wheel_traction_N",
-    "wheel_torque_Nm",
-    "slave_wheel_normal_N",
-    "slave_skid_normal_N",
-    "slave_offset_m",
-    "bumper_force_N",
+    "s_m", "parameter", "thickness_m", *_PROFILE_KEYS, "slave_offset_m", "bumper_force_N"
 )
 
 #: Plausible largest value (m) of a length, by name and alias (``--t``, ``--vary t=..``,
