@@ -1,4 +1,4 @@
-"""The report puts point dipoles and finite magnets side by side (issue 7)."""
+"""The report puts point dipoles and finite magnets side by side."""
 
 from upsidedown import prototype
 from upsidedown.report import ReportContext, compares_magnet_models

@@ -1,5 +1,5 @@
 """Design-file validation: every bad input names the file, the field path, the value and what
-was expected (issue 6). Also the unit parsers of the command line and the safe writers."""
+was expected. Also the unit parsers of the command line and the safe writers."""
 
 from __future__ import annotations
 

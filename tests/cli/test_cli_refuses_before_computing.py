@@ -1,4 +1,4 @@
-"""More bad input (issue 6 leftovers): one clear line, exit status 2, never a traceback.
+"""Bad input and a refusing machine: one clear line, exit status 2, never a traceback.
 
 In-process through :func:`upsidedown.cli.main`, like ``test_cli_errors.py``; the long
 computations behind a refused command are replaced by a stand-in that fails the test if it is

@@ -1,8 +1,8 @@
 """Bad input to route, design, robust, figures and ``run --points``: one clear line, exit 2.
 
-In-process through :func:`upsidedown.cli.main`, like ``test_cli_errors_more.py``; the long
-computations behind a refused command are replaced by a stand-in that fails the test if it is
-reached, so that "refused before computing" is what is checked.
+In-process through :func:`upsidedown.cli.main`, like ``test_cli_refuses_before_computing.py``;
+the long computations behind a refused command are replaced by a stand-in that fails the test if
+it is reached, so that "refused before computing" is what is checked.
 """
 
 from __future__ import annotations
