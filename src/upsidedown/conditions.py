@@ -1,7 +1,8 @@
 """Operating conditions (paper Eq. 19-20, Section 3.4) and named failure modes.
 
 A failure is a result, not an exception: every evaluated configuration carries an integer
-bit-set of :class:`Failure` flags, and these helpers turn it into names and plain words.
+bit-set of :class:`Failure` flags, and these helpers turn it into names and plain words
+(docs/model.md, "Traction margin and operating conditions (Eq. 19–20)" and "Failure names").
 """
 
 from __future__ import annotations

@@ -4,6 +4,8 @@
   parked slave, per master mass;
 * Experiment 2 (Section 5.2, Fig. 17): the slip angle climbing a bend, per master mass and
   sheet thickness.
+
+See docs/model.md, "Experiments (Eq. 21)".
 """
 
 from __future__ import annotations

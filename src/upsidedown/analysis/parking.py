@@ -1,4 +1,7 @@
-"""Parking (Phase E, Section 3.4, Figures 9 and 14a) and the break-free thickness (Exp. 1)."""
+"""Parking (Phase E, Section 3.4, Figures 9 and 14a) and the break-free thickness (Exp. 1).
+
+The conditions of the slot: docs/model.md, "Parking and engaging (Section 3.4)".
+"""
 
 from __future__ import annotations
 
