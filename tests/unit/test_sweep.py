@@ -352,3 +352,9 @@ def test_cli_sweep_bad_output(capsys, tmp_path):
     blocker.write_text("")
     status, _, err = _run(capsys, "sweep", "--over", "t=1mm:2mm:2", "--out", str(blocker / "x.nc"))
     assert status == 2 and "cannot write" in err
+
+
+def test_cli_sweep_help_says_the_file_is_in_radians(capsys):
+    status, text, _ = _run(capsys, "sweep", "--help")
+    assert status == 0
+    assert "theta and gamma coordinates are in radians" in " ".join(text.split())
