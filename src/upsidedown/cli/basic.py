@@ -16,13 +16,11 @@ from .common import (
     MagnetModelOption,
     UserError,
     check_magnet_model,
-    check_sheet,
     console,
     emit_json,
     magnet_model_name,
     new_table,
-    parse_angle,
-    parse_length,
+    point_options,
     robot_from,
     settings,
     shown,
@@ -93,43 +91,17 @@ def point(
 ) -> None:
     """Solve one operating point: slave equilibrium, master contact forces, conditions."""
     robot = robot_from(design)
-    thickness = None if t is None else parse_length(t, "--t")
-    theta_rad = parse_angle(theta, "--theta", -180, 180)
-    if surface not in ("flat", "cylinder"):
-        raise UserError(f"--surface: expected 'flat' or 'cylinder', got {surface!r}")
-    if face is not None and face not in ("concave", "convex"):
-        raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
-    gamma_rad = parse_angle(gamma, "--gamma", -89, 89)
-    travel_m = parse_length(travel, "--travel", allow_zero=True)
-    offset = (
-        None if park_offset is None else parse_length(park_offset, "--park-offset", allow_zero=True)
-    )
-    if surface == "cylinder" and (offset is not None or gamma_rad != 0 or travel_m != 0):
-        raise UserError("--park-offset, --gamma and --travel apply to flat sheets only")
-    if surface == "flat" and (rho is not None or face is not None):
-        raise UserError("--rho and --face apply to --surface cylinder only")
-    if offset is not None and (gamma_rad != 0 or travel_m != 0):
-        raise UserError("--park-offset (parking) cannot be combined with --gamma/--travel")
-    rho_m = None if rho is None else parse_length(rho, "--rho")
-    if surface == "cylinder":
-        check_sheet(robot, thickness, rho_m, face)
+    options = point_options(robot, t, theta, surface, rho, face, gamma, travel, park_offset)
     try:
         result = analysis.operating_point(
             robot,
-            theta_rad,
-            thickness_m=thickness,
-            surface=surface,
-            bend_radius_m=rho_m,
-            face=face,
-            ramp_angle_rad=gamma_rad,
-            travel_m=travel_m,
-            park_offset_m=offset,
+            **options,
             magnet_model=magnet_model_name(magnet_model),
             table_spec=settings(ctx).table_spec,
         ).to_dict()
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
-    analysis.magnet_check(result, robot, thickness)
+    analysis.magnet_check(result, robot, options["thickness_m"])
     if json_out:
         emit_json(result)
     else:

@@ -33,6 +33,7 @@ __all__ = [
     "parse_number",
     "robot_from",
     "check_sheet",
+    "point_options",
     "check_output_location",
     "check_magnet_model",
     "check_seed",
@@ -222,6 +223,53 @@ def check_sheet(
         problems = format_validation(err, options).splitlines()[1:]
         details = "; ".join(p.strip() for p in problems)
         raise UserError(f"{options} do not fit the design: {details}") from None
+
+
+def point_options(
+    robot: Robot,
+    t: str | None = None,
+    theta: str = "-90",
+    surface: str = "flat",
+    rho: str | None = None,
+    face: str | None = None,
+    gamma: str = "0",
+    travel: str = "0",
+    park_offset: str | None = None,
+) -> dict[str, Any]:
+    """The options of ``upsidedown point`` as typed (text: ``"3mm"``, ``"-30"``), checked and
+    converted to the keyword arguments of :func:`upsidedown.analysis.operating_point` (SI,
+    radians). A bad value or combination raises :class:`UserError` naming the option.
+    """
+    thickness = None if t is None else parse_length(t, "--t")
+    theta_rad = parse_angle(theta, "--theta", -180, 180)
+    if surface not in ("flat", "cylinder"):
+        raise UserError(f"--surface: expected 'flat' or 'cylinder', got {surface!r}")
+    if face is not None and face not in ("concave", "convex"):
+        raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
+    gamma_rad = parse_angle(gamma, "--gamma", -89, 89)
+    travel_m = parse_length(travel, "--travel", allow_zero=True)
+    offset = (
+        None if park_offset is None else parse_length(park_offset, "--park-offset", allow_zero=True)
+    )
+    if surface == "cylinder" and (offset is not None or gamma_rad != 0 or travel_m != 0):
+        raise UserError("--park-offset, --gamma and --travel apply to flat sheets only")
+    if surface == "flat" and (rho is not None or face is not None):
+        raise UserError("--rho and --face apply to --surface cylinder only")
+    if offset is not None and (gamma_rad != 0 or travel_m != 0):
+        raise UserError("--park-offset (parking) cannot be combined with --gamma/--travel")
+    rho_m = None if rho is None else parse_length(rho, "--rho")
+    if surface == "cylinder":
+        check_sheet(robot, thickness, rho_m, face)
+    return {
+        "theta_rad": theta_rad,
+        "thickness_m": thickness,
+        "surface": surface,
+        "bend_radius_m": rho_m,
+        "face": face,
+        "ramp_angle_rad": gamma_rad,
+        "travel_m": travel_m,
+        "park_offset_m": offset,
+    }
 
 
 def check_output_location(path: Path, option: str = "--out") -> None:
