@@ -11,6 +11,7 @@ from ..io import DesignError, write_design, write_json
 from ..quantities import OUTPUTS, POINT_KEYS
 from . import app, experiment_app
 from .common import (
+    POINT_HELP,
     DesignOption,
     JsonOption,
     MagnetModelOption,
@@ -73,18 +74,14 @@ def print_point(result: dict, title: str) -> None:
 @app.command()
 def point(
     ctx: typer.Context,
-    t: str = typer.Option(None, "--t", help="sheet thickness (m, or with unit: 3mm)"),
-    theta: str = typer.Option(
-        "-90", "--theta", help="gravity angle in degrees: -90 floor, 0 wall, 90 ceiling"
-    ),
-    surface: str = typer.Option("flat", "--surface", help="flat or cylinder"),
-    rho: str = typer.Option(None, "--rho", help="bend radius of the master face (cylinder), m"),
-    face: str = typer.Option(None, "--face", help="concave (default) or convex (cylinder)"),
-    gamma: str = typer.Option("0", "--gamma", help="ramp angle, degrees (flat)"),
-    travel: str = typer.Option("0", "--travel", help="travel L along the ramp, m (flat)"),
-    park_offset: str = typer.Option(
-        None, "--park-offset", help="park: master this far ahead of the parked slave, m"
-    ),
+    t: str = typer.Option(None, "--t", help=POINT_HELP["t"]),
+    theta: str = typer.Option("-90", "--theta", help=POINT_HELP["theta"]),
+    surface: str = typer.Option("flat", "--surface", help=POINT_HELP["surface"]),
+    rho: str = typer.Option(None, "--rho", help=POINT_HELP["rho"]),
+    face: str = typer.Option(None, "--face", help=POINT_HELP["face"]),
+    gamma: str = typer.Option("0", "--gamma", help=POINT_HELP["gamma"]),
+    travel: str = typer.Option("0", "--travel", help=POINT_HELP["travel"]),
+    park_offset: str = typer.Option(None, "--park-offset", help=POINT_HELP["park_offset"]),
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,

@@ -34,6 +34,7 @@ __all__ = [
     "robot_from",
     "check_sheet",
     "point_options",
+    "POINT_HELP",
     "check_output_location",
     "check_magnet_model",
     "check_seed",
@@ -223,6 +224,19 @@ def check_sheet(
         problems = format_validation(err, options).splitlines()[1:]
         details = "; ".join(p.strip() for p in problems)
         raise UserError(f"{options} do not fit the design: {details}") from None
+
+
+#: Help of the options of ``upsidedown point`` (the explorer's controls say the same).
+POINT_HELP = {
+    "t": "sheet thickness (m, or with unit: 3mm)",
+    "theta": "gravity angle in degrees: -90 floor, 0 wall, 90 ceiling",
+    "surface": "flat or cylinder",
+    "rho": "bend radius of the master face (cylinder), m",
+    "face": "concave (default) or convex (cylinder)",
+    "gamma": "ramp angle, degrees (flat)",
+    "travel": "travel L along the ramp, m (flat)",
+    "park_offset": "park: master this far ahead of the parked slave, m",
+}
 
 
 def point_options(
