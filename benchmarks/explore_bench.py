@@ -129,12 +129,22 @@ def browser_timings(server) -> None:
             return out
 
         point = typed("theta", [-80 + 8 * i for i in range(20)])
+        point_kinds = page.evaluate("window.explorer.shownAfter.slice()")
         design = typed("master.mass_kg", [f"{0.15 + 0.01 * i:.2f}" for i in range(12)])
+        kinds = page.evaluate("window.explorer.shownAfter.slice()")[len(point_kinds) :]
         for name, ms in (("operating point (theta typed)", point), ("design (mass typed)", design)):
             print(
                 f"   {name}: median {statistics.median(ms):.0f} ms, worst {max(ms):.0f} ms "
                 f"({len(ms)} changes)"
             )
+        each = {
+            kind: statistics.median(k["ms"] for k in kinds if k["name"] == kind)
+            for kind in ("point", "map", "phases")
+        }
+        print(
+            "   design changes, each result on the page (median): "
+            + ", ".join(f"{kind} {ms:.0f} ms" for kind, ms in each.items())
+        )
         drags = []
         slider = page.locator('[data-slider="theta"]')
         for target in (0.2, 0.8, 0.4, 0.6):

@@ -14,12 +14,13 @@
   const changedAt = {};
   const applied = {point: -1, map: -1, phases: -1};
   const timings = [];            // {version, ms} from a change to every result shown
+  const shownAfter = [];         // {version, name, ms} from a change to each kind shown
   let lastPoint = null, lastMap = null, lastPhases = null, lastErrors = {};
   const fields = {};             // key -> {row, slider, entry, spec}
 
   // for machines (the tests): what the page shows and how long each update took
   window.explorer = {
-    timings, state, client: CLIENT, g4,
+    timings, shownAfter, state, client: CLIENT, g4,
     get version() { return version; },
     results: () => ({point: lastPoint, map: lastMap, phases: lastPhases, errors: lastErrors}),
   };
@@ -103,6 +104,7 @@
   };
 
   function done(name, v) {
+    if (v === version && applied[name] < v) shownAfter.push({version: v, name, ms: performance.now() - changedAt[v]});
     applied[name] = Math.max(applied[name], v);
     const all = Math.min(applied.point, applied.map, applied.phases);
     if (all === version && document.body.dataset.applied !== String(version)) {
