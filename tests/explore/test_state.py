@@ -24,7 +24,7 @@ def errors(query: str) -> dict[str, str]:
     return info.value.errors
 
 
-def test_issue_example_reads_as_the_command_line():
+def test_the_example_link_reads_as_the_command_line():
     state = read_state("t=0.004&theta=0&master.mass_kg=0.3")
     assert state.robot == prototype().replace(**{"master.mass_kg": 0.3})
     assert state.options["thickness_m"] == 0.004

@@ -46,7 +46,7 @@ def test_point_is_upsidedown_point(capsys, tmp_path, query):
 
 
 def test_magnets_touch_as_point_says(capsys, tmp_path):
-    """The command line's magnet check (a dipole too big for its height) is applied too."""
+    """The magnet check of `point` (a dipole too big for its height) is applied too."""
     query = (
         "t=0.0005&theta=-90&master.magnet.height_m=0.002&master.magnet.length_m=none"
         "&slave.magnet.height_m=0.004"

@@ -119,7 +119,8 @@ def _kind(annotation) -> tuple[str, list[str] | None, bool]:
 def design_controls() -> list[dict]:
     """The design's fields grouped by table: ``[{group, title, fields: [...]}, ...]``.
 
-    A field: ``path``, ``label`` (its description without the unit), ``unit``, ``kind``
+    A field: ``path``, ``label`` (its description without the unit), ``symbol`` (the paper's,
+    where the field is a named quantity), ``unit``, ``kind``
     (``number``, ``choice`` or ``text``), ``choices``, ``optional`` (may be ``none``), the
     prototype's ``default``, the ``bounds`` the design accepts, a ``slider`` span, the
     ``assumption`` made for it by the prototype (None where the paper gives the value) and
@@ -229,7 +230,7 @@ def output_controls() -> list[dict]:
     """The headline numbers: every key of ``upsidedown point --json`` (``key``, ``label`` as
     the command line's table labels it, else the registry's long name, ``unit`` and ``scale``
     from SI as the table shows them, ``symbol``, ``description``, ``in_table``) and the free
-    gap between the magnets that the command line's magnet check adds."""
+    gap between the magnets that :func:`upsidedown.analysis.magnet_check` adds."""
     rows = [
         {
             "key": key,

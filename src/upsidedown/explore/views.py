@@ -1,7 +1,7 @@
 """What the page shows for a state, as JSON-ready data, from the library's own functions.
 
 - :func:`point_view`: the operating point as ``upsidedown point --json`` gives it
-  (:func:`upsidedown.analysis.operating_point` and the command line's magnet check), the
+  (:func:`upsidedown.analysis.operating_point` and :func:`upsidedown.analysis.magnet_check`), the
   robot drawn there (:mod:`.scene`) and the design table with its assumptions
   (:func:`upsidedown.report.design_rows`);
 - :func:`phases_view`: the verdict per phase, as ``upsidedown run`` and ``check`` give it
@@ -28,6 +28,7 @@ from .state import State
 
 __all__ = [
     "point_view",
+    "design_view",
     "phases_view",
     "margin_map",
     "map_spec",
