@@ -39,6 +39,7 @@ __all__ = [
     "OVERRIDE",
     "VARY",
     "SWEEP",
+    "FIT",
     "Quantity",
     "Output",
     "INPUTS",
@@ -49,6 +50,7 @@ __all__ = [
     "CART_FIELDS",
     "DESIGN_VARIABLES",
     "SWEEP_PARAMETERS",
+    "FIT_PARAMETERS",
     "SWEEP_QUANTITIES",
     "POINT_KEYS",
     "CLIMB_PROFILE_KEYS",
@@ -67,6 +69,8 @@ OVERRIDE = "override"
 VARY = "vary"
 #: Role: a sweep's coordinate or fixed value (:func:`upsidedown.studies.sweep.sweep`).
 SWEEP = "sweep"
+#: Role: a calibration can fit it to measurements (:mod:`upsidedown.calibration`).
+FIT = "fit"
 
 Kind = Literal["length", "angle", "number"]
 
@@ -88,7 +92,8 @@ class Quantity:
     low, high, low_open, high_open : the accepted range (SI; an open end is excluded); read
         from the design field unless stated.
     aliases : words people type for it (``mass`` for ``master_mass``).
-    roles : the tables it belongs to (:data:`OVERRIDE`, :data:`VARY`, :data:`SWEEP`).
+    roles : the tables it belongs to (:data:`OVERRIDE`, :data:`VARY`, :data:`SWEEP`,
+        :data:`FIT`).
     surface : ``"flat"`` or ``"cylinder"`` when it applies to one surface only (sweeps).
     cart_field : the field of :class:`~upsidedown.statics.CartParams` it feeds.
     plausible_max : m, for lengths: the command line reads a larger bare number as
@@ -222,6 +227,8 @@ def _roles(*names: str) -> frozenset[str]:
 
 _OVS = _roles(OVERRIDE, VARY, SWEEP)
 _OV = _roles(OVERRIDE, VARY)
+_OVSF = _roles(OVERRIDE, VARY, SWEEP, FIT)
+_OVF = _roles(OVERRIDE, VARY, FIT)
 
 
 def _cart(cart: str, name: str, long_name: str, unit: str, symbol: str, path: str, **kw):
@@ -251,11 +258,22 @@ _DECLARED: tuple[Quantity, ...] = (
     _cart("slave", "mass", "mass", "kg", "m_f", "mass_kg", roles=_OVS, cart_field="mass"),
     Quantity("magnet_moment", "magnet moment (both magnets)", "A·m²", "m",
              ("master.magnet.moment_Am2", "slave.magnet.moment_Am2"), aliases=("moment",),
-             roles=_OVS),
-    _cart("master", "moment", "magnet moment", "A·m²", "m_r", "magnet.moment_Am2", roles=_OV,
+             roles=_OVSF),
+    _cart("master", "moment", "magnet moment", "A·m²", "m_r", "magnet.moment_Am2", roles=_OVF,
           cart_field="moment"),
-    _cart("slave", "moment", "magnet moment", "A·m²", "m_f", "magnet.moment_Am2", roles=_OV,
+    _cart("slave", "moment", "magnet moment", "A·m²", "m_f", "magnet.moment_Am2", roles=_OVF,
           cart_field="moment"),
+    # a magnet's polarisation J sets its moment m = J V / mu0 (the calibration's way to fit it)
+    Quantity("polarization", "polarisation of both magnets J (sets their moments)", "T", "J",
+             ("master.magnet.polarization_T", "slave.magnet.polarization_T"),
+             aliases=("polarisation", "remanence"), roles=_roles(FIT)),
+    _cart("master", "polarization", "magnet polarisation J_r", "T", "J_r",
+          "magnet.polarization_T", roles=_roles(FIT)),
+    _cart("slave", "polarization", "magnet polarisation J_f", "T", "J_f",
+          "magnet.polarization_T", roles=_roles(FIT)),
+    Quantity("gap_offset", "systematic extra gap between the magnets (paint, glue), added to "
+             "every measured gap", "m", "δ_g", kind="length", low=-0.01, high=0.05,
+             roles=_roles(FIT), plausible_max=0.05),
     Quantity("park_offset", "master ahead of the parked slave", "m", "s", kind="length", low=0.0,
              high=10.0, aliases=("offset",), roles=_roles(SWEEP), surface="flat",
              plausible_max=2.0),
@@ -266,17 +284,17 @@ _DECLARED: tuple[Quantity, ...] = (
              surface="flat"),
     # the design refuses a master wheel without friction (Robot): 0 is excluded
     _cart("master", "wheel_friction", "wheel friction mu_0r", "1", "μ_0r", "wheel_friction",
-          low_open=True, roles=_OVS, cart_field="wheel_friction"),
+          low_open=True, roles=_OVSF, cart_field="wheel_friction"),
     _cart("master", "skid_friction", "skid friction mu_1r", "1", "μ_1r", "skid_friction",
-          roles=_OVS, cart_field="skid_friction"),
+          roles=_OVSF, cart_field="skid_friction"),
     _cart("slave", "wheel_friction", "wheel rolling resistance mu_0f", "1", "μ_0f",
-          "wheel_friction", roles=_OVS, cart_field="wheel_friction"),
+          "wheel_friction", roles=_OVSF, cart_field="wheel_friction"),
     _cart("slave", "skid_friction", "skid friction mu_1f", "1", "μ_1f", "skid_friction",
-          roles=_OVS, cart_field="skid_friction"),
+          roles=_OVSF, cart_field="skid_friction"),
     _cart("master", "magnet_height", "magnet centre height h_r", "m", "h_r", "magnet.height_m",
-          kind="length", roles=_OV, cart_field="height", plausible_max=1.0),
+          kind="length", roles=_OVF, cart_field="height", plausible_max=1.0),
     _cart("slave", "magnet_height", "magnet centre height h_f", "m", "h_f", "magnet.height_m",
-          kind="length", roles=_OV, cart_field="height", plausible_max=1.0),
+          kind="length", roles=_OVF, cart_field="height", plausible_max=1.0),
     _cart("master", "com_x", "centre of mass x", "m", "G_r,x", "com_x_m", kind="length",
           roles=_OV, cart_field="com_x", plausible_max=2.0),
     _cart("master", "com_y", "centre of mass y", "m", "G_r,y", "com_y_m", kind="length",
@@ -381,7 +399,8 @@ OUTPUTS: dict[str, Output] = {o.name: o for o in _OUTPUTS}
 
 
 def inputs_with(role: str) -> dict[str, Quantity]:
-    """The inputs of one role (:data:`OVERRIDE`, :data:`VARY`, :data:`SWEEP`), in order."""
+    """The inputs of one role (:data:`OVERRIDE`, :data:`VARY`, :data:`SWEEP`, :data:`FIT`), in
+    order."""
     return {name: q for name, q in INPUTS.items() if role in q.roles}
 
 
@@ -412,6 +431,9 @@ DESIGN_VARIABLES: dict[str, Quantity] = inputs_with(VARY)
 
 #: The names a sweep accepts as coordinates and fixed values (SI, radians).
 SWEEP_PARAMETERS: dict[str, Quantity] = inputs_with(SWEEP)
+
+#: The names a calibration can fit (``upsidedown calibrate --fit``), SI.
+FIT_PARAMETERS: dict[str, Quantity] = inputs_with(FIT)
 
 #: The quantities a sweep can record (the default is :data:`POINT_KEYS`).
 SWEEP_QUANTITIES: dict[str, Output] = {n: o for n, o in OUTPUTS.items() if o.sweepable}
