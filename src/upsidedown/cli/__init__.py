@@ -20,7 +20,7 @@ experiment_app = typer.Typer(help="The model side of the paper's two experiments
 app.add_typer(experiment_app, name="experiment")
 
 # Command modules register themselves on ``app`` / ``experiment_app`` when imported.
-from . import basic, check, curved, explore, figures, finite, route, sweep  # noqa: E402,F401
+from . import basic, calibrate, check, curved, explore, figures, finite, route, sweep  # noqa: E402,F401
 from .common import Settings  # noqa: E402
 
 #: Exit statuses of the command line.

@@ -1,0 +1,397 @@
+"""Commands: validate, calibrate. No physics here: see :mod:`upsidedown.calibration`."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from pathlib import Path
+
+import typer
+
+from . import app
+from .common import (
+    DesignOption,
+    JsonOption,
+    UserError,
+    check_magnet_model,
+    check_output_location,
+    console,
+    emit_json,
+    new_table,
+    robot_from,
+    settings,
+)
+
+FilesArgument = typer.Argument(
+    ..., help="measurement files (CSV, SI units; the kind is told by the columns)"
+)
+
+
+def _read(files: list[Path]):
+    from ..calibration import MeasurementError, read_measurements
+
+    try:
+        return [read_measurements(f) for f in files]
+    except MeasurementError as err:
+        raise UserError(str(err)) from None
+
+
+def _magnet_models(robot, name: str, allow_both: bool) -> tuple[str, ...]:
+    if allow_both and name == "both":
+        return (check_magnet_model(robot, "dipole"), check_magnet_model(robot, "finite"))
+    if name == "both":
+        raise UserError("--magnet-model: 'both' is for validate; calibrate fits one model")
+    return (check_magnet_model(robot, name),)
+
+
+def _fmt(value: float | None, digits: str = ".3g") -> str:
+    return "-" if value is None else format(value, digits)
+
+
+def _error_text(value: float | None, unit: str) -> str:
+    if value is None:
+        return "-"
+    return f"{value * 100:+.1f} %" if unit == "relative" else f"{value:+.2f}°"
+
+
+def _abs_error_text(value: float | None, unit: str) -> str:
+    if value is None:
+        return "-"
+    return f"{value * 100:.1f} %" if unit == "relative" else f"{value:.2f}°"
+
+
+def _summary_table(rows: list[dict], title: str):
+    table = new_table(title=title)
+    for col in ("file", "kind", "magnet model", "n", "mean |error|", "max |error|", "rms error"):
+        table.add_column(col, justify="left" if col in ("file", "kind") else "right")
+    angles = any(r["error_unit"] == "deg" for r in rows)
+    if angles:  # for forces and gaps the paper's metric is the relative error itself
+        table.add_column("Eq. 21, mean |error|", justify="right")
+    for r in rows:
+        unit = r["error_unit"]
+        paper = r["paper_mean_abs_error"]
+        cells = [
+            r["file"],
+            r["kind"],
+            r["magnet_model"],
+            str(r["n"])
+            + (f" ({r['n_without_model']} without model)" if r["n_without_model"] else ""),
+            _abs_error_text(r["mean_abs_error"], unit),
+            _abs_error_text(r["max_abs_error"], unit),
+            _abs_error_text(r["rms_error"], unit),
+        ]
+        if angles:
+            cells.append("-" if paper is None or unit != "deg" else f"{paper * 100:.1f} %")
+        table.add_row(*cells)
+    return table
+
+
+_UNITS = {"pair_force": "N", "break_free": "mm", "slip_bend": "°", "slip_flat": "°"}
+_SCALE = {"pair_force": 1.0, "break_free": 1e3, "slip_bend": 1.0, "slip_flat": 1.0}
+_INPUTS = {
+    "pair_force": (("face_gap_m", "gap (mm)", 1e3), ("lateral_offset_m", "offset (mm)", 1e3)),
+    "break_free": (("master_mass_kg", "master (kg)", 1.0),),
+    "slip_bend": (
+        ("master_mass_kg", "master (kg)", 1.0),
+        ("t_m", "t (mm)", 1e3),
+        ("rho_m", "rho (m)", 1.0),
+    ),
+    "slip_flat": (("master_mass_kg", "master (kg)", 1.0), ("t_m", "t (mm)", 1e3)),
+}
+
+
+def _points_table(file: str, kind: str, unit: str, columns: dict[str, list[dict]]):
+    """Measured and model side by side, one column pair per model (or before/after)."""
+    table = new_table(title=f"{file} ({kind})")
+    table.add_column("line", justify="right")
+    first = next(iter(columns.values()))
+    inputs = [
+        (k, label, s)
+        for k, label, s in _INPUTS[kind]
+        if k in first[0] and (k != "lateral_offset_m" or any(p[k] != 0 for p in first))
+    ]
+    for _, label, _ in inputs:
+        table.add_column(label, justify="right")
+    q, scale = _UNITS[kind], _SCALE[kind]
+    table.add_column(f"measured ({q})", justify="right")
+    for name in columns:
+        table.add_column(f"{name} ({q})", justify="right")
+        table.add_column("error", justify="right")
+    notes = []
+    for i, p in enumerate(first):
+        cells = [str(p["line"])] + [f"{p[k] * s:g}" for k, _, s in inputs]
+        cells.append(f"{p['measured'] * scale:.4g}")
+        for name, points in columns.items():
+            point = points[i]
+            cells.append("-" if point["model"] is None else f"{point['model'] * scale:.4g}")
+            cells.append(_error_text(point["error"], unit))
+            if point.get("note"):
+                notes.append(f"line {p['line']} ({name}): {point['note']}")
+        table.add_row(*cells)
+    return table, notes
+
+
+def _print_validation(result: dict, models: tuple[str, ...]) -> None:
+    out = console()
+    for summary in result["datasets"]:
+        if summary["magnet_model"] != models[0]:
+            continue
+        file = summary["file"]
+        columns = {
+            f"model, {m}": [
+                p for p in result["points"] if p["file"] == file and p["magnet_model"] == m
+            ]
+            for m in models
+        }
+        table, notes = _points_table(file, summary["kind"], summary["error_unit"], columns)
+        out.print(table)
+        for note in notes:
+            out.print(f"  note: {note}")
+    out.print(_summary_table(result["datasets"], "model against measurement"))
+    out.print(
+        "errors: relative for forces and gaps, degrees for angles; the paper's metric is the "
+        "relative error of the break-free gap (Experiment 1) and Eq. 21, "
+        "(theta_model - theta_measured)/(pi/2), for slip angles (Experiment 2)"
+    )
+
+
+@app.command()
+def validate(
+    ctx: typer.Context,
+    files: list[Path] = FilesArgument,
+    design: Path = DesignOption,
+    magnet_model: str = typer.Option(
+        "dipole", "--magnet-model", help="dipole, finite (Magpylib) or both side by side"
+    ),
+    json_out: bool = JsonOption,
+) -> None:
+    """The model against measurements: point by point and per file (mean and max error)."""
+    from ..calibration import validate as run_validate
+
+    robot = robot_from(design)
+    models = _magnet_models(robot, magnet_model, allow_both=True)
+    datasets = _read(files)
+    try:
+        result = run_validate(
+            robot, datasets, models, table_spec=settings(ctx).table_spec
+        ).to_dict()
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    if json_out:
+        emit_json(result)
+    else:
+        _print_validation(result, models)
+
+
+@contextlib.contextmanager
+def _progress(enabled: bool):
+    """A Rich progress display on stderr (a counter of model evaluations), or nothing."""
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    bar = Progress(
+        SpinnerColumn(),
+        TextColumn("calibrating: {task.completed} model evaluations"),
+        BarColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    )
+    with bar:
+        task = bar.add_task("calibrate", total=None)
+        yield lambda evaluations: bar.update(task, completed=evaluations)
+
+
+def _print_calibration(result: dict, files: list[str]) -> None:
+    out = console()
+    table = new_table(
+        title=f"calibrated from {', '.join(files)} ({result['magnet_model']} magnets)"
+    )
+    for col in ("parameter", "symbol", "initial", "fitted", "std. error", "95 % interval", "unit"):
+        table.add_column(col, justify="left" if col in ("parameter", "symbol") else "right")
+    for name, p in result["parameters"].items():
+        ci = p["ci95"]
+        table.add_row(
+            name,
+            p["symbol"],
+            f"{p['initial']:.5g}",
+            f"{p['value']:.5g}",
+            _fmt(p["stderr"], ".2g"),
+            "-" if ci is None else f"[{ci[0]:.5g}, {ci[1]:.5g}]",
+            "" if p["unit"] == "1" else p["unit"],
+        )
+    out.print(table)
+    names = list(result["parameters"])
+    corr = result["correlation"]
+    if len(names) > 1 and corr is not None:
+        out.print(
+            "correlations: "
+            + "; ".join(
+                f"{names[i]} / {names[j]}: {_fmt(corr[i][j], '+.3f')}"
+                for i in range(len(names))
+                for j in range(i + 1, len(names))
+            )
+        )
+    errors = new_table(title="error before and after the fit")
+    for col in ("file", "kind", "n", "rms before", "rms after", "max after"):
+        errors.add_column(col, justify="left" if col in ("file", "kind") else "right")
+    for d in result["datasets"]:
+        unit = d["error_unit"]
+        errors.add_row(
+            d["file"],
+            d["kind"],
+            str(d["n"]),
+            _abs_error_text(d["rms_error_before"], unit),
+            _abs_error_text(d["rms_error_after"], unit),
+            _abs_error_text(d["max_abs_error_after"], unit),
+        )
+    out.print(errors)
+    if result["converged"]:
+        out.print(f"[green]converged[/] after {result['evaluations']} model evaluations")
+    else:
+        out.print(f"[red]did not converge[/]: {result['message']}")
+
+
+@app.command()
+def calibrate(
+    ctx: typer.Context,
+    files: list[Path] = FilesArgument,
+    fit: list[str] = typer.Option(
+        ...,
+        "--fit",
+        help="a parameter to fit (repeat for more): polarization, master_polarization, "
+        "slave_polarization, magnet_moment, master_moment, slave_moment, "
+        "master_wheel_friction, master_skid_friction, slave_wheel_friction, "
+        "slave_skid_friction, master_magnet_height, slave_magnet_height, gap_offset",
+    ),
+    design: Path = DesignOption,
+    magnet_model: str = typer.Option(
+        "dipole", "--magnet-model", help="dipole (the paper's point dipoles) or finite (Magpylib)"
+    ),
+    write: Path = typer.Option(
+        None, "--write", help="write the calibrated design here (TOML)", dir_okay=False
+    ),
+    out: Path = typer.Option(
+        None, "--out", "-o", help="folder for calib.json, points.csv and the figures"
+    ),
+    force: bool = typer.Option(False, "--force", help="replace an existing --write / --out"),
+    max_evaluations: int = typer.Option(
+        None,
+        "--max-evaluations",
+        help="budget of least-squares iterations (default 50 per parameter)",
+    ),
+    json_out: bool = JsonOption,
+) -> None:
+    """Fit named parameters to measurements (bounded least squares): values, standard
+    errors, 95 % intervals, correlations, and the error before and after.
+
+    Exit 0 when the fit converges, 1 when it does not, 2 on bad input."""
+    from ..calibration import UnknownParameterError
+    from ..calibration import calibrate as run_calibrate
+    from ..io import FolderExistsError, check_output_folder
+
+    robot = robot_from(design)
+    (model,) = _magnet_models(robot, magnet_model, allow_both=False)
+    if max_evaluations is not None and not 1 <= max_evaluations <= 100_000:
+        raise UserError(f"--max-evaluations: must be between 1 and 100000, got {max_evaluations}")
+    if write is not None:
+        if write.exists() and not force:
+            raise UserError(f"--write {write}: exists; use --force to overwrite it")
+        check_output_location(write, "--write")
+    if out is not None:
+        try:
+            check_output_folder(out, force)
+        except (FolderExistsError, NotADirectoryError) as err:
+            raise UserError(f"--out {out}: {err}") from None
+        check_output_location(out / "calib.json", "--out")
+    datasets = _read(files)
+    names = [n.strip() for item in fit for n in item.split(",") if n.strip()]
+    shown = [str(f) for f in files]
+    try:
+        with _progress(not json_out and sys.stderr.isatty()) as progress:
+            calibration = run_calibrate(
+                robot,
+                datasets,
+                names,
+                model,
+                progress=progress,
+                max_evaluations=max_evaluations,
+                table_spec=settings(ctx).table_spec,
+            )
+    except UnknownParameterError as err:
+        raise UserError(f"--fit: {err}") from None
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    result = calibration.to_dict()
+    _write_outputs(robot, calibration, result, shown, write, out, force)
+    if json_out:
+        emit_json(result)
+    else:
+        _print_calibration(result, shown)
+        for text in result["warnings"]:
+            typer.echo(f"warning: {text}", err=True)
+        if write is not None:
+            console().print(f"calibrated design written to {write}")
+        if out is not None:
+            console().print(f"calibration written to {out} (calib.json, points.csv, figures)")
+    if not calibration.converged:
+        raise typer.Exit(1)  # the fit did not converge (EXIT_FAILS)
+
+
+#: The files ``example-data`` writes (shipped in ``upsidedown/data``).
+EXAMPLE_DATA = (
+    "warmt_pull.csv",
+    "warmt_magnets.toml",
+    "example_pull.csv",
+    "example_exp1.csv",
+    "example_exp2.csv",
+)
+
+
+@app.command("example-data")
+def example_data(
+    folder: Path = typer.Argument(
+        Path("."), help="folder to write the files into", file_okay=False
+    ),
+    force: bool = typer.Option(False, "--force", help="overwrite files of the same names"),
+) -> None:
+    """Write the shipped measurement files to a folder: real pull measurements of two NdFeB
+    magnets (WarmT, with their design) and SYNTHETIC measurements of the prototype."""
+    from ..calibration.examples import data_path
+    from ..io import atomic_write
+
+    taken = [name for name in EXAMPLE_DATA if (folder / name).exists()]
+    if taken and not force:
+        raise UserError(f"{folder / taken[0]} exists; use --force to overwrite it")
+    check_output_location(folder / EXAMPLE_DATA[0], "FOLDER")
+    try:
+        for name in EXAMPLE_DATA:
+            with atomic_write(folder / name) as fh:
+                fh.write(data_path(name).read_text(encoding="utf-8"))
+    except OSError as err:
+        raise UserError(f"cannot write to {folder}: {err.strerror or err}") from None
+    typer.echo(
+        f"wrote {', '.join(EXAMPLE_DATA)} to {folder} (warmt_*: real measurements; "
+        "example_*: synthetic, generated by the model)"
+    )
+
+
+def _write_outputs(robot, calibration, result, files, write, out, force) -> None:
+    from ..calibration.design_file import write_calibrated_design
+    from ..io import FolderExistsError, atomic_folder
+
+    try:
+        if out is not None:
+            from ..calibration.output import write_calibration_folder
+
+            with atomic_folder(out, force) as tmp:
+                write_calibration_folder(tmp, robot, calibration, result, files)
+        if write is not None:
+            write_calibrated_design(write, robot, calibration, files)
+    except FolderExistsError as err:
+        raise UserError(str(err)) from None
+    except OSError as err:
+        raise UserError(f"cannot write the outputs: {err.strerror or err}") from None
