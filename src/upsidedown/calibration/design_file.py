@@ -1,29 +1,43 @@
 """A calibrated design file: the design with the fitted values, each line saying where it
-came from ("calibrated from FILES: value ± standard error")."""
+came from ("calibrated from FILES: value ± standard error"), and a header that names every
+fitted parameter with its interval (read back by :func:`read_fitted`, for the report)."""
 
 from __future__ import annotations
 
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
+from pathlib import Path
 
 from ..design import Robot
 from ..io import atomic_write, design_to_toml
 from .fit import Calibration
 from .parameters import FITTABLE, apply, changed_paths
 
-__all__ = ["calibrated_design", "calibrated_toml", "write_calibrated_design", "annotate_toml"]
+__all__ = [
+    "calibrated_design",
+    "calibrated_toml",
+    "write_calibrated_design",
+    "read_fitted",
+    "FITTED_PREFIX",
+]
+
+#: Header lines of a calibrated design file that name a fitted parameter start with this.
+FITTED_PREFIX = "fitted:"
+_FITTED = re.compile(
+    r"#\s*fitted:\s*(?P<name>\w+)\s*=\s*(?P<value>\S+)\s*±\s*(?P<stderr>\S+)\s*(?P<unit>[^(]*?)\s*"
+    r"\(95 % interval (?P<lo>\S+) to (?P<hi>\S+)\)"
+)
 
 
-def _number(value: float) -> str:
-    return f"{value:.6g}"
+def _unit(unit: str) -> str:
+    return f" {unit}" if unit and unit != "1" else ""
 
 
 def _estimate(value: float, stderr: float | None, unit: str) -> str:
-    unit = f" {unit}" if unit and unit != "1" else ""
     if stderr is None:
-        return f"{_number(value)}{unit} (no standard error: see the calibration's warnings)"
-    return f"{_number(value)} ± {stderr:.2g}{unit}"
+        return f"{value:.6g}{_unit(unit)} (no standard error: see the calibration's warnings)"
+    return f"{value:.6g} ± {stderr:.2g}{_unit(unit)}"
 
 
 def calibrated_design(robot: Robot, calibration: Calibration) -> Robot:
@@ -38,13 +52,11 @@ def _notes(robot: Robot, calibration: Calibration, files: Sequence[str]) -> dict
     source = "calibrated from " + ", ".join(os.fspath(f) for f in files)
     notes: dict[str, str] = {}
     for p in calibration.parameters:
-        entry = FITTABLE[p.name]
-        estimate = _estimate(p.value, p.stderr, entry.unit)
+        estimate = _estimate(p.value, p.stderr, FITTABLE[p.name].unit)
         for path in changed_paths(p.name):
             if path.endswith("moment_Am2") and "polarization" in p.name:
                 # the moment follows from the polarisation: m = J V / mu0
-                cart = path.split(".")[0]
-                magnet = getattr(robot, cart).magnet
+                magnet = getattr(robot, path.split(".")[0]).magnet
                 ratio = magnet.moment_Am2 / magnet.polarization
                 se = None if p.stderr is None else p.stderr * ratio
                 notes[path] = (
@@ -56,50 +68,40 @@ def _notes(robot: Robot, calibration: Calibration, files: Sequence[str]) -> dict
     return notes
 
 
-def annotate_toml(text: str, notes: Mapping[str, str]) -> str:
-    """Append ``[note]`` to the comment of each ``key = value`` line named by a dotted path
-    in ``notes`` (the TOML written by :func:`upsidedown.io.design_to_toml`)."""
-    out, table = [], ""
-    for line in text.splitlines():
-        header = re.fullmatch(r"\[([^\]]+)\]", line.strip())
-        if header:
-            table = header.group(1)
-        key = re.match(r"([A-Za-z0-9_]+)\s*=", line)
-        if key and not header:
-            path = f"{table}.{key.group(1)}" if table else key.group(1)
-            if path in notes:
-                note = " ".join(notes[path].split())  # one line
-                line = re.sub(r"\s*\[ASSUMED: [^\]]*\]", "", line)  # measured now
-                line = line + (f"  [{note}]" if "#" in line else f"   # [{note}]")
-        out.append(line)
-    return "\n".join(out) + "\n"
+def _header(calibration: Calibration, files: Sequence[str]) -> list[str]:
+    lines = [
+        f"Calibrated with upsidedown calibrate ({calibration.magnet_model} magnets) from "
+        + ", ".join(os.fspath(f) for f in files)
+        + "."
+    ]
+    for p in calibration.parameters:
+        unit = FITTABLE[p.name].unit
+        if p.stderr is None or p.ci95 is None:
+            lines.append(f"{FITTED_PREFIX} {p.name} = {p.value:.6g}{_unit(unit)} (no interval)")
+        else:
+            lo, hi = p.ci95
+            lines.append(
+                f"{FITTED_PREFIX} {p.name} = {p.value:.6g} ± {p.stderr:.2g}{_unit(unit)} "
+                f"(95 % interval {lo:.6g} to {hi:.6g})"
+            )
+    if any(p.name == "gap_offset" for p in calibration.parameters):
+        lines += [
+            "gap_offset is an extra gap between the magnets that a design file has no field",
+            "for: add it to your sheet thicknesses (or to a magnet height) when you use the",
+            "design; robust --calibration adds it to every sheet thickness and parking gap.",
+        ]
+    if not calibration.converged:
+        lines.append("WARNING: the fit did not converge; these values are its last iterate.")
+    return lines
 
 
 def calibrated_toml(robot: Robot, calibration: Calibration, files: Sequence[str]) -> str:
-    """The calibrated design as commented TOML (see :func:`calibrated_design`).
-
-    A fitted ``gap_offset`` has no design field: it is stated in the header.
-    """
-    calibrated = calibrated_design(robot, calibration)
-    text = annotate_toml(design_to_toml(calibrated), _notes(robot, calibration, files))
-    header = [
-        f"# Calibrated with upsidedown calibrate ({calibration.magnet_model} magnets) from "
-        + ", ".join(os.fspath(f) for f in files)
-        + ".",
-    ]
-    for p in calibration.parameters:
-        if p.name == "gap_offset":
-            header.append(
-                "# gap_offset = "
-                + _estimate(p.value, p.stderr, "m")
-                + ": an extra gap between the magnets that this file has no field for; add"
-            )
-            header.append(
-                "# it to your sheet thicknesses (or to a magnet height) when you use the design."
-            )
-    if not calibration.converged:
-        header.append("# WARNING: the fit did not converge; these values are its last iterate.")
-    return "\n".join(header) + "\n" + text
+    """The calibrated design as commented TOML (see :func:`calibrated_design`)."""
+    return design_to_toml(
+        calibrated_design(robot, calibration),
+        notes=_notes(robot, calibration, files),
+        header=_header(calibration, files),
+    )
 
 
 def write_calibrated_design(
@@ -109,3 +111,28 @@ def write_calibrated_design(
     text = calibrated_toml(robot, calibration, files)
     with atomic_write(path) as fh:
         fh.write(text)
+
+
+def read_fitted(path: str | os.PathLike) -> list[dict]:
+    """The fitted parameters a calibrated design file names in its header: ``name``,
+    ``value``, ``stderr``, ``unit``, ``ci95`` (SI), in order; empty for any other design."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return []
+    out = []
+    for line in text.splitlines():
+        if not line.startswith("#"):
+            break
+        match = _FITTED.match(line)
+        if match and match["name"] in FITTABLE:
+            out.append(
+                {
+                    "name": match["name"],
+                    "value": float(match["value"]),
+                    "stderr": float(match["stderr"]),
+                    "unit": match["unit"].strip(),
+                    "ci95": [float(match["lo"]), float(match["hi"])],
+                }
+            )
+    return out

@@ -12,6 +12,7 @@ import json
 import os
 import tomllib
 import typing
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -172,7 +173,7 @@ def _toml_value(value: Any) -> str:
     return str(value)
 
 
-def _emit(model: BaseModel, table: str, lines: list[str]) -> None:
+def _emit(model: BaseModel, table: str, lines: list[str], notes: Mapping[str, str]) -> None:
     nested = []
     for name, info in type(model).model_fields.items():
         value = getattr(model, name)
@@ -181,7 +182,9 @@ def _emit(model: BaseModel, table: str, lines: list[str]) -> None:
             continue
         path = f"{table}.{name}" if table else name
         comment = info.description or ""
-        if path in ASSUMPTIONS:
+        if path in notes:  # a note replaces the assumption (a calibrated value is measured)
+            comment += f"  [{' '.join(notes[path].split())}]"
+        elif path in ASSUMPTIONS:
             comment += f"  [ASSUMED: {ASSUMPTIONS[path]}]"
         if value is None:
             lines.append(f"{name} = {json.dumps(NOT_SET)}   # {comment} (not set)")
@@ -191,12 +194,19 @@ def _emit(model: BaseModel, table: str, lines: list[str]) -> None:
         sub = f"{table}.{name}" if table else name
         lines.append("")
         lines.append(f"[{sub}]")
-        _emit(value, sub, lines)
+        _emit(value, sub, lines, notes)
 
 
-def design_to_toml(robot: Robot) -> str:
-    """The design as a commented TOML document (SI units; assumptions flagged)."""
-    lines = [
+def design_to_toml(
+    robot: Robot, notes: Mapping[str, str] | None = None, header: Sequence[str] = ()
+) -> str:
+    """The design as a commented TOML document (SI units; assumptions flagged).
+
+    ``notes`` (dotted field path -> text) are added to those fields' comments in place of
+    their assumption (e.g. "calibrated from pull.csv: 1.24 ± 0.003 T"); ``header`` lines
+    (without ``#``) open the file.
+    """
+    lines = [f"# {' '.join(str(h).split())}" for h in header] + [
         "# upsidedown design file. SI units: metres, kilograms, A*m^2, newton-metres.",
         "# Geometry is in each cart's own frame: origin at its magnet centre, y from the sheet",
         "# into the cart, x along the master's direction of travel for the master; the slave's",
@@ -205,7 +215,7 @@ def design_to_toml(robot: Robot) -> str:
         '# An optional field is unset with key = "none" (e.g. no motor torque limit).',
         "",
     ]
-    _emit(robot, "", lines)
+    _emit(robot, "", lines, notes or {})
     return "\n".join(lines) + "\n"
 
 
