@@ -157,7 +157,7 @@ def run_analyses(robot, magnet_model: str, table_spec=None) -> dict:
     return compute_analyses(robot, magnet_model, table_spec)
 
 
-@app.command()
+@app.command(context_settings={"allow_extra_args": True})
 def run(
     ctx: typer.Context,
     design: Path = DesignOption,
@@ -169,19 +169,29 @@ def run(
     route: Path = typer.Option(
         None, "--route", help="also evaluate this route file (TOML) and report it", dir_okay=False
     ),
+    measurements: list[Path] = typer.Option(
+        None,
+        "--measurements",
+        help="measurement files (CSV; --measurements a.csv b.csv): a Validation section with "
+        "the model against them",
+        dir_okay=False,
+    ),
 ) -> None:
     """The main job: analyse the design over every phase and write the report
-    (index.html with the design, verdicts, every figure of the paper and the data files).
+    (index.html with the design, verdicts, every figure of the paper and the data files;
+    with --measurements, the model against them).
 
     The report is built in a temporary folder and moved into place when complete, so an
     interrupted run leaves nothing half-written.
     """
     from ..io import FolderExistsError, atomic_folder, check_output_folder
+    from .calibrate import measurement_files, read_files, validation_line
 
     robot = robot_from(design)
     magnet_model = check_magnet_model(robot, magnet_model)
     table_spec = settings(ctx).table_spec
     check_figure_points(points)  # before the analyses: --points 100000 needs 75 GB
+    datasets = read_files(measurement_files(ctx, measurements, "--measurements"))
     try:
         check_output_folder(out, force)
         with atomic_folder(out, force) as tmp:
@@ -196,6 +206,16 @@ def run(
                 routed = route_for_run(robot, route, tmp, magnet_model, table_spec)
                 data["route"], extras["route"] = routed["summary"], routed["result"]
                 sections = with_section(sections, "route", routed["section"], after="experiments")
+            if datasets:  # the model against the user's measurements
+                from ..report.validation import validation_for_run
+
+                checked = validation_for_run(
+                    robot, datasets, tmp, magnet_model, table_spec, design_path=design
+                )
+                data["validation"] = checked["summary"]
+                sections = with_section(
+                    sections, "validation", checked["section"], after="experiments"
+                )
             write_json({"design": robot, **data}, tmp / "summary.json")
             _write_phase_csv(data["phases"], tmp / "phases.csv")
             build_report(
@@ -225,6 +245,9 @@ def run(
             out_console.print(f"    {text}")
     if "route" in data:
         out_console.print(f"route {data['route']['route']}: {data['route']['verdict']}")
+    for d in data.get("validation", {}).get("datasets", []):
+        if d["magnet_model"] == magnet_model:
+            out_console.print(validation_line(d))
     out_console.print(f"report written to {shown(out / 'index.html')} (data and figures beside it)")
 
 

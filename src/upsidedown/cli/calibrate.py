@@ -20,6 +20,7 @@ from .common import (
     new_table,
     robot_from,
     settings,
+    shown,
 )
 
 FilesArgument = typer.Argument(
@@ -27,7 +28,18 @@ FilesArgument = typer.Argument(
 )
 
 
-def _read(files: list[Path]):
+def measurement_files(ctx: typer.Context, given: list[Path] | None, option: str) -> list[Path]:
+    """The files of ``--measurements A B C`` (also repeated: ``--measurements A
+    --measurements B``): the option takes the first, the command's extra arguments the rest.
+    Extra arguments without the option are refused, as any unexpected argument."""
+    extra = [Path(a) for a in ctx.args]
+    if extra and not given:
+        raise UserError(f"unexpected argument(s): {' '.join(ctx.args)}")
+    return [*(given or []), *extra]
+
+
+def read_files(files: list[Path]):
+    """The measurement files read and checked; bad input is a :class:`UserError` (exit 2)."""
     from ..calibration import MeasurementError, read_measurements
 
     try:
@@ -58,6 +70,19 @@ def _abs_error_text(value: float | None, unit: str) -> str:
     if value is None:
         return "-"
     return f"{value * 100:.1f} %" if unit == "relative" else f"{value:.2f}°"
+
+
+def validation_line(d: dict) -> str:
+    """One line of a file's errors (a validation's dataset summary), for the terminal."""
+    unit = d["error_unit"]
+    mean, largest = (_abs_error_text(d[k], unit) for k in ("mean_abs_error", "max_abs_error"))
+    text = (
+        f"{shown(d['file'])} ({d['kind']}, {d['magnet_model']} magnets): mean |error| {mean}, "
+        f"max {largest}"
+    )
+    if unit == "deg" and d["paper_mean_abs_error"] is not None:
+        text += f", Eq. 21 mean |error| {d['paper_mean_abs_error'] * 100:.1f} %"
+    return text
 
 
 def _summary_table(rows: list[dict], title: str):
@@ -170,7 +195,7 @@ def validate(
 
     robot = robot_from(design)
     models = _magnet_models(robot, magnet_model, allow_both=True)
-    datasets = _read(files)
+    datasets = read_files(files)
     try:
         result = run_validate(
             robot, datasets, models, table_spec=settings(ctx).table_spec
@@ -307,7 +332,7 @@ def calibrate(
         except (FolderExistsError, NotADirectoryError) as err:
             raise UserError(f"--out {out}: {err}") from None
         check_output_location(out / "calib.json", "--out")
-    datasets = _read(files)
+    datasets = read_files(files)
     names = [n.strip() for item in fit for n in item.split(",") if n.strip()]
     shown = [str(f) for f in files]
     try:

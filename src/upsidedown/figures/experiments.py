@@ -1,7 +1,9 @@
 """Figures 16 and 17: the model's side of the paper's two experiments (Section 5).
 
 The paper publishes its measured points only as plots, so these figures show the model alone
-and say so; no measured value is drawn or invented.
+and say so; no measured value is drawn or invented. A user's own measurements (``measured``,
+from measurement files: ``upsidedown run --measurements``) are drawn beside the model and
+named by their file.
 
 - Fig. 16 (Experiment 1): the normalised break-free thickness index ``t_min / mu_0r`` at which
   the master breaks free of the parked slave, vs master mass
@@ -45,10 +47,14 @@ def _attrs(title, magnet_model, **extra):
     return {"title": title, **extra, "note": MEASURED_NOTE, "magnet_model": magnet_model}
 
 
-def _set_title(ax, ds, detail=""):
-    """The Dataset's title on two lines (the model on its own), ``detail`` and the note."""
+def _set_title(ax, ds, detail="", measured=None):
+    """The Dataset's title on two lines (the model on its own), ``detail`` and the note (or
+    the measurement files drawn)."""
     title = ds.attrs["title"].replace(", model", "\nmodel")
-    ax.set_title(f"{title}{detail}\n{MEASURED_NOTE}", fontsize=10)
+    note = MEASURED_NOTE
+    if measured:
+        note = "measured: " + ", ".join(str(m["label"]) for m in measured)
+    ax.set_title(f"{title}{detail}\n{note}", fontsize=10)
 
 
 def experiment1(
@@ -89,8 +95,13 @@ def experiment1(
 
 
 @styled
-def plot_experiment1(ds, ax=None):
-    """Draw :func:`experiment1`: the index (mm) vs master mass, with ``t_min`` on the right."""
+def plot_experiment1(ds, ax=None, measured=None):
+    """Draw :func:`experiment1`: the index (mm) vs master mass, with ``t_min`` on the right.
+
+    ``measured``: optional list of dicts with ``label`` (the file), ``master_mass_kg`` and
+    ``t_min_m`` arrays (kg, m), drawn as the index ``t_min / mu_0r`` with the design's
+    ``mu_0r``, as the paper normalises its measurements.
+    """
     if ax is None:
         _, ax = new_figure(width=7.0, height=5.0)
     mu = float(ds.attrs["master_wheel_friction"])
@@ -115,12 +126,23 @@ def plot_experiment1(ds, ax=None):
             ms=9,
             label="never breaks free (t ≤ 200 mm)",
         )
+    for k, m in enumerate(measured or ()):
+        ax.plot(
+            np.asarray(m["master_mass_kg"]),
+            np.asarray(m["t_min_m"]) / mu * 1e3,
+            "sD^v"[k % 4],
+            mfc="none",
+            mec=f"C{(k + 3) % 10}",
+            mew=2,
+            ms=9,
+            label=f"measured: {m['label']}",
+        )
     ax.set_xlabel("master mass m_r (kg)")
     ax.set_ylabel("break-free thickness index t_min / μ0r (mm)")
     ax.set_ylim(bottom=0)
     if mass.size:  # room on the right for the heaviest master's t_min label
         ax.set_xlim(right=float(mass.max()) + 0.3 * max(float(np.ptp(mass)), 0.1))
-    _set_title(ax, ds)
+    _set_title(ax, ds, measured=measured)
     ax.legend(loc="upper right")
     ax.grid(alpha=0.3)
     return ax
@@ -176,8 +198,13 @@ def experiment2(
 
 
 @styled
-def plot_experiment2(ds, ax=None):
-    """Draw :func:`experiment2`: ``theta_slip`` vs thickness, one line per master mass."""
+def plot_experiment2(ds, ax=None, measured=None):
+    """Draw :func:`experiment2`: ``theta_slip`` vs thickness, one line per master mass.
+
+    ``measured``: optional list of dicts with ``label`` (the file), ``master_mass_kg``,
+    ``t_m`` and ``theta_slip_deg`` arrays (kg, m, deg), drawn as hollow squares in the colour
+    of their master mass's line (black for a mass the model has no line for).
+    """
     from matplotlib.lines import Line2D  # noqa: PLC0415
 
     if ax is None:
@@ -202,7 +229,21 @@ def plot_experiment2(ds, ax=None):
                     textcoords="offset points",
                     xytext=(4, -10),
                 )
+    masses = list(ds.master_mass.values)
+    for m in measured or ():
+        for mass, t, theta in zip(
+            np.asarray(m["master_mass_kg"]),
+            np.asarray(m["t_m"]),
+            np.asarray(m["theta_slip_deg"]),
+            strict=True,
+        ):
+            i = next((k for k, v in enumerate(masses) if abs(v - mass) < 1e-9), None)
+            color = "k" if i is None else colors[i % len(colors)]
+            ax.plot(t * 1e3, theta, "s", mfc="none", mec=color, mew=2, ms=10)
     handles, labels = ax.get_legend_handles_labels()
+    for m in measured or ():
+        handles.append(Line2D([], [], marker="s", mfc="none", mec="k", mew=2, ls="", ms=10))
+        labels.append(f"measured: {m['label']}")
     if np.any(~np.isfinite(ds.theta_slip.values)):
         handles.append(Line2D([], [], marker="^", mfc="none", mec="k", ls="", ms=10))
         labels.append("reaches the ceiling (no slip)")
@@ -214,7 +255,7 @@ def plot_experiment2(ds, ax=None):
     ax.set_ylabel("slip angle ϑ_slip (deg): −90 floor, 0 wall, +90 ceiling")
     found = sorted({str(n) for n in ds.failure.values.ravel() if n})
     cause = ", ".join(n.replace("_", " ") for n in found) or "none (reaches the ceiling)"
-    _set_title(ax, ds, f"; first failure: {cause}")
+    _set_title(ax, ds, f"; first failure: {cause}", measured)
     ax.legend(handles, labels, loc="best", framealpha=0.9)
     ax.grid(alpha=0.3)
     return ax

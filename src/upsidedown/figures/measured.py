@@ -55,14 +55,16 @@ def _groups(errors) -> list[tuple[str, np.ndarray]]:
     return [("", np.arange(data.n))]
 
 
-def plot_measurements(before, after=None, ax=None):
+def plot_measurements(before, after=None, ax=None, labels=None):
     """The file's points (markers) and the model (lines) in the measurement's own axes.
 
     Parameters
     ----------
     before : DatasetErrors - the model at the design's values (or the only model shown).
-    after : DatasetErrors, optional - the model after a calibration.
+    after : DatasetErrors, optional - the model after a calibration (or another magnet
+        model).
     ax : Matplotlib axes, optional.
+    labels : the two lines' names (default "before fit", "after fit").
     """
     if ax is None:
         _, ax = new_figure()
@@ -72,7 +74,8 @@ def plot_measurements(before, after=None, ax=None):
     from matplotlib.lines import Line2D  # noqa: PLC0415
 
     groups = _groups(before)
-    shown = [(before, "--", "before fit"), (after, "-", "after fit")]
+    first, second = labels or ("before fit", "after fit")
+    shown = [(before, "--", first), (after, "-", second)]
     if after is None:
         shown = [(before, "-", model_label(before.magnet_model))]
     for k, (label, idx) in enumerate(groups):
@@ -128,12 +131,15 @@ def plot_parity(series: Sequence, ax=None, labels: Sequence[str] | None = None):
 
 
 @styled
-def save_measurement_figure(base: Path, before, after=None) -> dict[str, Path]:
-    """Both panels for one file, saved as ``base.png`` and ``base.svg``."""
+def save_measurement_figure(base: Path, before, after=None, labels=None) -> dict[str, Path]:
+    """Both panels for one file, saved as ``base.png`` and ``base.svg``.
+
+    ``labels`` name ``before`` and ``after`` (default "before fit", "after fit"; two magnet
+    models: their names)."""
     fig, (left, right) = new_figure(ncols=2, width=11.0, height=4.5)
-    plot_measurements(before, after, ax=left)
+    plot_measurements(before, after, ax=left, labels=labels)
     if after is None:
         plot_parity([before], ax=right)
     else:
-        plot_parity([before, after], ax=right, labels=["before fit", "after fit"])
+        plot_parity([before, after], ax=right, labels=list(labels or ("before fit", "after fit")))
     return save_figure(fig, base)
