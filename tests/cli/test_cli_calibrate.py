@@ -191,3 +191,21 @@ def test_no_progress_display_under_json_or_without_a_terminal(capsys, files, mon
     monkeypatch.setattr(command.sys.stderr, "isatty", lambda: True, raising=False)
     status, _, _ = run(capsys, "calibrate", "example_pull.csv", "--fit", "polarization")
     assert status == 0 and shown == [False, True]
+
+
+def test_experiments_with_measurements_side_by_side(capsys, files):
+    shutil.copy(data_path("example_exp1.csv"), files / "example_exp1.csv")
+    status, out, _ = run(capsys, "experiment", "park", "--measurements", "example_exp1.csv")
+    assert status == 0
+    assert "measured t_min (mm)" in out and "model t_min (mm)" in out
+    assert "paper's metric (relative error of t_min): mean |error|" in out
+    status, out, _ = run(capsys, "experiment", "slip", "--measurements", "example_exp2.csv")
+    assert status == 0 and "Eq. 21" in out and "paper's metric (Eq. 21 error)" in out
+    status, out, _ = run(
+        capsys, "experiment", "slip", "--measurements", "example_exp2.csv", "--json"
+    )
+    result = json.loads(out)
+    p = result["points"][0]
+    assert p["paper_error"] == pytest.approx(p["error"] / 90)  # Eq. 21: (model - measured)/(pi/2)
+    status, _, err = run(capsys, "experiment", "park", "--measurements", "example_exp2.csv")
+    assert status == 2 and "experiment park compares break_free measurements" in err

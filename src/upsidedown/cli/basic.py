@@ -109,15 +109,29 @@ def point(
         print_point(result, title)
 
 
-@experiment_app.command("park")
+@experiment_app.command("park", context_settings={"allow_extra_args": True})
 def experiment_park(
     ctx: typer.Context,
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
+    measurements: list[Path] = typer.Option(
+        None,
+        "--measurements",
+        help="break_free measurement files (CSV): measured, model and error side by side",
+        dir_okay=False,
+    ),
 ) -> None:
     """Experiment 1: minimum parking gap at which the master breaks free of the slave."""
+    from .calibrate import experiment_comparison, measurement_files
+
     robot = robot_from(design)
+    files = measurement_files(ctx, measurements, "--measurements")
+    if files:
+        model = check_magnet_model(robot, magnet_model)
+        spec = settings(ctx).table_spec
+        experiment_comparison(robot, files, "park", model, spec, json_out)
+        return
     points = analysis.experiment_park(
         robot,
         magnet_model=check_magnet_model(robot, magnet_model),

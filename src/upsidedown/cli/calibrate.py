@@ -85,6 +85,74 @@ def validation_line(d: dict) -> str:
     return text
 
 
+#: What ``experiment park|slip --measurements`` compares: the kind and its columns.
+_EXPERIMENT_KINDS = {"park": "break_free", "slip": "slip_bend"}
+
+
+def experiment_comparison(
+    robot, files: list[Path], experiment: str, magnet_model: str, table_spec, json_out: bool
+) -> None:
+    """``experiment park|slip --measurements``: measured, model and error side by side, with
+    the paper's metric (the relative error of t_min; Eq. 21 for slip angles)."""
+    from ..calibration import KINDS
+    from ..calibration import validate as run_validate
+
+    kind = _EXPERIMENT_KINDS[experiment]
+    datasets = read_files(files)
+    for data in datasets:
+        if data.kind.name != kind:
+            raise UserError(
+                f"{data.file}: a {data.kind.name} file; experiment {experiment} compares "
+                f"{kind} measurements (columns {', '.join(KINDS[kind].required)})"
+            )
+    result = run_validate(robot, datasets, [magnet_model], table_spec=table_spec).to_dict()
+    if json_out:
+        emit_json({"master_wheel_friction": robot.master.wheel_friction, **result})
+        return
+    mu = robot.master.wheel_friction
+    out = console()
+    for summary in result["datasets"]:
+        points = [p for p in result["points"] if p["file"] == summary["file"]]
+        if experiment == "park":
+            title = f"Experiment 1: break-free thickness, measured ({summary['file']}) and model"
+            cols = ("master mass (kg)", "measured t_min (mm)", "model t_min (mm)", "error",
+                    "measured t/mu_0r (mm)", "model t/mu_0r (mm)")  # fmt: skip
+        else:
+            title = f"Experiment 2: slip angle on the bend, measured ({summary['file']}) and model"
+            cols = ("master mass (kg)", "t (mm)", "rho (m)", "measured theta (deg)",
+                    "model theta (deg)", "error", "Eq. 21")  # fmt: skip
+        table = new_table(title=f"{title}, {magnet_model} magnets")
+        for col in cols:
+            table.add_column(col, justify="right")
+        for p in points:
+            model = p["model"]
+            if experiment == "park":
+                table.add_row(
+                    f"{p['master_mass_kg']:g}", f"{p['measured'] * 1e3:.3f}",
+                    "-" if model is None else f"{model * 1e3:.3f}",
+                    _error_text(p["error"], "relative"), f"{p['measured'] / mu * 1e3:.3f}",
+                    "-" if model is None else f"{model / mu * 1e3:.3f}",
+                )  # fmt: skip
+            else:
+                table.add_row(
+                    f"{p['master_mass_kg']:g}", f"{p['t_m'] * 1e3:g}", f"{p['rho_m']:g}",
+                    f"{p['measured']:+.2f}", "-" if model is None else f"{model:+.2f}",
+                    _error_text(p["error"], "deg"),
+                    "-" if p["paper_error"] is None else f"{p['paper_error'] * 100:+.1f} %",
+                )  # fmt: skip
+        out.print(table)
+        for p in points:
+            if p["note"]:
+                out.print(f"  note: line {p['line']}: {p['note']}")
+        paper = summary["paper_mean_abs_error"]
+        what = "relative error of t_min" if experiment == "park" else "Eq. 21 error"
+        out.print(
+            f"paper's metric ({what}): mean |error| "
+            + ("-" if paper is None else f"{paper * 100:.1f} %")
+            + ("; the paper reports 0.5-14 %" if experiment == "park" else "; the paper: 5 %")
+        )
+
+
 def _summary_table(rows: list[dict], title: str):
     table = new_table(title=title)
     for col in ("file", "kind", "magnet model", "n", "mean |error|", "max |error|", "rms error"):

@@ -136,7 +136,7 @@ def climb(
         _print_climb(result, step_deg)
 
 
-@experiment_app.command("slip")
+@experiment_app.command("slip", context_settings={"allow_extra_args": True})
 def experiment_slip(
     ctx: typer.Context,
     rho: str = typer.Option("0.3", "--rho", help="bend radius (m); the paper used 0.3 m"),
@@ -144,10 +144,25 @@ def experiment_slip(
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
+    measurements: list[Path] = typer.Option(
+        None,
+        "--measurements",
+        help="slip_bend measurement files (CSV; their rho_m, not --rho): measured, model and "
+        "error side by side",
+        dir_okay=False,
+    ),
 ) -> None:
     """Experiment 2: slip angle climbing a bend, 4 master masses x 4 sheet thicknesses."""
+    from .calibrate import experiment_comparison, measurement_files
+    from .common import check_magnet_model
 
     robot = robot_from(design)
+    files = measurement_files(ctx, measurements, "--measurements")
+    if files:
+        model = check_magnet_model(robot, magnet_model)
+        spec = settings(ctx).table_spec
+        experiment_comparison(robot, files, "slip", model, spec, json_out)
+        return
     rho_m = parse_length(rho, "--rho")
     check_sheet(robot, None, rho_m, _face(face), options="--rho/--face")
     try:
