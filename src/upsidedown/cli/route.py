@@ -425,6 +425,41 @@ def _design_table(result) -> None:
     )
 
 
+def _calibration_draws(path: Path | None, robot, samples: int, seed: int, magnet_model: str):
+    """The design values of ``samples`` draws of a calibration's parameters (or none)."""
+    if path is None:
+        return None, ""
+    import numpy as np
+
+    from ..calibration.sampling import (
+        CalibrationFileError,
+        design_overrides,
+        load_calibration,
+        sample_parameters,
+    )
+
+    try:
+        calibration = load_calibration(path)
+        # a stream of its own: the tolerances draw the same numbers with or without it
+        rng = np.random.default_rng([seed, 1])
+        draws = sample_parameters(calibration, robot, samples, rng)
+    except CalibrationFileError as err:
+        raise UserError(f"--calibration: {err}") from None
+    if calibration.magnet_model != magnet_model:
+        typer.echo(
+            f"warning: --calibration {shown(path)}: fitted with {calibration.magnet_model} "
+            f"magnets, used with {magnet_model} magnets (--magnet-model)",
+            err=True,
+        )
+    for name in calibration.fixed:
+        typer.echo(
+            f"warning: --calibration: {name} has no standard error; it stays at its fitted value",
+            err=True,
+        )
+    drawn = ", ".join(calibration.uncertain) or "nothing"
+    return design_overrides(robot, draws), f"{drawn} drawn from {Path(path).name}"
+
+
 @app.command("robust")
 def robust_command(
     ctx: typer.Context,
@@ -444,6 +479,13 @@ def robust_command(
     ),
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
+    calibration: Path = typer.Option(
+        None,
+        "--calibration",
+        help="calib.json of 'upsidedown calibrate --out': draw the fitted parameters from "
+        "their covariance too",
+        dir_okay=False,
+    ),
     json_out: bool = JsonOption,
 ) -> None:
     """Monte Carlo over manufacturing tolerances: the probability the route succeeds and
@@ -451,13 +493,18 @@ def robust_command(
 
     Tolerances: any parameter of ``design --vary``, plus the groups friction (all four
     coefficients), mass (both carts) and magnet_moment (each magnet drawn on its own);
-    t and t_park apply to every sheet thickness / parking gap of the route.
+    t and t_park apply to every sheet thickness / parking gap of the route. With
+    --calibration the calibrated parameters are drawn from the fit's normal distribution
+    (a gap offset adds to every sheet thickness), so the probability carries the
+    calibration's uncertainty.
     """
     from ..studies.robust import check_tolerances, monte_carlo
 
-    if not tol:
-        raise UserError("give at least one --tol NAME=AMOUNT (e.g. --tol friction=10%)")
-    tolerances = [parse_tolerance(x) for x in tol]
+    if not tol and calibration is None:
+        raise UserError(
+            "give at least one --tol NAME=AMOUNT (e.g. --tol friction=10%) or --calibration"
+        )
+    tolerances = [parse_tolerance(x) for x in tol or []]
     try:
         check_tolerances(tolerances)
     except ValueError as err:
@@ -467,11 +514,12 @@ def robust_command(
     if distribution not in ("uniform", "normal"):
         raise UserError(f"--distribution: expected 'uniform' or 'normal', got {distribution!r}")
     route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
+    sampled, sampled_from = _calibration_draws(calibration, robot, count, seed, magnet_model)
     try:
         result = monte_carlo(
             route, robot, tolerances, samples=count, seed=seed, distribution=distribution,
             resolution=resolution, magnet_model=magnet_model,
-            table_spec=settings(ctx).table_spec,
+            table_spec=settings(ctx).table_spec, sampled=sampled, sampled_from=sampled_from,
         )  # fmt: skip
     except ValueError as err:  # RouteError included
         message = str(err)

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
@@ -112,6 +113,8 @@ class RobustResult:
     most_common_point: str | None  # the first failing point met most often, in words
     worst_margin_quantiles: dict[str, float | None]
     sensitivity: dict[str, dict[str, float]] = field(default_factory=dict)
+    #: what was drawn besides the tolerances (a calibration's parameters), in words
+    sampled: list[str] = field(default_factory=list)
 
     @property
     def probability(self) -> float:
@@ -137,6 +140,8 @@ class RobustResult:
             f"success probability {self.probability:.2%} (95% interval {lo:.2%} to {hi:.2%}) "
             f"over {self.samples} samples in {self.elapsed_s:.2f} s"
         )
+        if self.sampled:
+            text += " (with " + ", ".join(self.sampled) + ")"
         if self.most_common_failure is not None:
             count = self.first_condition[self.most_common_failure]
             text += (
@@ -170,6 +175,7 @@ class RobustResult:
             "any_condition": self.any_condition,
             "worst_margin_quantiles": self.worst_margin_quantiles,
             "sensitivity": self.sensitivity,
+            "sampled": list(self.sampled),
             "nominal": {"ok": self.nominal.ok, "verdict": self.nominal.verdict()},
         }
 
@@ -292,6 +298,8 @@ def monte_carlo(
     chunk: int = 1000,
     magnet_model: MagnetModelName = "dipole",
     table_spec: TableSpec | None = None,
+    sampled: Mapping[str, np.ndarray] | None = None,
+    sampled_from: str = "",
 ) -> RobustResult:
     """Probability that ``route`` succeeds under ``tolerances``, and what fails where.
 
@@ -314,6 +322,14 @@ def monte_carlo(
         vary, the magnets' dimensions are the design's).
     table_spec : TableSpec, optional
         The finite magnets' force-table grid (default: the full grid).
+    sampled : dict of arrays (samples,), optional
+        Design values drawn elsewhere, one per sample (names of
+        :func:`~upsidedown.route.evaluate_batch`: e.g. a calibration's parameters drawn from
+        their covariance, :func:`upsidedown.calibration.sampling.design_overrides`); a
+        tolerance may not vary them too, except the sheet's ``t_delta``/``t_park_delta``,
+        which add.
+    sampled_from : str - what they are, for the summary (e.g. "polarization drawn from
+        calib.json").
     """
     if samples < 1:
         raise ValueError("samples must be >= 1")
@@ -323,6 +339,19 @@ def monte_carlo(
     rng = np.random.default_rng(seed)
     thinnest = _thinnest(route, robot)
     values, unit = _draw(list(tolerances), robot, samples, rng, distribution, thinnest)
+    for name, drawn in (sampled or {}).items():
+        drawn = np.asarray(drawn, dtype=float)
+        if drawn.shape != (samples,):
+            raise ValueError(f"sampled {name}: expected {samples} values, got shape {drawn.shape}")
+        if name in values and name not in ("t_delta", "t_park_delta"):
+            raise ValueError(
+                f"{name} is drawn from {sampled_from or 'the samples given'} and has a "
+                "tolerance too; keep one"
+            )
+        values[name] = values.get(name, 0.0) + drawn
+        spread = float(np.std(drawn))
+        if spread > 0:  # a unit draw for the sensitivity: the standardised value
+            unit.setdefault(name, (drawn - float(np.mean(drawn))) / spread)
     models = {"magnet_model": magnet_model, "table_spec": table_spec}
     nominal = evaluate_route(route, robot, resolution=resolution, refine=False, **models)
     start = time.perf_counter()
@@ -383,4 +412,5 @@ def monte_carlo(
         most_common_point=most_point,
         worst_margin_quantiles=quantiles,
         sensitivity=sensitivity,
+        sampled=[sampled_from or f"{', '.join(sampled)} drawn"] if sampled else [],
     )
