@@ -9,6 +9,7 @@ data are generated and fitted with the same model, which is what a round trip te
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -217,7 +218,9 @@ def test_the_smallest_bench_set_up_calibrates_a_robot():
     assert_recovered(fit, TRUTH)
     assert not fit.warnings
     j, mu = fit.parameters
-    assert j.stderr < 0.01 * j.value and mu.stderr < 0.03 * mu.value  # README: 1 %, 2 %
+    assert j.stderr < 0.01 * j.value and mu.stderr < 0.03 * mu.value
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert "recovers J within 1 % and the wheel friction within 3 %" in " ".join(readme.split())
 
 
 def test_experiment_1_alone_cannot_separate_magnets_from_friction():

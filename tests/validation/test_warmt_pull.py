@@ -12,6 +12,9 @@ magnets (Magpylib, directly) match every point within 6 % (J = 1.239 T, largest 
 -39 % at the smallest gap; even with its own best J, 27 % off there).
 """
 
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -24,6 +27,11 @@ from upsidedown.calibration.examples import (
     warmt_pull_csv,
 )
 from upsidedown.io import load_design
+
+#: What these tests assert, as the README states it (checked against the README below).
+FITTED_J_T, LARGEST_PCT, RMS_PCT, DATASHEET_BIAS_PCT = 1.239, 5.2, 2.4, 12
+DIPOLE_AT_J_PCT, DIPOLE_OWN_J_T, DIPOLE_OWN_PCT = -39, 1.35, -27
+README = Path(__file__).resolve().parents[2] / "README.md"
 
 
 @pytest.fixture(scope="module")
@@ -60,14 +68,14 @@ def test_finite_magnets_with_one_fitted_polarisation_match_every_point(finite_fi
     fit = finite_fit
     assert fit.converged
     (j,) = fit.parameters
-    assert j.value == pytest.approx(1.239, abs=0.001)
-    assert j.ci95[0] < 1.239 < j.ci95[1] and j.stderr < 0.005
+    assert j.value == pytest.approx(FITTED_J_T, abs=0.001)
+    assert j.ci95[0] < FITTED_J_T < j.ci95[1] and j.stderr < 0.005
     after = fit.after[0]
     assert after.max_abs_error < 0.06  # "within about +-6 %"
-    assert after.max_abs_error == pytest.approx(0.052, abs=0.001)
-    assert after.rms_error == pytest.approx(0.024, abs=0.001)
-    # the datasheet's 1.31 T pulls 12 % too hard on average
-    assert fit.before[0].mean_error == pytest.approx(0.12, abs=0.01)
+    assert after.max_abs_error * 100 == pytest.approx(LARGEST_PCT, abs=0.1)
+    assert after.rms_error * 100 == pytest.approx(RMS_PCT, abs=0.1)
+    # the datasheet's 1.31 T pushes 12 % too hard on average
+    assert fit.before[0].mean_error * 100 == pytest.approx(DATASHEET_BIAS_PCT, abs=1)
 
 
 def test_the_force_table_gives_the_same_fit(data, magnets, finite_fit, tmp_path, monkeypatch):
@@ -87,9 +95,28 @@ def test_the_point_dipole_is_off_by_tens_of_percent_near_the_magnets(data, magne
     j = finite_fit.parameters[0].value
     at_j = validate(magnets, [data], ["dipole"], {"polarization": j}).datasets[0]
     nearest = int(np.argmin(data.inputs["face_gap_m"]))
-    assert at_j.error[nearest] == pytest.approx(-0.39, abs=0.01)
+    assert at_j.error[nearest] * 100 == pytest.approx(DIPOLE_AT_J_PCT, abs=1)
     assert abs(at_j.error[0]) < 0.08  # 50 mm away it is nearly right
     own = calibrate(magnets, [data], ["polarization"], "dipole")
-    assert own.parameters[0].value == pytest.approx(1.35, abs=0.01)
-    assert own.after[0].error[nearest] == pytest.approx(-0.27, abs=0.01)
+    assert own.parameters[0].value == pytest.approx(DIPOLE_OWN_J_T, abs=0.01)
+    assert own.after[0].error[nearest] * 100 == pytest.approx(DIPOLE_OWN_PCT, abs=1)
     assert own.after[0].rms_error > 5 * finite_fit.after[0].rms_error
+
+
+def test_the_readme_states_what_these_tests_assert():
+    text = README.read_text()
+    section = text.split("### The WarmT data", 1)[1].split("\n## ", 1)[0]
+    words = " ".join(section.split())
+    for claim in (
+        "WarmT/EM_harvester_simulation",
+        "small_magnet_spring.py",
+        f"J = {FITTED_J_T} T",
+        f"largest error {LARGEST_PCT} %",
+        f"rms {RMS_PCT} %",
+        f"{DATASHEET_BIAS_PCT} % too hard",
+        f"{-DIPOLE_AT_J_PCT} % too weakly at the smallest gap",
+        f"its own best J, {DIPOLE_OWN_J_T} T, it is {-DIPOLE_OWN_PCT} % off",
+        "within 6 %",
+    ):
+        assert claim in words, claim
+    assert re.search(r"tests/validation/test_warmt_pull\.py", section)
