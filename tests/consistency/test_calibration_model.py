@@ -16,7 +16,7 @@ from upsidedown.calibration.fit import model_jacobian
 from upsidedown.calibration.measurements import KINDS, Measurements
 from upsidedown.calibration.parameters import design_value
 from upsidedown.calibration.predict import predictor
-from upsidedown.calibration.solvers import OK, _worst_margins
+from upsidedown.calibration.solvers import OK, worst_margins
 from upsidedown.magnetics import MU0, dipole_energy
 from upsidedown.magnetics.finite import CACHE_VARIABLE, MagnetBody, TableSpec, direct_forces
 from upsidedown.statics import Params, solve_flat, solve_parked
@@ -165,7 +165,7 @@ def test_break_free_gap_is_a_root_of_the_refined_worst_margin():
     idx = np.arange(t.size)
 
     def worst(gap):
-        return _worst_margins(ROBOT, "dipole", masses, gap, idx, -math.pi / 2)
+        return worst_margins(ROBOT, "dipole", masses, gap, idx, -math.pi / 2)
 
     assert np.all(np.abs(worst(t)) < 1e-9)
     assert np.all(worst(t * 0.999) < 0) and np.all(worst(t * 1.001) > 0)

@@ -12,11 +12,14 @@ grid, would put its noise into that derivative. Here:
   refined with the vectorised Illinois iteration to ``xtol_m`` (default 1e-12 m).
 * :func:`first_failure_angles` - Experiment 2 (Section 5.2) and its straight-sheet analogue:
   the first angle from the floor at which an operating condition fails (Eq. 20), bracketed on
-  a grid of angles and bisected on the failure indicator to ``xtol_rad`` (default 1e-10 rad).
+  a grid of angles, bisected on the failure indicator and refined on the failing condition's
+  own quantity to ``xtol_rad`` (default 1e-10 rad).
 
-Both work on every point of a batch at once (points x parameter sets) and return a status per
-point: :data:`OK`, or why the model has no value there (the value is then clamped to the end of
-the range, so that a fit still sees a finite residual).
+The experiments are those of docs/model.md, "Experiments (Eq. 21)"; the drive-away that of
+docs/model.md, "Parking and engaging (Section 3.4)". Both work on every point of a batch at
+once (points x parameter sets) and return a status per point: :data:`OK`, or why the model has
+no value there (the value is then clamped to the end of the range, so that a fit still sees a
+finite residual).
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ __all__ = [
     "NO_VALUE",
     "STATUS_TEXT",
     "break_free_gaps",
+    "worst_margins",
     "first_failure_angles",
     "BREAK_FREE_RANGE_M",
     "ANGLE_GRID_POINTS",
@@ -81,7 +85,7 @@ def _margin_or_lifted(eq) -> Array:
     return np.where(np.isnan(eq.traction_margin), -1.0, eq.traction_margin)
 
 
-def _worst_margins(
+def worst_margins(
     robot: Robot,
     magnet_model: MagnetModelName,
     overrides: Mapping[str, Array],
@@ -90,7 +94,10 @@ def _worst_margins(
     theta: float,
     table_spec=None,
 ) -> Array:
-    """Worst traction margin over the drive-away, refined, at gaps ``thickness`` (b,).
+    """Worst traction margin over the drive-away, refined, at gaps ``thickness`` (b,), m.
+
+    ``overrides`` are flat arrays over a batch (statics overrides, e.g. ``master_mass``);
+    ``idx`` (b,) picks the batch point of each gap; ``theta`` is the gravity angle (rad).
 
     The margin is taken on a grid of offsets from 0 to :data:`_PARK_DISTANCES` magnet
     distances; around the grid's minimum, :data:`_REFINE_LEVELS` finer grids of
@@ -170,7 +177,7 @@ def break_free_gaps(
     # the worst margin on the grid of gaps, every point at once
     idx = np.repeat(np.arange(n), _GAP_GRID)
     t_grid = grid.ravel()
-    margins = _worst_margins(
+    margins = worst_margins(
         robot, magnet_model, flat, t_grid + offset[idx], idx, theta_rad, table_spec
     )
     margins = margins.reshape(n, _GAP_GRID)
@@ -187,7 +194,7 @@ def break_free_gaps(
 
         def residual(t: Array, sub: NDArray[np.intp]) -> Array:
             points = todo[sub]
-            return _worst_margins(
+            return worst_margins(
                 robot, magnet_model, flat, t + offset[points], points, theta_rad, table_spec
             )
 

@@ -6,7 +6,8 @@ The error of a point is
   "relative"``); for a break-free gap this is the paper's own metric for Experiment 1;
 * absolute for angles, in degrees: ``model - measured`` (``error_unit = "deg"``); the paper's
   metric for Experiment 2 is Eq. 21's normalised error ``(theta_num - theta_exp) / (pi/2)``,
-  given beside it (``paper_error``).
+  given beside it (``paper_error``; docs/model.md, "Experiments (Eq. 21)": the mean of it and
+  of its absolute value are both reported).
 
 Per file: the mean, largest and root-mean-square absolute error (and the mean signed error, a
 bias) over the points where the model has a value; points where it has none (a robot that
@@ -117,6 +118,12 @@ class DatasetErrors:
         return self.error
 
     @property
+    def paper_mean_error(self) -> float | None:
+        """Mean of the paper's metric (signed: > 0 when the model slips later)."""
+        e = self.paper_errors[self.valid]
+        return float(np.mean(e)) if e.size else None
+
+    @property
     def paper_mean_abs_error(self) -> float | None:
         e = self.paper_errors[self.valid]
         return float(np.mean(np.abs(e))) if e.size else None
@@ -137,6 +144,7 @@ class DatasetErrors:
             "n_without_model": int(np.count_nonzero(~self.valid)),
             "paper_metric": PAPER_METRIC[d.kind.name],
             "paper_mean_abs_error": self.paper_mean_abs_error,
+            "paper_mean_error": self.paper_mean_error,
         }
 
     def points(self) -> list[dict]:

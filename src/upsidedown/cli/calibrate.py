@@ -144,11 +144,12 @@ def experiment_comparison(
         for p in points:
             if p["note"]:
                 out.print(f"  note: line {p['line']}: {p['note']}")
-        paper = summary["paper_mean_abs_error"]
+        paper, signed = summary["paper_mean_abs_error"], summary["paper_mean_error"]
         what = "relative error of t_min" if experiment == "park" else "Eq. 21 error"
         out.print(
             f"paper's metric ({what}): mean |error| "
             + ("-" if paper is None else f"{paper * 100:.1f} %")
+            + ("" if signed is None else f", mean {signed * 100:+.1f} %")
             + ("; the paper reports 0.5-14 %" if experiment == "park" else "; the paper: 5 %")
         )
 
