@@ -123,14 +123,10 @@ def experiment_park(
     ),
 ) -> None:
     """Experiment 1: minimum parking gap at which the master breaks free of the slave."""
-    from .calibrate import experiment_comparison, measurement_files
+    from .calibrate import experiment_with_measurements
 
     robot = robot_from(design)
-    files = measurement_files(ctx, measurements, "--measurements")
-    if files:
-        model = check_magnet_model(robot, magnet_model)
-        spec = settings(ctx).table_spec
-        experiment_comparison(robot, files, "park", model, spec, json_out)
+    if experiment_with_measurements(ctx, robot, measurements, "park", magnet_model, json_out):
         return
     points = analysis.experiment_park(
         robot,

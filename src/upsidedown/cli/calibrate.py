@@ -89,6 +89,20 @@ def validation_line(d: dict) -> str:
 _EXPERIMENT_KINDS = {"park": "break_free", "slip": "slip_bend"}
 
 
+def experiment_with_measurements(
+    ctx: typer.Context, robot, given: list[Path] | None, experiment: str, magnet_model: str,
+    json_out: bool,
+) -> bool:  # fmt: skip
+    """``experiment park|slip --measurements``: compare and return True, or False without
+    measurement files (the command then shows the model alone)."""
+    files = measurement_files(ctx, given, "--measurements")
+    if not files:
+        return False
+    model = check_magnet_model(robot, magnet_model)
+    experiment_comparison(robot, files, experiment, model, settings(ctx).table_spec, json_out)
+    return True
+
+
 def experiment_comparison(
     robot, files: list[Path], experiment: str, magnet_model: str, table_spec, json_out: bool
 ) -> None:

@@ -153,15 +153,10 @@ def experiment_slip(
     ),
 ) -> None:
     """Experiment 2: slip angle climbing a bend, 4 master masses x 4 sheet thicknesses."""
-    from .calibrate import experiment_comparison, measurement_files
-    from .common import check_magnet_model
+    from .calibrate import experiment_with_measurements
 
     robot = robot_from(design)
-    files = measurement_files(ctx, measurements, "--measurements")
-    if files:
-        model = check_magnet_model(robot, magnet_model)
-        spec = settings(ctx).table_spec
-        experiment_comparison(robot, files, "slip", model, spec, json_out)
+    if experiment_with_measurements(ctx, robot, measurements, "slip", magnet_model, json_out):
         return
     rho_m = parse_length(rho, "--rho")
     check_sheet(robot, None, rho_m, _face(face), options="--rho/--face")
