@@ -33,35 +33,37 @@ def folder(tmp_path, monkeypatch):
 
 
 def test_report_gets_a_validation_section(capsys, folder):
-    status, out, err = run(capsys, "run", "--measurements", *FILES, "--out", "rep", "--points", "6")
-    assert status == 0, err
-    assert "example_exp2.csv (slip_bend, dipole magnets): mean |error|" in out
-    html = (folder / "rep" / "index.html").read_text()
-    assert 'id="validation"' in html and "Errors per file" in html
-    assert "Calibrated values" not in html  # the prototype did not come from calibrate
-    for name in ("fig16-measured.png", "fig17-measured.png", "example_pull-measured.png"):
-        assert (folder / "rep" / "figures" / name).stat().st_size > 10_000
-    summary = json.loads((folder / "rep" / "validation.json").read_text())
-    assert {d["file"] for d in summary["datasets"]} == set(FILES)
-    assert json.loads((folder / "rep" / "summary.json").read_text())["validation"] == summary
-    assert "validation_points.csv" in html
-
-
-def test_a_calibrated_design_shows_its_fitted_values(capsys, folder):
+    """A calibrated design's report: the fitted values, the error table, Fig. 16 and 17 with
+    the measured points, measured against model for every file, and the data files."""
     status, _, err = run(
         capsys, "calibrate", "example_pull.csv", "--fit", "polarization", "--write", "cal.toml"
     )
     assert status == 0, err
-    status, _, err = run(
-        capsys, "run", "-d", "cal.toml", "--measurements", "example_pull.csv", "--out", "rep",
-        "--points", "6",
-    )  # fmt: skip
-    assert status == 0, err
-    html = (folder / "rep" / "index.html").read_text()
-    assert "Calibrated values of this design" in html and "<td>polarization</td>" in html
-    assert json.loads((folder / "rep" / "validation.json").read_text())["fitted"][0]["name"] == (
-        "polarization"
+    status, out, err = run(
+        capsys, "run", "-d", "cal.toml", "--measurements", *FILES, "--out", "rep", "--points", "6"
     )
+    assert status == 0, err
+    assert "example_exp2.csv (slip_bend, dipole magnets): mean |error|" in out
+    html = (folder / "rep" / "index.html").read_text()
+    assert 'id="validation"' in html and "Errors per file" in html
+    assert "Calibrated values of this design" in html and "<td>polarization</td>" in html
+    for name in ("fig16-measured.png", "fig17-measured.png", "example_pull-measured.png"):
+        assert (folder / "rep" / "figures" / name).stat().st_size > 10_000
+    summary = json.loads((folder / "rep" / "validation.json").read_text())
+    assert {d["file"] for d in summary["datasets"]} == set(FILES)
+    assert summary["fitted"][0]["name"] == "polarization"
+    assert json.loads((folder / "rep" / "summary.json").read_text())["validation"] == summary
+    assert "validation_points.csv" in html
+
+
+def test_a_design_not_from_calibrate_shows_no_fitted_values(tmp_path):
+    from upsidedown import prototype
+    from upsidedown.report import ReportContext
+    from upsidedown.report.validation import validation_section
+
+    ctx = ReportContext(robot=prototype(), out_dir=tmp_path, magnet_model="dipole", analyses={})
+    html = validation_section(ctx, {"datasets": [], "fitted": []}, [])
+    assert "Validation" in html and "Calibrated values" not in html
 
 
 def test_repeated_option_and_bad_files(capsys, folder):
