@@ -8,6 +8,7 @@ from pathlib import Path
 
 import typer
 
+from ..quantities import FIT_PARAMETERS
 from . import app
 from .common import (
     DesignOption,
@@ -370,10 +371,7 @@ def calibrate(
     fit: list[str] = typer.Option(
         ...,
         "--fit",
-        help="a parameter to fit (repeat for more): polarization, master_polarization, "
-        "slave_polarization, magnet_moment, master_moment, slave_moment, "
-        "master_wheel_friction, master_skid_friction, slave_wheel_friction, "
-        "slave_skid_friction, master_magnet_height, slave_magnet_height, gap_offset",
+        help="a parameter to fit (repeat for more): " + ", ".join(FIT_PARAMETERS),
     ),
     design: Path = DesignOption,
     magnet_model: str = typer.Option(
