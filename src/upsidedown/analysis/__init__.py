@@ -19,14 +19,26 @@ from .experiments import (
 )
 from .models import MAGNET_MODELS, MagnetModelName, check_magnet_model, make_params
 from .parking import (
+    APPROACH_LABEL,
+    DRIVE_FLAGS,
     PARK_SEARCH_DISTANCES,
     PARK_SEARCH_POINTS,
+    SLAVE_FLAGS,
     ParkingResult,
+    approach_failures,
     break_free_thickness,
+    drive_away_failures,
     drive_away_offsets,
     parking_profile,
 )
-from .phases import DEFAULT_MIN_MARGIN, PhaseVerdict, bend_phases, check_design, flat_phases
+from .phases import (
+    DEFAULT_MIN_MARGIN,
+    PhaseVerdict,
+    bend_phases,
+    check_design,
+    flat_phases,
+    parking_verdict,
+)
 from .point import (
     POINT_KEYS,
     OperatingPoint,
@@ -50,6 +62,11 @@ __all__ = [
     "POINT_KEYS",
     "ParkingResult",
     "parking_profile",
+    "approach_failures",
+    "drive_away_failures",
+    "SLAVE_FLAGS",
+    "DRIVE_FLAGS",
+    "APPROACH_LABEL",
     "drive_away_offsets",
     "break_free_thickness",
     "PARK_SEARCH_DISTANCES",
@@ -68,6 +85,7 @@ __all__ = [
     "EXPERIMENT2_THICKNESSES_M",
     "PhaseVerdict",
     "flat_phases",
+    "parking_verdict",
     "bend_phases",
     "check_design",
     "DEFAULT_MIN_MARGIN",

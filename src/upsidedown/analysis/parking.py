@@ -1,6 +1,9 @@
 """Parking (Phase E, Section 3.4, Figures 9 and 14a) and the break-free thickness (Exp. 1).
 
-The conditions of the slot: docs/model.md, "Parking and engaging (Section 3.4)".
+The conditions of the slot: docs/model.md, "Parking and engaging (Section 3.4)". The
+translation from the balances' flags to the slot's two conditions is written once here
+(:func:`approach_failures`, :func:`drive_away_failures`) and used by the phases, the routes
+and the report.
 """
 
 from __future__ import annotations
@@ -10,7 +13,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 from ..conditions import Failure, ranked_margin
@@ -24,6 +27,11 @@ if TYPE_CHECKING:
 __all__ = [
     "PARK_SEARCH_DISTANCES",
     "PARK_SEARCH_POINTS",
+    "SLAVE_FLAGS",
+    "DRIVE_FLAGS",
+    "APPROACH_LABEL",
+    "approach_failures",
+    "drive_away_failures",
     "ParkingResult",
     "parking_profile",
     "drive_away_offsets",
@@ -33,6 +41,45 @@ __all__ = [
 #: Where the master breaks free is searched up to this many magnet distances from the slave.
 PARK_SEARCH_DISTANCES = 12.0
 PARK_SEARCH_POINTS = 1201
+
+
+#: Flags of a configuration that mean the slave is not pulled along on its surface: no stable
+#: position under the master, or a contact lost (condition (ii) of Section 3.4).
+SLAVE_FLAGS = int(
+    Failure.NO_SLAVE_EQUILIBRIUM | Failure.SLAVE_WHEEL_LIFTED | Failure.SLAVE_SKID_LIFTED
+)
+#: Flags of a drive-away configuration that mean the master's wheel cannot drive it away: the
+#: wheel slips, or it carries no load (condition (i) of Section 3.4).
+DRIVE_FLAGS = int(Failure.WHEEL_SLIP | Failure.MASTER_WHEEL_LIFTED)
+
+#: The approach configuration in words (the slave riding with the master in the slot).
+APPROACH_LABEL = "before the bumper, slave pulled along at the parking gap"
+
+
+def approach_failures(flags: ArrayLike) -> NDArray[np.int64]:
+    """Condition (ii) of Section 3.4 on the approach, element by element.
+
+    ``flags`` are the :class:`~upsidedown.conditions.Failure` flags of the slave riding with
+    the master at the parking gap, before the bumper (``solve_flat`` at ``t_park``). Where
+    the slave is not pulled along on its surface (:data:`SLAVE_FLAGS`: no stable
+    equilibrium, a lifted wheel or skid) ``SLAVE_NOT_PULLED`` is added; the flags keep their
+    own names, so a slipping master wheel there stays ``wheel_slip`` alone.
+    """
+    flags = np.asarray(flags, dtype=np.int64)
+    return np.where(flags & SLAVE_FLAGS, flags | int(Failure.SLAVE_NOT_PULLED), flags)
+
+
+def drive_away_failures(flags: ArrayLike) -> NDArray[np.int64]:
+    """Condition (i) of Section 3.4 on the drive-away, element by element.
+
+    ``flags`` are those of the master ahead of the parked slave (``solve_parked``). Where
+    its wheel slips or lifts (:data:`DRIVE_FLAGS`) the master cannot break free:
+    ``CANNOT_DRIVE_AWAY`` replaces ``WHEEL_SLIP`` (which it restates); a lifted wheel and the
+    master's other failures keep their names.
+    """
+    flags = np.asarray(flags, dtype=np.int64)
+    drive = (flags & ~int(Failure.WHEEL_SLIP)) | int(Failure.CANNOT_DRIVE_AWAY)
+    return np.where(flags & DRIVE_FLAGS, drive, flags)
 
 
 def _magnet_distance(robot: Robot, thickness) -> np.ndarray:
@@ -45,6 +92,9 @@ class ParkingResult:
 
     ``offsets_m`` is how far the master is ahead of the parked slave; ``approach`` is the
     slave riding at its equilibrium at the parking gap just before the bumper (condition ii).
+    The slot's verdict (:attr:`failures`) is condition (ii) on the approach
+    (:func:`approach_failures`) and condition (i) on the drive-away
+    (:func:`drive_away_failures`).
     """
 
     thickness_m: float
@@ -62,15 +112,30 @@ class ParkingResult:
         return float(self.offsets_m[np.argmin(ranked_margin(self.equilibrium.traction_margin))])
 
     @property
+    def approach_flags(self) -> int:
+        """The approach's flags under condition (ii) (:func:`approach_failures`)."""
+        return int(approach_failures(self.approach.failures[()]))
+
+    @property
+    def drive_away_flags(self) -> NDArray[np.int64]:
+        """Each drive-away offset's flags under condition (i) (:func:`drive_away_failures`)."""
+        return drive_away_failures(self.equilibrium.failures)
+
+    @property
     def failures(self) -> int:
-        """Flags: CANNOT_DRIVE_AWAY, SLAVE_NOT_PULLED, plus the master's own failures."""
-        drive = int(np.bitwise_or.reduce(self.equilibrium.failures))
-        flags = drive & ~int(Failure.WHEEL_SLIP)
-        if drive & int(Failure.WHEEL_SLIP | Failure.MASTER_WHEEL_LIFTED):
-            flags |= int(Failure.CANNOT_DRIVE_AWAY)
-        if int(self.approach.failures[()]) != 0:
-            flags |= int(Failure.SLAVE_NOT_PULLED)
-        return flags
+        """The slot's verdict: the approach's and every drive-away offset's flags, translated
+        to Section 3.4 (``SLAVE_NOT_PULLED``, ``CANNOT_DRIVE_AWAY``)."""
+        return self.approach_flags | int(np.bitwise_or.reduce(self.drive_away_flags))
+
+    @property
+    def slave_pulled(self) -> bool:
+        """Condition (ii): before the bumper the slave is pulled along on its surface."""
+        return not self.approach_flags & int(Failure.SLAVE_NOT_PULLED)
+
+    @property
+    def can_drive_away(self) -> bool:
+        """Condition (i): the master breaks free of the parked slave on the whole way."""
+        return not self.failures & int(Failure.CANNOT_DRIVE_AWAY)
 
     @property
     def ok(self) -> bool:

@@ -19,14 +19,21 @@ from ..design import Robot, magnet_clearance_m
 from ..statics import Equilibrium, solve_flat, solve_master_alone
 from .climb import climb_profile
 from .models import MagnetModelName, make_params
-from .parking import parking_profile
+from .parking import APPROACH_LABEL, ParkingResult, parking_profile
 from .point import finite_or_none
 from .ramp import ramp_profile
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
-__all__ = ["PhaseVerdict", "flat_phases", "bend_phases", "DEFAULT_MIN_MARGIN", "check_design"]
+__all__ = [
+    "PhaseVerdict",
+    "flat_phases",
+    "parking_verdict",
+    "bend_phases",
+    "DEFAULT_MIN_MARGIN",
+    "check_design",
+]
 
 
 @dataclass(frozen=True)
@@ -45,10 +52,15 @@ class PhaseVerdict:
         return dict(self.__dict__)
 
 
-def _verdict(phase, description, eq: Equilibrium, labels: list[str], extra_flags=0):
-    flags_each = np.asarray(eq.failures).ravel()
-    margin = np.asarray(eq.traction_margin, dtype=float).ravel()
-    all_flags = int(np.bitwise_or.reduce(flags_each)) | extra_flags
+def _verdict(phase, description, eq: Equilibrium, labels: list[str]):
+    return _verdict_of(phase, description, eq.failures, eq.traction_margin, labels)
+
+
+def _verdict_of(phase, description, flags, margin, labels: list[str]) -> PhaseVerdict:
+    """A phase's verdict from its configurations' flags and traction margins (one label each)."""
+    flags_each = np.asarray(flags).ravel()
+    margin = np.asarray(margin, dtype=float).ravel()
+    all_flags = int(np.bitwise_or.reduce(flags_each))
     safe = ranked_margin(margin)
     k = int(np.argmin(safe))
     first_bad = np.nonzero(flags_each)[0]
@@ -103,22 +115,32 @@ def flat_phases(
             [f"L = {x * 1e3:.1f} mm" for x in ramp.travel_m],
         )
     )
-    park = parking_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
-
-    verdict = _verdict(
-        "parking",
-        f"master drives away from the parked slave at t_park = "
-        f"{park.thickness_m * 1e3:.1f} mm (Phase E)",
-        park.equilibrium,
-        [f"master {s * 1e3:.1f} mm ahead of the slave" for s in park.offsets_m],
-        extra_flags=park.failures,
-    )
-    verdicts.append(verdict)
+    verdicts.append(parking_verdict(parking_profile(robot, magnet_model=magnet_model,
+                                                    table_spec=table_spec)))  # fmt: skip
     alone = solve_master_alone(params, -math.pi / 2)
     verdicts.append(
         _verdict("free floor", "master alone on the floor (Phase F)", alone, ["the floor"])
     )
     return verdicts
+
+
+def parking_verdict(park: ParkingResult) -> PhaseVerdict:
+    """The parking phase's verdict (Section 3.4): the approach before the bumper, then the
+    drive-away, each configuration's flags translated by :mod:`.parking`."""
+    flags = np.concatenate([[park.approach_flags], park.drive_away_flags])
+    margin = np.concatenate(
+        [[park.approach.traction_margin[()]], np.ravel(park.equilibrium.traction_margin)]
+    )
+    labels = [APPROACH_LABEL] + [f"master {s * 1e3:.1f} mm ahead of the slave"
+                                 for s in park.offsets_m]  # fmt: skip
+    return _verdict_of(
+        "parking",
+        f"master drives away from the parked slave at t_park = "
+        f"{park.thickness_m * 1e3:.1f} mm (Phase E)",
+        flags,
+        margin,
+        labels,
+    )
 
 
 def bend_phases(

@@ -22,7 +22,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..analysis import make_params, parking_profile
-from ..conditions import Failure
 from ..design import Robot
 from ..statics import cylinder_track, flat_track, solve_cylinder, solve_flat, virtual_force
 from .style import failure_label, model_label, new_figure, styled
@@ -274,8 +273,8 @@ def parking_forces(
             "title": f"Fig. 9 - forces while leaving the parked slave, {model_label(magnet_model)}",
             "thickness_m": t,
             "theta_deg": float(theta_deg),
-            "slave_pulled": int(res.approach.failures[()] == 0),
-            "can_drive_away": int(not (res.failures & int(Failure.CANNOT_DRIVE_AWAY))),
+            "slave_pulled": int(res.slave_pulled),
+            "can_drive_away": int(res.can_drive_away),
             "magnet_model": magnet_model,
         },
     )

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..analysis import MagnetModelName
+from ..analysis import APPROACH_LABEL, MagnetModelName
 from ..conditions import Failure, explain, failure_names, ranked_margin
 from ..design import Robot
 from .schema import ParkSegment, Route, check_route
@@ -129,7 +129,7 @@ def _describe(parameter_name: str, value: float, kind: str, first: bool, action:
         return f"ramp travel L = {value * 1e3:.1f} mm"
     if parameter_name == "offset_m":
         if action == "park" and first:
-            return "before the bumper, slave pulled along at the parking gap"
+            return APPROACH_LABEL
         if action == "engage" and first:
             return "after engaging, slave pulled along at the parking gap"
         where = "ahead of" if action == "park" else "behind"

@@ -19,7 +19,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..analysis import PARK_SEARCH_DISTANCES, MagnetModelName, make_params
+from ..analysis import (
+    PARK_SEARCH_DISTANCES,
+    MagnetModelName,
+    approach_failures,
+    drive_away_failures,
+    make_params,
+)
 from ..conditions import Failure
 from ..design import Robot, magnet_half_length_m
 from ..quantities import DESIGN_VARIABLES, ROUTE_PROFILE_KEYS, nominal_value
@@ -60,10 +66,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-
-# Flags that mean "the master's wheel cannot drive" (turned into CANNOT_DRIVE_AWAY in the slot).
-_DRIVE = int(Failure.WHEEL_SLIP | Failure.MASTER_WHEEL_LIFTED)
-
 
 # --------------------------------------------------------------------------- evaluation
 
@@ -329,16 +331,12 @@ def _solve_core(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
         # the slave pulled along at the parking gap, before the bumper / after engaging
         ride = solve_flat(p, gap, theta)
         ride_arrays = _from_eq(ride, (n, 1))
-        ride_flags = np.broadcast_to(ride.failures, (n, 1))
-        ride_flags = np.where(ride_flags != 0, ride_flags | int(Failure.SLAVE_NOT_PULLED), 0)
+        # Section 3.4 in the slot: conditions (ii) and (i), as the parking analysis states them
+        ride_flags = approach_failures(np.broadcast_to(ride.failures, (n, 1)))
         if seg.action == "park":
             offset = length * u  # master ahead of the parked slave
             eq = solve_parked(p, gap, theta, offset)
-            drive = np.broadcast_to(eq.failures, shape)
-            drive = np.where(
-                drive & _DRIVE, (drive & ~int(Failure.WHEEL_SLIP)) | int(Failure.CANNOT_DRIVE_AWAY),
-                drive,
-            )  # fmt: skip
+            drive = drive_away_failures(np.broadcast_to(eq.failures, shape))
             arrays = concat_segments([ride_arrays, _from_eq(eq, shape, bumper=True)])
             flags = np.concatenate([ride_flags, drive], axis=1)
             param = np.concatenate([np.zeros((n, 1)), np.broadcast_to(offset, shape)], axis=1)
