@@ -311,16 +311,14 @@ def test_any_route_is_evaluated_or_refused_by_name(segments, start):
 
 
 def test_ramp_failure_agrees_with_the_ramp_analysis():
-    # analysis.ramp_profile samples L up to the paper's (t_park - t) / sin(gamma); the physics
-    # at a given L is the same, so the failures agree to its grid spacing
+    # one definition of the ramp (L up to (t_park - t) / tan(gamma)) and one root finder: the
+    # route's ramp fails where the ramp phase does, to the last bit
     from upsidedown.analysis import ramp_profile
 
-    ramp = ramp_profile(ROBOT)
-    L_theirs, flags = ramp.first_failure
+    first = ramp_profile(ROBOT).first_failure
     res = evaluate_route(route_from_dict(one({"kind": "ramp"})), ROBOT)
-    step = ramp.travel_m[1] - ramp.travel_m[0]
-    assert L_theirs - step <= res.first_failure.parameter <= L_theirs
-    assert res.first_failure.flags == flags
+    assert res.first_failure.parameter == first.value
+    assert res.first_failure.flags == first.flags
 
 
 def test_magnets_touching_is_checked_along_the_route():

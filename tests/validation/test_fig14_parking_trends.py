@@ -2,8 +2,9 @@
 
 Trends the paper states (Section 4): for thin sheets the margin is null or negative past a
 certain drive-away distance (the master cannot leave the parked slave), thicker parking gaps
-help; far from the slave the master drives as if alone; lower ramp angles keep a larger margin,
-and the dashed curve ``L = (t_park - t) / sin(gamma)`` gives the travel that reaches t_park.
+help; far from the slave the master drives as if alone; lower ramp angles keep a larger margin.
+The paper's dashed curve ``L = (t_park - t) / sin(gamma)`` overshoots t_park by 1/cos(gamma); the
+ramp phase ends at ``(t_park - t) / tan(gamma)``, where the gap under the master reaches it.
 """
 
 import math
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 from upsidedown import prototype
-from upsidedown.analysis import parking_profile, ramp_profile, ramp_travel_to_park
+from upsidedown.analysis import parking_profile, ramp_profile
 from upsidedown.conditions import Failure
 from upsidedown.statics import Params, solve_master_alone, solve_parked
 
@@ -95,9 +96,8 @@ def test_fig14b_lower_ramp_angles_keep_a_larger_margin():
     worst = []
     for gamma_deg in (5.0, 10.0, 20.0):
         r = ramp_profile(ROBOT, math.radians(gamma_deg), points=41)
-        assert r.travel_m[-1] == pytest.approx(
-            ramp_travel_to_park(0.003, 0.020, math.radians(gamma_deg))
-        )
+        # the ramp ends where the gap under the master, t + L tan(gamma), reaches t_park
+        assert 0.003 + r.travel_m[-1] * math.tan(math.radians(gamma_deg)) == pytest.approx(0.020)
         margin = r.equilibrium.traction_margin
         worst.append(float(np.nanmin(margin)))
         # along the ramp the gap grows and the master is freed: margin rises with L

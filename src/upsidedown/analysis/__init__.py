@@ -1,9 +1,10 @@
 """Analyses a designer asks for, on top of the batched core.
 
 Operating points (:mod:`.point`), parking and the break-free thickness (:mod:`.parking`), the
-ramp (:mod:`.ramp`), climbing a bend (:mod:`.climb`), the paper's two experiments
-(:mod:`.experiments`), verdicts by phase and the design check (:mod:`.phases`); the magnet
-model and the core's parameters (:mod:`.models`).
+ramp (:mod:`.ramp`), the first failure along a path, root-found (:mod:`.first_failure`),
+climbing a bend (:mod:`.climb`), the paper's two experiments (:mod:`.experiments`), verdicts
+by phase and the design check (:mod:`.phases`); the magnet model and the core's parameters
+(:mod:`.models`).
 
 Inputs are SI (angles in radians); results are dataclasses that keep the solver's arrays
 and say in words which operating condition fails.
@@ -17,6 +18,7 @@ from .experiments import (
     experiment_park,
     experiment_slip,
 )
+from .first_failure import FirstFailure, bisect_first_failure, first_failure_on_grid
 from .models import MAGNET_MODELS, MagnetModelName, check_magnet_model, make_params
 from .parking import (
     APPROACH_LABEL,
@@ -38,6 +40,7 @@ from .phases import (
     check_design,
     flat_phases,
     parking_verdict,
+    ramp_verdict,
 )
 from .point import (
     POINT_KEYS,
@@ -47,7 +50,15 @@ from .point import (
     operating_point,
     point_dict,
 )
-from .ramp import RampResult, ramp_profile, ramp_travel_to_park
+from .ramp import (
+    RAMP_POINTS,
+    RAMP_XTOL_M,
+    RampResult,
+    ramp_first_failure,
+    ramp_length_m,
+    ramp_profile,
+    ramp_travel_to_park,
+)
 
 __all__ = [
     "MagnetModelName",
@@ -73,7 +84,14 @@ __all__ = [
     "PARK_SEARCH_POINTS",
     "RampResult",
     "ramp_profile",
+    "ramp_length_m",
     "ramp_travel_to_park",
+    "ramp_first_failure",
+    "RAMP_POINTS",
+    "RAMP_XTOL_M",
+    "FirstFailure",
+    "bisect_first_failure",
+    "first_failure_on_grid",
     "ClimbProfile",
     "climb_profile",
     "PROFILE_KEYS",
@@ -85,6 +103,7 @@ __all__ = [
     "EXPERIMENT2_THICKNESSES_M",
     "PhaseVerdict",
     "flat_phases",
+    "ramp_verdict",
     "parking_verdict",
     "bend_phases",
     "check_design",

@@ -21,7 +21,7 @@ from .climb import climb_profile
 from .models import MagnetModelName, make_params
 from .parking import APPROACH_LABEL, ParkingResult, parking_profile
 from .point import finite_or_none
-from .ramp import ramp_profile
+from .ramp import RampResult, ramp_profile
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -29,6 +29,7 @@ if TYPE_CHECKING:
 __all__ = [
     "PhaseVerdict",
     "flat_phases",
+    "ramp_verdict",
     "parking_verdict",
     "bend_phases",
     "DEFAULT_MIN_MARGIN",
@@ -56,15 +57,23 @@ def _verdict(phase, description, eq: Equilibrium, labels: list[str]):
     return _verdict_of(phase, description, eq.failures, eq.traction_margin, labels)
 
 
-def _verdict_of(phase, description, flags, margin, labels: list[str]) -> PhaseVerdict:
-    """A phase's verdict from its configurations' flags and traction margins (one label each)."""
+def _verdict_of(
+    phase, description, flags, margin, labels: list[str], first: tuple[str, int] | None = None
+) -> PhaseVerdict:
+    """A phase's verdict from its configurations' flags and traction margins (one label each).
+
+    ``first`` is the root-found first failure, (where in words, its flags), when the phase has
+    one; else the first failing configuration is named.
+    """
     flags_each = np.asarray(flags).ravel()
     margin = np.asarray(margin, dtype=float).ravel()
-    all_flags = int(np.bitwise_or.reduce(flags_each))
+    all_flags = int(np.bitwise_or.reduce(flags_each)) | (0 if first is None else first[1])
     safe = ranked_margin(margin)
     k = int(np.argmin(safe))
     first_bad = np.nonzero(flags_each)[0]
-    if first_bad.size:
+    if first is not None:
+        where = f"first fails at {first[0]}"
+    elif first_bad.size:
         where = f"first fails at {labels[first_bad[0]]}"
     else:
         where = f"weakest at {labels[k]}"
@@ -105,23 +114,30 @@ def flat_phases(
         )
     )
     ramp = ramp_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
-    verdicts.append(
-        _verdict(
-            "ramp",
-            f"ramp at {robot.sheet.ramp_angle_deg:g} deg from t = {t * 1e3:.1f} mm to "
-            f"t_park = {robot.sheet.park_thickness_m * 1e3:.1f} mm "
-            f"(L = {ramp.travel_m[-1] * 1e3:.0f} mm, Phase D)",
-            ramp.equilibrium,
-            [f"L = {x * 1e3:.1f} mm" for x in ramp.travel_m],
-        )
-    )
-    verdicts.append(parking_verdict(parking_profile(robot, magnet_model=magnet_model,
-                                                    table_spec=table_spec)))  # fmt: skip
+    verdicts.append(ramp_verdict(ramp))
+    park = parking_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
+    verdicts.append(parking_verdict(park))
     alone = solve_master_alone(params, -math.pi / 2)
     verdicts.append(
         _verdict("free floor", "master alone on the floor (Phase F)", alone, ["the floor"])
     )
     return verdicts
+
+
+def ramp_verdict(ramp: RampResult) -> PhaseVerdict:
+    """The ramp phase's verdict (Phase D): the worst margin over its profile, and where it first
+    fails, root-found (:func:`.ramp.ramp_first_failure`)."""
+    first = ramp.first_failure
+    return _verdict_of(
+        "ramp",
+        f"ramp at {math.degrees(ramp.ramp_angle_rad):g} deg from t = {ramp.thickness_m * 1e3:.1f} "
+        f"mm to t_park = {ramp.park_thickness_m * 1e3:.1f} mm "
+        f"(L = {ramp.length_m * 1e3:.1f} mm, Phase D)",
+        ramp.equilibrium.failures,
+        ramp.equilibrium.traction_margin,
+        [f"L = {x * 1e3:.1f} mm" for x in ramp.travel_m],
+        None if first is None else (f"L = {first.value * 1e3:.1f} mm", first.flags),
+    )
 
 
 def parking_verdict(park: ParkingResult) -> PhaseVerdict:

@@ -18,16 +18,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..analysis import APPROACH_LABEL, MagnetModelName
+from ..analysis import APPROACH_LABEL, MagnetModelName, ramp_first_failure
 from ..conditions import Failure, explain, failure_names, ranked_margin
 from ..design import Robot
-from .schema import ParkSegment, Route, check_route
+from .schema import ParkSegment, RampSegment, Route, check_route
 from .solve import (
     PROFILE_KEYS,
     DesignBatch,
     concat_segments,
     design_batch,
     path_positions,
+    ramp_segment_flags,
     refine_failure,
     solve_route,
     solve_segment,
@@ -161,6 +162,18 @@ class RouteResult:
         i = int(self.segment_index[j])
         return f"segment {i} ({self.route.label(i)}), {self.labels[j]}"
 
+    def interval_label(self, j: int) -> str:
+        """Where a failure first seen at path point ``j`` begins, in words: between the
+        previous point of its segment and ``j`` (the sampling's resolution), or at ``j`` when
+        it is the segment's first point."""
+        i = int(self.segment_index[j])
+        if j == 0 or int(self.segment_index[j - 1]) != i:
+            return self.point_label(j)
+        return (
+            f"segment {i} ({self.route.label(i)}), between the samples at "
+            f"{self.labels[j - 1]} and {self.labels[j]}"
+        )
+
     @property
     def ok(self) -> bool:
         return self.first_failure is None
@@ -268,7 +281,15 @@ def evaluate_route(
         k = int(np.argmin(margin))
         bad = np.nonzero(flags)[0]
         seg_first = None
-        if bad.size:
+        ramp_first = None
+        if refine and isinstance(seg, RampSegment):  # root-found, as the ramp phase
+            ramp_first = ramp_first_failure(ramp_segment_flags(seg, ctx), length)
+        if ramp_first is not None:
+            seg_first = FailurePoint(
+                i, name, seg.kind, start + ramp_first.value, label(0, ramp_first.value),
+                ramp_first.flags, ramp_first.value, res.parameter_name,
+            )  # fmt: skip
+        elif bad.size:
             j = int(bad[0])
             s_fail, position, fl = float(s[j]), label(j), int(flags[j])
             value = float(arrays["parameter"][j])
@@ -289,8 +310,8 @@ def evaluate_route(
             seg_first = FailurePoint(
                 i, name, seg.kind, s_fail, position, fl, value, res.parameter_name
             )
-            if first is None:
-                first = seg_first
+        if seg_first is not None and first is None:
+            first = seg_first
         worst = float(margin[k])
         summaries.append(
             SegmentSummary(
@@ -299,11 +320,12 @@ def evaluate_route(
                 kind=seg.kind,
                 start_m=start,
                 end_m=start + length,
-                works=bad.size == 0,
+                works=seg_first is None and bad.size == 0,
                 worst_margin=worst if math.isfinite(worst) else None,
                 weakest=label(k),
                 weakest_s_m=float(s[k]) if math.isfinite(worst) else None,
-                flags=int(np.bitwise_or.reduce(flags)),
+                flags=int(np.bitwise_or.reduce(flags))
+                | (0 if seg_first is None else seg_first.flags),
                 first_failure=seg_first,
             )
         )

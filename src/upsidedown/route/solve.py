@@ -23,8 +23,10 @@ from ..analysis import (
     PARK_SEARCH_DISTANCES,
     MagnetModelName,
     approach_failures,
+    bisect_first_failure,
     drive_away_failures,
     make_params,
+    ramp_length_m,
 )
 from ..conditions import Failure
 from ..design import Robot, magnet_half_length_m
@@ -58,6 +60,8 @@ __all__ = [
     "design_batch",
     "SegmentSolution",
     "solve_segment",
+    "ramp_segment_length",
+    "ramp_segment_flags",
     "segment_positions",
     "path_positions",
     "concat_segments",
@@ -242,11 +246,56 @@ def solve_segment(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
     sheet, ``(h_r - a_r) + t + (h_f - a_f) <= 0`` (:func:`upsidedown.design.magnet_clearance_m`,
     ``t`` the gap under the master at the point).
     """
-    out = _solve_core(seg, ctx, u)
+    return _with_touch_check(_solve_core(seg, ctx, u), ctx)
+
+
+def _with_touch_check(out: SegmentSolution, ctx: DesignBatch) -> SegmentSolution:
     if ctx.magnet_model == "dipole":
         with np.errstate(invalid="ignore"):
             touch = (out.arrays["thickness_m"] + ctx.clearance_base <= 0) & out.slave_checked
         out.flags = np.where(touch, out.flags | int(Failure.MAGNETS_TOUCH), out.flags)
+    return out
+
+
+def ramp_segment_length(seg: RampSegment, ctx: DesignBatch) -> Array:
+    """A ramp segment's travel, ``(t_end - t) / tan(gamma)`` (:func:`upsidedown.analysis.
+    ramp_length_m`), m, ``(n, 1)``."""
+    gamma = ctx.ramp_angle if seg.angle_deg is None else np.radians(float(seg.angle_deg))
+    thin, thick = ctx.sheet(seg.thickness_m), ctx.gap(seg.end_thickness_m)
+    return np.maximum(ramp_length_m(thin, thick, gamma), 0.0)
+
+
+def ramp_segment_flags(seg: RampSegment, ctx: DesignBatch):
+    """``flags_at(L)``: the Failure flags of a ramp segment at travels ``L`` (m, 1-D), for
+    :func:`upsidedown.analysis.ramp_first_failure` (one design)."""
+
+    def flags_at(travel) -> np.ndarray:
+        travel = np.atleast_1d(np.asarray(travel, dtype=float))[None, :]
+        return _with_touch_check(_ramp(seg, ctx, travel), ctx).flags[0]
+
+    return flags_at
+
+
+def _ramp(seg: RampSegment, ctx: DesignBatch, travel: Array) -> SegmentSolution:
+    """A ramp segment at travels ``travel`` (m, ``(1, P)`` or ``(n, P)``) from its start."""
+    p, n = ctx.params, ctx.n
+    shape = (n, travel.shape[-1])
+    gamma = ctx.ramp_angle if seg.angle_deg is None else np.radians(float(seg.angle_deg))
+    thin = ctx.sheet(seg.thickness_m)
+    thick = ctx.gap(seg.end_thickness_m)
+    theta = math.radians(seg.theta_deg)
+    if seg.direction == "up":
+        eq = solve_flat(p, thin, theta, travel, gamma)
+        gap = thin + travel * np.tan(gamma)
+    else:
+        eq = solve_flat(p, thick, theta, travel, -gamma)
+        gap = thick - travel * np.tan(gamma)
+    out = SegmentSolution(
+        _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), ramp_segment_length(seg, ctx),
+        "L_m", np.ones((1, shape[1]), bool),
+    )  # fmt: skip
+    out.arrays["parameter"] = np.broadcast_to(travel, shape).copy()
+    out.arrays["thickness_m"] = np.broadcast_to(gap, shape).copy()
     return out
 
 
@@ -301,25 +350,7 @@ def _solve_core(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
         out.arrays["thickness_m"] = np.broadcast_to(t, shape).copy()
         return out
     if isinstance(seg, RampSegment):
-        gamma = ctx.ramp_angle if seg.angle_deg is None else np.radians(float(seg.angle_deg))
-        thin = ctx.sheet(seg.thickness_m)
-        thick = ctx.gap(seg.end_thickness_m)
-        length = np.maximum(thick - thin, 0.0) / np.tan(gamma)
-        travel = length * u
-        theta = math.radians(seg.theta_deg)
-        if seg.direction == "up":
-            eq = solve_flat(p, thin, theta, travel, gamma)
-            gap = thin + travel * np.tan(gamma)
-        else:
-            eq = solve_flat(p, thick, theta, travel, -gamma)
-            gap = thick - travel * np.tan(gamma)
-        out = SegmentSolution(
-            _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), length, "L_m",
-            np.ones((1, shape[1]), bool),
-        )  # fmt: skip
-        out.arrays["parameter"] = np.broadcast_to(travel, shape).copy()
-        out.arrays["thickness_m"] = np.broadcast_to(gap, shape).copy()
-        return out
+        return _ramp(seg, ctx, ramp_segment_length(seg, ctx) * u)
     if isinstance(seg, ParkSegment):
         gap = ctx.gap(seg.thickness_m)
         theta = math.radians(seg.theta_deg)
@@ -387,12 +418,9 @@ def solve_route(route: Route, ctx: DesignBatch, resolution: float):
 def refine_failure(seg, ctx: DesignBatch, u_ok: float, u_bad: float, iterations: int = 30) -> float:
     """The first failing position ``u`` of ``seg`` between a working ``u_ok`` and a failing
     ``u_bad`` (normalised positions), bisected ``iterations`` times (one design)."""
-    for _ in range(iterations):
-        mid = 0.5 * (u_ok + u_bad)
-        res = solve_segment(seg, ctx, np.array([[mid]]))
-        k = 1 if (isinstance(seg, ParkSegment) and seg.action == "park") else 0
-        if res.flags[0, k] != 0:
-            u_bad = mid
-        else:
-            u_ok = mid
-    return u_bad
+    k = 1 if (isinstance(seg, ParkSegment) and seg.action == "park") else 0
+
+    def flags_at(u: float) -> int:
+        return int(solve_segment(seg, ctx, np.array([[u]])).flags[0, k])
+
+    return bisect_first_failure(flags_at, u_ok, u_bad, 0, 0.0, iterations).value

@@ -110,7 +110,7 @@ class RobustResult:
     first_condition: dict[str, int]  # most fundamental failure at the first failing point
     first_where: dict[str, int]  # "segment i (name): condition" -> count
     any_condition: dict[str, int]  # samples in which the condition fails somewhere
-    most_common_point: str | None  # the first failing point met most often, in words
+    most_common_point: str | None  # where the first failure met most often begins, in words
     worst_margin_quantiles: dict[str, float | None]
     sensitivity: dict[str, dict[str, float]] = field(default_factory=dict)
     #: what was drawn besides the tolerances (a calibration's parameters), in words
@@ -353,7 +353,8 @@ def monte_carlo(
         if spread > 0:  # a unit draw for the sensitivity: the standardised value
             unit.setdefault(name, (drawn - float(np.mean(drawn))) / spread)
     models = {"magnet_model": magnet_model, "table_spec": table_spec}
-    nominal = evaluate_route(route, robot, resolution=resolution, refine=False, **models)
+    # the nominal design's first failure is root-found, as ``upsidedown route`` prints it
+    nominal = evaluate_route(route, robot, resolution=resolution, **models)
     start = time.perf_counter()
     batch = evaluate_batch(
         route, robot, values, n=samples, resolution=resolution, chunk=chunk, **models
@@ -383,7 +384,7 @@ def monte_carlo(
     if failing.size:
         points, counts = np.unique(batch.first_point[failing], return_counts=True)
         j = int(points[np.argmax(counts)])
-        most_point = nominal.point_label(j)
+        most_point = nominal.interval_label(j)  # samples' first failures: grid-limited
     finite = batch.worst_margin[np.isfinite(batch.worst_margin)]
     quantiles = {
         f"p{q:g}": (float(np.percentile(finite, q)) if finite.size else None)
