@@ -158,7 +158,7 @@ def bench_experiment2() -> None:
     robot = ud.prototype()
     experiment_slip(robot)  # warm-up
     wall = best_of(lambda: experiment_slip(robot), 3)
-    points = experiment_slip(robot)
+    points = experiment_slip(robot).points()
     print(f"   {len(points)} points in {wall:.3f} s (best of 3)")
 
 

@@ -102,7 +102,7 @@ def test_experiment_slip_json(capsys):
         assert p["failure"] == "wheel_slip"
     model = experiment_slip(ROBOT)
     assert [p["theta_slip_deg"] for p in data["points"]] == pytest.approx(
-        [p["theta_slip_deg"] for p in model], abs=1e-9
+        [p["theta_slip_deg"] for p in model.points()], abs=1e-9
     )
 
 
@@ -110,7 +110,7 @@ def test_experiment_slip_table_lists_all_sixteen_points(capsys):
     status, out, _ = _run(capsys, "experiment", "slip")
     assert status == 0
     assert out.count("wheel_slip") == 16
-    for p in experiment_slip(ROBOT):
+    for p in experiment_slip(ROBOT).points():
         assert f"{p['theta_slip_deg']:+.2f}" in out
 
 
@@ -137,7 +137,7 @@ def test_run_summarises_the_bend():
     assert f"{slip:+.2f} deg" in bend[0]["where"]
     assert bend[0]["worst_margin"] == pytest.approx(float(climb_profile(ROBOT).worst_margin))
     assert data["experiment_slip"]["rho_m"] == 0.3
-    assert data["experiment_slip"]["points"] == experiment_slip(ROBOT)
+    assert data["experiment_slip"] == experiment_slip(ROBOT).to_dict()
 
 
 def test_climb_with_a_design_file(capsys, tmp_path):
@@ -150,6 +150,8 @@ def test_climb_with_a_design_file(capsys, tmp_path):
     capsys.readouterr()
     data = _json(capsys, "climb", "--design", str(path), "--t", "3mm")
     point = next(
-        p for p in experiment_slip(ROBOT) if p["master_mass_kg"] == 0.4 and p["t_m"] == 0.003
+        p
+        for p in experiment_slip(ROBOT).points()
+        if p["master_mass_kg"] == 0.4 and p["t_m"] == 0.003
     )
     assert data["theta_slip_deg"] == pytest.approx(point["theta_slip_deg"], abs=1e-5)

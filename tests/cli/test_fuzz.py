@@ -15,11 +15,13 @@ import string
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from upsidedown.analysis import ParkExperiment
 from upsidedown.cli import main
 from upsidedown.design import Robot
 from upsidedown.io import known_keys
@@ -192,6 +194,10 @@ def _quick_evaluate(robot, magnet_model="dipole", min_margin=0.05, table_spec=No
             "ok": True, "phases": [], "conditions": [], "problems": []}  # fmt: skip
 
 
+def _no_experiment(robot, *args, **kwargs):
+    return ParkExperiment(np.zeros(0), robot.master.wheel_friction, ())
+
+
 COMMANDS = st.sampled_from(
     [["check"], ["init"], ["experiment"], ["experiment", "park"], ["point"], [], ["nonsense"]]
 )
@@ -210,7 +216,7 @@ def test_random_command_lines(capsys, command, rest):
     with tempfile.TemporaryDirectory() as folder, pytest.MonkeyPatch.context() as mp:
         mp.chdir(folder)
         mp.setattr(check, "check_design", _quick_evaluate)
-        mp.setattr("upsidedown.cli.basic.analysis.experiment_park", lambda *a, **k: [])
+        mp.setattr("upsidedown.cli.basic.analysis.experiment_park", _no_experiment)
         status, out, err = _invoke(capsys, args)
     assert status in (0, 2), (args, status, out, err)
     if status == 2:

@@ -225,7 +225,7 @@ def test_fig9_matches_parked_operating_points(made, robot):
 
 def test_fig16_is_experiment_park(made, robot):
     ds = made[1]["fig16"].data
-    rows = analysis.experiment_park(robot)
+    rows = analysis.experiment_park(robot).points()
     assert list(ds.master_mass.values) == [r["master_mass_kg"] for r in rows]
     for k, r in enumerate(rows):
         assert float(ds.t_min[k]) == pytest.approx(r["t_min_m"])
@@ -234,7 +234,7 @@ def test_fig16_is_experiment_park(made, robot):
 
 def test_fig17_is_experiment_slip(made, robot):
     ds = made[1]["fig17"].data
-    rows = analysis.experiment_slip(robot)
+    rows = analysis.experiment_slip(robot).points()
     assert ds.theta_slip.shape == (4, 4)
     for r in rows:
         value = float(ds.theta_slip.sel(master_mass=r["master_mass_kg"], t=r["t_m"]))

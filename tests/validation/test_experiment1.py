@@ -23,8 +23,13 @@ FLOOR = -math.pi / 2
 
 
 @pytest.fixture(scope="module")
-def points():
+def result():
     return experiment_park(ROBOT)
+
+
+@pytest.fixture(scope="module")
+def points(result):
+    return result.points()
 
 
 def worst_margin(t, mass, robot=ROBOT):
@@ -45,10 +50,39 @@ def worst_margin(t, mass, robot=ROBOT):
     return min(float(res.fun), float(margin[k]))
 
 
-def test_points_cover_the_paper_masses(points):
+def test_points_cover_the_paper_masses(result, points):
     assert [p["master_mass_kg"] for p in points] == list(MASSES)
+    assert list(result.master_masses_kg) == list(MASSES)
     for p in points:
-        assert set(p) == {"master_mass_kg", "t_min_m", "index"}
+        assert set(p) == {
+            "master_mass_kg", "t_min_m", "index", "status", "converged", "bracket_m", "iterations"
+        }  # fmt: skip
+    np.testing.assert_array_equal(result.t_min_m, [p["t_min_m"] for p in points])
+    frame = result.to_dataframe()
+    assert list(frame.index) == list(MASSES)
+    np.testing.assert_array_equal(frame["t_min"], result.t_min_m)
+
+
+def test_each_root_keeps_the_root_finder_s_convergence(result):
+    """brentq's report survives: converged, iterations, and a bracket of gaps actually
+    evaluated, not free at its lower end and free at its upper end, around the root."""
+    for mass, root in zip(MASSES, result.break_free, strict=True):
+        assert root.status == "root" and root.converged
+        assert 0 < root.iterations < 100 and root.function_calls >= root.iterations
+        lo, hi = root.bracket_m
+        assert lo <= root.thickness_m <= hi and hi - lo <= 2 * root.xtol_m
+        assert worst_margin(lo, mass) <= 1e-4 and worst_margin(hi, mass) > -1e-4
+
+
+def test_the_ends_of_the_search_range_are_named():
+    """Free already at the thinnest gap searched: that gap, with its status; free nowhere:
+    None; neither is a converged root."""
+    free = break_free_thickness(ROBOT, t_range_m=(0.015, 0.2))
+    assert free.thickness_m == 0.015 and free.status == "free_at_lower_end"
+    assert not free.converged and free.bracket_m is None
+    never = break_free_thickness(ROBOT, t_range_m=(1e-4, 0.004))
+    assert never.thickness_m is None and never.status == "never_free" and not never.converged
+    assert never.to_dict()["thickness_m"] is None
 
 
 def test_heavier_master_breaks_free_at_a_thinner_sheet(points):
@@ -83,13 +117,13 @@ def test_worst_margin_vanishes_at_t_min(points, k):
 def test_mass_override_equals_edited_design(points):
     """The batched override path and a design with another mass give the same t_min."""
     heavy = ROBOT.replace(**{"master.mass_kg": 0.6})
-    assert break_free_thickness(heavy) == pytest.approx(points[2]["t_min_m"], rel=1e-6)
+    assert break_free_thickness(heavy).thickness_m == pytest.approx(points[2]["t_min_m"], rel=1e-6)
 
 
 def test_more_wheel_friction_breaks_free_thinner():
     """The untaped wheel (rubber-PMMA, mu_0r ~ 0.90) needs a thinner gap than the taped one."""
-    taped = break_free_thickness(ROBOT)
-    untaped = break_free_thickness(ROBOT.replace(**{"master.wheel_friction": 0.9}))
+    taped = break_free_thickness(ROBOT).thickness_m
+    untaped = break_free_thickness(ROBOT.replace(**{"master.wheel_friction": 0.9})).thickness_m
     assert untaped < taped
 
 

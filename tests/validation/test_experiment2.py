@@ -30,8 +30,27 @@ ROBOT = prototype()
 
 
 @pytest.fixture(scope="module")
-def points():
+def result():
     return experiment_slip(ROBOT)
+
+
+@pytest.fixture(scope="module")
+def points(result):
+    return result.points()
+
+
+def test_the_table_forms_agree(result, points):
+    """The points, the (mass, thickness) Dataset and the DataFrame hold the same angles."""
+    ds = result.to_xarray()
+    assert ds.theta_slip.dims == ("master_mass", "t") and ds.theta_slip.shape == (4, 4)
+    for p in points:
+        at = {"master_mass": p["master_mass_kg"], "t": p["t_m"]}
+        assert float(ds.theta_slip.sel(at)) == p["theta_slip_deg"]
+        assert str(ds.failure.sel(at).values) == p["failure"]
+    assert bool(ds.converged.all())
+    assert float(ds.slip_bracket.max()) <= math.degrees(1e-7)
+    frame = result.to_dataframe()
+    assert len(frame) == 16 and list(frame["theta_slip"]) == [p["theta_slip_deg"] for p in points]
 
 
 def _grid(points, key):

@@ -12,9 +12,12 @@ and say in words which operating condition fails.
 
 from .climb import DEFAULT_POINTS, PROFILE_KEYS, ClimbProfile, climb_profile
 from .experiments import (
+    EXPERIMENT1_MASSES_KG,
     EXPERIMENT2_MASSES_KG,
     EXPERIMENT2_RHO_M,
     EXPERIMENT2_THICKNESSES_M,
+    ParkExperiment,
+    SlipExperiment,
     experiment_park,
     experiment_slip,
 )
@@ -26,6 +29,7 @@ from .parking import (
     PARK_SEARCH_DISTANCES,
     PARK_SEARCH_POINTS,
     SLAVE_FLAGS,
+    BreakFreeThickness,
     ParkingResult,
     approach_failures,
     break_free_thickness,
@@ -80,6 +84,7 @@ __all__ = [
     "APPROACH_LABEL",
     "drive_away_offsets",
     "break_free_thickness",
+    "BreakFreeThickness",
     "PARK_SEARCH_DISTANCES",
     "PARK_SEARCH_POINTS",
     "RampResult",
@@ -98,6 +103,9 @@ __all__ = [
     "DEFAULT_POINTS",
     "experiment_park",
     "experiment_slip",
+    "ParkExperiment",
+    "SlipExperiment",
+    "EXPERIMENT1_MASSES_KG",
     "EXPERIMENT2_RHO_M",
     "EXPERIMENT2_MASSES_KG",
     "EXPERIMENT2_THICKNESSES_M",

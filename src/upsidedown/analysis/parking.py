@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -35,6 +35,8 @@ __all__ = [
     "ParkingResult",
     "parking_profile",
     "drive_away_offsets",
+    "BREAK_FREE_XTOL_M",
+    "BreakFreeThickness",
     "break_free_thickness",
 ]
 
@@ -175,6 +177,53 @@ def _worst_park_margin(params: Params, robot: Robot, t: float, theta: float) -> 
     return float(np.min(margin))
 
 
+#: Tolerance (m) of the break-free thickness's root in ``t_park``.
+BREAK_FREE_XTOL_M = 1e-7
+
+BreakFreeStatus = Literal["root", "free_at_lower_end", "never_free"]
+
+
+@dataclass(frozen=True)
+class BreakFreeThickness:
+    """The smallest parking gap at which the master breaks free (Experiment 1), and how the
+    root finder got it.
+
+    Attributes
+    ----------
+    thickness_m : float or None — the break-free gap (m): the root of the worst traction
+        margin over the drive-away; ``t_range_m[0]`` when the master is already free there;
+        None when it is free nowhere in the range.
+    status : "root", "free_at_lower_end" or "never_free" — which of those three.
+    converged : bool — ``brentq`` reports convergence (only for a root; False otherwise).
+    bracket_m : (float, float) or None — for a root, the narrowest gaps evaluated around
+        it, (not free, free) (m); None otherwise.
+    iterations, function_calls : int — ``brentq``'s counts (0 without a root search).
+    t_range_m : (float, float) — the gaps searched (m).
+    xtol_m : float — the root's tolerance (m).
+    """
+
+    thickness_m: float | None
+    status: BreakFreeStatus
+    converged: bool
+    bracket_m: tuple[float, float] | None
+    iterations: int
+    function_calls: int
+    t_range_m: tuple[float, float]
+    xtol_m: float
+
+    def to_dict(self) -> dict:
+        return {
+            "thickness_m": self.thickness_m,
+            "status": self.status,
+            "converged": self.converged,
+            "bracket_m": None if self.bracket_m is None else list(self.bracket_m),
+            "iterations": self.iterations,
+            "function_calls": self.function_calls,
+            "t_range_m": list(self.t_range_m),
+            "xtol_m": self.xtol_m,
+        }
+
+
 def break_free_thickness(
     robot: Robot,
     theta_rad: float = -math.pi / 2,
@@ -182,21 +231,34 @@ def break_free_thickness(
     magnet_model: MagnetModelName = "dipole",
     table_spec: TableSpec | None = None,
     **overrides: float,
-) -> float | None:
+) -> BreakFreeThickness:
     """Smallest parking gap (m) at which the master breaks free of the parked slave.
 
-    The root in ``t`` of the worst traction margin over the drive-away (Experiment 1).
-    When the master already breaks free at ``t_range_m[0]`` that value is returned; None
-    when it breaks free at no gap of the range.
+    The root in ``t`` of the worst traction margin over the drive-away (Experiment 1; a lifted
+    wheel counts as a margin of -1), by ``brentq`` to :data:`BREAK_FREE_XTOL_M`. When the
+    master already breaks free at ``t_range_m[0]`` that value is returned; when it breaks free
+    at no gap of the range, ``thickness_m`` is None (``status`` says which).
     """
     params = make_params(robot, magnet_model, table_spec, **overrides)
-    lo, hi = t_range_m
-    f_lo = _worst_park_margin(params, robot, lo, theta_rad)
-    f_hi = _worst_park_margin(params, robot, hi, theta_rad)
+    lo, hi = (float(x) for x in t_range_m)
+    evaluated: list[tuple[float, float]] = []
+
+    def worst(t: float) -> float:
+        value = _worst_park_margin(params, robot, t, theta_rad)
+        evaluated.append((t, value))
+        return value
+
+    f_lo, f_hi = worst(lo), worst(hi)
+    common = {"t_range_m": (lo, hi), "xtol_m": BREAK_FREE_XTOL_M}
     if f_lo > 0:
-        return lo
+        return BreakFreeThickness(lo, "free_at_lower_end", False, None, 0, 0, **common)
     if f_hi <= 0:
-        return None
-    return float(
-        brentq(lambda t: _worst_park_margin(params, robot, t, theta_rad), lo, hi, xtol=1e-7)
-    )
+        return BreakFreeThickness(None, "never_free", False, None, 0, 0, **common)
+    root, info = brentq(worst, lo, hi, xtol=BREAK_FREE_XTOL_M, full_output=True)
+    root = float(root)
+    below = max(t for t, f in evaluated if f <= 0 and t <= root)
+    above = min(t for t, f in evaluated if f > 0 and t >= root)
+    return BreakFreeThickness(
+        root, "root", bool(info.converged), (below, above), int(info.iterations),
+        int(info.function_calls), **common,
+    )  # fmt: skip

@@ -128,18 +128,18 @@ def experiment_park(
     robot = robot_from(design)
     if experiment_with_measurements(ctx, robot, measurements, "park", magnet_model, json_out):
         return
-    points = analysis.experiment_park(
+    result = analysis.experiment_park(
         robot,
         magnet_model=check_magnet_model(robot, magnet_model),
         table_spec=settings(ctx).table_spec,
     )
     if json_out:
-        emit_json({"points": points, "master_wheel_friction": robot.master.wheel_friction})
+        emit_json(result.to_dict())
         return
     table = new_table(title="Experiment 1 (model): break-free sheet thickness in parking")
     for col in ("master mass (kg)", "t_min (mm)", "index t/mu_0r (mm)"):
         table.add_column(col, justify="right")
-    for p in points:
+    for p in result.points():
         t_min = "never" if p["t_min_m"] is None else f"{p['t_min_m'] * 1e3:.3f}"
         index = "-" if p["index"] is None else f"{p['index'] * 1e3:.3f}"
         table.add_row(f"{p['master_mass_kg']:g}", t_min, index)

@@ -161,7 +161,7 @@ def experiment_slip(
     rho_m = parse_length(rho, "--rho")
     check_sheet(robot, None, rho_m, _face(face), options="--rho/--face")
     try:
-        points = analysis.experiment_slip(
+        result = analysis.experiment_slip(
             robot,
             rho=rho_m,
             face=_face(face),
@@ -171,14 +171,14 @@ def experiment_slip(
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
     if json_out:
-        emit_json({"rho_m": rho_m, "points": points})
+        emit_json(result.to_dict())
         return
     table = new_table(
         title=f"Experiment 2 (model): slip angle climbing a bend of rho = {rho_m:g} m"
     )
     for col in ("master mass (kg)", "t (mm)", "theta_slip (deg)", "failing condition"):
         table.add_column(col, justify="right")
-    for p in points:
+    for p in result.points():
         slip = "reaches the top" if p["theta_slip_deg"] is None else f"{p['theta_slip_deg']:+.2f}"
         table.add_row(
             f"{p['master_mass_kg']:g}", f"{p['t_m'] * 1e3:g}", slip, ", ".join(p["failures"]) or "-"

@@ -37,10 +37,6 @@ __all__ = [
 MEASURED_NOTE = "model only: the paper's measured points are published as plots, not numbers"
 
 
-def _nan(value):
-    return np.nan if value is None else float(value)
-
-
 def _attrs(title, magnet_model, **extra):
     """An experiment Dataset's attributes: its title with the magnet model, and the note."""
     title = f"{title}, {model_label(magnet_model)}"
@@ -71,27 +67,16 @@ def experiment1(
     Returns an xarray.Dataset over ``master_mass`` (kg) with ``t_min`` (m, NaN where the
     master never breaks free up to 0.2 m) and ``index`` (``t_min / mu_0r``, m).
     """
-    import xarray as xr  # noqa: PLC0415
 
     del points, progress
-    rows = experiment_park(robot, masses_kg, magnet_model=magnet_model, table_spec=table_spec)
-    mass = np.array([r["master_mass_kg"] for r in rows])
-    return xr.Dataset(
-        {
-            "t_min": (("master_mass",), [_nan(r["t_min_m"]) for r in rows], {"units": "m"}),
-            "index": (
-                ("master_mass",),
-                [_nan(r["index"]) for r in rows],
-                {"units": "m", "long_name": "normalised thickness index t_min / mu_0r"},
-            ),
-        },
-        coords={"master_mass": ("master_mass", mass, {"units": "kg"})},
-        attrs=_attrs(
-            "Fig. 16 - Experiment 1, break-free sheet thickness in parking",
-            magnet_model,
-            master_wheel_friction=robot.master.wheel_friction,
-        ),
+    result = experiment_park(robot, masses_kg, magnet_model=magnet_model, table_spec=table_spec)
+    ds = result.to_xarray()[["t_min", "index"]]
+    ds.attrs = _attrs(
+        "Fig. 16 - Experiment 1, break-free sheet thickness in parking",
+        magnet_model,
+        master_wheel_friction=robot.master.wheel_friction,
     )
+    return ds
 
 
 @styled
@@ -165,36 +150,19 @@ def experiment2(
     ``theta_slip`` (deg, NaN where the robot reaches the ceiling) and ``failure`` (the name of
     the condition that fails there, "" when none).
     """
-    import xarray as xr  # noqa: PLC0415
 
     del points, progress
-    masses = np.asarray(masses_kg, dtype=float)
-    ts = np.asarray(thicknesses_m, dtype=float)
-    rows = experiment_slip(
-        robot, masses, ts, rho=radius_m, magnet_model=magnet_model, table_spec=table_spec
+    result = experiment_slip(
+        robot, masses_kg, thicknesses_m, rho=radius_m, magnet_model=magnet_model,
+        table_spec=table_spec,
+    )  # fmt: skip
+    ds = result.to_xarray()[["theta_slip", "failure"]]
+    ds.attrs = _attrs(
+        f"Fig. 17 - Experiment 2, slip angle climbing the bend ρ = {radius_m:g} m",
+        magnet_model,
+        radius_m=radius_m,
     )
-
-    slip = np.full((masses.size, ts.size), np.nan)
-    failure = np.full((masses.size, ts.size), "", dtype=object)
-    for k, row in enumerate(rows):  # mass-major, as documented by experiment_slip
-        i, j = divmod(k, ts.size)
-        slip[i, j] = _nan(row["theta_slip_deg"])
-        failure[i, j] = row["failure"] or ""
-    return xr.Dataset(
-        {
-            "theta_slip": (("master_mass", "t"), slip, {"units": "deg"}),
-            "failure": (("master_mass", "t"), failure.astype(str)),
-        },
-        coords={
-            "master_mass": ("master_mass", masses, {"units": "kg"}),
-            "t": ("t", ts, {"units": "m"}),
-        },
-        attrs=_attrs(
-            f"Fig. 17 - Experiment 2, slip angle climbing the bend ρ = {radius_m:g} m",
-            magnet_model,
-            radius_m=radius_m,
-        ),
-    )
+    return ds
 
 
 @styled

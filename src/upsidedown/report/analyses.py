@@ -25,17 +25,14 @@ def compute_analyses(
         return [v.to_dict() for v in verdicts]
 
     def park(model: str) -> list[dict]:
-        return analysis.experiment_park(robot, magnet_model=model, table_spec=table_spec)
+        return analysis.experiment_park(robot, magnet_model=model, table_spec=table_spec).points()
 
     result = {
         "phases": phases(magnet_model),
         "experiment_park": park(magnet_model),
-        "experiment_slip": {
-            "rho_m": analysis.EXPERIMENT2_RHO_M,
-            "points": analysis.experiment_slip(
-                robot, magnet_model=magnet_model, table_spec=table_spec
-            ),
-        },
+        "experiment_slip": analysis.experiment_slip(
+            robot, magnet_model=magnet_model, table_spec=table_spec
+        ).to_dict(),
     }
     if compares_magnet_models(robot, magnet_model):
         other = "dipole" if magnet_model == "finite" else "finite"
