@@ -39,8 +39,9 @@ class Failure(enum.IntFlag):
 
 
 EXPLANATIONS: dict[Failure, str] = {
-    Failure.NO_SLAVE_EQUILIBRIUM: "the slave finds no stable position under the master: it is "
-    "left behind (magnetic pull weaker than its friction and weight)",
+    Failure.NO_SLAVE_EQUILIBRIUM: "the slave finds no stable position under the master: the "
+    "magnetic pull cannot hold it against its friction and weight, so it is left behind (or, "
+    "heading downhill, runs ahead)",
     Failure.SLAVE_WHEEL_LIFTED: "the slave's wheel loses contact with the slave surface",
     Failure.SLAVE_SKID_LIFTED: "the slave's skid loses contact with the slave surface",
     Failure.MASTER_WHEEL_LIFTED: "the master's driven wheel lifts off the master surface",

@@ -142,3 +142,40 @@ def test_every_flag_has_an_explanation():
     for flag in Failure:
         assert EXPLANATIONS[flag], flag
         assert failure_names(int(flag)) == [flag.name.lower()]
+
+
+@pytest.mark.parametrize(
+    ("what", "slave_mass", "surface", "theta_deg", "ahead"),
+    [
+        ("a 2 kg slave slides down behind a master climbing a wall", 2.0, "flat", WALL, False),
+        ("a 0.5 kg slave on the built-in route's climb of the 0.3 m bend", 0.5, "cylinder", -64.0,
+         False),
+        ("a 0.5 kg slave runs ahead on the way down the bend (90 -> 270 deg)", 0.5, "cylinder",
+         115.0, True),
+        ("a 1 kg slave runs ahead down a straight sheet heading downhill", 1.0, "flat", 120.0,
+         True),
+    ],
+)  # fmt: skip
+def test_a_lost_slave_is_left_behind_or_runs_ahead_as_the_words_say(
+    what, slave_mass, surface, theta_deg, ahead
+):
+    """``no_slave_equilibrium`` on a climb and on a descent: the net force on the slave along
+    its track (Eq. 10, Eq. 15-18) has one sign all over the search window, backwards (left
+    behind) or forwards (runs ahead), and the explanation names both cases."""
+    from upsidedown.statics import Params, cylinder_track, flat_track, virtual_force
+
+    robot = prototype().replace(**{"slave.mass_kg": slave_mass})
+    params = Params.from_robot(robot)
+    t, theta = robot.sheet.thickness_m, math.radians(theta_deg)
+    if surface == "flat":
+        eq = operating_point(robot, theta).equilibrium
+        track = flat_track(params, t, 0.0, 0.0)
+    else:
+        eq = operating_point(robot, theta, surface="cylinder").equilibrium
+        track = cylinder_track(params, t, robot.sheet.bend_radius_m, True)
+    assert failure_names(int(eq.failures[()])) == ["no_slave_equilibrium"], what
+    q = float(track.aligned) + float(track.half_window) * np.linspace(-1.0, 1.0, 401)
+    force = np.asarray(virtual_force(params, track, theta, q))
+    assert np.all(force > 0) if ahead else np.all(force < 0), what
+    words = explain(int(Failure.NO_SLAVE_EQUILIBRIUM))[0]
+    assert "left behind" in words and "heading downhill, runs ahead" in words
