@@ -3,13 +3,14 @@
 Operating points (:mod:`.point`), parking and the break-free thickness (:mod:`.parking`), the
 ramp (:mod:`.ramp`), the first failure along a path, root-found (:mod:`.first_failure`),
 climbing a bend (:mod:`.climb`), the paper's two experiments (:mod:`.experiments`), verdicts
-by phase and the design check (:mod:`.phases`); the magnet model and the core's parameters
-(:mod:`.models`).
+by phase (:mod:`.phases`) and the design check (:mod:`.check`); the magnet model and the core's
+parameters (:mod:`.models`).
 
 Inputs are SI (angles in radians); results are dataclasses that keep the solver's arrays
 and say in words which operating condition fails.
 """
 
+from .check import CONDITIONS, DEFAULT_MIN_MARGIN, Condition, check_design, condition_rows
 from .climb import DEFAULT_POINTS, PROFILE_KEYS, ClimbProfile, climb_profile
 from .experiments import (
     EXPERIMENT1_MASSES_KG,
@@ -38,13 +39,13 @@ from .parking import (
     parking_profile,
 )
 from .phases import (
-    DEFAULT_MIN_MARGIN,
+    INCLINATIONS_DEG,
     PhaseVerdict,
     bend_phases,
-    check_design,
     flat_phases,
     parking_verdict,
     ramp_verdict,
+    straight_sheet,
 )
 from .point import (
     POINT_KEYS,
@@ -114,6 +115,11 @@ __all__ = [
     "ramp_verdict",
     "parking_verdict",
     "bend_phases",
+    "INCLINATIONS_DEG",
+    "straight_sheet",
     "check_design",
+    "condition_rows",
+    "Condition",
+    "CONDITIONS",
     "DEFAULT_MIN_MARGIN",
 ]

@@ -1,9 +1,9 @@
-"""Verdicts phase by phase (Phases A-F of the paper) and the design check.
+"""Verdicts phase by phase (Phases A-F of the paper).
 
 :func:`flat_phases` and :func:`bend_phases` decide whether the design works in each phase and
-where it is weakest; :func:`check_design` adds the operating conditions (Eq. 19-20) on a
-straight sheet at every inclination with their margins. Everything ``upsidedown check`` and
-``upsidedown run`` report is decided here; the command line only formats it.
+where it is weakest; the design check (:mod:`.check`) lists the operating conditions of the
+same configurations. Everything ``upsidedown check`` and ``upsidedown run`` report is decided
+here; the command line only formats it.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..conditions import EXPLANATIONS, Failure, explain, failure_names, ranked_margin
-from ..design import Robot, magnet_clearance_m
-from ..statics import Equilibrium, solve_flat, solve_master_alone
+from ..conditions import explain, failure_names, ranked_margin
+from ..design import Robot
+from ..statics import Equilibrium, Params, solve_flat, solve_master_alone
 from .climb import climb_profile
 from .models import MagnetModelName, make_params
 from .parking import APPROACH_LABEL, ParkingResult, parking_profile
@@ -28,13 +28,24 @@ if TYPE_CHECKING:
 
 __all__ = [
     "PhaseVerdict",
+    "INCLINATIONS_DEG",
+    "straight_sheet",
     "flat_phases",
     "ramp_verdict",
     "parking_verdict",
     "bend_phases",
-    "DEFAULT_MIN_MARGIN",
-    "check_design",
 ]
+
+#: Inclinations of the straight-sheet phase and of the design check: floor (-90) to ceiling
+#: (+90), 1 degree apart.
+INCLINATIONS_DEG = np.linspace(-90.0, 90.0, 181)
+
+
+def straight_sheet(params: Params, thickness_m: float) -> Equilibrium:
+    """A straight sheet of thickness ``thickness_m`` (m) at every one of
+    :data:`INCLINATIONS_DEG` (Phases A and C): the configurations of the "any inclination"
+    phase and of the design check's operating conditions."""
+    return solve_flat(params, thickness_m, np.radians(INCLINATIONS_DEG))
 
 
 @dataclass(frozen=True)
@@ -103,14 +114,12 @@ def flat_phases(
     ):
         eq = solve_flat(params, t, math.radians(deg))
         verdicts.append(_verdict(name, f"{text}, t = {t * 1e3:.1f} mm", eq, [f"{deg:+.0f} deg"]))
-    angles = np.linspace(-90.0, 90.0, 181)
-    eq = solve_flat(params, t, np.radians(angles))
     verdicts.append(
         _verdict(
             "any inclination",
             f"straight sheet at every inclination from floor to ceiling, t = {t * 1e3:.1f} mm",
-            eq,
-            [f"theta = {a:+.0f} deg" for a in angles],
+            straight_sheet(params, t),
+            [f"theta = {a:+.0f} deg" for a in INCLINATIONS_DEG],
         )
     )
     ramp = ramp_profile(robot, magnet_model=magnet_model, table_spec=table_spec)
@@ -197,114 +206,3 @@ def bend_phases(
             explanations=explain(all_flags),
         )
     ]
-
-
-#: Default smallest traction margin accepted as "works with a margin".
-DEFAULT_MIN_MARGIN = 0.05
-
-
-def _conditions(
-    robot: Robot, magnet_model: MagnetModelName, min_margin: float, table_spec: TableSpec | None
-) -> list[dict]:
-    """Operating conditions (Eq. 19-20) on a straight sheet at every inclination, with margins.
-
-    Margins are in the condition's own unit: the traction margin T_mu (dimensionless, must
-    reach ``min_margin``), contact forces in N (must stay > 0), the motor's spare torque as a
-    fraction of its limit, and the free gap between the magnets in m.
-    """
-    t = robot.sheet.thickness_m
-    theta = np.radians(np.linspace(-90.0, 90.0, 181))
-    eq = solve_flat(make_params(robot, magnet_model, table_spec), t, theta)
-    flags = int(np.bitwise_or.reduce(np.asarray(eq.failures).ravel()))
-    found = ~(np.asarray(eq.failures) & int(Failure.NO_SLAVE_EQUILIBRIUM)).astype(bool)
-
-    def worst(values) -> float | None:
-        values = np.asarray(values, dtype=float)
-        if not np.all(found) or np.any(np.isnan(values)):
-            return None
-        return finite_or_none(np.min(values))
-
-    rows = []
-
-    def row(name: str, text: str, margin: float | None, unit: str, holds: bool) -> None:
-        rows.append(
-            {"condition": name, "meaning": text, "holds": bool(holds), "margin": margin,
-             "unit": unit}
-        )  # fmt: skip
-
-    row(
-        "slave_follows",
-        "the slave finds a stable position under the master",
-        None,
-        "",
-        not flags & int(Failure.NO_SLAVE_EQUILIBRIUM | Failure.NOT_CONVERGED),
-    )
-    slave_min = worst(np.minimum(eq.slave_wheel_normal_N, eq.slave_skid_normal_N))
-    row("slave_pressed", "slave wheel and skid pressed on their surface (smallest normal force)",
-        slave_min, "N", slave_min is not None and slave_min > 0)  # fmt: skip
-    wheel_min = worst(eq.master_wheel_normal_N)
-    row("master_wheel_pressed", "master's driven wheel pressed on its surface (R_perp0r > 0)",
-        wheel_min, "N", wheel_min is not None and wheel_min > 0)  # fmt: skip
-    skid_min = worst(eq.master_skid_normal_N)
-    row("master_skid_pressed", "master's skid pressed on its surface (R_perp1r > 0)",
-        skid_min, "N", skid_min is not None and skid_min > 0)  # fmt: skip
-    traction = worst(eq.traction_margin)
-    row("traction", f"traction margin T_mu at least {min_margin:g} (the wheel does not slip)",
-        traction, "", traction is not None and traction >= min_margin)  # fmt: skip
-    limit = robot.motor_torque_limit_Nm
-    if limit is not None:
-        torque = worst(-np.asarray(eq.wheel_torque_Nm))
-        spare = None if torque is None else 1.0 + torque / limit
-        row("motor_torque", f"wheel torque within the motor's {limit:g} N·m (spare fraction)",
-            spare, "", spare is not None and spare >= 0)  # fmt: skip
-    clearance = magnet_clearance_m(robot, t)
-    row("magnets_clear", "the magnets stay clear of each other (free gap between them)",
-        clearance, "m", clearance > 0)  # fmt: skip
-    return rows
-
-
-def check_design(
-    robot: Robot,
-    magnet_model: MagnetModelName = "dipole",
-    min_margin: float = DEFAULT_MIN_MARGIN,
-    table_spec: TableSpec | None = None,
-) -> dict:
-    """Does the design work in every phase, with at least ``min_margin`` of traction margin?
-
-    Everything ``upsidedown check`` reports, as plain data (NaN already None): the phases
-    (:func:`flat_phases`, :func:`bend_phases`), the operating conditions on a straight sheet
-    from floor to ceiling with their margins (Eq. 19-20), the problems in words and ``ok``.
-    ``min_margin`` is dimensionless (0 to below 1); ``table_spec`` the finite magnets' table.
-    """
-    if not (math.isfinite(min_margin) and 0 <= min_margin < 1):
-        raise ValueError(f"min_margin: expected 0 to below 1, got {min_margin!r}")
-    verdicts = flat_phases(robot, magnet_model, table_spec) + bend_phases(
-        robot, magnet_model, table_spec
-    )
-    phases = [v.to_dict() for v in verdicts]
-    conditions = _conditions(robot, magnet_model, min_margin, table_spec)
-    problems: list[str] = []
-    for p in phases:
-        if not p["works"]:
-            words = "; ".join(p["explanations"]) or "fails"
-            problems.append(f"{p['phase']} ({p['where']}): {words}")
-        elif p["worst_margin"] is not None and p["worst_margin"] < min_margin:
-            problems.append(
-                f"{p['phase']}: works, but its worst traction margin {p['worst_margin']:.3f} "
-                f"({p['where']}) is below the required {min_margin:g}"
-            )
-    for c in conditions:
-        if not c["holds"]:
-            if c["condition"] == "magnets_clear":
-                problems.append(f"on a straight sheet: {EXPLANATIONS[Failure.MAGNETS_TOUCH]}")
-            else:
-                problems.append(f"on a straight sheet: {c['meaning']} does not hold")
-    return {
-        "design": robot.name,
-        "magnet_model": magnet_model,
-        "min_margin": min_margin,
-        "ok": not problems,
-        "phases": phases,
-        "conditions": conditions,
-        "problems": problems,
-    }
