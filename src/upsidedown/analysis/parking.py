@@ -55,7 +55,7 @@ SLAVE_FLAGS = int(
 DRIVE_FLAGS = int(Failure.WHEEL_SLIP | Failure.MASTER_WHEEL_LIFTED)
 
 #: The approach configuration in words (the slave riding with the master in the slot).
-APPROACH_LABEL = "before the bumper, slave pulled along at the parking gap"
+APPROACH_LABEL = "the approach before the bumper, slave pulled along at the parking gap"
 
 
 def approach_failures(flags: ArrayLike) -> NDArray[np.int64]:

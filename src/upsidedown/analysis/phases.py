@@ -156,8 +156,8 @@ def parking_verdict(park: ParkingResult) -> PhaseVerdict:
     margin = np.concatenate(
         [[park.approach.traction_margin[()]], np.ravel(park.equilibrium.traction_margin)]
     )
-    labels = [APPROACH_LABEL] + [f"master {s * 1e3:.1f} mm ahead of the slave"
-                                 for s in park.offsets_m]  # fmt: skip
+    ahead = [f"master {s * 1e3:.1f} mm ahead of the slave" for s in park.offsets_m]
+    labels = [APPROACH_LABEL, *ahead]
     return _verdict_of(
         "parking",
         f"master drives away from the parked slave at t_park = "

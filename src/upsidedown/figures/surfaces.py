@@ -9,8 +9,10 @@ angles in degrees; the data files keep SI (angles in radians).
 - Fig. 12 a-c: the same vs ``rho`` and ``theta`` at the design's ``t``.
 - Fig. 13 a-c: on the ceiling (``theta = +90 deg``, flat) vs master mass and ``t``.
 - Fig. 14a: ``T_mu`` driving away from the parked slave vs offset ``s`` and gap ``t``.
-- Fig. 14b: ``T_mu`` on the ramp vs travel ``L`` and ramp angle ``gamma``, with the dashed
-  curve ``L = (t_park - t) / sin(gamma)`` where the ramp reaches the parking gap.
+- Fig. 14b: ``T_mu`` on the ramp vs travel ``L`` and ramp angle ``gamma``, with the paper's
+  dashed curve ``L = (t_park - t) / sin(gamma)``, its travel to the parking gap (the gap under
+  the master reaches it at ``(t_park - t) / tan(gamma)``, :func:`upsidedown.analysis.
+  ramp_length_m`; docs/model.md, "Departures from the printed paper").
 """
 
 from __future__ import annotations
@@ -265,7 +267,7 @@ def ramp_surface(
     ds["L_park"] = (
         ("gamma",),
         ramp_travel_to_park(t, t_park, ds.gamma.values),
-        {"units": "m", "long_name": "travel reaching t_park, (t_park - t) / sin(gamma)"},
+        {"units": "m", "long_name": "the paper's travel to t_park, (t_park - t) / sin(gamma)"},
     )
     return ds
 

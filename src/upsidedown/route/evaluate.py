@@ -3,8 +3,11 @@
 Departures and choices (docs/model.md, "Routes"):
 
 * The ramp ends where the gap under the master reaches the end thickness,
-  ``L = (t_end - t) / tan(gamma)`` (the core's gap ``t + L tan gamma``); the paper's dashed curve
-  of Fig. 14b uses ``sin`` (:func:`upsidedown.analysis.ramp_travel_to_park`), 1/cos(gamma) longer.
+  ``L = (t_end - t) / tan(gamma)`` (:func:`upsidedown.analysis.ramp_length_m`, as the ramp
+  phase); the paper's dashed curve of Fig. 14b uses ``sin``, 1/cos(gamma) longer. A ramp's first
+  failure is the ramp phase's root-found one (:func:`upsidedown.analysis.ramp_first_failure`).
+* The slot's conditions are the parking analysis's (:func:`upsidedown.analysis.approach_failures`,
+  :func:`upsidedown.analysis.drive_away_failures`).
 * The quasistatic model drives forwards only; coming back means the master turned round.
 * Junctions between segments are not modelled: each configuration lies on one surface.
 """
