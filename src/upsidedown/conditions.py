@@ -19,6 +19,7 @@ __all__ = [
     "failure_names",
     "explain",
     "EXPLANATIONS",
+    "NamedFailures",
 ]
 
 
@@ -94,3 +95,20 @@ def explain(flags: int) -> list[str]:
     """Plain-word explanations of the failures in one flag set."""
     flags = int(flags)
     return [EXPLANATIONS[f] for f in Failure if flags & f]
+
+
+class NamedFailures:
+    """Mixin for a result holding one flag set as ``flags``: its :attr:`failures` (names) and
+    :attr:`explanations` (words)."""
+
+    flags: int
+
+    @property
+    def failures(self) -> list[str]:
+        """Names of the failures in ``flags``, most fundamental first."""
+        return failure_names(self.flags)
+
+    @property
+    def explanations(self) -> list[str]:
+        """The same in words."""
+        return explain(self.flags)

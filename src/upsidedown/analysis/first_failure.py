@@ -16,13 +16,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..conditions import explain, failure_names
+from ..conditions import NamedFailures
 
 __all__ = ["FirstFailure", "bisect_first_failure", "first_failure_on_grid"]
 
 
 @dataclass(frozen=True)
-class FirstFailure:
+class FirstFailure(NamedFailures):
     """The first failing value of a path coordinate and how it was found.
 
     Attributes
@@ -41,16 +41,6 @@ class FirstFailure:
     bracket: tuple[float, float]
     iterations: int
     converged: bool
-
-    @property
-    def failures(self) -> list[str]:
-        """Names of the conditions failing at :attr:`value`, most fundamental first."""
-        return failure_names(self.flags)
-
-    @property
-    def explanations(self) -> list[str]:
-        """The same in words."""
-        return explain(self.flags)
 
     def to_dict(self) -> dict:
         return {

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..analysis import APPROACH_LABEL, MagnetModelName, ramp_first_failure
-from ..conditions import Failure, explain, failure_names, ranked_margin
+from ..conditions import Failure, NamedFailures, failure_names, ranked_margin
 from ..design import Robot
 from .schema import ParkSegment, RampSegment, Route, check_route
 from .solve import (
@@ -54,7 +54,7 @@ Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class FailurePoint:
+class FailurePoint(NamedFailures):
     """Where a route first fails, and why (in words)."""
 
     segment: int
@@ -65,14 +65,6 @@ class FailurePoint:
     flags: int
     parameter: float | None = None  # theta (deg), ramp travel L (m) or slot offset (m)
     parameter_name: str = "none"  # theta_deg, L_m, offset_m or none
-
-    @property
-    def failures(self) -> list[str]:
-        return failure_names(self.flags)
-
-    @property
-    def explanations(self) -> list[str]:
-        return explain(self.flags)
 
     def sentence(self) -> str:
         return (
