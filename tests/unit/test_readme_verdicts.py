@@ -37,6 +37,13 @@ def section(heading: str) -> str:
     return " ".join(body.split()).replace("−", "-")
 
 
+def claim(pattern: str, text: str) -> re.Match:
+    """The README's sentence matching ``pattern`` (a regular expression over ``text``)."""
+    match = re.search(pattern, text)
+    assert match, f"the README no longer says {pattern!r}"
+    return match
+
+
 def printed(text: str, actual: float) -> None:
     """``text`` (a number as the README prints it) is ``actual`` rounded to its digits."""
     decimals = len(text.split(".")[1]) if "." in text else 0
@@ -54,13 +61,12 @@ def phases() -> dict:
 
 
 def test_the_phases_that_work_and_their_margins(verdict, phases):
-    m = re.search(
+    m = claim(
         r"\*\*works\*\* on the floor \(worst `T_μ` ([\d.]+)\), on the ceiling \(([\d.]+)\), in "
         r"parking at the (\d+) mm gap \(the master breaks free of the parked slave; ([\d.]+)\) "
         r"and alone on the free floor \(([\d.]+)\)",
         verdict,
     )
-    assert m, verdict
     for phase, text in zip(("floor", "ceiling", "parking", "free floor"),
                            m.group(1, 2, 4, 5), strict=True):  # fmt: skip
         assert phases[phase].works, phase
@@ -69,13 +75,12 @@ def test_the_phases_that_work_and_their_margins(verdict, phases):
 
 
 def test_the_wall_and_the_inclinations(verdict, phases):
-    m = re.search(
+    m = claim(
         r"slips on the vertical wall\*\*, by a hair: `T_μ` ≈ (-[\d.]+)\. On a straight 3 mm sheet "
         r"the wheel slips from the wall \(`ϑ` = 0°\) to about `ϑ` = \+(\d+)° \(overhanging; worst "
         r"`T_μ` ≈ (-[\d.]+) at \+(\d+)°\)",
         verdict,
     )
-    assert m, verdict
     wall = phases["wall"]
     assert wall.failures == ["wheel_slip"]
     printed(m.group(1), wall.worst_margin)
@@ -89,12 +94,11 @@ def test_the_wall_and_the_inclinations(verdict, phases):
 
 
 def test_the_bend_and_experiment_2(verdict, phases):
-    m = re.search(
+    m = claim(
         r"wheel slips from `ϑ` ≈ (-\d+)° on the way up \(Experiment 2: every one of the 16 points "
         r"slips, between (-\d+)° and (-\d+)°",
         verdict,
     )
-    assert m, verdict
     bend = phases["bend"]
     assert bend.failures == ["wheel_slip"]
     slip = float(re.search(r"theta = ([-+\d.]+) deg", bend.where).group(1))
@@ -107,12 +111,11 @@ def test_the_bend_and_experiment_2(verdict, phases):
 
 
 def test_the_ramp(verdict):
-    m = re.search(
+    m = claim(
         r"On the \*\*(\d+)° ramp\*\* the slave's skid lifts off near the end, at `L` = ([\d.]+) mm "
         r"of the ([\d.]+) mm that reach the parking gap",
         verdict,
     )
-    assert m, verdict
     assert float(m.group(1)) == ROBOT.sheet.ramp_angle_deg
     ramp = ramp_profile(ROBOT)
     assert ramp.first_failure.failures == ["slave_skid_lifted"]
@@ -121,12 +124,11 @@ def test_the_ramp(verdict):
 
 
 def test_experiment_1(verdict):
-    m = re.search(
+    m = claim(
         r"breaks free of the parked slave above ([\d.]+) mm of sheet at ([\d.]+) kg, ([\d.]+) mm "
         r"at ([\d.]+) kg, ([\d.]+) mm at ([\d.]+) kg and ([\d.]+) mm at ([\d.]+) kg",
         verdict,
     )
-    assert m, verdict
     result = experiment_park(ROBOT)
     assert [float(x) for x in m.group(2, 4, 6, 8)] == list(result.master_masses_kg)
     for text, t_min in zip(m.group(1, 3, 5, 7), result.t_min_m, strict=True):
@@ -142,8 +144,7 @@ def test_the_builtin_route_sentence():
     """The README lists exactly the route's failing segments, in order, with the failing
     condition and position that ``upsidedown route`` prints."""
     text = section("Routes")
-    m = re.search(r"For the prototype the route fails in (\w+) segments: (.*?)\.(?: |$)", text)
-    assert m, text
+    m = claim(r"For the prototype the route fails in (\w+) segments: (.*?)\.(?: |$)", text)
     claimed = re.findall(r"\*([^*]+)\* \(`(\w+)` at ([^),]+)", m.group(2))
     result = evaluate_route(builtin_route(), ROBOT)
     failing = [s for s in result.segments if not s.works]
