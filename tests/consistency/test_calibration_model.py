@@ -154,7 +154,7 @@ def test_break_free_gap_is_experiment_1s(model, coarse_finite):
         # up to ~7e-5 with finite magnets)
         reference = break_free_thickness(
             ROBOT, magnet_model=model, table_spec=COARSE, master_mass=float(mass)
-        )
+        ).thickness_m
         assert t == pytest.approx(reference, rel=3e-4)
         assert t >= reference - 1e-9
 
@@ -186,7 +186,7 @@ def test_slip_on_the_bend_is_experiment_2s(model, coarse_finite):
     reference = experiment_slip(
         ROBOT, masses=[0.2, 0.4], thicknesses=[0.002, 0.004], magnet_model=model, table_spec=COARSE
     )
-    expected = [p["theta_slip_deg"] for p in reference]
+    expected = [p["theta_slip_deg"] for p in reference.points()]
     assert np.allclose(np.degrees(pred.value[0]), expected, atol=1e-5)
 
 
