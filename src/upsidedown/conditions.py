@@ -37,6 +37,13 @@ class Failure(enum.IntFlag):
     SLAVE_NOT_PULLED = 256
     NOT_CONVERGED = 512
     MAGNETS_TOUCH = 1024
+    # the three-dimensional model's conditions (docs/model.md, "Heading and the lateral
+    # direction (three-dimensional model)")
+    WHEEL_SIDE_SLIP = 2048
+    SLAVE_SIDE_SLIP = 4096
+    MASTER_TIPS_SIDEWAYS = 8192
+    SLAVE_TIPS_SIDEWAYS = 16384
+    SLAVE_YAW_UNSTABLE = 32768
 
 
 EXPLANATIONS: dict[Failure, str] = {
@@ -56,6 +63,16 @@ EXPLANATIONS: dict[Failure, str] = {
     "gap (no stable equilibrium or it loses its surface)",
     Failure.NOT_CONVERGED: "the equilibrium solver did not converge",
     Failure.MAGNETS_TOUCH: "the magnets would overlap or touch",
+    Failure.WHEEL_SIDE_SLIP: "the master's driven wheels slip sideways: traction and side "
+    "load together exceed their friction cones, although the traction alone would not",
+    Failure.SLAVE_SIDE_SLIP: "the slave's wheels slip sideways: the side load exceeds their "
+    "side grip times their normal force",
+    Failure.MASTER_TIPS_SIDEWAYS: "the master tips sideways: one of its two driven wheels "
+    "lifts off the master surface",
+    Failure.SLAVE_TIPS_SIDEWAYS: "the slave tips sideways: one of its two wheels lifts off the "
+    "slave surface",
+    Failure.SLAVE_YAW_UNSTABLE: "the slave does not hold its course behind the master: a small "
+    "sideways offset grows and it turns away (its wheels lead its magnet, or it sways)",
 }
 
 _NAMES = {flag: flag.name.lower() for flag in Failure}

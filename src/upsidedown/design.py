@@ -23,6 +23,7 @@ from .magnetics import MU0
 
 __all__ = [
     "Magnet",
+    "ArrayMagnet",
     "Cart",
     "Sheet",
     "Robot",
@@ -149,6 +150,52 @@ class Magnet(_Frozen):
         return None
 
 
+class ArrayMagnet(Magnet):
+    """One magnet of a cart's array (``[[master.magnets]]``), in the cart's own frame.
+
+    Its centre is at ``(x_m, y_m, z_m)``: ``y_m`` its height above the cart's surface (also
+    accepted as ``height_m``), ``x_m`` along the cart, ``z_m`` across it (docs/model.md,
+    "Heading and the lateral direction (three-dimensional model)"). Its moment points along
+    the cart's ``+y`` or ``-y`` (``direction``; a master magnet pointing into the sheet is
+    ``-y``, a slave magnet pointing away from it ``+y``: the two attract), or at
+    ``angle_deg`` from ``+y`` towards ``+x`` (a Halbach row along the cart). Shape, moment,
+    dimensions and polarisation as for :class:`Magnet`.
+    """
+
+    x_m: float = Field(0.0, ge=-2.0, le=2.0, description="x of the magnet centre, cart frame, m")
+    z_m: float = Field(
+        0.0, ge=-2.0, le=2.0, description="lateral position z of the magnet centre, m"
+    )
+    direction: Literal["+y", "-y"] = Field(
+        "-y", description="moment along the cart's +y (away from the sheet) or -y (into it)"
+    )
+    angle_deg: float | None = Field(
+        None, ge=-360.0, le=360.0, description="moment direction from +y towards +x, degrees"
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _y_is_height(cls, data: object) -> object:
+        """``y_m`` is the magnet centre's height above the surface: ``height_m`` by its name
+        in the three-dimensional model."""
+        if not isinstance(data, dict) or "y_m" not in data:
+            return data
+        data = dict(data)
+        y = data.pop("y_m")
+        if "height_m" in data and data["height_m"] != y:
+            raise ValueError(
+                f"y_m = {y!r} and height_m = {data['height_m']!r}: both give the magnet's "
+                "height above the surface; give y_m only"
+            )
+        data["height_m"] = y
+        return data
+
+    @property
+    def y_m(self) -> float:
+        """Height of the magnet centre above the cart's surface, m."""
+        return self.height_m
+
+
 class Cart(_Frozen):
     """A cart (master or slave) in its own frame.
 
@@ -179,6 +226,22 @@ class Cart(_Frozen):
         ge=0, le=2, description="wheel coefficient: traction (master) or rolling resistance"
     )
     skid_friction: float = Field(ge=0, le=2, description="skid friction coefficient")
+    # the three-dimensional model (docs/model.md, "Heading and the lateral direction
+    # (three-dimensional model)"); None: the model's assumed default
+    track_width_m: float | None = Field(
+        None, gt=0, le=2.0, description="distance between the two wheels of the axle, m"
+    )
+    skid_z_m: float = Field(0.0, ge=-1.0, le=1.0, description="lateral position z of the skid, m")
+    com_z_m: float = Field(0.0, ge=-1.0, le=1.0, description="centre of mass z, m")
+    side_friction: float | None = Field(
+        None, ge=0, le=2, description="wheels' side-grip coefficient across their rolling direction"
+    )
+    magnets: tuple[ArrayMagnet, ...] | None = Field(
+        None,
+        min_length=1,
+        max_length=64,
+        description="magnet array ([[cart.magnets]]); replaces the single magnet's moment",
+    )
 
     @model_validator(mode="after")
     def _check_geometry(self) -> Cart:
@@ -471,6 +534,10 @@ ASSUMPTIONS: dict[str, str] = {
     "slave.magnet.diameter_m": "NdFeB cylinder 13.5 mm x 6.7 mm at 1.3 T has the paper's moment",
     "master.magnet.length_m": "cylinder 6.7 mm long (with 13.5 mm and 1.3 T: the paper's moment)",
     "slave.magnet.length_m": "cylinder 6.7 mm long (with 13.5 mm and 1.3 T: the paper's moment)",
+    "master.track_width_m": "driven wheels 60 mm apart on one axle (3-D model)",
+    "slave.track_width_m": "slave wheels 30 mm apart (3-D model)",
+    "master.side_friction": "driven wheels grip sideways as along (isotropic cone, 3-D model)",
+    "slave.side_friction": "slave wheels' side grip 0.5, hard rubber on the sheet (3-D model)",
     "master.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
     "slave.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
 }
@@ -502,6 +569,9 @@ def prototype() -> Robot:
         "com_y_m": (0.015, 0.004),
         "wheel_friction": (0.67, 0.01),
         "skid_friction": (0.05, 0.05),
+        # the three-dimensional model's lateral geometry (assumed)
+        "track_width_m": (0.06, 0.03),
+        "side_friction": (0.67, 0.5),
     }
     heights_m = (0.008, 0.006)
     master, slave = (

@@ -22,6 +22,7 @@ NOTES = ROOT / "docs" / "model.md"
 HEADINGS = [
     "The system and its phases",
     "Frames and signs",
+    "Heading and the lateral direction (three-dimensional model)",
     "Magnetic model (Eq. 1–3)",
     "Slave on a flat or ramped sheet (Eq. 4–10)",
     "Master balance (Eq. 11–13)",
@@ -77,11 +78,14 @@ def test_no_section_is_empty(heading):
     assert len(re.sub(r"\s+", " ", body).strip()) > 200, f"section {heading!r} is (nearly) empty"
 
 
-def test_three_dimensional_conventions_are_marked_not_implemented():
+def test_three_dimensional_conventions_lead_to_the_model():
     body = sections(notes_text())["Frames and signs"]
     sub = body.split("### Conventions for the three-dimensional model", 1)
     assert len(sub) == 2, "the 3-D conventions subsection is missing from 'Frames and signs'"
-    assert "not yet implemented" in sub[1].lower()
+    assert "not yet implemented" not in sub[1].lower()
+    assert "Heading and the lateral direction (three-dimensional model)" in sub[1].replace(
+        "\n", " "
+    )
     assert r"-\cos\vartheta\cos\psi" in sub[1] and r"-\cos\vartheta\sin\psi" in sub[1]
 
 

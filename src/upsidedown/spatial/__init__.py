@@ -1,0 +1,41 @@
+"""The three-dimensional model: any heading on a flat sheet, carts with magnet arrays.
+
+docs/model.md, "Heading and the lateral direction (three-dimensional model)" states the
+model. Layers, from the bottom up:
+
+* :mod:`.frames` (gravity at a heading, the slave's rotation), :mod:`.magnets` (point-dipole
+  arrays summed pair by pair), :mod:`.params` (the planar parameters plus the lateral
+  geometry), :mod:`.balances` (each cart's 6x6 balance), :mod:`.friction` (the wheels'
+  friction cones and the most favourable side-force split);
+* :mod:`.system` (a flattened batch), :mod:`.search` (the slave's two-dimensional root and its
+  stability), :mod:`.solve` (:func:`solve_heading`), :mod:`.result`;
+* :mod:`.reference`: an independent one-point-at-a-time solver (SciPy ``root`` and
+  ``linprog``) the tests compare with.
+
+Pure NumPy and SciPy, batched over designs and operating points; SI units and radians.
+"""
+
+from .frames import gravity_vector, slave_rotation
+from .friction import most_favourable_split
+from .magnets import MagnetSet, array_energy, array_interaction, single_magnet
+from .params import DEFAULT_SLAVE_SIDE_FRICTION, DEFAULT_TRACK_WIDTH_M, SpatialParams
+from .result import SIDE_SPLIT_MODEL, SLAVE_MODEL, SPATIAL_FIELDS, SpatialEquilibrium
+from .solve import solve_heading
+
+__all__ = [
+    "gravity_vector",
+    "slave_rotation",
+    "most_favourable_split",
+    "MagnetSet",
+    "array_interaction",
+    "array_energy",
+    "single_magnet",
+    "SpatialParams",
+    "DEFAULT_TRACK_WIDTH_M",
+    "DEFAULT_SLAVE_SIDE_FRICTION",
+    "SpatialEquilibrium",
+    "SPATIAL_FIELDS",
+    "SIDE_SPLIT_MODEL",
+    "SLAVE_MODEL",
+    "solve_heading",
+]
