@@ -40,6 +40,10 @@ __all__ = [
     "VARY",
     "SWEEP",
     "FIT",
+    "SPATIAL",
+    "SPATIAL_INPUTS",
+    "SPATIAL_OUTPUTS",
+    "HEADING_POINT_KEYS",
     "Quantity",
     "Output",
     "INPUTS",
@@ -71,6 +75,9 @@ VARY = "vary"
 SWEEP = "sweep"
 #: Role: a calibration can fit it to measurements (:mod:`upsidedown.calibration`).
 FIT = "fit"
+#: Role: only the three-dimensional model uses it (:mod:`upsidedown.spatial`; an array
+#: override of :meth:`~upsidedown.spatial.SpatialParams.from_robot` when it is a design field).
+SPATIAL = "spatial"
 
 Kind = Literal["length", "angle", "number"]
 
@@ -315,6 +322,24 @@ _DECLARED: tuple[Quantity, ...] = (
           cart_field="com_x"),
     _cart("slave", "com_y", "centre of mass y", "m", "G_f,y", "com_y_m", kind="length",
           cart_field="com_y"),
+    # the three-dimensional model (docs/model.md, "Heading and the lateral direction
+    # (three-dimensional model)")
+    Quantity("heading", "heading psi from the direction of steepest ascent (0 up, 90 across, "
+             "180 down)", "rad", "ψ", kind="angle", low=-2 * math.pi, high=2 * math.pi,
+             aliases=("psi",), roles=_roles(SWEEP, SPATIAL), surface="flat"),
+    *(
+        _cart(cart, name, words, unit, symbol, path, kind=kind,
+              roles=_roles(VARY, SWEEP, SPATIAL), plausible_max=plausible)
+        for cart in ("master", "slave")
+        for name, words, unit, symbol, path, kind, plausible in (
+            ("track_width", "distance between the two wheels (track width)", "m", "w",
+             "track_width_m", "length", 2.0),
+            ("skid_z", "skid lateral position z", "m", "z_s", "skid_z_m", "length", 1.0),
+            ("com_z", "centre of mass z", "m", "z_G", "com_z_m", "length", 1.0),
+            ("side_friction", "wheels' side grip", "1", "μ_side", "side_friction", "number",
+             None),
+        )
+    ),
 )  # fmt: skip
 
 
@@ -384,6 +409,48 @@ _OUTPUTS: tuple[Output, ...] = (
            "magnetic force on master, y"),
     Output("magnetic_torque_master_Nm", "magnetic torque on the master", _NM, "τ_mr"),
     Output("iterations", "equilibrium solver iterations", "1"),
+    # the three-dimensional model
+    Output("slave_lateral_offset_m", "slave offset across the track (+z)", "m", "s_z",
+           "slave offset across the track", "mm", 1e3),
+    Output("slave_yaw_couple_Nm", "couple that would hold the slave's yaw (about 0)", _NM, "C",
+           "slave yaw couple C (residual)"),
+    Output("slave_side_force_N", "side force of the slave's wheels (+z)", _N, "L_f",
+           "slave wheels' side force"),
+    Output("slave_side_margin", "slave side-grip margin", "1", "", "slave side-grip margin"),
+    Output("slave_wheel0_normal_N", "slave wheel normal force, +z side", _N, "",
+           "slave wheel normal, +z side"),
+    Output("slave_wheel1_normal_N", "slave wheel normal force, -z side", _N, "",
+           "slave wheel normal, -z side"),
+    Output("slave_course_stiffness_N", "yaw moment about the slave's axle per metre of offset "
+           "(> 0 steers back)", "N·m/m", "M_z", "slave course stiffness M_z"),
+    Output("slave_course_growth_per_m", "growth of a lateral disturbance per metre (> 0 grows)",
+           "1/m", "", "slave course growth rate"),
+    Output("magnetic_force_z_N", "magnetic force on the master, z (master frame)", _N, "F_mr,z",
+           "magnetic force on master, z"),
+    Output("magnetic_torque_master_x_Nm", "magnetic torque on the master about x (roll)", _NM,
+           "", "magnetic torque on master, x"),
+    Output("magnetic_torque_master_y_Nm", "magnetic torque on the master about y (yaw)", _NM,
+           "", "magnetic torque on master, y"),
+    Output("master_wheel0_normal_N", "master wheel normal force, +z side", _N, "",
+           "master wheel normal, +z side"),
+    Output("master_wheel1_normal_N", "master wheel normal force, -z side", _N, "",
+           "master wheel normal, -z side"),
+    Output("master_wheel0_traction_N", "master wheel traction, +z side", _N, "",
+           "master wheel traction, +z side"),
+    Output("master_wheel1_traction_N", "master wheel traction, -z side", _N, "",
+           "master wheel traction, -z side"),
+    Output("master_side_force_N", "side force of the master's wheels (+z)", _N, "L_r",
+           "master wheels' side force"),
+    Output("master_wheel0_side_force_N", "side force, master wheel on the +z side (most "
+           "favourable split)", _N, "", "master side force, +z wheel"),
+    Output("master_wheel1_side_force_N", "side force, master wheel on the -z side (most "
+           "favourable split)", _N, "", "master side force, -z wheel"),
+    Output("master_wheel0_usage", "cone usage, master wheel on the +z side", "1", "",
+           "cone usage, +z wheel"),
+    Output("master_wheel1_usage", "cone usage, master wheel on the -z side", "1", "",
+           "cone usage, -z wheel"),
+    Output("traction_only_margin", "traction margin without the side force", "1", "",
+           "margin of the traction alone"),
     # columns of a route profile only
     Output("s_m", "path coordinate s: master travel along the route", "m", "s",
            sweepable=False),
@@ -473,6 +540,57 @@ CLIMB_PROFILE_KEYS = _outputs(*_PROFILE_KEYS, "slave_angle_rad", "slave_offset_m
 #: Per-point quantities of a route profile (arrays along the path).
 ROUTE_PROFILE_KEYS = _outputs(
     "s_m", "parameter", "thickness_m", *_PROFILE_KEYS, "slave_offset_m", "bumper_force_N"
+)
+
+#: The inputs only the three-dimensional model uses.
+SPATIAL_INPUTS: dict[str, Quantity] = inputs_with(SPATIAL)
+
+#: The results only the three-dimensional model gives (its
+#: :data:`upsidedown.spatial.SPATIAL_FIELDS`), in order.
+SPATIAL_OUTPUTS = _outputs(
+    "slave_lateral_offset_m",
+    "slave_yaw_couple_Nm",
+    "slave_side_force_N",
+    "slave_side_margin",
+    "slave_wheel0_normal_N",
+    "slave_wheel1_normal_N",
+    "slave_course_stiffness_N",
+    "slave_course_growth_per_m",
+    "magnetic_force_z_N",
+    "magnetic_torque_master_x_Nm",
+    "magnetic_torque_master_y_Nm",
+    "master_wheel0_normal_N",
+    "master_wheel1_normal_N",
+    "master_wheel0_traction_N",
+    "master_wheel1_traction_N",
+    "master_side_force_N",
+    "master_wheel0_side_force_N",
+    "master_wheel1_side_force_N",
+    "master_wheel0_usage",
+    "master_wheel1_usage",
+    "traction_only_margin",
+)
+
+#: What a point at a heading shows beyond :data:`POINT_KEYS`.
+HEADING_POINT_KEYS = _outputs(
+    "traction_only_margin",
+    "slave_lateral_offset_m",
+    "slave_side_force_N",
+    "slave_side_margin",
+    "slave_course_stiffness_N",
+    "slave_course_growth_per_m",
+    "master_side_force_N",
+    "master_wheel0_normal_N",
+    "master_wheel1_normal_N",
+    "master_wheel0_traction_N",
+    "master_wheel1_traction_N",
+    "master_wheel0_side_force_N",
+    "master_wheel1_side_force_N",
+    "master_wheel0_usage",
+    "master_wheel1_usage",
+    "slave_wheel0_normal_N",
+    "slave_wheel1_normal_N",
+    "magnetic_force_z_N",
 )
 
 #: Plausible largest value (m) of a length, by name and alias (``--t``, ``--vary t=..``,

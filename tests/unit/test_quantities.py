@@ -14,6 +14,7 @@ from upsidedown import quantities as q
 from upsidedown.design import Robot, prototype
 from upsidedown.errors import SweepError
 from upsidedown.io import did_you_mean
+from upsidedown.spatial import SPATIAL_FIELDS
 from upsidedown.statics import CartParams, Equilibrium, Params
 from upsidedown.statics.result import FLOAT_FIELDS
 from upsidedown.studies.sweep import sweep
@@ -72,7 +73,10 @@ def test_cart_fields_are_the_solver_parameters():
 
 def test_outputs_name_every_equilibrium_quantity():
     assert set(FLOAT_FIELDS) | {"iterations"} <= set(q.OUTPUTS)
-    assert set(q.SWEEP_QUANTITIES) == set(FLOAT_FIELDS) | {"iterations"}
+    assert set(q.SWEEP_QUANTITIES) == set(FLOAT_FIELDS) | {"iterations"} | set(q.SPATIAL_OUTPUTS)
+    # the three-dimensional model's own results are registered, in its order
+    assert tuple(SPATIAL_FIELDS) == q.SPATIAL_OUTPUTS
+    assert set(q.HEADING_POINT_KEYS) <= set(q.SPATIAL_OUTPUTS)
     for keys in (q.POINT_KEYS, q.CLIMB_PROFILE_KEYS):
         assert set(keys) <= {f.name for f in dataclasses.fields(Equilibrium)}
 

@@ -82,13 +82,19 @@ def point(
     gamma: str = typer.Option("0", "--gamma", help=POINT_HELP["gamma"]),
     travel: str = typer.Option("0", "--travel", help=POINT_HELP["travel"]),
     park_offset: str = typer.Option(None, "--park-offset", help=POINT_HELP["park_offset"]),
+    heading: str = typer.Option(None, "--heading", help=POINT_HELP["heading"]),
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
 ) -> None:
     """Solve one operating point: slave equilibrium, master contact forces, conditions."""
     robot = robot_from(design)
-    options = point_options(robot, t, theta, surface, rho, face, gamma, travel, park_offset)
+    options = point_options(
+        robot, t, theta, surface, rho, face, gamma, travel, park_offset, heading
+    )
+    if "heading_rad" in options:
+        _heading_point(robot, options, magnet_model_name(magnet_model), json_out)
+        return
     try:
         result = analysis.operating_point(
             robot,
@@ -107,6 +113,42 @@ def point(
             f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in inputs.items()
         )
         print_point(result, title)
+
+
+def _heading_point(robot, options: dict, magnet_model: str, json_out: bool) -> None:
+    """``point --heading``: the three-dimensional model's point, printed or as JSON."""
+    from ..quantities import HEADING_POINT_KEYS  # noqa: PLC0415
+    from ..spatial import heading_point  # noqa: PLC0415
+
+    if magnet_model != "dipole":
+        raise UserError(
+            "--heading: the three-dimensional model uses point dipoles (--magnet-model dipole)"
+        )
+    try:
+        result = heading_point(
+            robot, options["theta_rad"], options["heading_rad"], options["thickness_m"]
+        )
+    except (ValueError, DesignError) as err:
+        raise UserError(str(err)) from None
+    analysis.magnet_check(result, robot, options["thickness_m"])
+    if json_out:
+        emit_json(result)
+        return
+    inputs = result["inputs"]
+    title = ", ".join(
+        f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in inputs.items()
+    )
+    table = new_table(title="across the track (three-dimensional model)", show_header=True)
+    for column, justify in (("quantity", "left"), ("value", "right"), ("unit", "left")):
+        table.add_column(column, justify=justify)
+    for key in HEADING_POINT_KEYS:
+        quantity, value = OUTPUTS[key], result["lateral"].get(key)
+        shown_value = "undefined" if value is None else f"{value * quantity.display_scale:.4g}"
+        table.add_row(quantity.label or quantity.long_name, shown_value, quantity.shown_unit)
+    console().print(table)
+    models = result["models"]
+    console().print(f"traction margin: {models['side_split']}; {models['slave']}")
+    print_point(result, title)
 
 
 @experiment_app.command("park", context_settings={"allow_extra_args": True})

@@ -236,6 +236,8 @@ POINT_HELP = {
     "gamma": "ramp angle, degrees (flat)",
     "travel": "travel L along the ramp, m (flat)",
     "park_offset": "park: master this far ahead of the parked slave, m",
+    "heading": "heading in degrees on a flat sheet (three-dimensional model): 0 up, 90 across "
+    "(the master's +z side uphill), 180 down",
 }
 
 
@@ -249,10 +251,13 @@ def point_options(
     gamma: str = "0",
     travel: str = "0",
     park_offset: str | None = None,
+    heading: str | None = None,
 ) -> dict[str, Any]:
     """The options of ``upsidedown point`` as typed (text: ``"3mm"``, ``"-30"``), checked and
     converted to the keyword arguments of :func:`upsidedown.analysis.operating_point` (SI,
-    radians). A bad value or combination raises :class:`UserError` naming the option.
+    radians). A bad value or combination raises :class:`UserError` naming the option. With a
+    ``heading`` the dict also holds ``heading_rad`` (the three-dimensional model,
+    :func:`upsidedown.spatial.heading_point`, flat sheets only).
     """
     thickness = None if t is None else parse_length(t, "--t")
     theta_rad = parse_angle(theta, "--theta", -180, 180)
@@ -274,7 +279,16 @@ def point_options(
     rho_m = None if rho is None else parse_length(rho, "--rho")
     if surface == "cylinder":
         check_sheet(robot, thickness, rho_m, face)
+    extra: dict[str, Any] = {}
+    if heading is not None:
+        extra["heading_rad"] = parse_angle(heading, "--heading", -360, 360)
+        if surface != "flat" or offset is not None or gamma_rad != 0 or travel_m != 0:
+            raise UserError(
+                "--heading: the three-dimensional model covers flat sheets only; drop "
+                "--surface cylinder, --park-offset, --gamma and --travel"
+            )
     return {
+        **extra,
         "theta_rad": theta_rad,
         "thickness_m": thickness,
         "surface": surface,

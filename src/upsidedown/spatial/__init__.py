@@ -9,6 +9,8 @@ model. Layers, from the bottom up:
   friction cones and the most favourable side-force split);
 * :mod:`.system` (a flattened batch), :mod:`.search` (the slave's two-dimensional root and its
   stability), :mod:`.solve` (:func:`solve_heading`), :mod:`.result`;
+* :mod:`.headings`: a point at a heading, the heading x inclination map, the verdict on a
+  wall;
 * :mod:`.reference`: an independent one-point-at-a-time solver (SciPy ``root`` and
   ``linprog``) the tests compare with.
 
@@ -17,6 +19,16 @@ Pure NumPy and SciPy, batched over designs and operating points; SI units and ra
 
 from .frames import gravity_vector, slave_rotation
 from .friction import most_favourable_split
+from .headings import (
+    HeadingMap,
+    HeadingRange,
+    HeadingVerdict,
+    heading_map,
+    heading_point,
+    heading_span,
+    mirror_symmetric,
+    wall_verdict,
+)
 from .magnets import MagnetSet, array_energy, array_interaction, single_magnet
 from .params import DEFAULT_SLAVE_SIDE_FRICTION, DEFAULT_TRACK_WIDTH_M, SpatialParams
 from .result import SIDE_SPLIT_MODEL, SLAVE_MODEL, SPATIAL_FIELDS, SpatialEquilibrium
@@ -38,4 +50,12 @@ __all__ = [
     "SIDE_SPLIT_MODEL",
     "SLAVE_MODEL",
     "solve_heading",
+    "HeadingMap",
+    "HeadingRange",
+    "HeadingVerdict",
+    "heading_map",
+    "heading_point",
+    "heading_span",
+    "mirror_symmetric",
+    "wall_verdict",
 ]

@@ -32,7 +32,16 @@ from ..conditions import Failure
 from ..design import Robot
 from ..errors import SweepError
 from ..io.messages import suggestion
-from ..quantities import OVERRIDE, SWEEP_PARAMETERS, SWEEP_QUANTITIES, aliases, cf_unit
+from ..quantities import (
+    HEADING_POINT_KEYS,
+    OVERRIDE,
+    SPATIAL,
+    SPATIAL_OUTPUTS,
+    SWEEP_PARAMETERS,
+    SWEEP_QUANTITIES,
+    aliases,
+    cf_unit,
+)
 from ..statics import solve_cylinder, solve_flat, solve_parked
 from .sweep_files import load, save
 
@@ -121,6 +130,7 @@ class _Spec:
     quantities: tuple[str, ...]
     magnet_model: str
     table_spec: TableSpec | None = None
+    spatial: bool = False  # the three-dimensional model (a heading or a lateral quantity)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -159,6 +169,16 @@ def _solve_block(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
         return np.asarray(values[name], dtype=float)
 
     overrides = {n: si(n) for n in values if OVERRIDE in PARAMETERS[n].roles}
+    if spec.spatial:
+        from ..spatial import SpatialParams, solve_heading  # noqa: PLC0415
+
+        lateral = {n: si(n) for n in values if n != "heading" and SPATIAL in PARAMETERS[n].roles}
+        params = SpatialParams.from_robot(spec.robot, **overrides, **lateral)
+        eq = solve_heading(params, si("t"), si("theta"), si("heading"))
+        n = stop - start
+        out = {q: np.broadcast_to(getattr(eq, q), (n,)) for q in spec.quantities}
+        out["failures"] = np.broadcast_to(eq.failures, (n,))
+        return out
     params = make_params(spec.robot, spec.magnet_model, spec.table_spec, **overrides)
     if spec.surface == "cylinder":
         eq = solve_cylinder(params, si("t"), si("theta"), si("rho"), concave=spec.concave)
@@ -172,10 +192,12 @@ def _solve_block(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
     return out
 
 
-def _default_quantities(surface: str) -> list[str]:
+def _default_quantities(surface: str, spatial: bool = False) -> list[str]:
     keys = list(POINT_KEYS)
     if surface != "cylinder":  # undefined on a flat sheet: it would be NaN everywhere
         keys.remove("slave_angle_rad")
+    if spatial:
+        keys += list(HEADING_POINT_KEYS)
     return keys
 
 
@@ -209,6 +231,19 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) 
     parking = "park_offset" in given
     if parking and ({"travel", "gamma"} & given):
         raise SweepError("park_offset (parking) cannot be combined with travel or gamma")
+    lateral = sorted(n for n in given if SPATIAL in PARAMETERS[n].roles)
+    spatial = bool(lateral) or any(q in SPATIAL_OUTPUTS for q in quantities or ())
+    if spatial:  # the three-dimensional model: a flat sheet at a heading
+        if surface != "flat" or parking or ({"travel", "gamma"} & given):
+            raise SweepError(
+                f"{(lateral or ['the lateral quantities'])[0]}: the three-dimensional model "
+                "(a heading) covers flat sheets only; drop rho, park_offset, travel and gamma"
+            )
+        if magnet_model != "dipole":
+            raise SweepError(
+                "a heading sweep uses point dipoles; the finite magnets are not available in "
+                "the three-dimensional model's sweeps (use magnet_model='dipole')"
+            )
 
     arrays = {}
     for name, values in over.items():
@@ -244,6 +279,8 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) 
     }
     if surface == "cylinder":
         defaults["rho"] = sheet.bend_radius_m
+    elif spatial:
+        defaults["heading"] = 0.0
     elif not parking:
         defaults.update(travel=0.0, gamma=0.0)
     for name, value in defaults.items():
@@ -256,7 +293,7 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) 
             raise SweepError("on a convex face the sheet must be thinner than rho everywhere")
 
     if quantities is None:
-        quantities = _default_quantities(surface)
+        quantities = _default_quantities(surface, spatial)
     quantities = list(quantities)
     for q in quantities:
         if q in _RESERVED:
@@ -280,6 +317,7 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) 
         quantities=tuple(quantities),
         magnet_model=magnet_model,
         table_spec=table_spec,
+        spatial=spatial,
     )
 
 
@@ -469,6 +507,7 @@ def sweep(
         "title": "upsidedown sweep",
         "surface": surface,
         "mode": "parking" if spec.parking else "driving",
+        "model": "three-dimensional" if spec.spatial else "planar",
         "design": robot.name,
         "magnet_model": magnet_model,
         "design_json": robot.model_dump_json(),
