@@ -46,6 +46,7 @@ def test_registry_covers_every_figure_of_the_paper():
         "fig14b",
         "fig16",
         "fig17",
+        "heading",  # the three-dimensional model's heading map
     ]
 
 

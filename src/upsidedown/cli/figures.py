@@ -69,7 +69,7 @@ def figures(
         None,
         "--only",
         help="figure name(s), repeat or comma-separate: fig3 fig5 fig7 fig9 fig11 fig12 fig13 "
-        "fig14a fig14b fig16 fig17 (default: all)",
+        "fig14a fig14b fig16 fig17 heading (default: all)",
     ),
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,

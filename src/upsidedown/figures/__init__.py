@@ -11,7 +11,8 @@ its title; none shows measured points (the paper publishes them only as plots).
 Matplotlib is imported only when drawing, with the Agg backend.
 
 Modules: :mod:`.magnetic` (Fig. 3), :mod:`.slave` (Fig. 5, 7, 9), :mod:`.surfaces`
-(Fig. 11-14), :mod:`.experiments` (Fig. 16, 17).
+(Fig. 11-14), :mod:`.experiments` (Fig. 16, 17), :mod:`.heading` (the heading map of the
+three-dimensional model).
 
 To add a figure (it then appears in ``upsidedown figures --only`` and in the report), put a
 :class:`FigureSpec` in :data:`FIGURES`; ``compute`` must accept ``points``, ``magnet_model``,
@@ -31,7 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..design import Robot
-from . import experiments, magnetic, slave, surfaces
+from . import experiments, heading, magnetic, slave, surfaces
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -164,6 +165,18 @@ FIGURES: dict[str, FigureSpec] = {
             "for the experiment's 16 (mass, thickness) points. " + experiments.MEASURED_NOTE + ".",
             experiments.experiment2,
             experiments.plot_experiment2,
+        ),
+        FigureSpec(
+            "heading",
+            "Heading map - traction margin over heading and inclination",
+            "The three-dimensional model (point dipoles) driving straight at every heading ψ "
+            "on a flat sheet from the floor to the ceiling, at the design's thickness: colour "
+            "is the traction margin of the worst driven wheel (most favourable split of the "
+            "side force); cross-hatched: a wheel slips (straight or sideways); dotted or "
+            "circled: another condition fails, named in the legend; dashed: the wall; star: "
+            "the worst heading. The title gives the verdict on a wall.",
+            heading.heading_surface,
+            heading.plot_heading_surface,
         ),
     )
 }

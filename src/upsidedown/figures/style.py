@@ -58,6 +58,11 @@ _SHORT = {
     Failure.SLAVE_NOT_PULLED: "slave not pulled",
     Failure.NOT_CONVERGED: "solver did not converge",
     Failure.MAGNETS_TOUCH: "magnets touch",
+    Failure.WHEEL_SIDE_SLIP: "wheels slip sideways",
+    Failure.SLAVE_SIDE_SLIP: "slave slips sideways",
+    Failure.MASTER_TIPS_SIDEWAYS: "master tips sideways",
+    Failure.SLAVE_TIPS_SIDEWAYS: "slave tips sideways",
+    Failure.SLAVE_YAW_UNSTABLE: "slave turns away (yaw unstable)",
 }
 
 

@@ -15,7 +15,7 @@ __all__ = ["compute_analyses", "compares_magnet_models"]
 def compute_analyses(
     robot: Robot, magnet_model: str = "dipole", table_spec: TableSpec | None = None
 ) -> dict:
-    """The analyses of ``upsidedown run`` (phases, both experiments) as plain data;
+    """The analyses of ``upsidedown run`` (phases, both experiments, the headings) as plain data;
     ``table_spec`` is the finite magnets' force-table grid (default: the full grid)."""
     from .. import analysis  # noqa: PLC0415
 
@@ -34,6 +34,9 @@ def compute_analyses(
             robot, magnet_model=magnet_model, table_spec=table_spec
         ).to_dict(),
     }
+    from .headings import compute_headings  # noqa: PLC0415
+
+    result["headings"] = compute_headings(robot)  # the three-dimensional model (dipoles)
     if compares_magnet_models(robot, magnet_model):
         other = "dipole" if magnet_model == "finite" else "finite"
         result["magnet_model_comparison"] = {

@@ -11,6 +11,7 @@ from ..design import Robot
 from ..io import atomic_write
 from .analyses import compute_analyses
 from .context import FIGURES_DIR, ReportContext, SectionBuilder, e
+from .headings import headings_section
 from .sections import (
     data_section,
     design_section,
@@ -35,6 +36,7 @@ DEFAULT_SECTIONS: tuple[Section, ...] = (
     ("header", header_section),
     ("design", design_section),
     ("phases", phases_section),
+    ("headings", headings_section),
     ("figures", figures_section),
     ("experiments", experiments_section),
     ("magnet_models", magnet_models_section),
