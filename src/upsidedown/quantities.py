@@ -454,8 +454,8 @@ _OUTPUTS: tuple[Output, ...] = (
     # columns of a route profile only
     Output("s_m", "path coordinate s: master travel along the route", "m", "s",
            sweepable=False),
-    Output("parameter", "theta (deg) on bends and straights, L (m) on ramps, offset (m) in the "
-           "slot", "", sweepable=False),
+    Output("parameter", "theta (deg) on bends and straights, heading (deg) on straights with a "
+           "heading, L (m) on ramps, offset (m) in the slot", "", sweepable=False),
     Output("thickness_m", "gap under the master (sheet thickness)", "m", "t", sweepable=False),
     Output("bumper_force_N", "force on the bumper of the park slot (R_hc = F_eps_f)", _N, "R_hc",
            sweepable=False),

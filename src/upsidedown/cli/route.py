@@ -56,12 +56,13 @@ __all__ = [
     "route_for_run",
 ]
 
-#: Names that select the built-in route instead of a file.
-BUILTIN_NAMES = ("figure2", "builtin")
+#: Names that select a built-in route instead of a file ("builtin": the Figure 2 track).
+BUILTIN_NAMES = ("figure2", "builtin", "window")
 
 RouteArgument = typer.Argument(
     None,
-    help="TOML route file (default, or 'figure2': the built-in Figure 2 track)",
+    help="TOML route file (default, or 'figure2': the built-in Figure 2 track; 'window': an "
+    "S-path on a vertical pane at headings 0, 90, 180 and 90 degrees)",
 )
 
 ROUTE_FILES = {"plot": "route.png", "profile": "route_profile.csv", "summary": "route.json"}
@@ -98,8 +99,9 @@ def parse_count(text: str, option: str, lo: int, hi: int) -> int:
 def load_route_arg(path: Path | None):
     """The route in ``path`` or the built-in one; RouteError -> UserError (exit 2)."""
     builtin = path is None or (str(path) in BUILTIN_NAMES and not Path(path).exists())
+    name = "window" if str(path) == "window" else "figure2"
     try:
-        return builtin_route() if builtin else load_route(path)
+        return builtin_route(name) if builtin else load_route(path)
     except RouteError as err:
         raise UserError(str(err)) from None
 

@@ -33,6 +33,7 @@ from .evaluate import (
 from .plot import plot_route, route_report_section, write_profile_csv
 from .schema import (
     BUILTIN_ROUTE,
+    BUILTIN_ROUTES,
     BendSegment,
     FloorSegment,
     ParkSegment,
@@ -65,6 +66,7 @@ __all__ = [
     "route_from_dict",
     "builtin_route",
     "BUILTIN_ROUTE",
+    "BUILTIN_ROUTES",
     "DESIGN_VARIABLES",
     "nominal_value",
     "RouteResult",

@@ -64,7 +64,7 @@ class FailurePoint(NamedFailures):
     position: str
     flags: int
     parameter: float | None = None  # theta (deg), ramp travel L (m) or slot offset (m)
-    parameter_name: str = "none"  # theta_deg, L_m, offset_m or none
+    parameter_name: str = "none"  # theta_deg, heading_deg, L_m, offset_m or none
 
     def sentence(self) -> str:
         return (
@@ -121,6 +121,8 @@ class SegmentSummary:
 def _describe(parameter_name: str, value: float, kind: str, first: bool, action: str) -> str:
     if parameter_name == "theta_deg":
         return f"theta = {value:+.1f} deg"
+    if parameter_name == "heading_deg":
+        return f"heading = {value:+.1f} deg"
     if parameter_name == "L_m":
         return f"ramp travel L = {value * 1e3:.1f} mm"
     if parameter_name == "offset_m":

@@ -8,7 +8,9 @@ A route file (TOML) lists the segments the master drives, in order (``[[segment]
 ``straight``
     a flat sheet at one inclination ``theta_deg`` (0 wall, 90 ceiling; Phases A, C) or, with
     ``theta_from_deg``/``theta_to_deg``, a long gradual change of inclination treated as locally
-    flat (the large-radius limit of a bend).
+    flat (the large-radius limit of a bend). With ``heading_deg`` it drives across the sheet at
+    that heading, with ``heading_from_deg``/``heading_to_deg`` it turns on it (the
+    three-dimensional model).
 ``bend``
     a sheet bent with radius ``radius_m`` from ``theta_from_deg`` to ``theta_to_deg`` on the
     ``concave`` or ``convex`` face (Phase B). Driving forward the gravity angle grows on a concave
@@ -47,6 +49,7 @@ from ..io.messages import BOUND_WORDS, describe_value, did_you_mean, unit_of
 
 __all__ = [
     "BUILTIN_ROUTE",
+    "BUILTIN_ROUTES",
     "FloorSegment",
     "StraightSegment",
     "BendSegment",
@@ -66,6 +69,10 @@ Array = NDArray[np.float64]
 
 #: The built-in route: the paper's Figure 2 track, shipped as package data.
 BUILTIN_ROUTE = "figure2_route.toml"
+
+#: Every built-in route by name: the Figure 2 track and a window-cleaning S-path on a
+#: vertical pane (the three-dimensional model).
+BUILTIN_ROUTES = {"figure2": BUILTIN_ROUTE, "window": "window_route.toml"}
 
 
 class _Segment(BaseModel):
@@ -91,7 +98,13 @@ class FloorSegment(_Segment):
 
 
 class StraightSegment(_Segment):
-    """A flat sheet at inclination ``theta_deg``, or a gradual change from/to (locally flat)."""
+    """A flat sheet at inclination ``theta_deg``, or a gradual change from/to (locally flat).
+
+    With a heading (``heading_deg``, or ``heading_from_deg``/``heading_to_deg`` for a turn on
+    the sheet, treated as driving straight at each heading: the large-radius limit) it is solved
+    by the three-dimensional model (docs/model.md, "Heading and the lateral direction
+    (three-dimensional model)"); a turn keeps the inclination fixed.
+    """
 
     kind: Literal["straight"]
     theta_deg: float | None = Field(
@@ -99,6 +112,15 @@ class StraightSegment(_Segment):
     )
     theta_from_deg: float | None = Field(None, ge=-360, le=360, description="start angle, deg")
     theta_to_deg: float | None = Field(None, ge=-360, le=360, description="end angle, deg")
+    heading_deg: float | None = Field(
+        None, ge=-360, le=360, description="heading on the sheet: 0 up, 90 across, 180 down, deg"
+    )
+    heading_from_deg: float | None = Field(
+        None, ge=-360, le=360, description="heading at the start of a turn, deg"
+    )
+    heading_to_deg: float | None = Field(
+        None, ge=-360, le=360, description="heading at the end of a turn, deg"
+    )
     length_m: float = Field(0.2, gt=0, le=1e4, description="length driven, m")
 
     @model_validator(mode="after")
@@ -108,6 +130,13 @@ class StraightSegment(_Segment):
             raise ValueError("give either theta_deg or theta_from_deg/theta_to_deg, not both")
         if self.theta_deg is None and ends != (False, False):
             raise ValueError("give theta_deg, or both theta_from_deg and theta_to_deg")
+        turn = (self.heading_from_deg is None, self.heading_to_deg is None)
+        if self.heading_deg is not None and turn != (True, True):
+            raise ValueError("give either heading_deg or heading_from_deg/heading_to_deg, not both")
+        if turn[0] != turn[1]:
+            raise ValueError("a turn needs both heading_from_deg and heading_to_deg")
+        if turn == (False, False) and self.theta_deg is None:
+            raise ValueError("a turn (heading_from_deg/heading_to_deg) needs one theta_deg")
         return self
 
     @property
@@ -115,6 +144,15 @@ class StraightSegment(_Segment):
         if self.theta_deg is not None:
             return self.theta_deg, self.theta_deg
         return self.theta_from_deg, self.theta_to_deg
+
+    @property
+    def headings_deg(self) -> tuple[float, float] | None:
+        """Heading at the start and the end (degrees), None: planar (straight up the sheet)."""
+        if self.heading_deg is not None:
+            return self.heading_deg, self.heading_deg
+        if self.heading_from_deg is not None:
+            return self.heading_from_deg, self.heading_to_deg
+        return None
 
 
 class BendSegment(_Segment):
@@ -330,10 +368,14 @@ def load_route(path: str | os.PathLike) -> Route:
     return route_from_dict(data, str(path))
 
 
-def builtin_route() -> Route:
-    """The paper's Figure 2 track (``data/figure2_route.toml``)."""
-    text = resources.files("upsidedown").joinpath("data", BUILTIN_ROUTE).read_text("utf-8")
-    return route_from_dict(tomllib.loads(text), f"<built-in {BUILTIN_ROUTE}>")
+def builtin_route(name: str = "figure2") -> Route:
+    """A built-in route (:data:`BUILTIN_ROUTES`): by default the paper's Figure 2 track
+    (``data/figure2_route.toml``); ``"window"`` the S-path on a window pane."""
+    if name not in BUILTIN_ROUTES:
+        raise RouteError(f"no built-in route {name!r}; known: {', '.join(BUILTIN_ROUTES)}")
+    file = BUILTIN_ROUTES[name]
+    text = resources.files("upsidedown").joinpath("data", file).read_text("utf-8")
+    return route_from_dict(tomllib.loads(text), f"<built-in {file}>")
 
 
 def check_route(route: Route, robot: Robot) -> None:

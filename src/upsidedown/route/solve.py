@@ -13,7 +13,7 @@ The quantities a design search or a Monte Carlo varies are
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -30,7 +30,7 @@ from ..analysis import (
 )
 from ..conditions import Failure
 from ..design import Robot, magnet_half_length_m
-from ..quantities import DESIGN_VARIABLES, ROUTE_PROFILE_KEYS, nominal_value
+from ..quantities import DESIGN_VARIABLES, ROUTE_PROFILE_KEYS, SPATIAL_INPUTS, nominal_value
 from ..statics import (
     OVERRIDES,
     Params,
@@ -95,6 +95,18 @@ class DesignBatch:
     t_delta: Array
     park_scale: Array
     park_delta: Array
+    #: the array overrides of the core (planar names and the three-dimensional model's)
+    overrides: dict = field(default_factory=dict)
+    _spatial: object = None
+
+    def spatial_params(self):
+        """The batch's parameters for the three-dimensional model (built once, when a
+        segment has a heading)."""
+        if self._spatial is None:
+            from ..spatial import SpatialParams  # noqa: PLC0415
+
+            self._spatial = SpatialParams.from_robot(self.robot, **self.overrides)
+        return self._spatial
 
     def sheet(self, value: float | None) -> Array:
         """Sheet thickness of a segment (its own, or the design's), with the tolerance, m."""
@@ -165,6 +177,7 @@ def design_batch(
             nominal = getattr(robot, cart).magnet.height_m
             overrides[height] = np.full((n, 1), nominal)
     params = make_params(robot, magnet_model, table_spec, **overrides)
+    lateral = {k: col(k, 0.0) for k in values if k in SPATIAL_INPUTS}
 
     sheet = robot.sheet
     return DesignBatch(
@@ -181,6 +194,7 @@ def design_batch(
         t_delta=col("t_delta", 0.0),
         park_scale=col("t_park_scale", 1.0),
         park_delta=col("t_park_delta", 0.0),
+        overrides={**overrides, **lateral},
     )
 
 
@@ -223,7 +237,9 @@ def _resolved_points(seg, resolution: float) -> int:
     if seg.points is not None:
         return seg.points
     if isinstance(seg, FloorSegment) or (
-        isinstance(seg, StraightSegment) and seg.theta_deg is not None
+        isinstance(seg, StraightSegment)
+        and seg.theta_deg is not None
+        and (seg.headings_deg is None or seg.heading_deg is not None)
     ):
         return 2
     return max(3, int(round(DEFAULT_POINTS[seg.kind] * resolution)))
@@ -318,6 +334,8 @@ def _solve_core(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
             np.nan if seg.mode == "alone" else ctx.sheet(seg.thickness_m), shape
         ).copy()
         return out
+    if isinstance(seg, StraightSegment) and seg.headings_deg is not None:
+        return _solve_heading_segment(seg, ctx, u)
     if isinstance(seg, StraightSegment):
         a, b = (math.radians(x) for x in seg.thetas_deg)
         length = np.full((n, 1), seg.length_m)
@@ -386,6 +404,33 @@ def _solve_core(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
         out.arrays["thickness_m"] = np.broadcast_to(gap, param.shape).copy()
         return out
     raise TypeError(f"unknown segment {seg!r}")  # pragma: no cover
+
+
+def _solve_heading_segment(seg: StraightSegment, ctx: DesignBatch, u: Array) -> SegmentSolution:
+    """A straight segment at a heading, or a turn on the sheet, by the three-dimensional model
+    (:func:`upsidedown.spatial.solve_heading`; point dipoles)."""
+    from ..spatial import solve_heading  # noqa: PLC0415
+
+    if ctx.magnet_model != "dipole":
+        raise ValueError(
+            "a segment with a heading is solved by the three-dimensional model, which uses "
+            "point dipoles (magnet model 'dipole')"
+        )
+    n = ctx.n
+    shape = (n, u.shape[-1])
+    (ta, tb), (ha, hb) = seg.thetas_deg, seg.headings_deg
+    theta = math.radians(ta) + math.radians(tb - ta) * u
+    heading = math.radians(ha) + math.radians(hb - ha) * u
+    t = ctx.sheet(seg.thickness_m)
+    length = np.full((n, 1), seg.length_m)
+    eq = solve_heading(ctx.spatial_params(), t, theta, heading)
+    out = SegmentSolution(
+        _from_eq(eq, shape), np.broadcast_to(eq.failures, shape).copy(), length,
+        "heading_deg", np.ones((1, shape[1]), bool),
+    )  # fmt: skip
+    out.arrays["parameter"] = np.broadcast_to(np.degrees(heading), shape).copy()
+    out.arrays["thickness_m"] = np.broadcast_to(t, shape).copy()
+    return out
 
 
 def segment_positions(points: int) -> Array:
