@@ -24,6 +24,7 @@ from .magnetics import MU0
 __all__ = [
     "Magnet",
     "ArrayMagnet",
+    "MagnetRow",
     "Cart",
     "Sheet",
     "Robot",
@@ -196,6 +197,20 @@ class ArrayMagnet(Magnet):
         return self.height_m
 
 
+class MagnetRow(_Frozen):
+    """The cart's single magnet repeated in a row (``[master.magnet_row]``; docs/model.md,
+    "Heading and the lateral direction (three-dimensional model)"): ``count`` copies of
+    ``[cart.magnet]``, ``pitch_m`` apart along the cart's ``x`` (or ``z``), centred on its
+    reference point, every one with the magnet's moment, along the same direction or, with
+    ``alternate``, in turn reversed. ``count = 1`` is the single magnet. A cart with
+    ``[[cart.magnets]]`` ignores it."""
+
+    count: int = Field(1, ge=1, le=16, description="magnets in the row")
+    pitch_m: float = Field(0.015, gt=0, le=0.5, description="distance between neighbours, m")
+    axis: Literal["x", "z"] = Field("x", description="along the cart (x) or across it (z)")
+    alternate: bool = Field(False, description="every other magnet reversed")
+
+
 class Cart(_Frozen):
     """A cart (master or slave) in its own frame.
 
@@ -235,6 +250,9 @@ class Cart(_Frozen):
     com_z_m: float = Field(0.0, ge=-1.0, le=1.0, description="centre of mass z, m")
     side_friction: float | None = Field(
         None, ge=0, le=2, description="wheels' side-grip coefficient across their rolling direction"
+    )
+    magnet_row: MagnetRow = Field(
+        MagnetRow(), description="the single magnet repeated in a row (count 1: one magnet)"
     )
     magnets: tuple[ArrayMagnet, ...] | None = Field(
         None,

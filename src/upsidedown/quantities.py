@@ -122,6 +122,7 @@ class Quantity:
     surface: str | None = None
     cart_field: str | None = None
     plausible_max: float | None = None
+    integer: bool = False  # a count (a design search varies it in whole numbers)
 
     @property
     def path(self) -> str | None:
@@ -338,6 +339,16 @@ _DECLARED: tuple[Quantity, ...] = (
             ("com_z", "centre of mass z", "m", "z_G", "com_z_m", "length", 1.0),
             ("side_friction", "wheels' side grip", "1", "μ_side", "side_friction", "number",
              None),
+        )
+    ),
+    *(
+        q
+        for cart in ("master", "slave")
+        for q in (
+            _cart(cart, "magnet_count", "magnets in its row", "1", "n", "magnet_row.count",
+                  roles=_roles(VARY), integer=True),
+            _cart(cart, "magnet_pitch", "distance between the magnets of its row", "m", "p",
+                  "magnet_row.pitch_m", kind="length", roles=_roles(VARY), plausible_max=0.5),
         )
     ),
 )  # fmt: skip

@@ -195,3 +195,35 @@ def test_results_are_named_and_finite_where_the_slave_rides():
         assert value.shape == rides.shape
         if name not in ("traction_margin", "master_wheel0_usage", "master_wheel1_usage"):
             assert np.all(np.isfinite(value[rides])), name
+
+
+def _arrays_symmetric(robot):
+    from upsidedown.design import ArrayMagnet, MagnetRow
+
+    m = robot.master.magnet
+    row = tuple(
+        ArrayMagnet(y_m=m.height_m, x_m=x, z_m=z, moment_Am2=0.25, direction="-y")
+        for x, z in ((-0.01, 0.006), (-0.01, -0.006), (0.012, 0.0), (0.0, 0.0))
+    )
+    return robot.model_copy(
+        update={
+            "master": robot.master.model_copy(update={"magnets": row}),
+            "slave": robot.slave.model_copy(
+                update={"magnet_row": MagnetRow(count=3, pitch_m=0.009, alternate=False)}
+            ),
+        }
+    )
+
+
+def test_symmetric_arrays_in_the_planar_core_are_the_heading_zero_model():
+    """The planar core with an array model (the arrays' in-plane loads) and the
+    three-dimensional model at heading 0 agree for arrays symmetric about the centre line."""
+    from upsidedown.analysis import make_params
+
+    robot = _arrays_symmetric(trailing_slave())
+    t = np.array([0.002, 0.004])[:, None]
+    planar = solve_flat(make_params(robot), t, THETAS)
+    spatial = solve_heading(SpatialParams.from_robot(robot), t, THETAS, 0.0)
+    for name in COMMON:
+        _close(getattr(spatial, name), getattr(planar, name), 1e-9)
+    assert np.array_equal(spatial.failures & PLANAR_FLAGS, planar.failures)

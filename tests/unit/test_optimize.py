@@ -94,3 +94,32 @@ def test_score_orders_feasible_before_infeasible():
     assert feasible.any() and not feasible.all()
     assert np.all(score[feasible] < 0) and np.all(score[~feasible] > 1)
     assert math.isclose(score[feasible][0], -batch.worst_margin[feasible][0])
+
+
+def test_search_varies_the_lateral_geometry_and_a_magnet_count_over_every_heading():
+    """On the built-in 'headings' route (a full turn on a wall) the search varies the track
+    width and the number of magnets in the master's row (whole numbers) and maximises the
+    worst margin over all headings."""
+    from upsidedown.spatial import wall_verdict
+
+    robot = ROBOT.replace(
+        **{"slave.wheel_x_m": 0.02, "slave.skid_x_m": -0.02, "sheet.thickness_m": 0.002}
+    )
+    route = builtin_route("headings")
+    res = search_design(
+        route,
+        robot,
+        {"master_track_width": (0.04, 0.12), "master_magnet_count": (1.0, 3.0)},
+        popsize=5,
+        maxiter=4,
+        seed=1,
+    )
+    count = res.values["master_magnet_count"]
+    assert count == round(count) and 1 <= count <= 3
+    assert res.robot.master.magnet_row.count == round(count)
+    assert res.margin > res.prototype_margin
+    # the optimum's margin is the worst over every heading of the design it names
+    verdict = wall_verdict(res.robot, points=181)
+    assert res.margin == pytest.approx(verdict.worst_margin, abs=0.02)
+    windows = {w.name: w for w in res.windows}
+    assert windows["master_magnet_count"].low == round(windows["master_magnet_count"].low)

@@ -40,12 +40,25 @@ def make_params(
 ) -> Params:
     """Array parameters of ``robot`` for the batched core, with the chosen magnet model.
 
+    A robot whose carts carry magnet arrays gets their in-plane loads
+    (:class:`upsidedown.spatial.planar.ArrayPlanarModel`, point dipoles).
     ``magnet_model="finite"`` uses real cylinder/block magnets through Magpylib
     (:mod:`upsidedown.magnetics.finite`, the ``upsidedown[finite]`` extra), with the force
     table on the grid ``table_spec`` (default: the full grid).
     """
     check_magnet_model(magnet_model)
     params = Params.from_robot(robot, **overrides)
+    from ..spatial.params import has_arrays  # noqa: PLC0415
+
+    if has_arrays(robot):  # several magnets a cart: their in-plane loads, point dipoles
+        if magnet_model != "dipole":
+            raise ValueError(
+                "magnet arrays ([[cart.magnets]] or a magnet_row of more than one) use point "
+                "dipoles; the finite-magnet model covers one magnet a cart"
+            )
+        from ..spatial.planar import planar_array_model  # noqa: PLC0415
+
+        return params.with_magnetic_model(planar_array_model(robot, params))
     if magnet_model == "dipole":
         return params
     from ..magnetics.finite import finite_model  # noqa: PLC0415 - optional, heavy

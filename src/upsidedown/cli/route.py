@@ -57,12 +57,13 @@ __all__ = [
 ]
 
 #: Names that select a built-in route instead of a file ("builtin": the Figure 2 track).
-BUILTIN_NAMES = ("figure2", "builtin", "window")
+BUILTIN_NAMES = ("figure2", "builtin", "window", "headings")
 
 RouteArgument = typer.Argument(
     None,
     help="TOML route file (default, or 'figure2': the built-in Figure 2 track; 'window': an "
-    "S-path on a vertical pane at headings 0, 90, 180 and 90 degrees)",
+    "S-path on a vertical pane at headings 0, 90, 180 and 90 degrees; 'headings': every "
+    "heading on a wall)",
 )
 
 ROUTE_FILES = {"plot": "route.png", "profile": "route_profile.csv", "summary": "route.json"}
@@ -99,7 +100,7 @@ def parse_count(text: str, option: str, lo: int, hi: int) -> int:
 def load_route_arg(path: Path | None):
     """The route in ``path`` or the built-in one; RouteError -> UserError (exit 2)."""
     builtin = path is None or (str(path) in BUILTIN_NAMES and not Path(path).exists())
-    name = "window" if str(path) == "window" else "figure2"
+    name = str(path) if str(path) in ("window", "headings") else "figure2"
     try:
         return builtin_route(name) if builtin else load_route(path)
     except RouteError as err:

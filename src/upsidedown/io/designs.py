@@ -57,6 +57,20 @@ def _optional(annotation: Any) -> bool:
     return type(None) in typing.get_args(annotation)
 
 
+def _table_model(info) -> type[BaseModel] | None:
+    """The model of a field that holds a list of tables (``[[master.magnets]]``), or None."""
+    for inner in typing.get_args(info.annotation):
+        for arg in typing.get_args(inner):
+            if isinstance(arg, type) and issubclass(arg, BaseModel):
+                return arg
+    return None
+
+
+def _table_list(info) -> bool:
+    """Whether a field holds a list of tables (``[[master.magnets]]``)."""
+    return _table_model(info) is not None
+
+
 def _unset_fields(model: type[BaseModel], data: dict) -> dict:
     """``key = "none"`` for an optional field (a magnet dimension, the motor limit) -> None."""
     out = {}
@@ -67,6 +81,9 @@ def _unset_fields(model: type[BaseModel], data: dict) -> dict:
             out[key] = (
                 _unset_fields(annotation, value) if issubclass(annotation, BaseModel) else value
             )
+        elif isinstance(value, list) and info is not None and _table_list(info):
+            item_model = _table_model(info)
+            out[key] = [_unset_fields(item_model, v) if isinstance(v, dict) else v for v in value]
         elif (
             isinstance(value, str)
             and value.strip().lower() == NOT_SET
@@ -175,12 +192,19 @@ def _toml_value(value: Any) -> str:
 
 def _emit(model: BaseModel, table: str, lines: list[str], notes: Mapping[str, str]) -> None:
     nested = []
+    listed = []
     for name, info in type(model).model_fields.items():
         value = getattr(model, name)
         if isinstance(value, BaseModel):
             nested.append((name, value))
             continue
         path = f"{table}.{name}" if table else name
+        if _table_list(info):
+            if value is None:
+                lines.append(f"# {info.description}: not set ([[{path}]] tables)")
+            else:
+                listed.append((name, value))
+            continue
         comment = info.description or ""
         if path in notes:  # a note replaces the assumption (a calibrated value is measured)
             comment += f"  [{' '.join(notes[path].split())}]"
@@ -195,6 +219,27 @@ def _emit(model: BaseModel, table: str, lines: list[str], notes: Mapping[str, st
         lines.append("")
         lines.append(f"[{sub}]")
         _emit(value, sub, lines, notes)
+    for name, items in listed:
+        sub = f"{table}.{name}" if table else name
+        for item in items:
+            lines.append("")
+            lines.append(f"[[{sub}]]")
+            _emit_entry(item, lines)
+
+
+def _emit_entry(model: BaseModel, lines: list[str]) -> None:
+    """One table of a list (an array magnet): the fields set, ``y_m`` for its height."""
+    for name, info in type(model).model_fields.items():
+        value = getattr(model, name)
+        if value is None:
+            continue
+        key = "y_m" if name == "height_m" and hasattr(model, "y_m") else name
+        comment = (
+            "height of the magnet centre above the cart's surface, m"
+            if key == "y_m"
+            else (info.description or "")
+        )
+        lines.append(f"{key} = {_toml_value(value)}" + (f"   # {comment}" if comment else ""))
 
 
 def design_to_toml(

@@ -70,9 +70,13 @@ Array = NDArray[np.float64]
 #: The built-in route: the paper's Figure 2 track, shipped as package data.
 BUILTIN_ROUTE = "figure2_route.toml"
 
-#: Every built-in route by name: the Figure 2 track and a window-cleaning S-path on a
-#: vertical pane (the three-dimensional model).
-BUILTIN_ROUTES = {"figure2": BUILTIN_ROUTE, "window": "window_route.toml"}
+#: Every built-in route by name: the Figure 2 track, a window-cleaning S-path on a vertical
+#: pane and every heading on a wall (the three-dimensional model).
+BUILTIN_ROUTES = {
+    "figure2": BUILTIN_ROUTE,
+    "window": "window_route.toml",
+    "headings": "headings_route.toml",
+}
 
 
 class _Segment(BaseModel):
@@ -370,7 +374,8 @@ def load_route(path: str | os.PathLike) -> Route:
 
 def builtin_route(name: str = "figure2") -> Route:
     """A built-in route (:data:`BUILTIN_ROUTES`): by default the paper's Figure 2 track
-    (``data/figure2_route.toml``); ``"window"`` the S-path on a window pane."""
+    (``data/figure2_route.toml``); ``"window"`` the S-path on a window pane, ``"headings"``
+    a full turn on a wall."""
     if name not in BUILTIN_ROUTES:
         raise RouteError(f"no built-in route {name!r}; known: {', '.join(BUILTIN_ROUTES)}")
     file = BUILTIN_ROUTES[name]

@@ -178,6 +178,11 @@ def design_batch(
             overrides[height] = np.full((n, 1), nominal)
     params = make_params(robot, magnet_model, table_spec, **overrides)
     lateral = {k: col(k, 0.0) for k in values if k in SPATIAL_INPUTS}
+    rows = {"master_magnet_count", "master_magnet_pitch", "slave_magnet_count",
+            "slave_magnet_pitch"} & set(values)  # fmt: skip
+    if rows:  # magnet rows of a batch of lengths: the planar and the 3-D core get the arrays
+        params, sets = _row_arrays(robot, params, {k: col(k, 0.0) for k in rows})
+        lateral.update(sets)
 
     sheet = robot.sheet
     return DesignBatch(
@@ -196,6 +201,34 @@ def design_batch(
         park_delta=col("t_park_delta", 0.0),
         overrides={**overrides, **lateral},
     )
+
+
+def _row_arrays(robot: Robot, params: Params, values: dict[str, Array]):
+    """The carts' magnet rows for a batch of row lengths and pitches: the planar core's
+    magnetic model and the three-dimensional core's ``master_magnets``/``slave_magnets``."""
+    from ..spatial.params import row_magnets  # noqa: PLC0415
+    from ..spatial.planar import ArrayPlanarModel  # noqa: PLC0415
+
+    sets = {}
+    for name, sign in (("master", -1.0), ("slave", 1.0)):
+        cart = getattr(robot, name)
+        if cart.magnets and {f"{name}_magnet_count", f"{name}_magnet_pitch"} & set(values):
+            raise ValueError(
+                f"the {name}'s [[{name}.magnets]] fix its magnets: its row cannot be varied"
+            )
+        row = cart.magnet_row
+        count = values.get(f"{name}_magnet_count", row.count)
+        pitch = values.get(f"{name}_magnet_pitch", row.pitch_m)
+        moment = getattr(params, name).moment
+        if cart.magnets:
+            from ..spatial.params import cart_magnets  # noqa: PLC0415
+
+            sets[f"{name}_magnets"] = cart_magnets(cart, name, moment)
+        else:
+            sets[f"{name}_magnets"] = row_magnets(count, pitch, moment, sign, row.axis,
+                                                  row.alternate)  # fmt: skip
+    model = ArrayPlanarModel(sets["master_magnets"], sets["slave_magnets"], params.mu0)
+    return params.with_magnetic_model(model), sets
 
 
 #: Per-point quantities of a route profile (arrays along the path).

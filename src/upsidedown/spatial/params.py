@@ -27,6 +27,8 @@ __all__ = [
     "SpatialCart",
     "SpatialParams",
     "cart_magnets",
+    "row_magnets",
+    "has_arrays",
 ]
 
 Array = NDArray[np.float64]
@@ -144,12 +146,48 @@ def cart_magnets(cart, role: str, moment: ArrayLike) -> MagnetSet:
     (A·m², may be a batch).
     """
     array = getattr(cart, "magnets", None)
+    sign = -1.0 if role == "master" else 1.0
     if not array:
-        return single_magnet(moment, -1.0 if role == "master" else 1.0)
+        row = getattr(cart, "magnet_row", None)
+        if row is None or row.count == 1:
+            return single_magnet(moment, sign)
+        return row_magnets(row.count, row.pitch_m, moment, sign, row.axis, row.alternate)
     height = float(cart.magnet.height_m)
     positions = np.array([[m.x_m, m.y_m - height, m.z_m] for m in array], dtype=float)
     moments = np.array([m.moment_Am2 * np.asarray(moment_direction(m)) for m in array])
     return MagnetSet(positions, moments)
+
+
+def row_magnets(
+    count: ArrayLike,
+    pitch: ArrayLike,
+    moment: ArrayLike,
+    sign: float,
+    axis: str = "x",
+    alternate: bool = False,
+) -> MagnetSet:
+    """``count`` point dipoles ``pitch`` (m) apart along the cart's ``axis``, centred on its
+    reference point, each of moment ``sign * moment`` along its ``y`` (A·m²; reversed every
+    other one with ``alternate``). ``count``, ``pitch`` and ``moment`` may be batches
+    (broadcast); the set has as many magnets as the largest count, the ones beyond a design's
+    own count of zero moment (they exert nothing)."""
+    count = np.asarray(count)
+    if np.any(count < 1) or np.any(count != np.round(count)):
+        raise ValueError(f"a magnet row needs a whole number of magnets >= 1, got {count}")
+    count, pitch, moment = np.broadcast_arrays(
+        count.astype(float), np.asarray(pitch, dtype=float), np.asarray(moment, dtype=float)
+    )
+    most = int(count.max()) if count.size else 1
+    index = np.arange(most, dtype=float)
+    along = (index - (count[..., None] - 1) / 2) * pitch[..., None]  # (..., K)
+    active = index < count[..., None]
+    flip = np.where(index % 2 == 1, -1.0, 1.0) if alternate else np.ones(most)
+    strength = np.where(active, sign * moment[..., None] * flip, 0.0)
+    zero = np.zeros_like(along)
+    lateral = axis == "z"
+    positions = np.stack([zero if lateral else along, zero, along if lateral else zero], -1)
+    moments = np.stack([zero, strength, zero], axis=-1)
+    return MagnetSet(np.where(active[..., None], positions, 0.0), moments)
 
 
 def moment_direction(magnet) -> tuple[float, float, float]:
@@ -161,3 +199,16 @@ def moment_direction(magnet) -> tuple[float, float, float]:
         a = math.radians(angle)
         return (math.sin(a), math.cos(a), 0.0)
     return (0.0, 1.0 if magnet.direction == "+y" else -1.0, 0.0)
+
+
+def has_arrays(robot: Robot) -> bool:
+    """Whether a cart of ``robot`` carries more than one magnet (``[[cart.magnets]]`` or a row
+    of more than one)."""
+    for cart in (robot.master, robot.slave):
+        if (
+            getattr(cart, "magnets", None)
+            or getattr(cart, "magnet_row", None) is not None
+            and (cart.magnet_row.count > 1)
+        ):
+            return True
+    return False

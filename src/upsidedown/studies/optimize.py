@@ -128,7 +128,10 @@ def apply_values(robot: Robot, values: dict[str, float]) -> Robot:
     changes: dict[str, object] = {}
     for name, value in values.items():
         for path in DESIGN_VARIABLES[name].paths:
-            changes[path] = math.degrees(value) if path.endswith("_deg") else float(value)
+            if DESIGN_VARIABLES[name].integer:
+                changes[path] = int(round(value))
+            else:
+                changes[path] = math.degrees(value) if path.endswith("_deg") else float(value)
     return robot.replace(**changes)
 
 
@@ -335,6 +338,7 @@ def search_design(
             vectorized=True,
             updating="deferred",
             callback=callback,
+            integrality=[DESIGN_VARIABLES[k].integer for k in free],
         )
         best = {k: float(de.x[i]) for i, k in enumerate(free)}
         coarse_feasible = bool(de.fun < 0)

@@ -80,6 +80,8 @@ class Tolerance:
     relative: bool = False
 
     def __post_init__(self) -> None:
+        if self.name in DESIGN_VARIABLES and DESIGN_VARIABLES[self.name].integer:
+            raise ValueError(f"{self.name} is a count of magnets; it takes no tolerance")
         known = set(DESIGN_VARIABLES) | set(TOLERANCE_GROUPS)
         if self.name not in known:
             raise ValueError(f"unknown tolerance {self.name!r}")

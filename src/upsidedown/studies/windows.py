@@ -59,6 +59,9 @@ def feasible_windows(best, bounds, free, batch_of, resolution, points, bisection
 
     d = len(free)
     grids = {k: np.linspace(*bounds[k], points) for k in free}
+    for k in free:  # a count is scanned and bisected in whole numbers
+        if DESIGN_VARIABLES[k].integer:
+            grids[k] = np.round(grids[k])
     cols = {k: np.repeat(best[k], d * points) for k in best}
     for i, k in enumerate(free):
         cols[k] = cols[k].copy()
@@ -99,7 +102,11 @@ def feasible_windows(best, bounds, free, batch_of, resolution, points, bisection
         cols = {k: np.repeat(best[k], m) for k in best}
         for r, (k, side) in enumerate(open_edges):
             cols[k] = cols[k].copy()
-            cols[k][r] = 0.5 * (state[(k, side)][0] + state[(k, side)][1])
+            inside, outside = state[(k, side)]
+            mid = 0.5 * (inside + outside)
+            if DESIGN_VARIABLES[k].integer:  # towards the inside: stops next to the edge
+                mid = inside + math.trunc((outside - inside) / 2)
+            cols[k][r] = mid
         ok_m, flags_m = feasible_and_flags(cols)
         for r, e in enumerate(open_edges):
             mid = cols[e[0]][r]
