@@ -122,9 +122,15 @@ def test_every_design_field_is_a_control_with_its_unit():
     for group in controls:  # each table's fields in the order of the design file
         inside = [f["path"] for f in group["fields"]]
         assert inside == sorted(inside, key=order.index)
-    assert set(paths) == {r["path"] for r in rows}
+    # every field but a magnet array's tables and a row's switch (set in the design file)
+    assert set(paths) == {
+        r["path"] for r in rows if not r["path"].endswith((".magnets", ".alternate"))
+    }
     groups = [g["group"] for g in controls]
-    assert groups == ["", "master", "master.magnet", "slave", "slave.magnet", "sheet"]
+    assert groups == [
+        "", "master", "master.magnet", "master.magnet_row", "slave", "slave.magnet",
+        "slave.magnet_row", "sheet",
+    ]  # fmt: skip
     by_path = {f["path"]: f for g in controls for f in g["fields"]}
     assert by_path["master.mass_kg"]["unit"] == "kg"
     assert by_path["master.magnet.moment_Am2"]["unit"] == "A·m²"

@@ -135,3 +135,35 @@ def test_cli_sweep_over_heading(tmp_path, capsys):
     assert np.allclose(ds["traction_margin"].values, eq.traction_margin, equal_nan=True)
     assert "master_side_force_N" in ds
     ds.close()
+
+
+README = __import__("pathlib").Path(__file__).resolve().parents[2] / "README.md"
+
+
+def _readme_text() -> str:
+    return " ".join(README.read_text(encoding="utf-8").split())
+
+
+def test_the_readme_verdicts_at_any_heading_are_the_models():
+    text = _readme_text()
+    assert f"The prototype: {wall_verdict(prototype()).text}." in text
+    swapped = prototype().replace(
+        **{"slave.wheel_x_m": 0.02, "slave.skid_x_m": -0.02, "sheet.thickness_m": 0.002}
+    )
+    verdict = wall_verdict(swapped)
+    words = verdict.text.removeprefix("fails on a wall at headings ")
+    assert f"2 mm sheet it fails on a wall at headings {words}, worst at" in text
+    assert f"worst at {verdict.worst_heading_deg:g}°." in text
+
+
+def test_the_heading_map_takes_under_two_seconds_of_cpu():
+    """The README's target: a 37 x 37 heading x inclination map in under 2 s on one core
+    (CPU time; the solve is single-threaded NumPy)."""
+    import time
+
+    p = SpatialParams.from_robot(prototype())
+    headings = np.radians(np.linspace(0, 180, 37))[:, None]
+    thetas = np.radians(np.linspace(-90, 90, 37))[None, :]
+    start = time.process_time()
+    solve_heading(p, 0.003, thetas, headings)
+    assert time.process_time() - start < 2.0

@@ -339,11 +339,18 @@ def check_magnet_model(robot: Robot, name: str, what: str = "--magnet-model fini
     """The magnet model name, refused (exit 2) when unknown or when the design cannot use it.
 
     The finite-magnet model needs each magnet's dimensions (a cylinder or a block); a bare
-    point dipole has none.
+    point dipole has none; and one magnet a cart (magnet arrays use point dipoles).
     """
     name = magnet_model_name(name)
     if name == "finite":
         from ..magnetics.finite import robot_missing_dimensions
+        from ..spatial.params import has_arrays
+
+        if has_arrays(robot):
+            raise UserError(
+                f"{what}: the design's magnet arrays ([[cart.magnets]] or a magnet_row of more "
+                "than one) use point dipoles; the finite-magnet model covers one magnet a cart"
+            )
 
         missing = [field for fields in robot_missing_dimensions(robot).values() for field in fields]
         if missing:

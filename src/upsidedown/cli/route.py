@@ -114,7 +114,16 @@ def _inputs(route_file: Path | None, design: Path | None, magnet_model: str, res
         raise UserError(f"--resolution must lie between 0.05 and {finest:g}, got {resolution:g}")
     route = load_route_arg(route_file)
     robot = robot_from(design)
-    return route, robot, check_magnet_model(robot, magnet_model)
+    model = check_magnet_model(robot, magnet_model)
+    headings = [
+        i for i, seg in enumerate(route.segment) if getattr(seg, "headings_deg", None) is not None
+    ]
+    if model != "dipole" and headings:
+        raise UserError(
+            f"--magnet-model {model}: segment[{headings[0]}] has a heading; the "
+            "three-dimensional model uses point dipoles (--magnet-model dipole)"
+        )
+    return route, robot, model
 
 
 def _evaluate(route, robot, **kwargs) -> RouteResult:

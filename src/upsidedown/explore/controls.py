@@ -28,15 +28,17 @@ from ..design import Robot, prototype
 from ..quantities import INPUTS, OUTPUTS, POINT_KEYS, Quantity
 from .state import POINT_OPTIONS
 
-__all__ = ["design_controls", "point_controls", "output_controls", "GROUP_TITLES"]
+__all__ = ["design_controls", "is_control", "point_controls", "output_controls", "GROUP_TITLES"]
 
 #: Titles of the design file's tables, in the order the file lists them.
 GROUP_TITLES: dict[str, str] = {
     "": "design",
     "master": "master cart",
     "master.magnet": "master magnet",
+    "master.magnet_row": "master magnet row",
     "slave": "slave cart",
     "slave.magnet": "slave magnet",
+    "slave.magnet_row": "slave magnet row",
     "sheet": "sheet and track",
 }
 
@@ -48,6 +50,9 @@ _LINEAR_SPANS: dict[str, tuple[float, float]] = {
     "com_y_m": (-0.01, 0.05),
     "wheel_friction": (0.0, 1.5),
     "skid_friction": (0.0, 1.5),
+    "side_friction": (0.0, 1.5),
+    "skid_z_m": (-0.03, 0.03),
+    "com_z_m": (-0.03, 0.03),
     "ramp_angle_deg": (1.0, 45.0),
     "mu0": (1.2e-6, 1.3e-6),
 }
@@ -116,6 +121,19 @@ def _kind(annotation) -> tuple[str, list[str] | None, bool]:
     return "number", None, optional
 
 
+def is_control(annotation) -> bool:
+    """Whether a design field is a control of the page: not a list of tables (a magnet
+    array, ``[[master.magnets]]``) nor a switch (a magnet row's ``alternate``); those are set
+    in the design file."""
+    if annotation is bool:
+        return False
+    return not any(
+        isinstance(arg, type) and issubclass(arg, BaseModel)
+        for inner in typing.get_args(annotation)
+        for arg in typing.get_args(inner)
+    )
+
+
 def design_controls() -> list[dict]:
     """The design's fields grouped by table: ``[{group, title, fields: [...]}, ...]``.
 
@@ -138,6 +156,8 @@ def design_controls() -> list[dict]:
         path = row["path"]
         table, _, leaf = path.rpartition(".")
         info = infos[path]
+        if not is_control(info.annotation):
+            continue
         kind, choices, optional = _kind(info.annotation)
         unit = row["unit"] if kind == "number" else ""
         unit = "" if unit.startswith("–") else unit

@@ -48,7 +48,7 @@ def headings_section(ctx: ReportContext) -> str:
     ]
     worst = data["worst"]
     return (
-        "<h2>Any heading on a flat sheet (three-dimensional model)</h2>"
+        "<h2>Any heading on a flat sheet (three-dimensional model, point dipoles)</h2>"
         f"<p>On a wall at t = {wall['thickness_m'] * 1e3:g} mm: {verdict}: "
         f"{e(wall['verdict'])} (headings {wall['step_deg']:g}° apart; worst heading "
         f"{wall['worst_heading_deg']:g}°, T<sub>μ</sub> = {e(fmt_value(wall['worst_margin'], 3))})."

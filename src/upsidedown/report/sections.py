@@ -57,12 +57,18 @@ def design_rows(robot: Robot) -> list[dict]:
 
     flat(prototype(), "")
 
-    def walk(model: BaseModel, prefix: str) -> None:
+    def walk(model: BaseModel, prefix: str, listed: bool = False) -> None:
         for name, info in type(model).model_fields.items():
             value = getattr(model, name)
             path = prefix + name
             if isinstance(value, BaseModel):
                 walk(value, path + ".")
+                continue
+            if isinstance(value, tuple) and value and isinstance(value[0], BaseModel):
+                for i, item in enumerate(value):  # a magnet array: one row a field set
+                    walk(item, f"{path}[{i}].", listed=True)
+                continue
+            if listed and value is None:
                 continue
             rows.append(
                 {
