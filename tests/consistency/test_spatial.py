@@ -227,3 +227,22 @@ def test_symmetric_arrays_in_the_planar_core_are_the_heading_zero_model():
     for name in COMMON:
         _close(getattr(spatial, name), getattr(planar, name), 1e-9)
     assert np.array_equal(spatial.failures & PLANAR_FLAGS, planar.failures)
+
+
+def test_thick_sheets_at_every_heading_have_a_named_result_everywhere():
+    """Random designs on thick sheets, where the slave is pulled off its course: every point
+    has an equilibrium or no_slave_equilibrium (NaN forces), none 'not_converged'."""
+    rng = np.random.default_rng(42)
+    seen_lost = 0
+    for k in range(12):
+        robot = random_design(rng, symmetric=bool(k % 2))
+        t = rng.uniform(0.008, 0.014)
+        eq = solve_heading(SpatialParams.from_robot(robot), t, THETAS[:, None],
+                           np.radians(np.linspace(-180, 180, 37)))  # fmt: skip
+        assert not np.any(eq.failures & int(Failure.NOT_CONVERGED))
+        lost = (eq.failures & int(Failure.NO_SLAVE_EQUILIBRIUM)).astype(bool)
+        seen_lost += int(lost.sum())
+        assert np.all(np.isnan(eq.traction_margin[lost]))
+        assert np.all(np.isfinite(eq.slave_lateral_offset_m[~lost]))
+        assert np.all(np.abs(eq.slave_virtual_force_N[~lost]) < 1e-9)
+    assert seen_lost > 0  # the scan reaches the edge of the slave's equilibrium

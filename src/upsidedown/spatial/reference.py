@@ -193,6 +193,7 @@ def reference_point(
     cuts: list[tuple[int, float]] = [(i, a) for i in (0, 1) for a in directions]
     margin, converged = math.nan, False
     bounds = [(None, None)] * 8
+    x = np.full(8, math.nan)  # no split inside the cones (a wheel off its surface)
     for _ in range(100):
         a_ub = np.zeros((len(cuts), 8))
         for row, (i, a) in enumerate(cuts):
@@ -220,6 +221,8 @@ def reference_point(
             cuts.append((i, math.atan2(x[5 + i] / mus, x[3 + i] / mu)))
     else:  # pragma: no cover - the cutting planes converge in a few rounds
         x = np.full(8, math.nan)
+    if not converged:  # the forces without the split: the equalities, least squares
+        x[:7] = np.linalg.lstsq(a_eq[:, :7], b_eq, rcond=None)[0]
     return ReferencePoint(
         sx=float(sx),
         sz=float(sz),

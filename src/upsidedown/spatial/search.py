@@ -36,6 +36,9 @@ XTOL_M = 1e-12
 NEWTON_ITERATIONS = 40
 NEWTON_MAX_STEP = 0.25
 NEWTON_HALVINGS = 12
+#: A point still iterating after the last Newton step with a larger residual (N; the couple
+#: divided by the magnet distance) has no root: no slave equilibrium.
+STALLED_RESIDUAL_N = 1e-6
 
 
 class PlaneSearch(NamedTuple):
@@ -146,6 +149,10 @@ def _newton(system: SpatialSystem, sx: Array, sz: Array, idx: Array):
         converged[act[done]] = True
         failed[act[lost]] = True
         act = act[~(done | lost)]
+    # out of iterations: a residual that did not fall to round-off means Newton stalled on a
+    # minimum of |residual| above zero, no root (the slave is pulled off its course)
+    stalled = act[np.hypot(f[act], c[act]) > STALLED_RESIDUAL_N]
+    failed[stalled] = True
     return sx, sz, converged, failed, iterations
 
 
