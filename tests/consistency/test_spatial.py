@@ -42,8 +42,8 @@ def test_heading_zero_is_the_planar_model(seed):
     t = np.array([0.001, 0.003, 0.006])[:, None]
     spatial = solve_heading(SpatialParams.from_robot(robot), t, THETAS, 0.0)
     planar = solve_flat(Params.from_robot(robot), t, THETAS)
-    for name in COMMON:
-        _close(getattr(spatial, name), getattr(planar, name), 1e-9)
+    for name in COMMON:  # the requirement is 1e-9; the root is the planar core's own
+        _close(getattr(spatial, name), getattr(planar, name), 1e-10)
     assert np.array_equal(spatial.failures & PLANAR_FLAGS, planar.failures)
     assert np.nanmax(np.abs(spatial.slave_lateral_offset_m)) <= 1e-12
 

@@ -167,3 +167,17 @@ def test_the_heading_map_takes_under_two_seconds_of_cpu():
     start = time.process_time()
     solve_heading(p, 0.003, thetas, headings)
     assert time.process_time() - start < 2.0
+
+
+def test_the_readme_python_example_of_the_three_dimensional_model_runs():
+    import re
+
+    section = README.read_text(encoding="utf-8").split("## Python", 1)[1]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    namespace: dict = {}
+    for code in blocks[:2]:  # the planar example defines robot, np; then the 3-D one
+        exec(compile(code, str(README), "exec"), namespace)  # noqa: S102 - our own README
+    across = namespace["across"]
+    assert across.traction_margin.shape == (2, 3)
+    assert np.all(np.abs(across.master_side_force_N[:, 0]) < 1e-9)  # straight up: no side load
+    assert np.all(np.abs(across.master_side_force_N[:, 2]) > 1.0)

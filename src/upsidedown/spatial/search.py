@@ -117,6 +117,17 @@ def _newton(system: SpatialSystem, sx: Array, sz: Array, idx: Array):
             dz = -(-j21 * f0 + j11 * c0) / det
         bad = ~(np.isfinite(dx) & np.isfinite(dz))
         dx, dz = np.where(bad, 0.0, dx), np.where(bad, 0.0, dz)
+        # a Newton step within the tolerance: the point is where it should be, keep it (the
+        # longitudinal root of step 1 stays as the planar core found it)
+        within = ~bad & (np.maximum(np.abs(dx), np.abs(dz)) <= XTOL_M)
+        if within.any():
+            converged[act[within]] = True
+            iterations[act[within]] += 1
+            keep = ~within
+            act, pts, x, z, f0, c0 = act[keep], pts[keep], x[keep], z[keep], f0[keep], c0[keep]
+            dx, dz, bad = dx[keep], dz[keep], bad[keep]
+            if act.size == 0:
+                break
         longest = np.maximum(np.abs(dx), np.abs(dz)) / (NEWTON_MAX_STEP * scale[act])
         shrink = np.where(longest > 1, 1.0 / np.maximum(longest, 1e-300), 1.0)
         dx, dz = dx * shrink, dz * shrink
