@@ -130,6 +130,16 @@ CASES = [
 #: Failure names no row provokes yet (a row for each is welcome).
 NOT_PROVOKED = {"not_converged", "magnets_touch"}
 
+#: The three-dimensional model's conditions (a heading): the library and ``point --heading``
+#: provoke each one in tests/unit/test_headings.py.
+AT_A_HEADING = {
+    "wheel_side_slip",
+    "slave_side_slip",
+    "master_tips_sideways",
+    "slave_tips_sideways",
+    "slave_yaw_unstable",
+}
+
 
 def _json(result) -> dict:
     assert result.exit_code in (0, 1), result.output
@@ -247,4 +257,4 @@ def _index_only(robot, out_dir, *args, **kwargs):
 def test_the_table_provokes_every_condition():
     provoked = set().union(*(case.provokes for case in CASES))
     every = {flag.name.lower() for flag in Failure}
-    assert every - provoked == NOT_PROVOKED
+    assert every - provoked == NOT_PROVOKED | AT_A_HEADING

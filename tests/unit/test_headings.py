@@ -181,3 +181,31 @@ def test_the_readme_python_example_of_the_three_dimensional_model_runs():
     assert across.traction_margin.shape == (2, 3)
     assert np.all(np.abs(across.master_side_force_N[:, 0]) < 1e-9)  # straight up: no side load
     assert np.all(np.abs(across.master_side_force_N[:, 2]) > 1.0)
+
+
+_TRAILING = {"slave.wheel_x_m": 0.02, "slave.skid_x_m": -0.02}
+#: A design and a point (inclination, heading in degrees) provoking each 3-D condition.
+AT_A_HEADING = {
+    "wheel_side_slip": ({**_TRAILING, "sheet.thickness_m": 0.002}, 0.0, 45.0),
+    "master_tips_sideways": ({**_TRAILING, "sheet.thickness_m": 0.008}, 0.0, 90.0),
+    "slave_side_slip": ({**_TRAILING, "slave.side_friction": 0.0001}, 0.0, 90.0),
+    "slave_tips_sideways": ({**_TRAILING, "slave.track_width_m": 0.0015}, 0.0, 90.0),
+    "slave_yaw_unstable": ({}, 0.0, 30.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(AT_A_HEADING))
+def test_each_condition_at_a_heading_through_the_library_and_the_cli(name, tmp_path, capsys):
+    from upsidedown.io import write_design
+
+    changes, theta, heading = AT_A_HEADING[name]
+    robot = prototype().replace(**changes)
+    library = heading_point(robot, math.radians(theta), math.radians(heading))
+    assert name in library["failures"]
+    design = tmp_path / "design.toml"
+    write_design(robot, design)
+    args = ["point", "--design", str(design), "--theta", f"{theta:g}", "--heading", f"{heading:g}"]
+    assert main([*args, "--json"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    assert cli["failures"] == library["failures"]
+    assert cli["traction_margin"] == pytest.approx(library["traction_margin"], nan_ok=True)
