@@ -1,6 +1,6 @@
 """Performance of the three-dimensional model. Run by hand, not in the test suite:
 
-    python benchmarks/heading_bench.py
+    python benchmarks/heading_bench.py      # from the repository's root
 
 Prints, for one run on this machine, the CPU time (``time.process_time``: the machine is shared,
 so wall time would show the waiting for a core) of:
@@ -28,20 +28,11 @@ import platform  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from bench import best_cpu_of  # noqa: E402 - benchmarks/bench.py, beside this script
 
 from upsidedown.design import ArrayMagnet, prototype  # noqa: E402
 from upsidedown.spatial import SpatialParams, solve_heading, wall_verdict  # noqa: E402
 from upsidedown.spatial.reference import reference_point  # noqa: E402
-
-
-def best_cpu_of(fn, repeats: int = 5) -> float:
-    """Smallest CPU time (s) of ``repeats`` calls of ``fn``."""
-    best = math.inf
-    for _ in range(repeats):
-        start = time.process_time()
-        fn()
-        best = min(best, time.process_time() - start)
-    return best
 
 
 def arrays(robot):
@@ -69,7 +60,7 @@ def main() -> None:
     print(f"upsidedown three-dimensional model, {platform.processor() or platform.machine()}")
     for label, design in (("prototype (1 x 1 magnets)", robot), ("arrays (3 x 2)", arrays(robot))):
         params = SpatialParams.from_robot(design)
-        cpu = best_cpu_of(lambda p=params: solve_heading(p, 0.003, thetas, headings))
+        cpu = best_cpu_of(lambda p=params: solve_heading(p, 0.003, thetas, headings), 5)
         eq = solve_heading(params, 0.003, thetas, headings)
         print(
             f"37 x 37 heading map, {label}: {cpu:.3f} s CPU ({1369 / cpu:,.0f} points/s; "

@@ -139,13 +139,7 @@ def plot_heading_surface(ds, ax=None):
         Line2D([], [], marker="*", ms=12, color="gold", mec="k", ls="none",
                label=f"worst: ψ = {wh:g}°, ϑ = {wt:g}°, T_μ = {shown}")
     )  # fmt: skip
-    ax.legend(
-        handles=handles,
-        loc="upper center",
-        bbox_to_anchor=(0.5, -0.13),
-        ncol=1,
-        frameon=False,
-    )
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False)
     ax.set_xticks(np.arange(math.ceil(headings.min() / 30) * 30, headings.max() + 1, 30))
     ax.set_yticks(np.arange(-90, 91, 30))
     return ax
