@@ -249,7 +249,11 @@ class Cart(_Frozen):
     skid_z_m: float = Field(0.0, ge=-1.0, le=1.0, description="lateral position z of the skid, m")
     com_z_m: float = Field(0.0, ge=-1.0, le=1.0, description="centre of mass z, m")
     side_friction: float | None = Field(
-        None, ge=0, le=2, description="wheels' side-grip coefficient across their rolling direction"
+        None,
+        ge=0,
+        le=2,
+        description="wheels' side-grip coefficient across their rolling direction (none: the "
+        "master's wheel_friction; the slave's 0.5)",
     )
     magnet_row: MagnetRow = Field(
         MagnetRow(), description="the single magnet repeated in a row (count 1: one magnet)"
@@ -554,7 +558,10 @@ ASSUMPTIONS: dict[str, str] = {
     "slave.magnet.length_m": "cylinder 6.7 mm long (with 13.5 mm and 1.3 T: the paper's moment)",
     "master.track_width_m": "driven wheels 60 mm apart on one axle (3-D model)",
     "slave.track_width_m": "slave wheels 30 mm apart (3-D model)",
-    "master.side_friction": "driven wheels grip sideways as along (isotropic cone, 3-D model)",
+    "master.side_friction": (
+        "not set: the driven wheels grip sideways with their wheel_friction (isotropic cone, "
+        "3-D model)"
+    ),
     "slave.side_friction": "slave wheels' side grip 0.5, hard rubber on the sheet (3-D model)",
     "master.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
     "slave.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
@@ -589,7 +596,7 @@ def prototype() -> Robot:
         "skid_friction": (0.05, 0.05),
         # the three-dimensional model's lateral geometry (assumed)
         "track_width_m": (0.06, 0.03),
-        "side_friction": (0.67, 0.5),
+        "side_friction": (None, 0.5),  # the master: its traction coefficient (isotropic)
     }
     heights_m = (0.008, 0.006)
     master, slave = (

@@ -123,6 +123,7 @@ class Quantity:
     cart_field: str | None = None
     plausible_max: float | None = None
     integer: bool = False  # a count (a design search varies it in whole numbers)
+    fallback: str | None = None  # the design field its nominal value is when its own is unset
 
     @property
     def path(self) -> str | None:
@@ -192,6 +193,10 @@ class Quantity:
         node = robot
         for key in self.path.split("."):
             node = getattr(node, key)
+        if node is None and self.fallback is not None:  # unset: what the model takes instead
+            node = robot
+            for key in self.fallback.split("."):
+                node = getattr(node, key)
         value = float(node)
         return math.radians(value) if self.path.endswith("_deg") else value
 
@@ -245,6 +250,10 @@ def _cart(cart: str, name: str, long_name: str, unit: str, symbol: str, path: st
         f"{cart}_{name}", f"{cart} {long_name}", unit, symbol, (f"{cart}.{path}",), **kw
     )
 
+
+#: What an unset side grip is (``upsidedown.spatial.params``): the master's traction
+#: coefficient; the slave's is set by the prototype.
+_SIDE_FALLBACK = {"master": "master.wheel_friction", "slave": "slave.side_friction"}
 
 #: Every named input, in the order the tables list them.
 _DECLARED: tuple[Quantity, ...] = (
@@ -330,7 +339,8 @@ _DECLARED: tuple[Quantity, ...] = (
              aliases=("psi",), roles=_roles(SWEEP, SPATIAL), surface="flat"),
     *(
         _cart(cart, name, words, unit, symbol, path, kind=kind,
-              roles=_roles(VARY, SWEEP, SPATIAL), plausible_max=plausible)
+              roles=_roles(VARY, SWEEP, SPATIAL), plausible_max=plausible,
+              fallback=_SIDE_FALLBACK[cart] if name == "side_friction" else None)
         for cart in ("master", "slave")
         for name, words, unit, symbol, path, kind, plausible in (
             ("track_width", "distance between the two wheels (track width)", "m", "w",
