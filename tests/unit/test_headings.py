@@ -128,6 +128,7 @@ def test_cli_sweep_over_heading(tmp_path, capsys):
     assert status == 0, capsys.readouterr()
     ds = xr.open_dataset(out)
     assert ds.attrs["model"] == "three-dimensional"
+    assert "most favourable" in ds.attrs["side_split"] and "free wheels" in ds.attrs["slave_model"]
     assert np.degrees(ds["heading"].values).tolist() == pytest.approx(
         [0, 30, 60, 90, 120, 150, 180]
     )

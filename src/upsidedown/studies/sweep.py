@@ -512,6 +512,10 @@ def sweep(
         "magnet_model": magnet_model,
         "design_json": robot.model_dump_json(),
     }
+    if spec.spatial:  # the choices the three-dimensional model's results rest on
+        from ..spatial import SIDE_SPLIT_MODEL, SLAVE_MODEL  # noqa: PLC0415
+
+        attrs.update(side_split=SIDE_SPLIT_MODEL, slave_model=SLAVE_MODEL)
     if surface == "cylinder":
         attrs["face"] = "concave" if spec.concave else "convex"
     for name, value in spec.fixed:
