@@ -75,7 +75,7 @@ EXPLANATIONS: dict[Failure, str] = {
     "sideways offset grows and it turns away (its wheels lead its magnet, or it sways)",
 }
 
-_NAMES = {flag: flag.name.lower() for flag in Failure}
+_NAMES = {flag: (flag.name or "").lower() for flag in Failure}
 
 
 def traction_margin(

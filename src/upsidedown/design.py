@@ -15,7 +15,7 @@ wheel at ``x = -20 mm`` rides 20 mm ahead of the slave magnet in the world, its 
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
@@ -49,20 +49,21 @@ class _Frozen(BaseModel):
     @classmethod
     def _no_text_for_numbers(cls, value: object, info: ValidationInfo) -> object:
         """A number field takes a number: not ``true``, not ``"8mm"`` (Pydantic would coerce)."""
-        annotation = str(cls.model_fields[info.field_name].annotation)
+        name = info.field_name or ""
+        annotation = str(cls.model_fields[name].annotation) if name else ""
         if "float" not in annotation:
             return value
         if isinstance(value, bool):
             raise ValueError(f"expected a number, got the boolean {str(value).lower()}")
         if isinstance(value, str):
             hint = ""
-            if info.field_name.endswith("_m"):
+            if name.endswith("_m"):
                 hint = "; lengths are plain numbers in metres, e.g. 0.008 for 8 mm"
             raise ValueError(f"expected a number, got the text {value!r}{hint}")
         return value
 
 
-def _volume(fields: dict) -> float | None:
+def _volume(fields: dict[str, Any]) -> float | None:
     """Volume (m³) of the finite magnet the fields describe (dimensions of its shape, or of
     the cylinder/block a ``dipole`` records), None when they do not describe one."""
     try:
@@ -71,7 +72,7 @@ def _volume(fields: dict) -> float | None:
         shape = fields.get("shape", "dipole")
         if shape in ("cylinder", "dipole") and d is not None and length is not None:
             return math.pi * float(d) ** 2 / 4 * float(length)
-        if shape in ("block", "dipole") and None not in (w, depth, length):
+        if shape in ("block", "dipole") and not (w is None or depth is None or length is None):
             return float(w) * float(depth) * float(length)
     except (TypeError, ValueError):
         return None
@@ -144,11 +145,12 @@ class Magnet(_Frozen):
     @property
     def volume_m3(self) -> float | None:
         """Volume of a finite magnet, m³ (None for a point dipole)."""
-        if self.shape == "cylinder":
-            return math.pi * self.diameter_m**2 / 4 * self.length_m
-        if self.shape == "block":
-            return self.width_m * self.depth_m * self.length_m
-        return None
+        d, length, w, depth = self.diameter_m, self.length_m, self.width_m, self.depth_m
+        if self.shape == "cylinder" and d is not None and length is not None:
+            return math.pi * d**2 / 4 * length
+        if self.shape == "block" and w is not None and depth is not None and length is not None:
+            return w * depth * length
+        return None  # a point dipole (the validators require a cylinder's or block's sizes)
 
 
 class ArrayMagnet(Magnet):

@@ -6,6 +6,7 @@ import errno
 import os
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 import typer
 
@@ -13,24 +14,73 @@ app = typer.Typer(
     name="upsidedown",
     help="Design and check magnetic-adhesion sandwich robots (master + slave carts on a sheet).",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
 )
 experiment_app = typer.Typer(help="The model side of the paper's two experiments.")
 app.add_typer(experiment_app, name="experiment")
 
+
+def _print_version(value: bool) -> None:
+    if value:
+        from .. import __version__
+
+        typer.echo(f"upsidedown {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="print the version"
+    ),
+) -> None:
+    # the options of ``upsidedown`` itself, before the command (no docstring: the app's help)
+    del version
+
+
 # Command modules register themselves on ``app`` / ``experiment_app`` when imported.
-from . import basic, calibrate, check, curved, explore, figures, finite, route, sweep  # noqa: E402,F401
+from . import (  # noqa: E402,F401
+    basic,
+    calibrate,
+    check,
+    curved,
+    explore,
+    figures,
+    finite,
+    route,
+    schema,
+    sweep,
+)
 from .common import Settings  # noqa: E402
 
 #: Exit statuses of the command line.
 EXIT_OK, EXIT_FAILS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
+#: What each exit status means, for every command (the reference pages list this table).
+EXIT_CODES: dict[int, str] = {
+    EXIT_OK: "done (check: every phase works with the margin; design: a feasible design found; "
+    "calibrate: the fit converged)",
+    EXIT_FAILS: "a design condition fails (check: some phase fails; design: no feasible design "
+    "in the ranges) or calibrate's fit does not converge; an internal error (a bug) too",
+    EXIT_USAGE: "bad input: an unknown option or design key, a value out of range, a file that "
+    "cannot be read, an existing output without --force, a missing optional package",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C); nothing half-written is left behind",
+}
+
+#: The commands that exit 1 for a result, and when; every other command reports a failing
+#: condition in its output and exits 0 (a failing phase is a result, not an error).
+FAILS_WHEN: dict[str, str] = {
+    "check": "some phase fails (or holds with less than --min-margin)",
+    "design": "no design in the ranges is feasible",
+    "calibrate": "the fit does not converge",
+}
+
 #: Set this environment variable to see the traceback of an internal error.
 DEBUG_VARIABLE = "UPSIDEDOWN_DEBUG"
 
 
-def _show_click_error(err: Exception) -> None:
+def _show_click_error(err: Any) -> None:
     """Show a click/Typer usage error the way Typer does (rich panel), help for no args."""
     if type(err).__name__ != "NoArgsIsHelpError":
         try:
@@ -146,4 +196,14 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
     return rv if isinstance(rv, int) else EXIT_OK
 
 
-__all__ = ["app", "experiment_app", "main", "EXIT_OK", "EXIT_FAILS", "EXIT_USAGE"]
+__all__ = [
+    "app",
+    "experiment_app",
+    "main",
+    "EXIT_OK",
+    "EXIT_FAILS",
+    "EXIT_USAGE",
+    "EXIT_INTERRUPTED",
+    "EXIT_CODES",
+    "FAILS_WHEN",
+]
