@@ -1,17 +1,17 @@
 """Measurement files: CSV in SI units, one kind of measurement per file, told by its columns.
 
-=============  =========================================================  =========================
-kind           required columns                                           optional columns
-=============  =========================================================  =========================
-pair_force     ``face_gap_m``, ``force_N``                                ``lateral_offset_m`` (0),
-                                                                          ``interaction``
-                                                                          (``attract``/``repel``),
-                                                                          ``force_sd_N``
-break_free     ``master_mass_kg``, ``t_min_m``                            ``t_min_sd_m``
+=============  ==========================================================  ========================
+kind           required columns                                            optional columns
+=============  ==========================================================  ========================
+pair_force     ``face_gap_m``, ``force_N``                                 ``lateral_offset_m`` (0),
+                                                                           ``interaction``
+                                                                           (``attract``/``repel``),
+                                                                           ``force_sd_N``
+break_free     ``master_mass_kg``, ``t_min_m``                             ``t_min_sd_m``
 slip_bend      ``master_mass_kg``, ``t_m``, ``rho_m``, ``theta_slip_deg``  ``theta_sd_deg``
-slip_flat      ``t_m``, ``theta_slip_deg``                                ``master_mass_kg``,
-                                                                          ``theta_sd_deg``
-=============  =========================================================  =========================
+slip_flat      ``t_m``, ``theta_slip_deg``                                 ``master_mass_kg``,
+                                                                           ``theta_sd_deg``
+=============  ==========================================================  ========================
 
 * ``pair_force``: the axial force between the design's two magnets, coaxial (or offset
   sideways by ``lateral_offset_m``) at a gap ``face_gap_m`` between their faces, positive in the
