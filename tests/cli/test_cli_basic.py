@@ -1,5 +1,6 @@
 """Commands ``init``, ``point``, ``experiment park``, ``run`` (in-process), the console script
-and ``python -m upsidedown`` (one subprocess each), and the README's Python example."""
+and ``python -m upsidedown`` (one subprocess each), and the Python guide's example
+(docs/howto/python.md)."""
 
 import json
 import math
@@ -19,7 +20,7 @@ from upsidedown.io import load_design
 from upsidedown.statics import Params, solve_flat
 
 runner = CliRunner()
-README = Path(__file__).resolve().parents[2] / "README.md"
+PYTHON_GUIDE = Path(__file__).resolve().parents[2] / "docs" / "howto" / "python.md"
 
 POINT_KEYS = {
     "traction_margin",
@@ -164,12 +165,12 @@ def test_console_script_and_module_entry_point():
     assert "point" in done.stdout
 
 
-def test_readme_python_example_runs_and_prints_what_it_claims(capsys):
-    text = README.read_text()
+def test_the_python_guide_runs_and_prints_what_it_claims(capsys):
+    text = PYTHON_GUIDE.read_text(encoding="utf-8")
     section = text.split("## Python", 1)[1]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    code = re.search(r"```\{python\}\n(.*?)```", section, re.S).group(1)
     namespace: dict = {}
-    exec(compile(code, str(README), "exec"), namespace)  # noqa: S102 - our own README
+    exec(compile(code, str(PYTHON_GUIDE), "exec"), namespace)  # noqa: S102 - our own docs
     printed = capsys.readouterr().out.split(maxsplit=1)
     claim = re.search(r"# ~ (\S+) (\[.*\])", code)
     assert float(printed[0]) == pytest.approx(float(claim.group(1)), abs=5e-4)

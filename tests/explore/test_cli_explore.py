@@ -92,7 +92,7 @@ def test_starts_with_the_design_file(design_server):
 
 
 def test_start_up_time(design_server):
-    """From the command to the first page, measured (the README gives the number)."""
+    """From the command to the first page, measured (docs/howto/explorer.md gives the number)."""
     assert design_server.started_s < 30
     print(f"explorer answered {design_server.started_s:.2f} s after the command")
 
@@ -107,14 +107,13 @@ def test_another_host_is_announced(capsys):
         stop_server(server)
 
 
-def test_readme_says_what_the_explorer_does():
+def test_the_guide_says_what_the_explorer_does():
     from explore_support import ROOT
 
     from upsidedown.cli.explore import DEFAULT_PORT
     from upsidedown.explore.server import Explorer
 
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text.split("## Explorer (in the browser)", 1)[1].split("\n## ", 1)[0]
+    section = (ROOT / "docs" / "howto" / "explorer.md").read_text(encoding="utf-8")
     assert f"http://127.0.0.1:{DEFAULT_PORT}" in section
     assert "pip install 'upsidedown[explore]'" in section and "exits 2" in section
     assert "runs at most two at once" in section and Explorer().workers == 2

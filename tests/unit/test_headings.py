@@ -138,15 +138,18 @@ def test_cli_sweep_over_heading(tmp_path, capsys):
     ds.close()
 
 
-README = __import__("pathlib").Path(__file__).resolve().parents[2] / "README.md"
+DOCS = __import__("pathlib").Path(__file__).resolve().parents[2] / "docs"
+#: The headings guide and the Python guide (the heading material moved there from the README).
+HEADINGS_GUIDE = DOCS / "howto" / "headings.md"
+PYTHON_GUIDE = DOCS / "howto" / "python.md"
 
 
-def _readme_text() -> str:
-    return " ".join(README.read_text(encoding="utf-8").split())
+def _guide_text() -> str:
+    return " ".join(HEADINGS_GUIDE.read_text(encoding="utf-8").split())
 
 
-def test_the_readme_verdicts_at_any_heading_are_the_models():
-    text = _readme_text()
+def test_the_guides_verdicts_at_any_heading_are_the_models():
+    text = _guide_text()
     assert f"The prototype: {wall_verdict(prototype()).text}." in text
     swapped = prototype().replace(
         **{"slave.wheel_x_m": 0.02, "slave.skid_x_m": -0.02, "sheet.thickness_m": 0.002}
@@ -158,7 +161,7 @@ def test_the_readme_verdicts_at_any_heading_are_the_models():
 
 
 def test_the_heading_map_takes_under_two_seconds_of_cpu():
-    """The README's target: a 37 x 37 heading x inclination map in under 2 s on one core
+    """The performance page's target: a 37 x 37 heading x inclination map in under 2 s on one core
     (CPU time; the solve is single-threaded NumPy)."""
     import time
 
@@ -170,14 +173,14 @@ def test_the_heading_map_takes_under_two_seconds_of_cpu():
     assert time.process_time() - start < 2.0
 
 
-def test_the_readme_python_example_of_the_three_dimensional_model_runs():
+def test_the_python_guides_example_of_the_three_dimensional_model_runs():
     import re
 
-    section = README.read_text(encoding="utf-8").split("## Python", 1)[1]
-    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    section = PYTHON_GUIDE.read_text(encoding="utf-8").split("## Python", 1)[1]
+    blocks = re.findall(r"```\{python\}\n(.*?)```", section, re.S)
     namespace: dict = {}
     for code in blocks[:2]:  # the planar example defines robot, np; then the 3-D one
-        exec(compile(code, str(README), "exec"), namespace)  # noqa: S102 - our own README
+        exec(compile(code, str(PYTHON_GUIDE), "exec"), namespace)  # noqa: S102 - our docs
     across = namespace["across"]
     assert across.traction_margin.shape == (2, 3)
     assert np.all(np.abs(across.master_side_force_N[:, 0]) < 1e-9)  # straight up: no side load

@@ -26,12 +26,14 @@ from upsidedown.route import builtin_route, evaluate_route
 from upsidedown.statics import Params, solve_flat
 
 README = Path(__file__).resolve().parents[2] / "README.md"
+#: The routes guide, where the README's route sentence moved with the reference material.
+ROUTES_GUIDE = README.parent / "docs" / "howto" / "routes.md"
 ROBOT = prototype()
 
 
-def section(heading: str) -> str:
-    """The README's text under ``## heading``, up to the next heading, on one line."""
-    text = README.read_text(encoding="utf-8")
+def section(heading: str, page: Path = README) -> str:
+    """The text of ``page`` under ``## heading``, up to the next heading, on one line."""
+    text = page.read_text(encoding="utf-8")
     body = text.split(f"## {heading}\n", 1)[1]
     body = re.split(r"\n#+ ", body, maxsplit=1)[0]
     return " ".join(body.split()).replace("−", "-")
@@ -141,9 +143,9 @@ def test_check_exits_1_for_the_prototype(verdict, phases):
 
 
 def test_the_builtin_route_sentence():
-    """The README lists exactly the route's failing segments, in order, with the failing
+    """The routes guide lists exactly the route's failing segments, in order, with the failing
     condition and position that ``upsidedown route`` prints."""
-    text = section("Routes")
+    text = section("The built-in route", ROUTES_GUIDE)
     m = claim(r"For the prototype the route fails in (\w+) segments: (.*?)\.(?: |$)", text)
     claimed = re.findall(r"\*([^*]+)\* \(`(\w+)` at ([^),]+)", m.group(2))
     result = evaluate_route(builtin_route(), ROBOT)

@@ -209,9 +209,9 @@ def test_a_fit_out_of_iterations_does_not_converge():
 
 
 def test_the_smallest_bench_set_up_calibrates_a_robot():
-    """What the README recommends: a pull curve at 8 gaps (force gauge and caliper) and the
-    slip angle on a tilted straight board at 3 sheet thicknesses pin J and the master's
-    wheel friction, with no warning."""
+    """What the calibration tutorial recommends: a pull curve at 8 gaps (force gauge and
+    caliper) and the slip angle on a tilted straight board at 3 sheet thicknesses pin J and
+    the master's wheel friction, with no warning."""
     pull = synthetic("pair_force", TRUTH, 0.02, 20, face_gap_m=np.geomspace(0.002, 0.03, 8))
     tilt = synthetic("slip_flat", TRUTH, 1.0, 21, t_m=[0.003, 0.005, 0.008])
     fit = calibrate(ROBOT, [pull, tilt], list(TRUTH), "finite", table_spec=SPEC)
@@ -219,8 +219,9 @@ def test_the_smallest_bench_set_up_calibrates_a_robot():
     assert not fit.warnings
     j, mu = fit.parameters
     assert j.stderr < 0.01 * j.value and mu.stderr < 0.03 * mu.value
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    assert "recovers J within 1 % and the wheel friction within 3 %" in " ".join(readme.split())
+    tutorial = Path(__file__).resolve().parents[2] / "docs" / "tutorials" / "calibrate.md"
+    words = " ".join(tutorial.read_text(encoding="utf-8").split())
+    assert "recovers J within 1 % and the wheel friction within 3 %" in words
 
 
 def test_experiment_1_alone_cannot_separate_magnets_from_friction():

@@ -13,9 +13,9 @@ here with scipy quadrature. Summing the four face pairs gives the force between 
 with no Magpylib involved. (The limit ``z -> 0``, ``a = b`` gives the pressure ``mu0 s^2 / 2``
 of two charge sheets; checked below.)
 
-The same tests record the facts the README states: how much the point dipole over-estimates the
-pull of the prototype's magnets, and that it gets the sign of the normal force wrong for a 10 mm
-x 5 mm pair at 1 mm gap and 5 mm lateral offset.
+The same tests record what docs/howto/finite-magnets.md computes: how much the point dipole
+over-estimates the pull of the prototype's magnets, and that it gets the sign of the normal force
+wrong for a 10 mm x 5 mm pair at 1 mm gap and 5 mm lateral offset.
 """
 
 import math
@@ -97,7 +97,8 @@ def test_coaxial_prototype_cylinders(gap_mm):
 
 
 def test_point_dipole_overestimates_the_prototype_pull():
-    """The README: dipole / finite ~ 4x at 1 mm, 2.4x at 5 mm, 1.6x at 10 mm, 1.2x at 20 mm."""
+    """Dipole / finite ~ 4x at 1 mm, 2.4x at 5 mm, 1.6x at 10 mm, 1.2x at 20 mm (the finite-magnet
+    guide computes the same ratios with Magpylib)."""
     dip = DipoleModel(PROTOTYPE.moment_Am2, PROTOTYPE.moment_Am2)
     ratios = []
     for gap in (1e-3, 5e-3, 10e-3, 20e-3, 100e-3, 300e-3):

@@ -6,10 +6,11 @@ gram-force); magnet 1 diameter 9.525 x 19.05 mm, magnet 2 diameter 9.525 x 3.175
 Br = 1.31 T. Shipped as ``upsidedown/data/warmt_pull.csv`` with the design
 ``warmt_magnets.toml``.
 
-The facts the README states come from these tests: with one fitted polarisation the finite
-magnets (Magpylib, directly) match every point within 6 % (J = 1.239 T, largest error
-5.2 %, rms 2.4 %); the point dipole is off by tens of percent near the magnets (at that J,
--39 % at the smallest gap; even with its own best J, 27 % off there).
+The facts the calibration tutorial (docs/tutorials/calibrate.md) states come from these tests:
+with one fitted polarisation the finite magnets (Magpylib, directly) match every point within
+6 % (J = 1.239 T, largest error 5.2 %, rms 2.4 %); the point dipole is off by tens of percent
+near the magnets (at that J, -39 % at the smallest gap; even with its own best J, 27 % off
+there).
 """
 
 import re
@@ -28,10 +29,10 @@ from upsidedown.calibration.examples import (
 )
 from upsidedown.io import load_design
 
-#: What these tests assert, as the README states it (checked against the README below).
+#: What these tests assert, as the calibration tutorial states it (checked below).
 FITTED_J_T, LARGEST_PCT, RMS_PCT, DATASHEET_BIAS_PCT = 1.239, 5.2, 2.4, 12
 DIPOLE_AT_J_PCT, DIPOLE_OWN_J_T, DIPOLE_OWN_PCT = -39, 1.35, -27
-README = Path(__file__).resolve().parents[2] / "README.md"
+TUTORIAL = Path(__file__).resolve().parents[2] / "docs" / "tutorials" / "calibrate.md"
 
 
 @pytest.fixture(scope="module")
@@ -103,8 +104,8 @@ def test_the_point_dipole_is_off_by_tens_of_percent_near_the_magnets(data, magne
     assert own.after[0].rms_error > 5 * finite_fit.after[0].rms_error
 
 
-def test_the_readme_states_what_these_tests_assert():
-    text = README.read_text()
+def test_the_tutorial_states_what_these_tests_assert():
+    text = TUTORIAL.read_text(encoding="utf-8")
     section = text.split("### The WarmT data", 1)[1].split("\n## ", 1)[0]
     words = " ".join(section.split())
     for claim in (
