@@ -37,8 +37,8 @@ import upsidedown as ud
 from upsidedown.figures import FIGURES, draw
 
 spec = FIGURES["{name}"]
-data = spec.compute(ud.prototype(), points={points})  # a coarse grid (default: finer)
-draw(spec, data)
+data = spec.compute(ud.prototype(), points={points})  # coarse: a quick build
+figure = draw(spec, data)
 """
 
 
