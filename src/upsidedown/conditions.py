@@ -20,6 +20,7 @@ __all__ = [
     "explain",
     "EXPLANATIONS",
     "NamedFailures",
+    "IMPOSSIBLE_GEOMETRY",
 ]
 
 
@@ -44,6 +45,9 @@ class Failure(enum.IntFlag):
     MASTER_TIPS_SIDEWAYS = 8192
     SLAVE_TIPS_SIDEWAYS = 16384
     SLAVE_YAW_UNSTABLE = 32768
+    # configurations that cannot exist (docs/model.md, "Impossible geometry")
+    SHEETS_MEET = 65536
+    MAGNET_IN_SHEET = 131072
 
 
 EXPLANATIONS: dict[Failure, str] = {
@@ -73,7 +77,16 @@ EXPLANATIONS: dict[Failure, str] = {
     "slave surface",
     Failure.SLAVE_YAW_UNSTABLE: "the slave does not hold its course behind the master: a small "
     "sideways offset grows and it turns away (its wheels lead its magnet, or it sways)",
+    Failure.SHEETS_MEET: "the two faces of the sheet meet under the robot: the converging ramp "
+    "has run out of sheet (no thickness left under a contact or a magnet)",
+    Failure.MAGNET_IN_SHEET: "a magnet reaches into the sheet: its body does not clear its "
+    "cart's face of the sheet (on a bend, the face curves into it)",
 }
+
+#: The configurations that cannot exist: the magnets overlap, the sheet's faces meet, a magnet
+#: lies in the sheet. Such a configuration carries only these flags; its forces are undefined
+#: (docs/model.md, "Impossible geometry").
+IMPOSSIBLE_GEOMETRY = Failure.MAGNETS_TOUCH | Failure.SHEETS_MEET | Failure.MAGNET_IN_SHEET
 
 _NAMES = {flag: (flag.name or "").lower() for flag in Failure}
 

@@ -17,8 +17,12 @@ from __future__ import annotations
 import math
 from typing import Any, Literal
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from scipy.optimize import brentq
 
+from .geometry import cart_contacts, rectangle_circle_clearance
 from .magnetics import MU0
 
 __all__ = [
@@ -32,6 +36,7 @@ __all__ = [
     "ASSUMPTIONS",
     "NDFEB_POLARIZATION_T",
     "magnet_half_length_m",
+    "magnet_half_size_m",
     "magnet_clearance_m",
     "design_warnings",
 ]
@@ -321,6 +326,47 @@ class Sheet(_Frozen):
         return self
 
 
+def _bend_clearance(cart: Cart, radius: float, concave: bool, half: tuple[float, float]) -> float:
+    """Clearance (m) of the part ``half = (half_width, half_length)`` of a cart's magnet from the
+    cart's face of a bend of ``radius`` (docs/model.md, "Impossible geometry")."""
+    contacts = cart_contacts(
+        cart.wheel_x_m, cart.skid_x_m, cart.magnet.height_m, cart.wheel_radius_m, radius, concave
+    )
+    return float(rectangle_circle_clearance(*half, contacts.axis, radius, inside=concave))
+
+
+def _check_bend_clearance(
+    name: str, cart: Cart, rho: float, t: float, concave: bool, face: str
+) -> None:
+    """Refuse a design whose own bend (``sheet.bend_radius_m = rho``, the master's ``face``)
+    curves into a magnet of ``cart`` (riding the concave or the convex face): its given
+    dimensions (width, length; those not given count as 0), or its centre."""
+    magnet = cart.magnet
+    width = magnet.diameter_m if magnet.diameter_m is not None else magnet.width_m
+    half = ((width or 0.0) / 2, (magnet.length_m or 0.0) / 2)
+    offset = 0.0 if name == "master" else (t if face == "concave" else -t)
+    clearance = _bend_clearance(cart, rho + offset, concave, half)
+    if clearance > 0:
+        return
+    own = "concave" if concave else "convex"
+    if half == (0.0, 0.0):
+        what = f"the {name}'s magnet centre would lie beyond the {own} face"
+    else:
+        sizes = zip(half, ("wide", "long"), strict=True)
+        size = " x ".join(f"{2 * h * 1e3:g} mm {word}" for h, word in sizes if h)
+        what = f"the {name}'s magnet ({size}) would cut into the {own} face"
+    hint = ""
+    try:  # the smallest design radius at which it clears (it clears on a flat sheet)
+        clears = lambda r: _bend_clearance(cart, r + offset, concave, half)  # noqa: E731
+        hint = f"; it clears from bend_radius_m = {brentq(clears, rho, 1e3, xtol=1e-9):.4g} m"
+    except ValueError:
+        pass
+    raise ValueError(
+        f"sheet.bend_radius_m = {rho!r}: {what} of radius {rho + offset:g} m, by "
+        f"{-clearance * 1e3:.3g} mm (the master rides the {face} face){hint}"
+    )
+
+
 class Robot(_Frozen):
     """The whole design: master, slave, sheet and the environment constants."""
 
@@ -376,18 +422,7 @@ class Robot(_Frozen):
                     f"{name}.wheel_radius_m = {cart.wheel_radius_m!r}: the wheel does not fit "
                     f"inside the concave face of radius {radius:g} m (sheet.bend_radius_m)"
                 )
-            magnet = cart.magnet
-            width = magnet.diameter_m if magnet.diameter_m is not None else magnet.width_m
-            if concave and width is not None and magnet.length_m is not None:
-                # the magnet's face nearest the sheet, a chord of the concave face: its corners
-                # (+-width/2, -h + length/2) must stay inside the circle of radius rho
-                # about the axis at about (0, rho - h)
-                depth = radius - magnet.length_m / 2
-                if math.hypot(width / 2, depth) >= radius:
-                    raise ValueError(
-                        f"sheet.bend_radius_m = {rho!r}: the {name}'s magnet ({width * 1e3:g} mm "
-                        f"wide) would cut into the concave face of radius {radius:g} m"
-                    )
+            _check_bend_clearance(name, cart, rho, t, concave, sheet.face)
         return self
 
     def replace(self, **changes: object) -> Robot:
@@ -415,26 +450,49 @@ def _dimension_volume_m3(magnet: Magnet) -> float | None:
     return _volume(magnet.__dict__)
 
 
-def magnet_half_length_m(magnet: Magnet, mu0: float = MU0) -> tuple[float, bool]:
-    """Half the magnet's length along its axis (normal to the cart), m, and whether it is given.
+def magnet_half_size_m(
+    magnet: Magnet, mu0: float = MU0, moment_Am2: ArrayLike | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Half the width (along the cart's x) and half the length (along the magnet's axis, normal
+    to the cart) of the magnet's body in the plane of motion, m, carrying ``moment_Am2``
+    (A·m²; default the design's; an array gives arrays).
 
-    A magnet of moment ``m`` is at least as big as a cube of ``side = (m mu0 / J)^(1/3)``.
-    A point dipole without ``length_m`` is given that size (``J = polarization_T`` or NdFeB's
-    1.3 T); a magnet whose given dimensions cannot hold its moment even at the strongest
-    polarisation (:data:`MAX_POLARIZATION_T`) is given the cube at that polarisation, if
-    longer: the stated dimensions are then wrong, and it cannot be smaller than that.
+    A magnet of moment ``m`` holds at least the volume ``m mu0 / J``. Given dimensions are the
+    body, unless they cannot hold the moment even at the strongest polarisation
+    (:data:`MAX_POLARIZATION_T`): the stated dimensions are then wrong, and each is at least
+    the side of the cube that holds it at that polarisation. A dimension not given is
+    estimated from the moment at ``polarization_T`` (NdFeB's 1.3 T if not given): the length
+    as the cube's side ``(m mu0 / J)^(1/3)``; the width as the cube's side, or, with the
+    length given, the side of the square section that holds the moment at that length.
     """
-    volume = _dimension_volume_m3(magnet)
-    if magnet.length_m is not None and (
-        volume is None or magnet.moment_Am2 <= 1.05 * MAX_POLARIZATION_T * volume / mu0
-    ):
-        return magnet.length_m / 2, True
-    if magnet.length_m is not None:
-        side = (magnet.moment_Am2 * mu0 / MAX_POLARIZATION_T) ** (1 / 3)
-        return max(magnet.length_m, side) / 2, False
+    m = np.asarray(magnet.moment_Am2 if moment_Am2 is None else moment_Am2, dtype=float)
     polarization = magnet.polarization_T or NDFEB_POLARIZATION_T
-    side = (magnet.moment_Am2 * mu0 / polarization) ** (1 / 3)
-    return side / 2, False
+    volume = _dimension_volume_m3(magnet)
+    strongest_side = (m * mu0 / MAX_POLARIZATION_T) ** (1 / 3)
+    holds = True if volume is None else m <= 1.05 * MAX_POLARIZATION_T * volume / mu0
+    width = magnet.diameter_m if magnet.diameter_m is not None else magnet.width_m
+
+    def given(value: float) -> NDArray[np.float64]:
+        return np.where(holds, value, np.maximum(value, strongest_side)) / 2
+
+    length = magnet.length_m
+    cube_side = (m * mu0 / polarization) ** (1 / 3)
+    half_length = cube_side / 2 if length is None else given(length)
+    if width is not None:
+        half_width = given(width)
+    elif length is not None:
+        half_width = np.sqrt(m * mu0 / (polarization * length)) / 2
+    else:
+        half_width = cube_side / 2
+    return half_width, half_length
+
+
+def magnet_half_length_m(magnet: Magnet, mu0: float = MU0) -> tuple[float, bool]:
+    """Half the magnet's length along its axis (normal to the cart), m, and whether it is given
+    (:func:`magnet_half_size_m`: a length that cannot hold the moment, or none, is estimated)."""
+    _, half = magnet_half_size_m(magnet, mu0)
+    half = float(half)
+    return half, magnet.length_m is not None and half == magnet.length_m / 2
 
 
 def magnet_clearance_m(robot: Robot, thickness_m: float | None = None) -> float:

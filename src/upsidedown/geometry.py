@@ -13,6 +13,7 @@ the cylinder axis in the cart frame.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import reduce
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,6 +26,10 @@ __all__ = [
     "planar_slave_pose",
     "cylinder_slave_pose",
     "aligned_slave_angle",
+    "rectangle_corners",
+    "rectangle_gap",
+    "rectangle_circle_clearance",
+    "ramp_sheet_thickness",
 ]
 
 Array = NDArray[np.float64]
@@ -218,3 +223,127 @@ def aligned_slave_angle(
     beta = ang_r - ang_f
     alpha = (beta - np.pi) if concave else (np.pi - beta)
     return (alpha + np.pi) % (2 * np.pi) - np.pi
+
+
+# --------------------------------------------------------------------------- clearances
+# Each magnet's body, in the plane of motion, is a rectangle centred at its cart's origin
+# ``Q`` and aligned with the cart's frame: ``half_width`` along the cart's x, ``half_length``
+# along its y (the magnet's axis). docs/model.md, "Impossible geometry".
+
+
+def rectangle_corners(
+    half_width: ArrayLike, half_length: ArrayLike, cx: ArrayLike, cy: ArrayLike, angle: ArrayLike
+) -> tuple[Array, Array]:
+    """Corners ``(x, y)``, each of shape ``(..., 4)``, of rectangles centred at ``(cx, cy)`` (m)
+    whose own frame is turned by ``angle`` (rad); ``half_width`` along their own x,
+    ``half_length`` along their own y (m). Counter-clockwise, from ``(-hw, -hl)``."""
+    hw, hl = np.asarray(half_width, dtype=float), np.asarray(half_length, dtype=float)
+    local_x = np.stack(np.broadcast_arrays(-hw, hw, hw, -hw), axis=-1)
+    local_y = np.stack(np.broadcast_arrays(-hl, -hl, hl, hl), axis=-1)
+    angle = np.asarray(angle, dtype=float)
+    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
+    x = np.asarray(cx, dtype=float)[..., None] + c * local_x - s * local_y
+    y = np.asarray(cy, dtype=float)[..., None] + s * local_x + c * local_y
+    return x, y
+
+
+def _corner_list(hw, hl, cx, cy, c, s) -> list[tuple[Array, Array]]:
+    """The four corners ``(x, y)`` of :func:`rectangle_corners`, as separate arrays, for a
+    rotation with cosine ``c`` and sine ``s``."""
+    return [(cx + c * x - s * y, cy + s * x + c * y) for x, y in
+            ((-hw, -hl), (hw, -hl), (hw, hl), (-hw, hl))]  # fmt: skip
+
+
+def rectangle_gap(
+    first: tuple[ArrayLike, ArrayLike],
+    second: tuple[ArrayLike, ArrayLike],
+    rx: ArrayLike,
+    ry: ArrayLike,
+    phi: ArrayLike,
+) -> Array:
+    """Distance between two rectangles in the plane, m; ``<= 0`` when they touch or overlap.
+
+    ``first = (half_width, half_length)`` is centred at the origin, unturned (the master's
+    magnet in the master frame); ``second`` is centred at ``(rx, ry)`` and turned by ``phi``
+    (the slave's magnet: its centre and frame rotation in the master frame). Sizes in m
+    broadcast with the poses.
+
+    Separated rectangles: the smallest distance of a corner of one from the other (the closest
+    points of two disjoint convex polygons include a corner), each a point-to-box distance in
+    the other's frame. Overlapping ones (no separating edge normal): the negative
+    separating-axis depth.
+    """
+    rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
+    (hw_a, hl_a), (hw_b, hl_b) = (
+        tuple(np.asarray(h, dtype=float) for h in pair) for pair in (first, second)
+    )
+    c, s = np.cos(phi), np.sin(phi)
+    # the second's corners in the first's frame, the first's corners in the second's frame
+    b = _corner_list(hw_b, hl_b, rx, ry, c, s)
+    a = [(c * (x - rx) + s * (y - ry), c * (y - ry) - s * (x - rx))
+         for x, y in _corner_list(hw_a, hl_a, 0.0, 0.0, 1.0, 0.0)]  # fmt: skip
+
+    def apart(values, half):  # gap between the corners' projections and [-half, half]
+        low, high = reduce(np.minimum, values), reduce(np.maximum, values)
+        return np.maximum(low - half, -half - high)
+
+    separation = reduce(
+        np.maximum,
+        (apart([x for x, _ in b], hw_a), apart([y for _, y in b], hl_a),
+         apart([x for x, _ in a], hw_b), apart([y for _, y in a], hl_b)),
+    )  # fmt: skip
+
+    def to_box(points, hw, hl):  # the corners' smallest squared distance from the box
+        squares = []
+        for x, y in points:  # |x| <= hw, |y| <= hl
+            ox, oy = np.maximum(np.abs(x) - hw, 0.0), np.maximum(np.abs(y) - hl, 0.0)
+            squares.append(ox * ox + oy * oy)
+        return reduce(np.minimum, squares)
+
+    dist = np.sqrt(np.minimum(to_box(b, hw_a, hl_a), to_box(a, hw_b, hl_b)))
+    return np.where(separation > 0, dist, separation)
+
+
+def rectangle_circle_clearance(
+    half_width: ArrayLike,
+    half_length: ArrayLike,
+    axis: tuple[ArrayLike, ArrayLike],
+    radius: ArrayLike,
+    inside: bool,
+) -> Array:
+    """Signed clearance (m) of a magnet's body from its cart's face of a bent sheet.
+
+    The body is the rectangle ``|x| <= half_width``, ``|y| <= half_length`` of the cart's own
+    frame; the face is the circle of ``radius`` (m) about ``axis`` (the cylinder axis
+    ``Omega`` in the cart frame, :func:`cart_contacts`). On a concave face (``inside``: the
+    cart rides inside the circle, the sheet lies outside) the clearance is ``radius`` minus
+    the body's farthest distance from the axis (a corner); on a convex face (the cart outside,
+    the sheet inside) the body's nearest distance from the axis minus ``radius``. ``<= 0``:
+    the body reaches into the sheet. A zero-size body gives the magnet centre's clearance.
+    """
+    hw, hl = np.asarray(half_width, dtype=float), np.asarray(half_length, dtype=float)
+    ax, ay = (np.abs(np.asarray(a, dtype=float)) for a in axis)
+    radius = np.asarray(radius, dtype=float)
+    if inside:
+        return radius - np.hypot(ax + hw, ay + hl)
+    return np.hypot(np.maximum(ax - hw, 0.0), np.maximum(ay - hl, 0.0)) - radius
+
+
+def ramp_sheet_thickness(
+    x: ArrayLike,
+    thickness: ArrayLike,
+    travel: ArrayLike,
+    ramp_angle: ArrayLike,
+    ramp_length: ArrayLike = np.inf,
+) -> Array:
+    """Thickness of the sheet (m) at ``x`` (m, master frame) on a ramp (Phase D).
+
+    The master surface is flat; the slave surface is flat at ``thickness`` behind the ramp's
+    start (``x < -travel``), rises or falls along the ramp at ``ramp_angle`` (rad; > 0
+    diverging) for ``ramp_length`` (m of master travel; ``inf``: a ramp without end) and is
+    flat again beyond: ``t + clip(x + L, 0, ramp_length) tan(gamma)``. ``<= 0``: the two faces
+    of the sheet have met (a converging ramp run out of sheet).
+    """
+    x = np.asarray(x, dtype=float)
+    run = np.clip(x + np.asarray(travel, dtype=float), 0.0, np.asarray(ramp_length, dtype=float))
+    return np.asarray(thickness, dtype=float) + run * np.tan(np.asarray(ramp_angle, dtype=float))

@@ -429,6 +429,12 @@ _OUTPUTS: tuple[Output, ...] = (
     Output("magnetic_force_y_N", "magnetic force on the master, y (master frame)", _N, "F_mr,y",
            "magnetic force on master, y"),
     Output("magnetic_torque_master_Nm", "magnetic torque on the master", _NM, "τ_mr"),
+    Output("magnet_clearance_m", "free gap between the magnets' bodies (<= 0: they touch)", "m",
+           "", "free gap between the magnets", "mm", 1e3),
+    Output("sheet_clearance_m", "smallest clearance of a magnet's body from its face of the sheet "
+           "(<= 0: in the sheet)", "m", "", "magnet clearance from the sheet", "mm", 1e3),
+    Output("sheet_min_thickness_m", "thinnest sheet under the robot (<= 0: its faces meet)", "m",
+           "", "thinnest sheet under the robot", "mm", 1e3),
     Output("iterations", "equilibrium solver iterations", "1"),
     # the three-dimensional model
     Output("slave_lateral_offset_m", "slave offset across the track (+z)", "m", "s_z",
@@ -553,6 +559,9 @@ POINT_KEYS = _outputs(
     "magnetic_force_x_N",
     "magnetic_force_y_N",
     "magnetic_torque_master_Nm",
+    "magnet_clearance_m",
+    "sheet_clearance_m",
+    "sheet_min_thickness_m",
 )
 
 #: Quantities of a point of a climb up a bend (SI).

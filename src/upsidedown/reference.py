@@ -18,7 +18,9 @@ again from the model notes (docs/model.md, "Slave on a flat or ramped sheet (Eq.
   :func:`scipy.optimize.brentq`; without a sign change, the highest interior hump of the scan
   is maximised (:func:`scipy.optimize.minimize_scalar`) in case it rises above zero between
   two scan points;
-* the master's 4x4 system ``A_r X_r = B_r`` (Eq. 11-13) and the traction margin (Eq. 19).
+* the master's 4x4 system ``A_r X_r = B_r`` (Eq. 11-13) and the traction margin (Eq. 19);
+* whether the configuration can exist, from sampled outlines and numerical minimisation
+  (:mod:`upsidedown.reference_geometry`), not the core's closed forms.
 
 Units are SI; angles in radians. Nothing is vectorised: every call solves one point.
 """
@@ -32,8 +34,9 @@ from operator import attrgetter
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from . import reference_geometry as geo
 from .conditions import Failure
-from .design import Robot
+from .design import Robot, magnet_half_size_m
 from .magnetics import dipole_force, dipole_torque
 from .statics import CART_FIELDS, OVERRIDES
 
@@ -91,6 +94,9 @@ class ReferencePoint:
     wheel_traction_N: float
     traction_margin: float
     wheel_torque_Nm: float
+    magnet_clearance_m: float
+    sheet_clearance_m: float
+    sheet_min_thickness_m: float
     failures: int
 
 
@@ -186,6 +192,7 @@ def reference_point(
     concave: bool | None = None,
     park_offset: float | None = None,
     scan_points: int = SCAN_POINTS,
+    ramp_length: float = math.inf,
     **overrides: float,
 ) -> ReferencePoint:
     """Solve one configuration the slow way (see the module docstring).
@@ -200,6 +207,7 @@ def reference_point(
     radius : float, m — bend radius of the master's face (cylinder; default: the design's).
     concave : bool — master on the concave face (cylinder; default: the design's face).
     park_offset : float, m — parking: the slave is held by the bumper at ``s = -park_offset``.
+    ramp_length : float, m — the ramp's length (flat again beyond it; default: no end).
     scan_points : int — grid points of the scan for sign changes of ``F_eps_f``.
     **overrides : float — any of :data:`upsidedown.statics.OVERRIDES`.
     """
@@ -334,9 +342,45 @@ def reference_point(
         if not found:
             flags |= int(Failure.NO_SLAVE_EQUILIBRIUM)
 
+    # can the configuration exist? at the equilibrium, else at the aligned pose
+    qf, phi = pose(q_eq if found else aligned)
+    bodies = {}
+    for name, cart in (("master", robot.master), ("slave", robot.slave)):
+        hw, hl = magnet_half_size_m(cart.magnet, mu0, v[name]["moment"])
+        bodies[name] = (float(hw), float(hl))
+    gap = geo.bodies_gap(bodies["master"], bodies["slave"], qf, phi)
+    if surface == "flat":
+        sheet = min(m["height"] - bodies["master"][1], f["height"] - bodies["slave"][1])
+        hw, hl = bodies["slave"]
+        own = [(-hw, -hl), (hw, -hl), (hw, hl), (-hw, hl), sc.wheel, sc.skid]
+        xs = [float((qf + _rot(np.asarray(p), phi))[0]) for p in own]
+        xs += [float(mc.wheel[0]), float(mc.skid[0]), 0.0]
+        xs += [-bodies["master"][0], bodies["master"][0]]
+        thinnest = min(geo.ramp_thickness(x, t, travel, ramp_angle, ramp_length) for x in xs)
+    else:
+        sheet = min(
+            geo.circle_clearance(bodies["master"], mc.axis, rho, inside=concave),
+            geo.circle_clearance(bodies["slave"], sc.axis, rho_f, inside=not concave),
+        )
+        thinnest = t
+    geometry = 0
+    geometry |= int(Failure.MAGNETS_TOUCH) if gap <= 0 else 0
+    geometry |= int(Failure.MAGNET_IN_SHEET) if sheet <= 0 else 0
+    geometry |= int(Failure.SHEETS_MEET) if thinnest <= 0 else 0
+    clear = {"magnet_clearance_m": gap, "sheet_clearance_m": sheet,
+             "sheet_min_thickness_m": thinnest}  # fmt: skip
+
     nan = math.nan
+    if geometry:
+        return ReferencePoint(
+            q_eq if found else nan,
+            (q_eq - aligned) * length_per_q if found else nan,
+            *([nan] * 14),
+            **clear,
+            failures=geometry,
+        )
     if not found:
-        return ReferencePoint(*([nan] * 16), failures=flags)
+        return ReferencePoint(*([nan] * 16), **clear, failures=flags)
 
     x_f, (qf, force, tau_r) = slave_solution(q_eq)
     n0f, n1f, fmu0, fmu1, feps = (float(x) for x in x_f)
@@ -396,5 +440,6 @@ def reference_point(
         wheel_traction_N=rmu0,
         traction_margin=margin,
         wheel_torque_Nm=torque,
+        **clear,
         failures=flags,
     )

@@ -239,7 +239,9 @@ def test_fuzz_strategies_reach_both_outcomes(capsys, tmp_path):
     changes=st.fixed_dictionaries(
         {
             "master.mass_kg": st.floats(0.01, 50.0),
-            "slave.magnet.height_m": st.floats(0.004, 0.5),
+            # below ~4 mm its 6.7 mm long magnet reaches into the slave's (convex) face of the
+            # default 0.3 m bend, which the design refuses
+            "slave.magnet.height_m": st.floats(0.0045, 0.5),
             "sheet.thickness_m": st.floats(1e-5, 0.0199),
             "master.com_x_m": st.floats(-2.0, 2.0),
             "motor_torque_limit_Nm": st.one_of(st.none(), st.floats(1e-3, 100.0)),

@@ -14,7 +14,9 @@ import math
 import numpy as np
 import pytest
 
+from upsidedown.conditions import IMPOSSIBLE_GEOMETRY
 from upsidedown.design import prototype
+from upsidedown.magnetics import MU0
 from upsidedown.reference import reference_point
 from upsidedown.statics import Params, solve_cylinder, solve_flat, solve_parked
 
@@ -35,6 +37,7 @@ FORCES = (
     "wheel_traction_N",
 )
 TORQUES = ("magnetic_torque_master_Nm", "wheel_torque_Nm")
+CLEARANCES = ("magnet_clearance_m", "sheet_clearance_m", "sheet_min_thickness_m")
 
 
 def random_design(rng: np.random.Generator):
@@ -63,7 +66,14 @@ def random_design(rng: np.random.Generator):
         "slave.wheel_friction": u(0.0, 0.05),
         "slave.skid_friction": u(0.02, 0.2),
     }
-    return prototype().replace(**changes)
+    # the recorded cylinders hold the drawn moment at 1.3 T (6.7 mm long, as wide as needed):
+    # a magnet stronger than its size can hold counts as the larger cube that can, which would
+    # reach into the sheet (the dipole's forces do not depend on the size; the clearances do)
+    for cart in ("master", "slave"):
+        volume = changes[f"{cart}.magnet.moment_Am2"] * MU0 / 1.3
+        changes[f"{cart}.magnet.diameter_m"] = math.sqrt(4 * volume / (math.pi * 0.0067))
+    # the design's own bend, which the tests do not use (they give rho), clears those magnets
+    return prototype().replace(**changes, **{"sheet.bend_radius_m": 2.0})
 
 
 def designs(seed: int):
@@ -74,6 +84,16 @@ def designs(seed: int):
 def compare(eq, index, ref, length_per_q: float = 1.0) -> None:
     """Core point ``index`` of ``eq`` against one reference point."""
     assert int(eq.failures[index]) == ref.failures
+    for key in CLEARANCES:  # the closed forms against sampled outlines and minimisation
+        got, want = float(getattr(eq, key)[index]), getattr(ref, key)
+        if want > 0 or key != "magnet_clearance_m":  # overlap depths are defined differently
+            assert got == pytest.approx(want, abs=1e-9), key
+        else:
+            assert got <= 0, key
+    if ref.failures & IMPOSSIBLE_GEOMETRY:  # a configuration that cannot exist has no forces
+        for key in FORCES + TORQUES + ("traction_margin", "slave_virtual_force_N"):
+            assert np.isnan(getattr(eq, key)[index]) and np.isnan(getattr(ref, key)), key
+        return
     if np.isnan(ref.slave_position):
         assert np.isnan(eq.slave_position[index])
         return

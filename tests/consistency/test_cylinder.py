@@ -251,8 +251,11 @@ def _balances(eq, p: Params, t, theta, rho, concave):
     return out
 
 
-@pytest.mark.parametrize("concave", [True, False])
-@pytest.mark.parametrize("rho", [0.15, 0.3, 1.0])
+# the prototype's master magnet clears a convex face only from rho = 0.166 m on
+@pytest.mark.parametrize(
+    ("rho", "concave"),
+    [(0.15, True), (0.3, True), (1.0, True), (0.17, False), (0.3, False), (1.0, False)],
+)
 def test_force_and_moment_balance_along_the_path(concave, rho):
     t = np.array([0.002, 0.005])[:, None]
     eq = solve_cylinder(PARAMS, t, THETA, rho, concave=concave)

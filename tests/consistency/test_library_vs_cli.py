@@ -125,10 +125,21 @@ CASES = [
          provokes=frozenset({"no_slave_equilibrium"})),
     Case("finite magnets (coarse table)", points=COMMON, magnet_model="finite",
          provokes=frozenset({"wheel_slip"})),
+    # bare dipoles 4 mm up: the size their moment needs (a 9.9 mm cube) reaches 0.94 mm into
+    # the sheet from either side, and across a 1 mm sheet into each other (free gap -0.87 mm)
+    Case("bare dipoles too low: the magnets touch across a thin sheet",
+         {**{f"{c}.magnet.{k}": None for c in ("master", "slave")
+             for k in ("length_m", "diameter_m")},
+          "master.magnet.height_m": 0.004, "slave.magnet.height_m": 0.004,
+          "sheet.thickness_m": 0.001},
+         (Point(FLOOR), Point(WALL), Point(FLOOR, park_offset=0.0)),
+         provokes=frozenset({"magnets_touch", "magnet_in_sheet"})),
 ]  # fmt: skip
 
-#: Failure names no row provokes yet (a row for each is welcome).
-NOT_PROVOKED = {"not_converged", "magnets_touch"}
+#: Failure names no row provokes yet (a row for each is welcome); ``sheets_meet`` needs a
+#: converging ramp, which design files refuse and ``point`` refuses to solve where the sheet
+#: runs out (exit 2: :func:`test_an_impossible_point_is_refused_where_the_library_names_it`).
+NOT_PROVOKED = {"not_converged", "sheets_meet"}
 
 #: The three-dimensional model's conditions (a heading): the library and ``point --heading``
 #: provoke each one in tests/unit/test_headings.py.
@@ -258,3 +269,20 @@ def test_the_table_provokes_every_condition():
     provoked = set().union(*(case.provokes for case in CASES))
     every = {flag.name.lower() for flag in Failure}
     assert every - provoked == NOT_PROVOKED | AT_A_HEADING
+
+
+@pytest.mark.parametrize(
+    ("point", "option", "failure"),
+    [
+        (Point(FLOOR, gamma_deg=-10.0, travel=0.05), "--gamma", "sheets_meet"),
+        (Point(FLOOR, t=0.02, gamma_deg=-10.0, travel=0.08), "--travel", "sheets_meet"),
+    ],
+)
+def test_an_impossible_point_is_refused_where_the_library_names_it(cli, point, option, failure):
+    """A single configuration an option made impossible: the library names the failure (no
+    forces), ``point`` refuses it (exit 2) naming the option; never "works"."""
+    op = operating_point(prototype(), **point.library())
+    assert op.failures == [failure] and op.to_dict()["traction_margin"] is None
+    result = cli("point", *point.arguments(), "--json")
+    assert result.exit_code == 2 and result.stdout == ""
+    assert f"{option} " in result.output and "cannot exist" in result.output

@@ -493,6 +493,9 @@ def _random_robot(data):
         "slave.wheel_friction": f(0.001, 0.1),
         "slave.skid_friction": f(0.01, 0.3),
     }
+    for cart in ("master", "slave"):  # a cylinder 6.7 mm long that holds the moment at 1.3 T
+        volume = changes[f"{cart}.magnet.moment_Am2"] * ROBOT.mu0 / 1.3
+        changes[f"{cart}.magnet.diameter_m"] = math.sqrt(4 * volume / (math.pi * 0.0067))
     try:
         robot = ROBOT.replace(**changes)
     except (ValidationError, ValueError):

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from upsidedown.analysis import make_params
-from upsidedown.conditions import Failure
+from upsidedown.conditions import IMPOSSIBLE_GEOMETRY, Failure
 from upsidedown.design import Robot, prototype
 from upsidedown.geometry import gravity_direction, planar_slave_pose
 from upsidedown.magnetics import DipoleModel, dipole_force, dipole_torque, planar_dipole_interaction
@@ -55,7 +55,11 @@ DESIGN_CHANGES = st.fixed_dictionaries(
         "slave.skid_friction": _u(0.0, 0.3),
     }
 )
-DESIGNS = DESIGN_CHANGES.map(lambda changes: prototype().replace(**changes))
+# the designs' own bend (which these tests do not use: they give rho) gentle enough for the
+# lowest magnets: a 6.7 mm magnet 4 mm above its surface clears a convex face of 1 m
+DESIGNS = DESIGN_CHANGES.map(
+    lambda changes: prototype().replace(**changes, **{"sheet.bend_radius_m": 1.0})
+)
 THICKNESS = _u(0.001, 0.008)
 THETA_DEG = _u(-90.0, 90.0)
 
@@ -218,7 +222,7 @@ def test_mirror_symmetry(changes, t, theta):
     contacts are points on a flat sheet) has the mirrored solution: slave offset -s, wheel and
     skid normal forces exchanged, the x-components of force and the torques reversed.
     """
-    robot = prototype().replace(**{**changes, **FRICTIONLESS})
+    robot = prototype().replace(**{**changes, **FRICTIONLESS, "sheet.bend_radius_m": 1.0})
     mirror = _mirrored(robot)
     th = math.radians(theta)
     a = solve_flat(make_params(robot), t, th)
@@ -288,6 +292,9 @@ def test_margins_are_continuous_in_the_sheet_thickness(robot, t, theta):
 def test_virtual_force_vanishes_on_a_bend(robot, t, theta, rho, concave):
     """F_eps_f(alpha_eq) = 0 on the cylinder too (Eq. 15-18), either face."""
     eq = solve_cylinder(make_params(robot), t, math.radians(theta), rho, concave=concave)
+    if int(eq.failures) & IMPOSSIBLE_GEOMETRY:  # the bend curves into a magnet: no forces
+        assert np.isnan(eq.slave_virtual_force_N) and np.isnan(eq.traction_margin)
+        return
     if int(eq.failures) & Failure.NO_SLAVE_EQUILIBRIUM:
         return
     weight = (robot.master.mass_kg + robot.slave.mass_kg) * robot.gravity_m_s2

@@ -106,8 +106,11 @@ def test_array_at_one_point_is_the_single_magnet_of_the_summed_moment():
     single = solve_heading(SpatialParams.from_robot(robot), 0.003, theta, headings)
     array = solve_heading(SpatialParams.from_robot(arrays), 0.003, theta, headings)
     assert np.array_equal(single.failures, array.failures)
+    # the arrays' bare magnets have the size their moments need, the single magnet its recorded
+    # 13.5 x 6.7 mm cylinder: the forces agree, the clearances need not
+    sizes = {"magnet_clearance_m", "sheet_clearance_m"}
     for name, value in single.as_dict().items():
-        if value.dtype.kind == "f":
+        if value.dtype.kind == "f" and name not in sizes:
             other = array.as_dict()[name]
             assert np.allclose(value, other, rtol=1e-10, atol=1e-13, equal_nan=True), name
 

@@ -46,10 +46,12 @@ def test_point_is_upsidedown_point(capsys, tmp_path, query):
 
 
 def test_magnets_touch_as_point_says(capsys, tmp_path):
-    """The magnet check of `point` (a dipole too big for its height) is applied too."""
+    """The magnet check of `point` (a dipole too big for its height) is applied too: the
+    core's, at the solved pose. (The slave's 6.7 mm magnet sits 4.5 mm up: at 4 mm it would
+    reach into its convex face of the design's 0.3 m bend, which the design refuses.)"""
     query = (
         "t=0.0005&theta=-90&master.magnet.height_m=0.002&master.magnet.length_m=none"
-        "&slave.magnet.height_m=0.004"
+        "&slave.magnet.height_m=0.0045"
     )
     view = point_view(read_state(query).robot, read_state(query).options)
     assert "magnets_touch" in view["failures"]
@@ -169,6 +171,6 @@ def test_headline_numbers_are_the_rows_of_point(capsys):
     code, out, _ = run_cli(capsys, "point", "--theta", "0", "--surface", "cylinder")
     assert code == 0  # on a bend: the table has the slave's angle too
     outputs = output_controls()
-    assert [o["key"] for o in outputs] == [*POINT_KEYS, "magnet_clearance_m"]
+    assert [o["key"] for o in outputs] == list(POINT_KEYS)  # the clearances among them
     for o in outputs:
         assert (o["label"] in out) == o["in_table"], o["label"]

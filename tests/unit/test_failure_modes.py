@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from upsidedown.analysis import check_design, magnet_check, operating_point, parking_profile
+from upsidedown.analysis import check_design, operating_point, parking_profile
 from upsidedown.conditions import EXPLANATIONS, Failure, explain, failure_names
 from upsidedown.design import prototype
 
@@ -107,25 +107,44 @@ def test_parked_slave_is_not_flagged_as_lifted():
 
 def test_magnets_touch():
     """Moments too large for the magnets' stated size: real magnets that strong are at least
-    (m mu0 / 1.5 T)^(1/3) long and reach through the sheet into each other."""
+    (m mu0 / 1.5 T)^(1/3) long and reach through the sheet into each other. The library itself
+    says so (not only the command line), and the forces of that configuration are undefined."""
     robot = prototype().replace(
         **{"master.magnet.moment_Am2": 40.0, "slave.magnet.moment_Am2": 20.0}
     )
-    data = magnet_check(operating_point(robot, math.radians(FLOOR)).to_dict(), robot, None)
-    assert "magnets_touch" in data["failures"] and not data["ok"]
-    assert data["magnet_clearance_m"] < 0
+    result = operating_point(robot, math.radians(FLOOR))
+    data = result.to_dict()
+    assert "magnets_touch" in result.failures and not result.ok
+    assert data["magnet_clearance_m"] < 0 and data["traction_margin"] is None
     result = check_design(robot)
     clear = next(c for c in result["conditions"] if c["condition"] == "magnets_clear")
     assert not clear["holds"] and clear["margin"] < 0
     assert any(EXPLANATIONS[Failure.MAGNETS_TOUCH] in p for p in result["problems"])
 
 
+def test_bare_dipoles_too_low_touch_across_a_thin_sheet():
+    """4 mm magnet heights, no lengths, a 1 mm sheet: the bare dipoles' size (the cube that
+    holds 0.995 A·m² at 1.3 T, 9.87 mm) leaves a free gap of 2 (4 - 4.94) + 1 = -0.87 mm."""
+    bare = {f"{cart}.magnet.{key}": None for cart in ("master", "slave")
+            for key in ("length_m", "diameter_m")}  # fmt: skip
+    heights = {"master.magnet.height_m": 0.004, "slave.magnet.height_m": 0.004}
+    result = point({**bare, **heights}, FLOOR, thickness_m=0.001)
+    side = (0.995 * 1.257e-6 / 1.3) ** (1 / 3)
+    gap = 2 * (0.004 - side / 2) + 0.001
+    assert float(result.equilibrium.magnet_clearance_m) == pytest.approx(gap, rel=1e-12)
+    assert gap == pytest.approx(-0.00087, abs=1e-5)
+    assert result.failures == ["magnets_touch", "magnet_in_sheet"] and not result.ok
+    # a thick sheet parts them, but each still reaches 0.94 mm into the sheet
+    thick = point({**bare, **heights}, FLOOR, thickness_m=0.003)
+    assert thick.failures == ["magnet_in_sheet"]
+    assert float(thick.equilibrium.sheet_clearance_m) == pytest.approx(0.004 - side / 2)
+
+
 def test_prototype_magnets_do_not_touch():
-    data = magnet_check(
-        operating_point(prototype(), math.radians(FLOOR)).to_dict(), prototype(), None
-    )
+    data = operating_point(prototype(), math.radians(FLOOR)).to_dict()
     assert "magnets_touch" not in data["failures"]
     assert data["magnet_clearance_m"] == pytest.approx(0.0103)
+    assert data["sheet_clearance_m"] == pytest.approx(0.006 - 0.00335)  # the slave: h_f - a_f
 
 
 def test_ramp_failure_is_found_where_the_slave_skid_lifts():

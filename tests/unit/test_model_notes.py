@@ -29,6 +29,7 @@ HEADINGS = [
     "Cylindrical sheet (Eq. 14–18)",
     "Parking and engaging (Section 3.4)",
     "Traction margin and operating conditions (Eq. 19–20)",
+    "Impossible geometry",
     "Failure names",
     "Finite magnets",
     "Routes",

@@ -338,10 +338,15 @@ def test_magnets_touching_is_checked_along_the_route():
     assert not np.any(evaluate_route(builtin_route(), ROBOT).failures & int(Failure.MAGNETS_TOUCH))
 
 
-def test_a_parked_slave_is_not_checked_for_touching():
-    # in the slot the master drives away from the parked slave: only the ride-along point counts
+def test_touching_is_checked_at_every_pose_parked_too():
+    # magnets 0.5 mm above their surfaces reach 2.85 mm into a 4 mm slot from both sides: they
+    # overlap while the master is over the parked slave and part once it has driven far enough
+    # away (the core checks every pose it solves); in the sheet they are all the way
     route = route_from_dict(one({"kind": "park", "points": 5, "thickness_m": 0.004}))
     heights = {"master_magnet_height": 0.0005, "slave_magnet_height": 0.0005}
     res = evaluate_route(route, ROBOT, refine=False, **heights)
     touch = (res.failures & int(Failure.MAGNETS_TOUCH)) != 0
-    np.testing.assert_array_equal(touch, [True, False, False, False, False, False])
+    # ride-along point, then the master 0, 1/4, ... of the drive-away ahead of the slave
+    np.testing.assert_array_equal(touch, [True, True, False, False, False, False])
+    assert np.all(res.failures & int(Failure.MAGNET_IN_SHEET))
+    assert np.all(np.isnan(res.profile["traction_margin"]))  # no forces where none can exist

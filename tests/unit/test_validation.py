@@ -96,6 +96,34 @@ BAD_FILES = [
         "park_thickness_m = 0.1\n",
         ["sheet.thickness_m = 0.06", "convex"],
     ),
+    # the bent sheet must clear the magnets: the master's convex face curves into its magnet
+    # below 0.1665 m, the slave's convex face (master concave) into its magnet below 0.0708 m
+    (
+        '[sheet]\nface = "convex"\nbend_radius_m = 0.15\n',
+        [
+            "sheet.bend_radius_m = 0.15",
+            "master's magnet (13.5 mm wide x 6.7 mm long)",
+            "cut into the convex face",
+            "it clears from bend_radius_m = 0.1665 m",
+        ],
+    ),
+    (
+        "[sheet]\nbend_radius_m = 0.07\n",
+        [
+            "sheet.bend_radius_m = 0.07",
+            "slave's magnet",
+            "convex face of radius 0.073 m",
+            "it clears from bend_radius_m = 0.07083 m",
+        ],
+    ),
+    (
+        '[sheet]\nface = "convex"\nbend_radius_m = 0.09\n'
+        '[master.magnet]\nlength_m = "none"\ndiameter_m = "none"\n',
+        [
+            "master's magnet centre would lie beyond the convex face",
+            "it clears from bend_radius_m = 0.096 m",
+        ],
+    ),
     ("[master]\nmass_kg = \n", ["not valid TOML", "line 2"]),
     ("[master\nmass_kg = 0.2\n", ["not valid TOML", "line 1"]),
     ("shape = cylinder\n", ["not valid TOML", "quotes"]),

@@ -23,6 +23,7 @@ from .experiments import (
     experiment_slip,
 )
 from .first_failure import FirstFailure, bisect_first_failure, first_failure_on_grid
+from .limits import Configuration, GeometryLimit, configuration, geometry_limit
 from .models import MAGNET_MODELS, MagnetModelName, check_magnet_model, make_params
 from .parking import (
     APPROACH_LABEL,
@@ -51,7 +52,6 @@ from .point import (
     POINT_KEYS,
     OperatingPoint,
     finite_or_none,
-    magnet_check,
     operating_point,
     point_dict,
 )
@@ -70,10 +70,13 @@ __all__ = [
     "MAGNET_MODELS",
     "check_magnet_model",
     "make_params",
+    "Configuration",
+    "configuration",
+    "GeometryLimit",
+    "geometry_limit",
     "OperatingPoint",
     "operating_point",
     "point_dict",
-    "magnet_check",
     "finite_or_none",
     "POINT_KEYS",
     "ParkingResult",

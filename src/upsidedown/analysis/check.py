@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..conditions import EXPLANATIONS, Failure, ranked_margin
-from ..design import Robot, magnet_clearance_m
+from ..design import Robot
 from ..statics import Equilibrium
 from .models import MagnetModelName, make_params
 from .phases import bend_phases, flat_phases, straight_sheet
@@ -59,7 +59,17 @@ CONDITIONS: tuple[Condition, ...] = (
               int(Failure.MOTOR_TORQUE)),
     Condition("magnets_clear", "the magnets stay clear of each other (free gap between them)",
               int(Failure.MAGNETS_TOUCH)),
+    Condition("magnets_clear_of_sheet",
+              "each magnet clears its face of the sheet (smallest clearance)",
+              int(Failure.MAGNET_IN_SHEET)),
 )  # fmt: skip
+
+#: The conditions that say whether the configuration can exist at all (docs/model.md,
+#: "Impossible geometry"): a problem is worded by the failure's explanation.
+_GEOMETRY = {
+    "magnets_clear": Failure.MAGNETS_TOUCH,
+    "magnets_clear_of_sheet": Failure.MAGNET_IN_SHEET,
+}
 
 
 def _smallest(values) -> float | None:
@@ -70,9 +80,7 @@ def _smallest(values) -> float | None:
     return finite_or_none(np.nanmin(values))
 
 
-def condition_rows(
-    robot: Robot, eq: Equilibrium, flags: int, min_margin: float, clearance_m: float
-) -> list[dict]:
+def condition_rows(robot: Robot, eq: Equilibrium, flags: int, min_margin: float) -> list[dict]:
     """One row per condition of :data:`CONDITIONS` over the configurations ``eq``: ``holds``
     (none of its flags in ``flags``, the union of the configurations' flags), the worst
     ``margin`` in the condition's ``unit`` and its ``meaning``; then ``traction_reserve``, the
@@ -80,7 +88,8 @@ def condition_rows(
 
     Margins: contact forces in N (smallest where defined), the traction margin T_mu (worst,
     None where undefined at its worst, as a phase's worst margin), the motor's spare torque as a
-    fraction of its limit, the magnets' free gap ``clearance_m`` in m.
+    fraction of its limit, the magnets' smallest free gap and the smallest clearance of a
+    magnet from the sheet in m (the core's ``magnet_clearance_m``, ``sheet_clearance_m``).
     """
     limit = robot.motor_torque_limit_Nm
     traction = ranked_margin(eq.traction_margin)
@@ -96,7 +105,8 @@ def condition_rows(
         "master_skid_pressed": (_smallest(eq.master_skid_normal_N), "N"),
         "traction": (worst_traction, ""),
         "motor_torque": (None if torque is None or limit is None else 1.0 + torque / limit, ""),
-        "magnets_clear": (clearance_m, "m"),
+        "magnets_clear": (_smallest(eq.magnet_clearance_m), "m"),
+        "magnets_clear_of_sheet": (_smallest(eq.sheet_clearance_m), "m"),
     }
     rows = []
 
@@ -146,10 +156,7 @@ def check_design(
     t = robot.sheet.thickness_m
     eq = straight_sheet(make_params(robot, magnet_model, table_spec), t)
     flags = int(np.bitwise_or.reduce(np.asarray(eq.failures).ravel()))
-    clearance = magnet_clearance_m(robot, t)
-    if magnet_model == "dipole" and clearance <= 0:  # finite magnets: the core flags them
-        flags |= int(Failure.MAGNETS_TOUCH)
-    conditions = condition_rows(robot, eq, flags, min_margin, clearance)
+    conditions = condition_rows(robot, eq, flags, min_margin)
     problems: list[str] = []
     for p in phases:
         if not p["works"]:
@@ -162,8 +169,9 @@ def check_design(
             )
     for c in conditions:
         if not c["holds"]:
-            if c["condition"] == "magnets_clear":
-                problems.append(f"on a straight sheet: {EXPLANATIONS[Failure.MAGNETS_TOUCH]}")
+            if c["condition"] in _GEOMETRY:
+                text = EXPLANATIONS[_GEOMETRY[c["condition"]]]
+                problems.append(f"on a straight sheet: {text}")
             else:
                 problems.append(f"on a straight sheet: {c['meaning']} does not hold")
     return {

@@ -8,10 +8,11 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from ..conditions import EXPLANATIONS, Failure, explain, failure_names
-from ..design import Robot, magnet_clearance_m
+from ..conditions import explain, failure_names
+from ..design import Robot
 from ..quantities import POINT_KEYS
-from ..statics import Equilibrium, solve_cylinder, solve_flat, solve_parked
+from ..statics import Equilibrium
+from .limits import configuration, solve_configuration
 from .models import MagnetModelName, make_params
 
 if TYPE_CHECKING:
@@ -23,7 +24,6 @@ __all__ = [
     "point_dict",
     "OperatingPoint",
     "operating_point",
-    "magnet_check",
 ]
 
 
@@ -81,39 +81,16 @@ def operating_point(
     ahead of it (Section 3.4) and the thickness defaults to the parking gap ``t_park``;
     otherwise the slave rides at its equilibrium.
     """
-    sheet = robot.sheet
-    parked = park_offset_m is not None and surface == "flat"
-    default_t = sheet.park_thickness_m if parked else sheet.thickness_m
-    t = default_t if thickness_m is None else thickness_m
-    params = make_params(robot, magnet_model, table_spec)
-    inputs: dict = {"surface": surface, "thickness_m": t, "theta_deg": math.degrees(theta_rad)}
+    c = configuration(robot, theta_rad, thickness_m, surface, bend_radius_m, face,
+                      ramp_angle_rad, travel_m, park_offset_m)  # fmt: skip
+    eq = solve_configuration(make_params(robot, magnet_model, table_spec), c)
+    inputs: dict = {"surface": surface, "thickness_m": c.thickness_m,
+                    "theta_deg": math.degrees(theta_rad)}  # fmt: skip
     if surface == "cylinder":
-        rho = sheet.bend_radius_m if bend_radius_m is None else bend_radius_m
-        face = face or sheet.face
-        eq = solve_cylinder(params, t, theta_rad, rho, concave=face == "concave")
-        inputs.update(bend_radius_m=rho, face=face)
+        inputs.update(bend_radius_m=c.bend_radius_m, face=c.face)
     elif park_offset_m is not None:
-        eq = solve_parked(params, t, theta_rad, park_offset_m)
         inputs.update(park_offset_m=park_offset_m)
     else:
-        eq = solve_flat(params, t, theta_rad, travel_m, ramp_angle_rad)
         inputs.update(ramp_angle_deg=math.degrees(ramp_angle_rad), travel_m=travel_m)
     inputs["magnet_model"] = magnet_model
     return OperatingPoint(inputs=inputs, equilibrium=eq)
-
-
-def magnet_check(result: dict, robot: Robot, thickness_m: float | None) -> dict:
-    """Add the free gap between the magnets (``magnet_clearance_m``, m) to a point's result
-    dict (:meth:`OperatingPoint.to_dict`), and the ``magnets_touch`` failure when the magnets
-    overlap across a flat sheet of ``thickness_m`` (None: the design's); returns the dict.
-    """
-    clearance = magnet_clearance_m(robot, thickness_m)
-    result["magnet_clearance_m"] = clearance
-    name = Failure.MAGNETS_TOUCH.name.lower()
-    if clearance <= 0 and name not in result.get("failures", []):
-        result["ok"] = False
-        result.setdefault("failures", []).append(name)
-        result.setdefault("explanations", []).append(
-            f"{EXPLANATIONS[Failure.MAGNETS_TOUCH]} (free gap {clearance * 1e3:.2f} mm)"
-        )
-    return result

@@ -22,6 +22,7 @@ from .common import (
     magnet_model_name,
     new_table,
     point_options,
+    refuse_impossible,
     robot_from,
     settings,
     shown,
@@ -95,16 +96,13 @@ def point(
     if "heading_rad" in options:
         _heading_point(robot, options, magnet_model_name(magnet_model), json_out)
         return
+    models = dict(magnet_model=magnet_model_name(magnet_model), table_spec=settings(ctx).table_spec)
     try:
-        result = analysis.operating_point(
-            robot,
-            **options,
-            magnet_model=magnet_model_name(magnet_model),
-            table_spec=settings(ctx).table_spec,
-        ).to_dict()
+        config = analysis.configuration(robot, **options)
+        refuse_impossible(analysis.geometry_limit(robot, config, **models))
+        result = analysis.operating_point(robot, **options, **models).to_dict()
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
-    analysis.magnet_check(result, robot, options["thickness_m"])
     if json_out:
         emit_json(result)
     else:
@@ -130,7 +128,6 @@ def _heading_point(robot, options: dict, magnet_model: str, json_out: bool) -> N
         )
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None
-    analysis.magnet_check(result, robot, options["thickness_m"])
     if json_out:
         emit_json(result)
         return

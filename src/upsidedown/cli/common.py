@@ -35,6 +35,7 @@ __all__ = [
     "check_sheet",
     "point_options",
     "POINT_HELP",
+    "refuse_impossible",
     "check_output_location",
     "check_magnet_model",
     "check_seed",
@@ -400,6 +401,51 @@ def console():
     from rich.console import Console
 
     return Console(soft_wrap=True)
+
+
+#: The option that sets each input of :class:`upsidedown.analysis.Configuration`, the unit
+#: it is shown in and the factor from SI.
+_OPTIONS = {
+    "travel_m": ("--travel", "mm", 1e3),
+    "ramp_angle_rad": ("--gamma", "deg", 180 / math.pi),
+    "thickness_m": ("--t", "mm", 1e3),
+    "bend_radius_m": ("--rho", "m", 1.0),
+}
+
+
+def _shown_limit(value: float, bound: str, unit: str, scale: float) -> str:
+    """``value`` (SI) to 4 significant digits, rounded towards the possible side (down for the
+    largest possible value, up for the smallest), in ``unit``."""
+    shown_value = value * scale
+    if shown_value == 0:
+        return f"0 {unit}"
+    factor = 10.0 ** (3 - math.floor(math.log10(abs(shown_value))))
+    rounding = math.floor if bound == "largest" else math.ceil
+    return f"{rounding(shown_value * factor) / factor:g} {unit}"
+
+
+def refuse_impossible(limit) -> None:
+    """Refuse (exit 2) a configuration that an option made impossible, naming the option and
+    the nearest value that is possible (``limit``: an :class:`upsidedown.analysis.GeometryLimit`,
+    or None: nothing to refuse)."""
+    if limit is None:
+        return
+    why = "; ".join(limit.explanations)
+    if limit.name == "face":
+        raise UserError(
+            f"--face {limit.value}: this configuration cannot exist: {why}; on the "
+            f"{limit.limit} face it can"
+        )
+    if limit.name not in _OPTIONS:  # several inputs, only together impossible
+        options = " and ".join(_OPTIONS[n][0] if n in _OPTIONS else "--face"
+                               for n in limit.name.split(", "))  # fmt: skip
+        raise UserError(f"{options} together describe a configuration that cannot exist: {why}")
+    option, unit, scale = _OPTIONS[limit.name]
+    raise UserError(
+        f"{option} {limit.value * scale:.4g} {unit}: this configuration cannot exist: {why}; "
+        f"the {limit.bound} possible {option} here is "
+        f"{_shown_limit(limit.limit, limit.bound, unit, scale)}"
+    )
 
 
 def shown(value: object) -> str:

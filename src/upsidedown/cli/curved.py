@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import typer
 
 from .. import analysis
@@ -22,6 +23,7 @@ from .common import (
     new_table,
     parse_length,
     parse_number,
+    refuse_impossible,
     robot_from,
     settings,
 )
@@ -117,15 +119,18 @@ def climb(
         raise UserError(f"--points: must be between 2 and 100000, got {points}")
     check_sheet(robot, t_m, rho_m, _face(face))
     theta = [(-0.5 + k / (points - 1)) * math.pi for k in range(points)]
+    models = dict(magnet_model=magnet_model_name(magnet_model), table_spec=settings(ctx).table_spec)
     try:
+        whole_bend = analysis.configuration(robot, np.array(theta), t_m, "cylinder", rho_m,
+                                            _face(face))  # fmt: skip
+        refuse_impossible(analysis.geometry_limit(robot, whole_bend, **models))
         result = analysis.climb_profile(
             robot,
             rho=rho_m,
             t=t_m,
             theta_rad_array=theta,
             face=_face(face),
-            magnet_model=magnet_model_name(magnet_model),
-            table_spec=settings(ctx).table_spec,
+            **models,
         ).to_dict()
     except (ValueError, DesignError) as err:
         raise UserError(str(err)) from None

@@ -249,8 +249,8 @@ def point_controls() -> list[dict]:
 def output_controls() -> list[dict]:
     """The headline numbers: every key of ``upsidedown point --json`` (``key``, ``label`` as
     the command line's table labels it, else the registry's long name, ``unit`` and ``scale``
-    from SI as the table shows them, ``symbol``, ``description``, ``in_table``) and the free
-    gap between the magnets that :func:`upsidedown.analysis.magnet_check` adds."""
+    from SI as the table shows them, ``symbol``, ``description``, ``in_table``), the
+    clearances of the magnets and the sheet among them."""
     rows = [
         {
             "key": key,
@@ -264,15 +264,4 @@ def output_controls() -> list[dict]:
         for key in POINT_KEYS
         for o in (OUTPUTS[key],)
     ]
-    rows.append(
-        {
-            "key": "magnet_clearance_m",
-            "label": "free gap between the magnets",
-            "unit": "mm",
-            "scale": 1e3,
-            "symbol": "",
-            "description": "free gap between the magnets across the sheet (<= 0: they touch)",
-            "in_table": False,
-        }
-    )
     return rows

@@ -50,6 +50,8 @@ FAILING_PARTS: dict[Failure, tuple[str, ...]] = {
     Failure.SLAVE_NOT_PULLED: ("slave",),
     Failure.NOT_CONVERGED: ("slave",),
     Failure.MAGNETS_TOUCH: ("master.magnet", "slave.magnet"),
+    Failure.SHEETS_MEET: ("slave",),
+    Failure.MAGNET_IN_SHEET: ("master.magnet", "slave.magnet"),
 }
 
 MM = 1e3

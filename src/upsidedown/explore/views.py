@@ -1,7 +1,7 @@
 """What the page shows for a state, as JSON-ready data, from the library's own functions.
 
 - :func:`point_view`: the operating point as ``upsidedown point --json`` gives it
-  (:func:`upsidedown.analysis.operating_point` and :func:`upsidedown.analysis.magnet_check`), the
+  (:func:`upsidedown.analysis.operating_point`, which decides whether the magnets touch), the
   robot drawn there (:mod:`.scene`) and the design table with its assumptions
   (:func:`upsidedown.report.design_rows`);
 - :func:`phases_view`: the verdict per phase, as ``upsidedown run`` and ``check`` give it
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import bend_phases, flat_phases, magnet_check, operating_point
+from ..analysis import bend_phases, flat_phases, operating_point
 from ..design import Robot
 from ..io import to_jsonable
 from ..report import design_rows
@@ -50,8 +50,7 @@ _WIDER_T_M = (0.01, 0.015, 0.02, 0.03, 0.05, 0.1, 0.2, 0.5)
 def point_view(robot: Robot, options: dict[str, Any]) -> dict:
     """The operating point (the dict ``upsidedown point --json`` prints) and its scene."""
     op = operating_point(robot, **options)
-    result = magnet_check(op.to_dict(), robot, options["thickness_m"])
-    result = to_jsonable(result)
+    result = to_jsonable(op.to_dict())
     result["scene"] = to_jsonable(robot_scene(robot, op, result["failures"]))
     return result
 

@@ -63,6 +63,8 @@ _SHORT = {
     Failure.MASTER_TIPS_SIDEWAYS: "master tips sideways",
     Failure.SLAVE_TIPS_SIDEWAYS: "slave tips sideways",
     Failure.SLAVE_YAW_UNSTABLE: "slave turns away (yaw unstable)",
+    Failure.SHEETS_MEET: "the sheet's faces meet",
+    Failure.MAGNET_IN_SHEET: "a magnet in the sheet",
 }
 
 

@@ -28,8 +28,7 @@ from ..analysis import (
     make_params,
     ramp_length_m,
 )
-from ..conditions import Failure
-from ..design import Robot, magnet_half_length_m
+from ..design import Robot
 from ..quantities import DESIGN_VARIABLES, ROUTE_PROFILE_KEYS, SPATIAL_INPUTS, nominal_value
 from ..statics import (
     OVERRIDES,
@@ -86,7 +85,6 @@ class DesignBatch:
     params: Params
     n: int
     magnet_model: str
-    clearance_base: Array  # magnet gap minus the sheet: (h_r - a_r) + (h_f - a_f), m
     t: Array
     t_park: Array
     ramp_angle: Array
@@ -123,23 +121,6 @@ def _positive(value: Array, what: str) -> Array:
     if np.any(~(np.asarray(value) > 0)):
         raise ValueError(f"the {what} must be > 0 m in every design of the batch")
     return value
-
-
-def _magnet_ends(robot: Robot, params: Params) -> Array:
-    """``(h_r - a_r) + (h_f - a_f)``, m: the magnets' free gap across a sheet of thickness 0.
-
-    As :func:`upsidedown.design.magnet_clearance_m`, for a batch: heights and moments may vary.
-    A magnet without a given length is the cube that holds its moment, so its half length
-    scales with ``moment^(1/3)``.
-    """
-    total = 0.0
-    for cart in (params.master, params.slave):
-        magnet = (robot.master if cart is params.master else robot.slave).magnet
-        half, given = magnet_half_length_m(magnet, robot.mu0)
-        if not given:
-            half = half * np.cbrt(np.asarray(cart.moment, dtype=float) / magnet.moment_Am2)
-        total = total + (np.asarray(cart.height, dtype=float) - half)
-    return total
 
 
 def design_batch(
@@ -190,7 +171,6 @@ def design_batch(
         params=params,
         n=n,
         magnet_model=magnet_model,
-        clearance_base=_magnet_ends(robot, params),
         t=col("t", sheet.thickness_m),
         t_park=col("t_park", sheet.park_thickness_m),
         ramp_angle=col("ramp_angle", math.radians(sheet.ramp_angle_deg)),
@@ -288,22 +268,11 @@ def _constant(shape: tuple[int, int], eq, length: Array, name: str) -> SegmentSo
 
 
 def solve_segment(seg, ctx: DesignBatch, u: Array) -> SegmentSolution:
-    """Solve one segment at normalised positions ``u`` (shape ``(1, P)`` or ``(n, P)``).
-
-    Magnets touching (``MAGNETS_TOUCH``) is checked where the slave rides with the master:
-    finite magnets by the core (their bodies), point dipoles here by the free gap across the
-    sheet, ``(h_r - a_r) + t + (h_f - a_f) <= 0`` (:func:`upsidedown.design.magnet_clearance_m`,
-    ``t`` the gap under the master at the point).
-    """
-    return _with_touch_check(_solve_core(seg, ctx, u), ctx)
-
-
-def _with_touch_check(out: SegmentSolution, ctx: DesignBatch) -> SegmentSolution:
-    if ctx.magnet_model == "dipole":
-        with np.errstate(invalid="ignore"):
-            touch = (out.arrays["thickness_m"] + ctx.clearance_base <= 0) & out.slave_checked
-        out.flags = np.where(touch, out.flags | int(Failure.MAGNETS_TOUCH), out.flags)
-    return out
+    """Solve one segment at normalised positions ``u`` (shape ``(1, P)`` or ``(n, P)``) with
+    the batched core (the three-dimensional one at a heading), arrays ``(n, P)``. The core
+    decides every condition, impossible geometry included (a ramp is as long as its segment:
+    beyond it the sheet is flat again)."""
+    return _solve_core(seg, ctx, u)
 
 
 def ramp_segment_length(seg: RampSegment, ctx: DesignBatch) -> Array:
@@ -320,7 +289,7 @@ def ramp_segment_flags(seg: RampSegment, ctx: DesignBatch):
 
     def flags_at(travel) -> np.ndarray:
         travel = np.atleast_1d(np.asarray(travel, dtype=float))[None, :]
-        return _with_touch_check(_ramp(seg, ctx, travel), ctx).flags[0]
+        return _ramp(seg, ctx, travel).flags[0]
 
     return flags_at
 
@@ -333,14 +302,15 @@ def _ramp(seg: RampSegment, ctx: DesignBatch, travel: Array) -> SegmentSolution:
     thin = ctx.sheet(seg.thickness_m)
     thick = ctx.gap(seg.end_thickness_m)
     theta = math.radians(seg.theta_deg)
+    length = ramp_segment_length(seg, ctx)  # beyond it the sheet is flat again
     if seg.direction == "up":
-        eq = solve_flat(p, thin, theta, travel, gamma)
+        eq = solve_flat(p, thin, theta, travel, gamma, length)
         gap = thin + travel * np.tan(gamma)
     else:
-        eq = solve_flat(p, thick, theta, travel, -gamma)
+        eq = solve_flat(p, thick, theta, travel, -gamma, length)
         gap = thick - travel * np.tan(gamma)
     out = SegmentSolution(
-        _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), ramp_segment_length(seg, ctx),
+        _from_eq(eq, shape), np.broadcast_to(eq.failures, shape), length,
         "L_m", np.ones((1, shape[1]), bool),
     )  # fmt: skip
     out.arrays["parameter"] = np.broadcast_to(travel, shape).copy()

@@ -13,7 +13,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..conditions import Failure
+from ..statics.clearance import clearances, geometry_flags
 from ..statics.result import build_equilibrium
+from ..statics.tracks import flat_track
 from .friction import cone_usage, most_favourable_split
 from .params import SpatialParams
 from .result import SpatialEquilibrium
@@ -92,7 +94,20 @@ def solve_heading(
     if limit is not None:
         flag(found & (torque > limit), Failure.MOTOR_TORQUE)
 
+    # whether the configuration can exist, in the plane of travel (the planar core's clearances
+    # at the slave's in-plane pose; docs/model.md, "Impossible geometry"): one that cannot
+    # carries only those flags and no forces, as in the planar core
+    pose_x, pose_y = sx.reshape(shape), state.offset[:, 1].reshape(shape)
+    flat = flat_track(params.planar, np.broadcast_to(np.asarray(thickness, float), shape), 0.0, 0.0)
+    clear = clearances(params.planar, flat, pose_x, pose_y, np.pi)
+    impossible = np.broadcast_to(geometry_flags(clear), shape).reshape(n)
+    flags = np.where(impossible != 0, impossible, flags)
+    defined = found & (impossible == 0)
+
     def out(a) -> Array:
+        return np.where(defined, a, np.nan).reshape(shape)
+
+    def pose(a) -> Array:
         return np.where(found, a, np.nan).reshape(shape)
 
     inter = state.interaction
@@ -101,10 +116,10 @@ def solve_heading(
         flags.reshape(shape),
         (search.converged & found).reshape(shape),
         search.iterations.reshape(shape),
-        slave_position=out(sx),
-        slave_offset_m=out(sx),
-        slave_x_m=out(sx),
-        slave_y_m=out(state.offset[:, 1]),
+        slave_position=pose(sx),
+        slave_offset_m=pose(sx),
+        slave_x_m=pose(sx),
+        slave_y_m=pose(state.offset[:, 1]),
         slave_wheel_normal_N=out(slave_pair),
         slave_skid_normal_N=out(ns),
         slave_wheel_friction_N=out(system.full("mu0f") * slave_pair),
@@ -119,9 +134,12 @@ def solve_heading(
         wheel_traction_N=out(t0 + t1),
         traction_margin=out(margin),
         wheel_torque_Nm=out(torque),
+        magnet_clearance_m=clear.magnet,
+        sheet_clearance_m=clear.sheet,
+        sheet_min_thickness_m=clear.thickness,
     )
     extra = {
-        "slave_lateral_offset_m": out(sz),
+        "slave_lateral_offset_m": pose(sz),
         "slave_yaw_couple_Nm": out(couple),
         "slave_side_force_N": out(side_f),
         "slave_side_margin": out(side_margin),

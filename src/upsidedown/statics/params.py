@@ -14,11 +14,19 @@ from operator import attrgetter
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..design import Robot
+from ..design import Robot, magnet_half_size_m
 from ..magnetics import DipoleModel, MagneticModel
 from ..quantities import CART_FIELDS, OVERRIDES
 
-__all__ = ["OVERRIDES", "CART_FIELDS", "CartParams", "Params"]
+__all__ = [
+    "OVERRIDES",
+    "CART_FIELDS",
+    "CartParams",
+    "CartBodies",
+    "cart_bodies",
+    "MagnetBodies",
+    "Params",
+]
 
 Array = NDArray[np.float64]
 
@@ -40,6 +48,48 @@ class CartParams:
 
 
 @dataclass(frozen=True)
+class CartBodies:
+    """A cart's magnets' bodies in the plane of motion, for the clearances: rectangles aligned
+    with the cart's frame, arrays ``(..., K)`` for ``K`` magnets (m): centre ``(x, y)`` in the
+    cart's frame (the single magnet at its origin), half the width along the cart's ``x`` and
+    half the length along its ``y`` (the given dimensions, or estimated from the moment for a
+    bare dipole: :func:`~upsidedown.design.magnet_half_size_m`)."""
+
+    x: Array
+    y: Array
+    half_width: Array
+    half_length: Array
+
+
+def cart_bodies(cart, mu0: float, moment) -> CartBodies:
+    """The bodies of ``cart``'s magnets (a :class:`~upsidedown.design.Cart`): one at the origin,
+    a row along ``x`` of ``magnet_row.count`` copies ``pitch_m`` apart (a row across ``z``
+    projects onto the single one), or each magnet of ``[[cart.magnets]]`` at ``(x_m, y_m - h)``
+    with its own size. ``moment`` (A·m², may be a batch) sizes the single magnet and a row."""
+    array = getattr(cart, "magnets", None)
+    if array:
+        h = cart.magnet.height_m
+        sizes = [magnet_half_size_m(m, mu0) for m in array]
+        values = ([m.x_m for m in array], [m.height_m - h for m in array],
+                  [w for w, _ in sizes], [a for _, a in sizes])  # fmt: skip
+        return CartBodies(*(np.asarray(v, dtype=float) for v in values))
+    width, length = magnet_half_size_m(cart.magnet, mu0, moment)
+    row = getattr(cart, "magnet_row", None)
+    count = 1 if row is None or row.axis != "x" else row.count
+    along = (np.arange(count) - (count - 1) / 2) * (0.0 if count == 1 else row.pitch_m)
+    zero = np.zeros(count)
+    return CartBodies(along, zero, width[..., None] + zero, length[..., None] + zero)
+
+
+@dataclass(frozen=True)
+class MagnetBodies:
+    """Both carts' magnets' bodies (:class:`CartBodies`), for the clearances."""
+
+    master: CartBodies
+    slave: CartBodies
+
+
+@dataclass(frozen=True)
 class Params:
     """Design parameters as broadcastable arrays; what the batched core consumes.
 
@@ -51,6 +101,7 @@ class Params:
     gravity: Array
     mu0: float
     motor_torque_limit: float | None
+    magnet_bodies: MagnetBodies
     magnetic_model: MagneticModel | None = field(default=None, compare=False)
 
     @classmethod
@@ -73,9 +124,15 @@ class Params:
                         values[key_of[path.removeprefix(prefix + ".")]] = overrides[name]
             return CartParams(**{k: np.asarray(v, dtype=float) for k, v in values.items()})
 
+        master, slave = cart(robot.master, "master"), cart(robot.slave, "slave")
+        bodies = MagnetBodies(
+            cart_bodies(robot.master, robot.mu0, master.moment),
+            cart_bodies(robot.slave, robot.mu0, slave.moment),
+        )
         return cls(
-            master=cart(robot.master, "master"),
-            slave=cart(robot.slave, "slave"),
+            master=master,
+            slave=slave,
+            magnet_bodies=bodies,
             gravity=np.asarray(overrides.get("gravity", robot.gravity_m_s2), dtype=float),
             mu0=robot.mu0,
             motor_torque_limit=robot.motor_torque_limit_Nm,

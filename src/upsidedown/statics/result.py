@@ -45,6 +45,10 @@ class Equilibrium:
     wheel_traction_N: Array
     traction_margin: Array
     wheel_torque_Nm: Array
+    # whether the configuration can exist (statics.clearance; <= 0: it cannot)
+    magnet_clearance_m: Array  # free gap between the magnets' bodies
+    sheet_clearance_m: Array  # smaller clearance of a magnet's body from its face of the sheet
+    sheet_min_thickness_m: Array  # the sheet's thinnest point under the robot
     failures: NDArray[np.int64]
     converged: NDArray[np.bool_]
     iterations: NDArray[np.int64]

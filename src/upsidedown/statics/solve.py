@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike
 
 from ..conditions import Failure, traction_margin
 from .balances import Balances, master_flags
+from .clearance import clearances, geometry_flags, master_sheet_clearance
 from .params import Params
 from .result import Equilibrium, build_equilibrium
 from .roots import find_equilibrium
@@ -29,7 +30,11 @@ __all__ = [
 def assemble(solver: Balances, q, found, converged, iterations, parked: bool) -> Equilibrium:
     """Contact forces, the master's balance and the operating conditions at slave positions
     ``q`` (NaN: no equilibrium ``found``), as an :class:`~.result.Equilibrium`. A ``parked``
-    slave rests against the bumper: its lifting contacts are no condition (Section 3.4)."""
+    slave rests against the bumper: its lifting contacts are no condition (Section 3.4).
+
+    A configuration that cannot exist (:data:`~upsidedown.conditions.IMPOSSIBLE_GEOMETRY`, at
+    the slave's pose, or at its aligned pose where it has no equilibrium) carries only those
+    flags, and its forces are NaN."""
     p, tr = solver.p, solver.track
     q_eval = np.where(np.isfinite(q), q, tr.aligned)
     (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
@@ -55,11 +60,13 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
         flag(found & (bc(n1) <= 0), Failure.SLAVE_SKID_LIFTED)
     master = master_flags(bc(r0), bc(r1), bc(margin), bc(torque), p.motor_torque_limit)
     flags = flags | np.where(found, master, 0)
-    touching = getattr(solver.magnets, "touching", None)  # finite magnets have it
-    if touching is not None:
-        flag(bc(touching(qx, qy, phi)), Failure.MAGNETS_TOUCH)
+    clear = clearances(p, tr, qx, qy, phi)
+    impossible = bc(geometry_flags(clear))
+    flags = np.where(impossible != 0, impossible, flags)
+    defined = found & (impossible == 0)
 
     nan_if_lost = lambda a: np.where(found, bc(a), np.nan)  # noqa: E731
+    nan_if_undefined = lambda a: np.where(defined, bc(a), np.nan)  # noqa: E731
     aligned = bc(tr.aligned)
     offset = (bc(q) - aligned) * bc(tr.length_per_q)
     angle = {"slave_angle_rad": bc(q).astype(float)} if tr.is_angle else {}
@@ -73,20 +80,23 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
         **angle,
         slave_x_m=nan_if_lost(qx),
         slave_y_m=nan_if_lost(qy),
-        slave_wheel_normal_N=nan_if_lost(n0),
-        slave_skid_normal_N=nan_if_lost(n1),
-        slave_wheel_friction_N=nan_if_lost(fmu0),
-        slave_skid_friction_N=nan_if_lost(fmu1),
-        slave_virtual_force_N=nan_if_lost(f_eps),
-        magnetic_force_x_N=nan_if_lost(-bc(fx)),
-        magnetic_force_y_N=nan_if_lost(-bc(fy)),
-        magnetic_torque_master_Nm=nan_if_lost(tau_r),
-        master_wheel_normal_N=nan_if_lost(r0),
-        master_skid_normal_N=nan_if_lost(r1),
-        master_skid_friction_N=nan_if_lost(rmu1),
-        wheel_traction_N=nan_if_lost(rmu0),
-        traction_margin=nan_if_lost(margin),
-        wheel_torque_Nm=nan_if_lost(torque),
+        slave_wheel_normal_N=nan_if_undefined(n0),
+        slave_skid_normal_N=nan_if_undefined(n1),
+        slave_wheel_friction_N=nan_if_undefined(fmu0),
+        slave_skid_friction_N=nan_if_undefined(fmu1),
+        slave_virtual_force_N=nan_if_undefined(f_eps),
+        magnetic_force_x_N=nan_if_undefined(-bc(fx)),
+        magnetic_force_y_N=nan_if_undefined(-bc(fy)),
+        magnetic_torque_master_Nm=nan_if_undefined(tau_r),
+        master_wheel_normal_N=nan_if_undefined(r0),
+        master_skid_normal_N=nan_if_undefined(r1),
+        master_skid_friction_N=nan_if_undefined(rmu1),
+        wheel_traction_N=nan_if_undefined(rmu0),
+        traction_margin=nan_if_undefined(margin),
+        wheel_torque_Nm=nan_if_undefined(torque),
+        magnet_clearance_m=clear.magnet,
+        sheet_clearance_m=clear.sheet,
+        sheet_min_thickness_m=clear.thickness,
     )
 
 
@@ -121,6 +131,7 @@ def solve_flat(
     theta: ArrayLike,
     travel: ArrayLike = 0.0,
     ramp_angle: ArrayLike = 0.0,
+    ramp_length: ArrayLike = np.inf,
 ) -> Equilibrium:
     """Driving on flat sheets (Phases A, C, D): slave equilibrium, master balance, conditions.
 
@@ -130,9 +141,14 @@ def solve_flat(
     thickness : array, m — sheet thickness ``t`` at the ramp's start.
     theta : array, rad — gravity orientation ``theta`` (-pi/2 floor, 0 wall, pi/2 ceiling).
     travel : array, m — ramp travel ``L`` (0 off the ramp).
-    ramp_angle : array, rad — ramp angle ``gamma`` (> 0: the sheets diverge forward).
+    ramp_angle : array, rad — ramp angle ``gamma`` (> 0: the sheets diverge forward, < 0: they
+        converge).
+    ramp_length : array, m — the ramp's length along the master surface; beyond it the sheet
+        is flat again at ``t + ramp_length tan(gamma)`` (default: a ramp without end). It only
+        decides whether the sheet's faces meet under the robot (``SHEETS_MEET``).
     """
-    return ride(params, flat_track(params, thickness, travel, ramp_angle), theta)
+    track = flat_track(params, thickness, travel, ramp_angle, ramp_length)
+    return ride(params, track, theta)
 
 
 def solve_cylinder(
@@ -179,6 +195,11 @@ def solve_master_alone(params: Params, theta: ArrayLike) -> Equilibrium:
     flags = np.zeros(shape, dtype=np.int64) | master_flags(
         r0, r1, margin, torque, params.motor_torque_limit
     )
+    # its magnet must clear the surface it drives on; the slave's quantities stay NaN
+    sheet_clearance = np.broadcast_to(master_sheet_clearance(params), shape)
+    in_sheet = sheet_clearance <= 0
+    flags = np.where(in_sheet, int(Failure.MAGNET_IN_SHEET), flags)
+    defined = lambda a: np.where(in_sheet, np.nan, np.broadcast_to(a, shape))  # noqa: E731
     return build_equilibrium(  # the slave's fields stay NaN: there is none
         shape,
         flags,
@@ -187,10 +208,11 @@ def solve_master_alone(params: Params, theta: ArrayLike) -> Equilibrium:
         magnetic_force_x_N=0.0,
         magnetic_force_y_N=0.0,
         magnetic_torque_master_Nm=0.0,
-        master_wheel_normal_N=r0,
-        master_skid_normal_N=r1,
-        master_skid_friction_N=rmu1,
-        wheel_traction_N=rmu0,
-        traction_margin=margin,
-        wheel_torque_Nm=torque,
+        master_wheel_normal_N=defined(r0),
+        master_skid_normal_N=defined(r1),
+        master_skid_friction_N=defined(rmu1),
+        wheel_traction_N=defined(rmu0),
+        traction_margin=defined(margin),
+        wheel_torque_Nm=defined(torque),
+        sheet_clearance_m=sheet_clearance,
     )

@@ -45,6 +45,11 @@ class Track:
     #: flat: ``{"x0", "y0", "dx", "dy", "phi"}`` with ``Q_f = (x0 + q dx, y0 - q dy)``;
     #: cylinder: ``{"mx", "my", "fx", "fy", "sign"}`` (axes in both frames, beta = pi + sign q)
     pose_data: dict = field(default_factory=dict)
+    #: the sheet, for the clearances (:mod:`.clearance`): flat: ``{"thickness", "travel",
+    #: "gamma", "ramp_length"}`` (:func:`~upsidedown.geometry.ramp_sheet_thickness`);
+    #: cylinder: ``{"thickness", "radius", "slave_radius", "concave"}`` (m; concave: the master
+    #: on the concave face)
+    sheet: dict = field(default_factory=dict)
 
     def pose(self, q):
         """``(qx, qy, phi)``: the slave magnet centre in the master frame (m) and the slave
@@ -52,7 +57,11 @@ class Track:
         return self.pose_fn(q, *self.pose_args)
 
 
-def flat_track(p: Params, thickness, travel, ramp_angle) -> Track:
+def flat_track(p: Params, thickness, travel, ramp_angle, ramp_length=np.inf) -> Track:
+    """The slave's track on a flat or ramped sheet (Eq. 4-7): ``thickness`` ``t`` at the
+    ramp's start, ``travel`` ``L`` (m), ``ramp_angle`` ``gamma`` (rad, > 0 diverging) and the
+    ramp's ``ramp_length`` (m of master travel; beyond it the sheet is flat again, ``inf``: a
+    ramp without end), which only the clearances use."""
     thickness = np.asarray(thickness, dtype=float)
     travel = np.asarray(travel, dtype=float)
     gamma = np.asarray(ramp_angle, dtype=float)
@@ -81,10 +90,14 @@ def flat_track(p: Params, thickness, travel, ramp_angle) -> Track:
         master_contacts=cart_contacts(m.wheel_x, m.skid_x, m.height, m.wheel_radius),
         is_angle=False,
         pose_data=pose_data,
-    )
+        sheet={"thickness": thickness, "travel": travel, "gamma": gamma,
+               "ramp_length": np.asarray(ramp_length, dtype=float)},
+    )  # fmt: skip
 
 
 def cylinder_track(p: Params, thickness, radius, concave: bool) -> Track:
+    """The slave's track on a sheet bent with ``radius`` ``rho`` (m, the master's face) of
+    ``thickness`` (m), the master on the concave face or not (Eq. 14)."""
     thickness = np.asarray(thickness, dtype=float)
     radius = np.asarray(radius, dtype=float)
     m, s = p.master, p.slave
@@ -115,4 +128,6 @@ def cylinder_track(p: Params, thickness, radius, concave: bool) -> Track:
         master_contacts=mc,
         is_angle=True,
         pose_data={"mx": mc.axis[0], "my": mc.axis[1], "fx": ox, "fy": oy, "sign": concave},
-    )
+        sheet={"thickness": thickness, "radius": radius, "slave_radius": slave_radius,
+               "concave": concave},
+    )  # fmt: skip

@@ -12,10 +12,10 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-import numpy as np
 from numpy.typing import ArrayLike
 
 from ...errors import MagnetDimensionsError
+from ...geometry import rectangle_gap
 
 __all__ = [
     "MagnetBody",
@@ -182,35 +182,12 @@ class MagnetBody:
         )
 
 
-def _corners(body: MagnetBody, cx, cy, angle):
-    """Corners of the body's outline in the plane: ``(x, y)``, each of shape (..., 4).
-
-    ``angle`` is the rotation of the body's own frame (0 for a frame whose +y is the body's
-    axis pointing into its cart). The outline is the section by the plane of motion, which for
-    these bodies (axes in the plane) contains every other section.
-    """
-    hw, hl = body.width_m / 2, body.length_m / 2
-    local_x = np.array([-hw, hw, hw, -hw])
-    local_y = np.array([-hl, -hl, hl, hl])
-    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
-    x = cx[..., None] + c * local_x - s * local_y
-    y = cy[..., None] + s * local_x + c * local_y
-    return x, y
-
-
-def _point_edge_distance(px, py, ax, ay, abx, aby, length2):
-    """Distance of points ``(px, py)`` from the segments from ``a`` to ``a + ab`` (squared
-    length ``length2``, at least 1e-300); arrays that broadcast."""
-    t = ((px - ax) * abx + (py - ay) * aby) / length2
-    t = np.clip(t, 0.0, 1.0)
-    return np.hypot(px - (ax + t * abx), py - (ay + t * aby))
-
-
 def body_gap(master: MagnetBody, slave: MagnetBody, rx: ArrayLike, ry: ArrayLike, phi: ArrayLike):
     """Distance between the two magnets' bodies, m; ``<= 0`` when they touch or overlap.
 
-    Exact for separated bodies (smallest vertex-edge distance of the two outlines in the plane
-    of motion); for overlapping ones the negative separating-axis depth.
+    The outline of each body in the plane of motion (width by length), which for these bodies
+    (axes in the plane) contains every other section: :func:`upsidedown.geometry.rectangle_gap`
+    (exact for separated bodies; the negative separating-axis depth for overlapping ones).
 
     Parameters
     ----------
@@ -222,27 +199,10 @@ def body_gap(master: MagnetBody, slave: MagnetBody, rx: ArrayLike, ry: ArrayLike
     -------
     gap : array of the broadcast shape, m
     """
-    rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
-    zero = np.zeros_like(rx)
-    one = np.ones_like(rx)
-    ax, ay = _corners(master, zero, zero, zero)  # (..., 4) each
-    bx, by = _corners(slave, rx, ry, phi)
-    # separating-axis test: the two rectangles' edge normals
-    cos, sin = np.cos(phi), np.sin(phi)
-    axes = [(one, zero), (zero, one), (cos, sin), (-sin, cos)]
-    separation = np.full(rx.shape, -np.inf)
-    for nx, ny in axes:
-        nx, ny = nx[..., None], ny[..., None]
-        pa = ax * nx + ay * ny
-        pb = bx * nx + by * ny
-        sep = np.maximum(pb.min(-1) - pa.max(-1), pa.min(-1) - pb.max(-1))
-        separation = np.maximum(separation, sep)
-    # every corner of one body against the four edges of the other (edge j: corner j to j+1)
-    dist = np.full(rx.shape, np.inf)
-    for (px, py), (qx, qy) in (((ax, ay), (bx, by)), ((bx, by), (ax, ay))):
-        ex, ey = np.roll(qx, -1, axis=-1) - qx, np.roll(qy, -1, axis=-1) - qy
-        length2 = np.maximum(ex * ex + ey * ey, 1e-300)
-        for i in range(4):
-            d = _point_edge_distance(px[..., i, None], py[..., i, None], qx, qy, ex, ey, length2)
-            dist = np.minimum(dist, d.min(-1))
-    return np.where(separation > 0, dist, separation)
+    return rectangle_gap(
+        (master.width_m / 2, master.length_m / 2),
+        (slave.width_m / 2, slave.length_m / 2),
+        rx,
+        ry,
+        phi,
+    )
