@@ -98,13 +98,15 @@ def traction_margin(
 
     1 means no traction is needed, ``<= 0`` that the wheel slips. Where the wheel carries no
     load (``R_perp0r <= 0``) the margin is undefined and returned as NaN; the caller flags
-    those points as ``MASTER_WHEEL_LIFTED``.
+    those points as ``MASTER_WHEEL_LIFTED``. A loaded wheel without friction (``mu_0r = 0``,
+    which designs refuse) that must transmit traction has no finite margin either: NaN, and
+    the caller flags ``WHEEL_SLIP`` (never an infinity in a result).
     """
     traction = np.abs(np.asarray(wheel_traction, dtype=float))
     capacity = np.asarray(wheel_friction, dtype=float) * np.asarray(wheel_normal, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         margin = 1.0 - traction / capacity
-    margin = np.where(capacity > 0, margin, np.where(traction == 0, 1.0, -np.inf))
+    margin = np.where(capacity > 0, margin, np.where(traction == 0, 1.0, np.nan))
     return np.where(np.asarray(wheel_normal) > 0, margin, np.nan)
 
 

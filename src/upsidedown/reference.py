@@ -12,7 +12,9 @@ again from the model notes (docs/model.md, "Slave on a flat or ramped sheet (Eq.
   the direction of the axis, not with the core's circle-intersection formula);
 * the slave's 5x5 system ``A_f X_f = B_f`` (Eq. 15-17; the full system also on flat sheets,
   so that the moments of the friction forces about ``Q_f`` are kept), solved with
-  :func:`numpy.linalg.solve` at every trial position;
+  :func:`numpy.linalg.solve` at every trial position, with Coulomb friction ``mu |N|``
+  (Eq. 9) by fixed-point iteration where a normal force is negative (not the core's choice
+  among sign patterns);
 * the stable equilibrium ``F_eps_f(q) = 0`` with ``dF_eps_f/dq < 0`` nearest the aligned pose,
   found by scanning a fine grid and refining every sign change with
   :func:`scipy.optimize.brentq`; without a sign change, the highest interior hump of the scan
@@ -46,6 +48,9 @@ __all__ = ["Contacts", "ReferencePoint", "contacts", "reference_point", "SCAN_PO
 SCAN_POINTS = 801
 #: The search window: this many magnet-to-magnet distances either side of the aligned pose.
 WINDOW_DISTANCES = 1.5
+#: Steps of the fixed-point iteration for Coulomb friction mu |N| (it contracts by about
+#: mu h / wheelbase a step).
+COULOMB_ITERATIONS = 200
 
 
 @dataclass(frozen=True)
@@ -302,7 +307,28 @@ def reference_point(
                 -tau_f - _cross(com, weight),
             ]
         )
-        return np.linalg.solve(a_f, b_f), (qf, force, tau_r)
+        x = np.linalg.solve(a_f, b_f)  # F_mu = mu N: Coulomb's law while both are pressed
+        if x[0] < 0 or x[1] < 0:
+            x = coulomb(b_f, x)
+        return x, (qf, force, tau_r)
+
+    # Coulomb friction mu |N| (Eq. 9), where a normal force is negative (a parked slave held by
+    # the slot): fixed-point iteration on the friction forces, each step the balance with the
+    # friction forces given, F_mu = mu |N| from the step before
+    given_friction = a_f.copy()
+    given_friction[2, :] = [0, 0, 1, 0, 0]
+    given_friction[3, :] = [0, 0, 0, 1, 0]
+    mu = np.array([f["wheel_friction"], f["skid_friction"]])
+
+    def coulomb(b_f: np.ndarray, x: np.ndarray) -> np.ndarray:
+        for _ in range(COULOMB_ITERATIONS):
+            b = b_f.copy()
+            b[2:4] = mu * np.abs(x[:2])
+            new = np.linalg.solve(given_friction, b)
+            if np.max(np.abs(new - x)) <= 1e-14 * (1.0 + np.max(np.abs(x))):
+                return new
+            x = new
+        raise RuntimeError("Coulomb friction iteration did not converge")  # pragma: no cover
 
     def f_eps(q: float) -> float:
         return float(slave_solution(q)[0][4])
@@ -410,8 +436,8 @@ def reference_point(
         margin = nan
     elif capacity > 0:
         margin = 1.0 - abs(rmu0) / capacity
-    else:
-        margin = 1.0 if rmu0 == 0 else -math.inf
+    else:  # a loaded wheel without friction: no margin unless it transmits nothing
+        margin = 1.0 if rmu0 == 0 else nan
     torque = abs(rmu0) * m["wheel_radius"]
 
     if park_offset is None:
@@ -419,7 +445,7 @@ def reference_point(
         flags |= int(Failure.SLAVE_SKID_LIFTED) if n1f <= 0 else 0
     flags |= int(Failure.MASTER_WHEEL_LIFTED) if n0r <= 0 else 0
     flags |= int(Failure.MASTER_SKID_LIFTED) if n1r <= 0 else 0
-    flags |= int(Failure.WHEEL_SLIP) if n0r > 0 and margin <= 0 else 0
+    flags |= int(Failure.WHEEL_SLIP) if n0r > 0 and not margin > 0 else 0
     limit = robot.motor_torque_limit_Nm
     flags |= int(Failure.MOTOR_TORQUE) if limit is not None and torque > limit else 0
 

@@ -139,6 +139,7 @@ def test_ramps():
 
 
 def test_parking():
+    lifted = 0  # parked slaves pressed by the slot's far wall: Coulomb's mu |N| (Eq. 9)
     for robot, rng in designs(3):
         t = rng.uniform(0.008, 0.03, N_POSES)
         theta = rng.uniform(-math.pi / 2, math.pi / 2, N_POSES)
@@ -150,6 +151,8 @@ def test_parking():
             assert float(eq.slave_virtual_force_N[k]) == pytest.approx(
                 ref.slave_virtual_force_N, rel=1e-9, abs=1e-12
             )
+            lifted += min(ref.slave_wheel_normal_N, ref.slave_skid_normal_N) < 0
+    assert lifted >= 5  # the comparison covers the law where it differs from mu N
 
 
 @pytest.mark.parametrize("concave", [True, False])

@@ -115,16 +115,17 @@ def check_slave_balance(eq, idx, t, down, travel=0.0, gamma=0.0, parked=False, r
     fm, tau_f, _ = magnetics(qf, gamma, robot)
     w = S.mass_kg * robot.gravity_m_s2 * np.asarray(down)
     n0, n1 = eq.slave_wheel_normal_N[idx], eq.slave_skid_normal_N[idx]
-    # reported friction = mu N (Eq. 9)
-    assert eq.slave_wheel_friction_N[idx] == pytest.approx(S.wheel_friction * n0, rel=1e-12)
-    assert eq.slave_skid_friction_N[idx] == pytest.approx(S.skid_friction * n1, rel=1e-12)
+    # reported friction = mu |N|, Coulomb (Eq. 9): a parked slave pressed by the slot's far
+    # wall (N < 0) still rubs with mu |N|
+    assert eq.slave_wheel_friction_N[idx] == pytest.approx(S.wheel_friction * abs(n0), rel=1e-12)
+    assert eq.slave_skid_friction_N[idx] == pytest.approx(S.skid_friction * abs(n1), rel=1e-12)
     forces = [
         (qf, fm),
         (gf, w),
         (p0, n0 * n),
         (p1, n1 * n),
-        (p0, -S.wheel_friction * n0 * d),  # friction opposes the slave's forward motion
-        (p1, -S.skid_friction * n1 * d),
+        (p0, -S.wheel_friction * abs(n0) * d),  # friction opposes the slave's forward motion
+        (p1, -S.skid_friction * abs(n1) * d),
     ]
     if parked:  # the bumper holds the slave back with F_eps (virtual force at Q_f)
         forces.append((qf, -eq.slave_virtual_force_N[idx] * d))

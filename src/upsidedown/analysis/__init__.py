@@ -49,7 +49,9 @@ from .phases import (
     straight_sheet,
 )
 from .point import (
+    PARKED_CONTACT_NOTE,
     POINT_KEYS,
+    SLAVE_CONTACT_KEYS,
     OperatingPoint,
     finite_or_none,
     operating_point,
@@ -79,6 +81,8 @@ __all__ = [
     "point_dict",
     "finite_or_none",
     "POINT_KEYS",
+    "PARKED_CONTACT_NOTE",
+    "SLAVE_CONTACT_KEYS",
     "ParkingResult",
     "parking_profile",
     "approach_failures",

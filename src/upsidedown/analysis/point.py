@@ -24,6 +24,8 @@ __all__ = [
     "point_dict",
     "OperatingPoint",
     "operating_point",
+    "PARKED_CONTACT_NOTE",
+    "SLAVE_CONTACT_KEYS",
 ]
 
 
@@ -43,6 +45,17 @@ def point_dict(eq: Equilibrium, index: tuple[int, ...] = ()) -> dict:
     return out
 
 
+#: What a parked slave's negative contact force means, said next to it wherever one is shown
+#: (docs/model.md, "Parking and engaging (Section 3.4)").
+PARKED_CONTACT_NOTE = (
+    "parked, the slot holds the slave: its contact forces are no condition (Section 3.4); a "
+    "negative one is the slot's far wall pressing it, and it rubs with mu |N|"
+)
+
+#: The slave's contact forces, which a parked slave need not keep positive.
+SLAVE_CONTACT_KEYS = ("slave_wheel_normal_N", "slave_skid_normal_N")
+
+
 @dataclass(frozen=True)
 class OperatingPoint:
     """One operating point: the inputs that defined it and its solved equilibrium."""
@@ -58,8 +71,33 @@ class OperatingPoint:
     def failures(self) -> list[str]:
         return failure_names(int(self.equilibrium.failures[()]))
 
+    @property
+    def parked(self) -> bool:
+        return "park_offset_m" in self.inputs
+
+    @property
+    def pressed_by_the_slot(self) -> list[str]:
+        """The slave's contact forces (:data:`SLAVE_CONTACT_KEYS`) that are negative because
+        the parked slave is held by the slot (empty unless parked)."""
+        if not self.parked:
+            return []
+        eq = self.equilibrium
+        return [key for key in SLAVE_CONTACT_KEYS if float(getattr(eq, key)[()]) < 0]
+
+    @property
+    def notes(self) -> list[str]:
+        """What the numbers mean beyond the conditions, in words (:data:`PARKED_CONTACT_NOTE`
+        where a parked slave's contact force is negative)."""
+        return [PARKED_CONTACT_NOTE] if self.pressed_by_the_slot else []
+
     def to_dict(self) -> dict:
-        return {"inputs": self.inputs, **point_dict(self.equilibrium)}
+        """JSON-ready: the inputs, :func:`point_dict`, ``pressed_by_the_slot`` and ``notes``."""
+        return {
+            "inputs": self.inputs,
+            **point_dict(self.equilibrium),
+            "pressed_by_the_slot": self.pressed_by_the_slot,
+            "notes": self.notes,
+        }
 
 
 def operating_point(

@@ -61,9 +61,13 @@ def print_point(result: dict, title: str) -> None:
         if value is None and key == "slave_angle_rad":
             continue
         shown = "undefined" if value is None else f"{value * quantity.display_scale:.4g}"
+        if key in result.get("pressed_by_the_slot", ()):
+            shown += " (slot)"
         table.add_row(quantity.label, shown, quantity.shown_unit)
     out = console()
     out.print(table)
+    for note in result.get("notes", ()):
+        out.print(f"(slot): {note}")
     if result["ok"]:
         out.print("[bold green]works[/]: every operating condition holds")
     else:

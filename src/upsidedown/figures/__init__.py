@@ -106,7 +106,9 @@ FIGURES: dict[str, FigureSpec] = {
             "Master contact forces, traction needed vs available and the bumper force as the "
             "master drives away from the slave held at the bumper (t = t_park, on the floor). "
             "Dashed: the lower limit (0 N) of the curves. Hatched: stretches where a condition "
-            "fails.",
+            "fails. Parked, the slot holds the slave: where its contact forces are negative the "
+            "slot's far wall presses it (no condition, Section 3.4) and it rubs with μ|N|; a "
+            "negative bumper force means that friction alone holds it in the slot.",
             slave.parking_forces,
             slave.plot_parking_forces,
         ),

@@ -292,7 +292,8 @@ def plot_parking_forces(ds, ax=None):
     ax.plot(s, ds.skid_normal, color="tab:green", lw=2, label="skid normal R⊥1r")
     ax.plot(s, ds.traction_available, color="tab:purple", lw=2, label="traction available μ0r·R⊥0r")
     ax.plot(s, ds.traction_needed, color="tab:red", lw=2, label="traction needed |Rμ0r|")
-    ax.plot(s, ds.bumper_force, color="tab:brown", lw=2, ls="-.", label="bumper force R_hc = F_εf")
+    ax.plot(s, ds.bumper_force, color="tab:brown", lw=2, ls="-.",
+            label="bumper force R_hc = F_εf (< 0: friction alone holds the slave)")  # fmt: skip
     ax.axhline(0.0, color="k", ls="--", lw=1.2, label="lower limit of the curves (0 N)")
     slip = ~np.asarray(ds.ok.values, bool)
     if np.any(slip):

@@ -40,7 +40,12 @@ from .solve import (
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
+#: Where the slave is at a point of a route: riding with the master, parked in the slot, or
+#: nowhere (the master alone on the floor).
+SLAVE_STATES = ("with the master", "parked", "none")
+
 __all__ = [
+    "SLAVE_STATES",
     "FailurePoint",
     "SegmentSummary",
     "RouteResult",
@@ -153,6 +158,10 @@ class RouteResult:
     first_failure: FailurePoint | None
     labels: list[str] = field(default_factory=list)
     magnet_model: str = "dipole"
+    #: per point, where the slave is (:data:`SLAVE_STATES`): with the master, parked in the
+    #: slot (its contact forces no condition, :data:`~upsidedown.analysis.PARKED_CONTACT_NOTE`)
+    #: or none (the master alone: the slave's quantities and the bumper force are undefined)
+    slave_state: NDArray[np.str_] = field(default_factory=lambda: np.array([], dtype=str))
 
     def point_label(self, j: int) -> str:
         """Path point ``j`` in words: its segment and position."""
@@ -218,6 +227,7 @@ class RouteResult:
         if profile:
             out["profile"] = {k: v for k, v in self.profile.items()}
             out["profile"]["segment_index"] = self.segment_index
+            out["profile"]["slave"] = [str(v) for v in self.slave_state]
             out["profile"]["failures"] = [failure_names(f) for f in self.failures]
         return out
 
@@ -251,7 +261,7 @@ def evaluate_route(
     ctx = design_batch(robot, values, 1, magnet_model, table_spec)
     solved = solve_route(route, ctx, resolution)
     start = 0.0
-    parts, seg_idx, flags_all, summaries, labels = [], [], [], [], []
+    parts, seg_idx, flags_all, summaries, labels, states = [], [], [], [], [], []
     first: FailurePoint | None = None
     for i, (seg, u, res) in enumerate(solved):
         length = float(res.length[0, 0])
@@ -259,10 +269,12 @@ def evaluate_route(
         s = start + length * pu
         arrays = {k: v[0] for k, v in res.arrays.items()}
         arrays["s_m"] = s
-        # a parked slave is held by the slot: its contact forces are no condition, not shown
+        # where the slave is: with the master (its contacts are conditions), parked in the slot
+        # (held by it: its contact forces are no condition) or nowhere (the master alone)
         on = np.broadcast_to(res.slave_checked[0], s.shape)
-        for key in ("slave_wheel_normal_N", "slave_skid_normal_N", "slave_offset_m"):
-            arrays[key] = np.where(on, arrays[key], np.nan)
+        parked = ~on & isinstance(seg, ParkSegment)
+        states.append(np.where(on, SLAVE_STATES[0], np.where(parked, SLAVE_STATES[1],
+                                                              SLAVE_STATES[2])))  # fmt: skip
         flags = res.flags[0]
         name = route.label(i)
         action = getattr(seg, "action", "")
@@ -342,6 +354,7 @@ def evaluate_route(
         first_failure=first,
         labels=labels,
         magnet_model=magnet_model,
+        slave_state=np.concatenate(states),
     )
 
 

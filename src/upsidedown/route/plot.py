@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..conditions import failure_names
-from .evaluate import RouteResult
+from .evaluate import SLAVE_STATES, RouteResult
 from .solve import PROFILE_KEYS
 
 __all__ = [
@@ -61,13 +61,15 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
         ax_m, ax_f = ax
         fig = ax_m.figure
     margin = prof["traction_margin"]
+    riding = result.slave_state == SLAVE_STATES[0]  # a parked slave's contacts are no condition
     for i in range(len(result.segments)):
         mask = result.segment_index == i
         ax_m.plot(s[mask], margin[mask], color="C0", lw=1.6, marker="." if mask.sum() <= 2 else "")
         ax_f.plot(s[mask], prof["master_wheel_normal_N"][mask], color="C0", lw=1.2)
         ax_f.plot(s[mask], prof["master_skid_normal_N"][mask], color="C1", lw=1.2)
-        ax_f.plot(s[mask], prof["slave_wheel_normal_N"][mask], color="C2", lw=1.0, ls="--")
-        ax_f.plot(s[mask], prof["slave_skid_normal_N"][mask], color="C3", lw=1.0, ls="--")
+        for key, colour in (("slave_wheel_normal_N", "C2"), ("slave_skid_normal_N", "C3")):
+            shown = np.where(riding[mask], prof[key][mask], np.nan)
+            ax_f.plot(s[mask], shown, color=colour, lw=1.0, ls="--")
     from matplotlib.lines import Line2D  # noqa: PLC0415
 
     ax_f.legend(
@@ -114,7 +116,11 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
 
 
 def write_profile_csv(result: RouteResult, path: str | os.PathLike) -> None:
-    """The profile along the route as CSV (SI units in the column names)."""
+    """The profile along the route as CSV (SI units in the column names).
+
+    An empty cell is undefined: the point's ``failures`` say why, or its ``slave`` column
+    (``none``: the master alone, no slave quantities; no bumper force but ``parked``).
+    """
     import csv  # noqa: PLC0415
 
     from ..io import atomic_write  # noqa: PLC0415
@@ -122,12 +128,14 @@ def write_profile_csv(result: RouteResult, path: str | os.PathLike) -> None:
     keys = [k for k in PROFILE_KEYS if k != "s_m"]
     with atomic_write(path) as fh:
         writer = csv.writer(fh)
-        writer.writerow(["s_m", "segment", "segment_name", "kind", "position", *keys, "failures"])
+        header = ["s_m", "segment", "segment_name", "kind", "position", "slave", *keys]
+        writer.writerow([*header, "failures"])
         for j in range(len(result.profile["s_m"])):
             i = int(result.segment_index[j])
             seg = result.route.segment[i]
             row = [f"{result.profile['s_m'][j]:.6g}", i, result.route.label(i), seg.kind]
             row.append(result.labels[j] if result.labels else "")
+            row.append(str(result.slave_state[j]))
             for k in keys:
                 v = float(result.profile[k][j])
                 row.append(f"{v:.6g}" if math.isfinite(v) else "")

@@ -24,6 +24,8 @@ __all__ = [
     "inverse",
     "Balances",
     "master_flags",
+    "SIGN_PATTERNS",
+    "coulomb",
 ]
 
 Array = NDArray[np.float64]
@@ -93,6 +95,44 @@ def master_matrix(c: CartContacts, mu_skid) -> Array:
     return stack_matrix(rows)
 
 
+#: Signs of the slave's (wheel, skid) normal forces other than the pressed ``(+, +)``, in the
+#: order they are tried: Coulomb friction ``mu |N|`` (Eq. 9) is linear on each, and the
+#: slave's balance with it is ``A_f(signs) X = B`` with the friction rows ``mu s N - F_mu``.
+SIGN_PATTERNS = ((-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))
+
+
+def _rows(inverse_matrix: Array, rows, fx, fy, tau) -> list[Array]:
+    """Rows ``rows`` of ``X = A^-1 B`` for the loads ``B = -(fx, fy, 0, 0, tau)``."""
+    inv = inverse_matrix
+    return [-(inv[..., i, 0] * fx + inv[..., i, 1] * fy + inv[..., i, 4] * tau) for i in rows]
+
+
+def coulomb(x: list[Array], rows, fx, fy, tau, sign_inverses) -> list[Array]:
+    """The slave's unknowns ``x`` (rows ``rows`` of ``X``, which include the normal forces 0
+    and 1, solved with the pressed law ``F_mu = mu N``) under Coulomb friction ``mu |N|``
+    (Eq. 9): where a normal force is negative, the rows of the first sign pattern of
+    :data:`SIGN_PATTERNS` whose solution has those signs (``sign_inverses``: its inverse
+    matrices, in that order). Where no pattern is consistent (friction too large for the
+    geometry) the pressed law's solution stays. Points with both normal forces >= 0 are
+    returned unchanged, bit for bit."""
+    n0, n1 = x[rows.index(0)], x[rows.index(1)]
+    todo = (np.asarray(n0) < 0) | (np.asarray(n1) < 0)
+    if not np.any(todo):
+        return x
+    shape = np.broadcast_shapes(*(np.shape(v) for v in x))
+    x = [np.array(np.broadcast_to(v, shape), dtype=float) for v in x]
+    todo = np.array(np.broadcast_to(todo, shape))
+    for (s0, s1), inv in zip(SIGN_PATTERNS, sign_inverses, strict=True):
+        y = [np.broadcast_to(v, shape) for v in _rows(inv, rows, fx, fy, tau)]
+        consistent = todo & (s0 * y[rows.index(0)] >= 0) & (s1 * y[rows.index(1)] >= 0)
+        for k in range(len(x)):
+            x[k] = np.where(consistent, y[k], x[k])
+        todo &= ~consistent
+        if not todo.any():
+            break
+    return x
+
+
 def inverse(matrix: Array, what: str) -> Array:
     try:
         return np.linalg.inv(matrix)
@@ -109,11 +149,15 @@ class Balances:
         self.magnets = p.magnets()
         gx, gy = gravity_direction(theta)
         self.gx, self.gy = gx, gy
+        mu0, mu1 = p.slave.wheel_friction, p.slave.skid_friction
         self.slave_inv = inverse(
-            slave_matrix(
-                track.slave_contacts, p.slave.wheel_friction, p.slave.skid_friction, track.virtual
-            ),
-            "slave",
+            slave_matrix(track.slave_contacts, mu0, mu1, track.virtual), "slave"
+        )
+        #: the slave's inverse matrices for the other signs of its normal forces (Eq. 9 with
+        #: |N|), in the order of :data:`SIGN_PATTERNS`
+        self.slave_sign_inverses = tuple(
+            inverse(slave_matrix(track.slave_contacts, s0 * mu0, s1 * mu1, track.virtual), "slave")
+            for s0, s1 in SIGN_PATTERNS
         )
         self.master_inv = inverse(
             master_matrix(track.master_contacts, p.master.skid_friction), "master"
@@ -131,15 +175,21 @@ class Balances:
         return (mfx + wx, mfy + wy, torque), (qx, qy, phi, fx, fy, tau_r)
 
     def virtual_force(self, q):
-        """``F_eps_f(q)``, N: net force on the slave along its track (forward positive)."""
+        """``F_eps_f(q)``, N: net force on the slave along its track (forward positive), with
+        Coulomb friction ``mu |N|`` (Eq. 9)."""
         (fx, fy, tau), _ = self.slave_loads(q)
-        inv = self.slave_inv
-        return -(inv[..., 4, 0] * fx + inv[..., 4, 1] * fy + inv[..., 4, 4] * tau)
+        rows = (0, 1, 4)
+        x = coulomb(_rows(self.slave_inv, rows, fx, fy, tau), rows, fx, fy, tau,
+                    self.slave_sign_inverses)  # fmt: skip
+        return x[2]
 
     def slave_unknowns(self, q):
+        """The slave's ``(N0, N1, F_mu0, F_mu1, F_eps)`` (Eq. 15-18 with Coulomb friction
+        ``mu |N|``, Eq. 9) at positions ``q``, and ``(qx, qy, phi, fx, fy, tau_r)``."""
         (fx, fy, tau), extra = self.slave_loads(q)
-        inv = self.slave_inv
-        x = [-(inv[..., i, 0] * fx + inv[..., i, 1] * fy + inv[..., i, 4] * tau) for i in range(5)]
+        rows = (0, 1, 2, 3, 4)
+        x = coulomb(_rows(self.slave_inv, rows, fx, fy, tau), rows, fx, fy, tau,
+                    self.slave_sign_inverses)  # fmt: skip
         return x, extra
 
     def master_unknowns(self, fx_slave, fy_slave, tau_master):
@@ -158,13 +208,16 @@ def master_flags(r0, r1, margin, torque, torque_limit) -> NDArray[np.int64]:
     """The master's operating conditions (Eq. 20) as failure flags.
 
     ``r0``, ``r1``: wheel and skid normal forces (N) that must be positive; ``margin``: the
-    traction margin (checked where the wheel is loaded); ``torque`` (N·m) against the motor's
+    traction margin (checked where the wheel is loaded; NaN there, a wheel without friction,
+    slips); ``torque`` (N·m) against the motor's
     ``torque_limit`` (None: no limit). Arrays of one shape or broadcastable.
     """
     r0, r1 = np.asarray(r0), np.asarray(r1)
     flags = np.where(r0 <= 0, int(Failure.MASTER_WHEEL_LIFTED), 0)
     flags = flags | np.where(r1 <= 0, int(Failure.MASTER_SKID_LIFTED), 0)
-    flags = flags | np.where((r0 > 0) & (np.asarray(margin) <= 0), int(Failure.WHEEL_SLIP), 0)
+    # a loaded wheel slips where its margin is <= 0, or undefined (no friction: NaN)
+    slips = (r0 > 0) & ~(np.asarray(margin) > 0)
+    flags = flags | np.where(slips, int(Failure.WHEEL_SLIP), 0)
     if torque_limit is not None:
         flags = flags | np.where(np.asarray(torque) > torque_limit, int(Failure.MOTOR_TORQUE), 0)
     return flags

@@ -12,11 +12,71 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..magnetics import DipoleModel
-from .balances import Balances, cross
+from .balances import SIGN_PATTERNS, Balances, cross
 
 __all__ = ["DipoleKernel", "PointEvaluator", "FullEvaluator", "evaluator_for", "flatten"]
 
 Array = NDArray[np.float64]
+
+_LOADS = (0, 1, 4)  # the rows of B_f that carry loads (force x', force y', moment)
+
+
+def slave_blocks(solver: Balances, shape: tuple[int, ...]) -> tuple[Array, Array]:
+    """The entries of the slave's inverse matrices the kernels need, one block a point: the
+    rows of ``N0``, ``N1`` and ``F_eps`` times the load columns (force x', force y', moment),
+    9 numbers, of the pressed matrix (``(9,)`` or ``(points, 9)``) and of each sign pattern of
+    :data:`~.balances.SIGN_PATTERNS` (Eq. 9 with |N|: ``(3, 9)`` or ``(points, 3, 9)``). One
+    design gives one block for all points."""
+    pick = np.ix_(_LOADS, _LOADS)
+
+    def block(inv: Array) -> Array:
+        return inv[(..., *pick)].reshape(inv.shape[:-2] + (9,))
+
+    pressed = block(solver.slave_inv)
+    alternatives = np.stack([block(m) for m in solver.slave_sign_inverses], axis=-2)
+    if int(np.prod(pressed.shape[:-1])) != 1:  # several designs (or none: an empty batch)
+        size = int(np.prod(shape))
+        pressed = np.broadcast_to(pressed, shape + (9,)).reshape(size, 9)
+        alternatives = np.broadcast_to(alternatives, shape + (3, 9)).reshape(size, 3, 9)
+    else:
+        pressed, alternatives = pressed.reshape(9), alternatives.reshape(3, 9)
+    return np.ascontiguousarray(pressed), np.ascontiguousarray(alternatives)
+
+
+def pressed_rows(pressed: Array, idx) -> Array:
+    """The points ``idx``' (None: all) blocks of :func:`slave_blocks`' pressed matrix."""
+    return pressed if pressed.ndim == 1 or idx is None else pressed[idx]
+
+
+def coulomb_points(
+    rows: Array, alternatives: Array, idx, f: Array, bx: Array, by: Array, torque: Array
+) -> Array:
+    """``F_eps_f`` at points ``idx`` (None: all) of a flattened kernel with Coulomb friction
+    ``mu |N|`` (Eq. 9): ``f`` and the loads ``(bx, by, torque)`` in the slave frame (1-D) were
+    computed with the pressed law (``rows``: its blocks at these points, :func:`pressed_rows`);
+    where a normal force of that solution is negative, the first consistent sign pattern's
+    ``F_eps_f`` (as :func:`~.balances.coulomb`, point by point)."""
+    n0 = -(rows[..., 0] * bx + rows[..., 1] * by + rows[..., 2] * torque)
+    n1 = -(rows[..., 3] * bx + rows[..., 4] * by + rows[..., 5] * torque)
+    negative = (n0 < 0) | (n1 < 0)
+    if not np.any(negative):
+        return f
+    sel = np.flatnonzero(np.broadcast_to(negative, np.shape(f)))
+    if alternatives.ndim == 3:
+        alternatives = alternatives[sel if idx is None else np.asarray(idx)[sel]]
+    bx, by, torque = (np.broadcast_to(a, np.shape(f))[sel] for a in (bx, by, torque))
+    f = np.array(f, dtype=float)
+    todo = np.ones(sel.size, dtype=bool)
+    for k, (s0, s1) in enumerate(SIGN_PATTERNS):
+        a = alternatives[..., k, :]
+        m0, m1, fk = (-(a[..., 3 * r] * bx + a[..., 3 * r + 1] * by + a[..., 3 * r + 2] * torque)
+                      for r in range(3))  # fmt: skip
+        ok = todo & (s0 * m0 >= 0) & (s1 * m1 >= 0)
+        f[sel[ok]] = np.broadcast_to(fk, sel.shape)[ok]
+        todo &= ~ok
+        if not todo.any():
+            break
+    return f
 
 
 class DipoleKernel:
@@ -31,15 +91,11 @@ class DipoleKernel:
 
     def __init__(self, solver: Balances):
         p, tr, s = solver.p, solver.track, solver.p.slave
-        inv = solver.slave_inv
         mags = solver.magnets
         weight = s.mass * p.gravity
         self.mu0 = mags.mu0
         self.flat = not tr.is_angle
         pieces = {
-            "i40": inv[..., 4, 0],
-            "i41": inv[..., 4, 1],
-            "i44": inv[..., 4, 4],
             "mr": mags.master_moment,
             "aligned": tr.aligned,
             "half": tr.half_window,
@@ -77,8 +133,11 @@ class DipoleKernel:
                 com_x=s.com_x,
                 com_y=s.com_y,
             )
-        self.shape = np.broadcast_shapes(*(np.shape(v) for v in pieces.values()))
+        self.shape = np.broadcast_shapes(
+            solver.slave_inv.shape[:-2], *(np.shape(v) for v in pieces.values())
+        )
         self.size = int(np.prod(self.shape))
+        self.rows, self.alternatives = slave_blocks(solver, self.shape)
         self.v = {}
         for key, value in pieces.items():
             value = np.asarray(value, dtype=float)
@@ -117,7 +176,7 @@ class DipoleKernel:
 
     def __call__(self, q: Array, idx: NDArray[np.intp] | None = None) -> Array:
         """``F_eps_f`` (N) at positions ``q`` (1-D) of the points ``idx`` (all if None)."""
-        i40, i41, i44, mr = self._at(idx, "i40", "i41", "i44", "mr")
+        (mr,) = self._at(idx, "mr")
         if self.flat:
             x0, y0, dx, dy, tx, ty, c, sn, wx, wy, tg = self._at(
                 idx, "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g"
@@ -137,7 +196,10 @@ class DipoleKernel:
             wx, wy = c * gx - sn * gy, sn * gx + c * gy
             torque = tau_f + cross(cx, cy, wx, wy)
         mfx, mfy = c * fx - sn * fy, sn * fx + c * fy
-        return -(i40 * (mfx + wx) + i41 * (mfy + wy) + i44 * torque)
+        bx, by = mfx + wx, mfy + wy
+        rows = pressed_rows(self.rows, idx)
+        f = -(rows[..., 6] * bx + rows[..., 7] * by + rows[..., 8] * torque)
+        return coulomb_points(rows, self.alternatives, idx, f, bx, by, torque)
 
 
 def flatten(value, shape: tuple[int, ...]):
@@ -163,7 +225,6 @@ class PointEvaluator:
 
     def __init__(self, solver: Balances):
         p, tr, s = solver.p, solver.track, solver.p.slave
-        inv = solver.slave_inv
         weight = s.mass * p.gravity
         self.pose_fn = tr.pose_fn
         self.aligned_values = np.asarray(
@@ -173,9 +234,6 @@ class PointEvaluator:
         self.size = int(np.prod(self.shape))
         self.aligned_values = self.aligned_values.ravel()
         pieces = {
-            "i40": inv[..., 4, 0],
-            "i41": inv[..., 4, 1],
-            "i44": inv[..., 4, 4],
             "gx": weight * solver.gx,
             "gy": weight * solver.gy,
             "com_x": s.com_x,
@@ -185,6 +243,7 @@ class PointEvaluator:
             "length_per_q": tr.length_per_q,
         }
         self.v = {key: flatten(value, self.shape) for key, value in pieces.items()}
+        self.rows, self.alternatives = slave_blocks(solver, self.shape)
         self.pose_args = [flatten(value, self.shape) for value in tr.pose_args]
         # the model's per-point parameters flattened once; a call then only indexes them
         self.model = solver.magnets.take(np.arange(self.size), self.shape)
@@ -198,9 +257,7 @@ class PointEvaluator:
         if idx is None:
             idx = np.arange(self.size)
         pick = lambda v: v if isinstance(v, float) else v[idx]  # noqa: E731
-        i40, i41, i44, gx, gy, cx, cy = (
-            pick(self.v[k]) for k in ("i40", "i41", "i44", "gx", "gy", "com_x", "com_y")
-        )
+        gx, gy, cx, cy = (pick(self.v[k]) for k in ("gx", "gy", "com_x", "com_y"))
         qx, qy, phi = self.pose_fn(q, *(pick(a) for a in self.pose_args))
         fx, fy, tau_f, _ = self.model.take(idx, (self.size,)).interaction(qx, qy, phi)
         # Balances.slave_loads and virtual_force (geometry.rotate by -phi, its cos and sin once)
@@ -208,7 +265,10 @@ class PointEvaluator:
         wx, wy = c * gx - sn * gy, sn * gx + c * gy
         mfx, mfy = c * fx - sn * fy, sn * fx + c * fy
         torque = tau_f + cross(cx, cy, wx, wy)
-        return -(i40 * (mfx + wx) + i41 * (mfy + wy) + i44 * torque)
+        bx, by = mfx + wx, mfy + wy
+        rows = pressed_rows(self.rows, idx)
+        f = -(rows[..., 6] * bx + rows[..., 7] * by + rows[..., 8] * torque)
+        return coulomb_points(rows, self.alternatives, idx, f, bx, by, torque)
 
 
 class FullEvaluator:

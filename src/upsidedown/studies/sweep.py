@@ -27,7 +27,13 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..analysis import POINT_KEYS, check_magnet_model, make_params
+from ..analysis import (
+    PARKED_CONTACT_NOTE,
+    POINT_KEYS,
+    SLAVE_CONTACT_KEYS,
+    check_magnet_model,
+    make_params,
+)
 from ..conditions import Failure
 from ..design import Robot
 from ..errors import SweepError
@@ -491,7 +497,10 @@ def sweep(
         units, long_name = QUANTITIES[q]
         if q == "slave_position":
             units = "rad" if surface == "cylinder" else "m"
-        data[q] = (dims, outputs[q].reshape(shape), {"units": units, "long_name": long_name})
+        attrs = {"units": units, "long_name": long_name}
+        if spec.parking and q in SLAVE_CONTACT_KEYS:
+            attrs["comment"] = PARKED_CONTACT_NOTE  # negative values: the slot presses it
+        data[q] = (dims, outputs[q].reshape(shape), attrs)
     flags = outputs["failures"].reshape(shape)
     data["failures"] = (
         dims,
