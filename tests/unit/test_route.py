@@ -230,6 +230,30 @@ def test_outputs_plot_csv_and_report_section(tmp_path):
     assert '<img src="figs/r.png"' in html and "FAILS" in html
 
 
+def test_the_margin_axis_is_clipped_like_the_surface_figures():
+    """One deep spike (the finite model's -88.8 on the bend) must not run the margin axis to
+    -90: margins are drawn clipped at MARGIN_FLOOR, and the clipping is labelled."""
+    import dataclasses
+
+    from upsidedown.figures.style import MARGIN_FLOOR
+
+    res = evaluate_route(builtin_route(), ROBOT, resolution=0.3)
+    margin = res.profile["traction_margin"].copy()
+    margin[np.nanargmin(margin)] = -88.8
+    spiked = dataclasses.replace(res, profile={**res.profile, "traction_margin": margin})
+    fig = plot_route(spiked)
+    ax = fig.axes[0]
+    low, high = ax.get_ylim()
+    assert MARGIN_FLOOR - 0.2 < low < MARGIN_FLOOR and high < 1.2
+    assert "clipped" in ax.get_ylabel()
+    assert any("clipped" in t.get_text() for t in ax.get_legend().get_texts())
+    drawn = np.concatenate([line.get_ydata() for line in ax.get_lines()])
+    assert np.nanmin(drawn.astype(float)) >= MARGIN_FLOOR
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
 def test_bend_first_failure_is_the_climb_slip_angle():
     # the route's refined first failure on a bend and climb.py's slip angle (its own root
     # search) agree: the taped prototype slips on the way up a 0.3 m bend (MODEL.md)

@@ -29,6 +29,7 @@ from ..io import atomic_write
 
 __all__ = [
     "MARGIN_CMAP",
+    "MARGIN_FLOOR",
     "FORCE_CMAP",
     "new_figure",
     "styled",
@@ -40,6 +41,8 @@ __all__ = [
 ]
 
 MARGIN_CMAP = "RdBu"
+#: Traction margins are drawn clipped at this value (one deep slip must not squash the rest).
+MARGIN_FLOOR = -1.0
 FORCE_CMAP = "viridis"
 UNDEFINED_COLOR = "#b0b0b0"
 _HATCHES = ["//", "\\\\", "||", "--"]
@@ -195,17 +198,17 @@ def surface_panel(
     fig = ax.figure
     if np.any(finite):
         if kind == "margin":
-            levels = np.linspace(-1.0, 1.0, 21)
+            levels = np.linspace(MARGIN_FLOOR, 1.0, 21)
             cs = ax.contourf(
                 x,
                 y,
-                np.clip(z, -1.0, 1.0),
+                np.clip(z, MARGIN_FLOOR, 1.0),
                 levels=levels,
                 cmap=MARGIN_CMAP,
-                norm=TwoSlopeNorm(vmin=-1.0, vcenter=0.0, vmax=1.0),
+                norm=TwoSlopeNorm(vmin=MARGIN_FLOOR, vcenter=0.0, vmax=1.0),
             )
-            cbar = fig.colorbar(cs, ax=ax, ticks=np.linspace(-1, 1, 9))
-            cbar.set_label(zlabel + " (clipped at -1)")
+            cbar = fig.colorbar(cs, ax=ax, ticks=np.linspace(MARGIN_FLOOR, 1, 9))
+            cbar.set_label(zlabel + f" (clipped at {MARGIN_FLOOR:g})")
         else:
             from matplotlib.ticker import MaxNLocator  # noqa: PLC0415
 

@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..conditions import failure_names
+from ..figures.style import MARGIN_FLOOR
 from .evaluate import SLAVE_STATES, RouteResult
 from .solve import PROFILE_KEYS
 
@@ -60,7 +61,9 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
     else:
         ax_m, ax_f = ax
         fig = ax_m.figure
-    margin = prof["traction_margin"]
+    # margins clipped as in the surface figures: one spike must not squash the rest
+    margin = np.clip(prof["traction_margin"], MARGIN_FLOOR, None)
+    clipped = prof["traction_margin"] < MARGIN_FLOOR
     riding = result.slave_state == SLAVE_STATES[0]  # a parked slave's contacts are no condition
     for i in range(len(result.segments)):
         mask = result.segment_index == i
@@ -70,6 +73,10 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
         for key, colour in (("slave_wheel_normal_N", "C2"), ("slave_skid_normal_N", "C3")):
             shown = np.where(riding[mask], prof[key][mask], np.nan)
             ax_f.plot(s[mask], shown, color=colour, lw=1.0, ls="--")
+    if np.any(clipped):
+        ax_m.axhline(MARGIN_FLOOR, color="C0", ls=":", lw=1.0,
+                     label=f"on this line: T_μ below {MARGIN_FLOOR:g} (clipped)")  # fmt: skip
+        ax_m.legend(fontsize=8, loc="lower right", framealpha=0.85)
     from matplotlib.lines import Line2D  # noqa: PLC0415
 
     ax_f.legend(
@@ -96,7 +103,7 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
         ax_m.text(mid, top, str(seg.index), ha="center", va="bottom", fontsize=8)
     if result.first_failure is not None:
         ax_m.axvline(result.first_failure.s_m, color="red", lw=1.2)
-    ax_m.set_ylabel("traction margin $T_\\mu$")
+    ax_m.set_ylabel(f"traction margin $T_\\mu$ (clipped at {MARGIN_FLOOR:g})")
     ax_f.set_ylabel("normal force (N)")
     ax_f.set_xlabel("path coordinate s: master travel along the route (m)")
     status = "works" if result.ok else "FAILS (red: failing stretches, line: first failure)"
