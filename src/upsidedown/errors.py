@@ -1,8 +1,9 @@
 """The library's exception types, in one place.
 
 Bad input is an exception whose message names the field and the value; every type here but
-:class:`FolderExistsError` derives from :class:`ValueError`, so ``except ValueError`` catches
-them all. The command line turns each into one line on stderr and exit status 2.
+:class:`FolderExistsError` and :class:`OptionalDependencyError` derives from
+:class:`ValueError`, so ``except ValueError`` catches them all. The command line turns each
+into one line on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ __all__ = [
     "RouteError",
     "SweepError",
     "FolderExistsError",
+    "OptionalDependencyError",
 ]
 
 
@@ -38,3 +40,8 @@ class SweepError(ValueError):
 
 class FolderExistsError(FileExistsError):
     """The output folder exists and is not empty, and overwriting it was not asked for."""
+
+
+class OptionalDependencyError(ImportError):
+    """An optional package is installed in a version too old for what was asked; the message
+    names the version needed and how to install it."""

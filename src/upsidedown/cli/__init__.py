@@ -40,6 +40,7 @@ def _options(
 
 
 # Command modules register themselves on ``app`` / ``experiment_app`` when imported.
+from ..errors import OptionalDependencyError  # noqa: E402
 from . import (  # noqa: E402,F401
     basic,
     calibrate,
@@ -160,6 +161,9 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
         return err.exit_code
     except BrokenPipeError:
         return EXIT_FAILS
+    except OptionalDependencyError as err:  # installed, but too old
+        typer.echo(f"error: {err}", err=True)
+        return EXIT_USAGE
     except ModuleNotFoundError as err:
         top = (err.name or "").split(".")[0]
         if top not in _OPTIONAL_PACKAGES or os.environ.get(DEBUG_VARIABLE):

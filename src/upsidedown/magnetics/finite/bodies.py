@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike
 
 from ...errors import MagnetDimensionsError
 from ...geometry import rectangle_gap
+from .requirement import magpylib
 
 __all__ = [
     "MagnetBody",
@@ -163,7 +164,7 @@ class MagnetBody:
 
     def magpylib_object(self, position=(0.0, 0.0, 0.0), orientation=None):
         """The Magpylib magnet, axis (local z) magnetised with ``M``, at a pose (paths ok)."""
-        import magpylib as magpy  # noqa: PLC0415 - optional, heavy dependency
+        magpy = magpylib()
 
         mag = (0.0, 0.0, self.magnetization_A_m)
         if self.shape == "cylinder":

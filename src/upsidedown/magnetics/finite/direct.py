@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..dipole import MU0
 from .bodies import MagnetBody
+from .requirement import magpylib
 
 __all__ = [
     "DEFAULT_MESH",
@@ -76,7 +77,7 @@ def _master_orientation():
 
 def _getft_chunks(make_pair, n_poses: int, cells: int, meshing, eps: float):
     """Run ``getFT`` over pose chunks; ``make_pair(sl)`` -> (source, target). Returns (F, T)."""
-    import magpylib as magpy  # noqa: PLC0415
+    magpy = magpylib()
 
     chunk = max(1, _CHUNK_CELLS // max(cells, 1))
     forces, torques = [], []
@@ -95,7 +96,7 @@ def _side_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0, on_slave: boo
     The target is the slave (``on_slave``: the master is the source) or the master (the slave
     is the source); the slave sits at ``(rx, ry)`` turned by ``phi``. Returns (p, 3) arrays.
     """
-    import magpylib as magpy  # noqa: PLC0415
+    magpy = magpylib()
 
     n = rx.size
     if n == 0:

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..dipole import MU0, planar_dipole_interaction
 from .bodies import MagnetBody
 from .direct import DEFAULT_EPS, DEFAULT_MESH, slave_side_forces
+from .requirement import magpylib
 
 __all__ = ["TableSpec", "ForceTable"]
 
@@ -153,7 +154,7 @@ class ForceTable:
     @staticmethod
     def key(master: MagnetBody, slave: MagnetBody, spec: TableSpec) -> str:
         """Hash of everything the table depends on: geometries, grid, mesh, code version."""
-        import magpylib as magpy  # noqa: PLC0415
+        magpy = magpylib()
 
         payload = {
             "format": _TABLE_FORMAT,
