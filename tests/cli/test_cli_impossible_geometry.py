@@ -127,3 +127,14 @@ def test_the_bend_reports_its_own_magnet_clearance(capsys):
     want = operating_point(ROBOT, -math.pi / 2, surface="cylinder").to_dict()
     assert data["magnet_clearance_m"] == want["magnet_clearance_m"]
     assert data["sheet_clearance_m"] == want["sheet_clearance_m"]
+
+
+def test_the_exit_statuses_say_so():
+    """The exit-status table (the reference pages list it) names the refusal these tests
+    check."""
+    from upsidedown.cli import EXIT_CODES, EXIT_USAGE
+
+    assert (
+        "a configuration that cannot exist asked for with point or climb"
+        in (EXIT_CODES[EXIT_USAGE])
+    )

@@ -65,7 +65,9 @@ EXIT_CODES: dict[int, str] = {
     EXIT_FAILS: "a design condition fails (check: some phase fails; design: no feasible design "
     "in the ranges) or calibrate's fit does not converge; an internal error (a bug) too",
     EXIT_USAGE: "bad input: an unknown option or design key, a value out of range, a file that "
-    "cannot be read, an existing output without --force, a missing optional package",
+    "cannot be read, an existing output without --force, a missing optional package; a "
+    "configuration that cannot exist asked for with point or climb (the option and its "
+    "largest or smallest possible value are named)",
     EXIT_INTERRUPTED: "interrupted (Ctrl-C); nothing half-written is left behind",
 }
 
