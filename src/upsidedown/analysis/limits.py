@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..conditions import IMPOSSIBLE_GEOMETRY, explain, failure_names
+from ..conditions import IMPOSSIBLE_GEOMETRY, NamedFailures
 from ..design import Robot
 from ..statics import Equilibrium, Params, solve_cylinder, solve_flat, solve_parked
 from .models import MagnetModelName, make_params
@@ -90,7 +90,7 @@ def solve_configuration(params: Params, c: Configuration, **values: ArrayLike) -
 
 
 @dataclass(frozen=True)
-class GeometryLimit:
+class GeometryLimit(NamedFailures):
     """Why a configuration asked for cannot exist: the input to blame (``name``, a field of
     :class:`Configuration`; several joined by ", " when only together they make it impossible),
     the value asked for, the nearest possible value on the way to the design's (``limit``; the
@@ -103,14 +103,6 @@ class GeometryLimit:
     limit: float | str | None
     bound: Literal["largest", "smallest", "only"]
     flags: int
-
-    @property
-    def failures(self) -> list[str]:
-        return failure_names(self.flags)
-
-    @property
-    def explanations(self) -> list[str]:
-        return explain(self.flags)
 
 
 def _impossible(eq: Equilibrium) -> np.ndarray:

@@ -66,10 +66,18 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
     defined = found & (impossible == 0)
 
     nan_if_lost = lambda a: np.where(found, bc(a), np.nan)  # noqa: E731
-    nan_if_undefined = lambda a: np.where(defined, bc(a), np.nan)  # noqa: E731
     aligned = bc(tr.aligned)
     offset = (bc(q) - aligned) * bc(tr.length_per_q)
     angle = {"slave_angle_rad": bc(q).astype(float)} if tr.is_angle else {}
+    # the forces exist where the slave was found and the configuration can exist
+    forces = {
+        "slave_wheel_normal_N": n0, "slave_skid_normal_N": n1, "slave_wheel_friction_N": fmu0,
+        "slave_skid_friction_N": fmu1, "slave_virtual_force_N": f_eps,
+        "magnetic_force_x_N": -bc(fx), "magnetic_force_y_N": -bc(fy),
+        "magnetic_torque_master_Nm": tau_r, "master_wheel_normal_N": r0,
+        "master_skid_normal_N": r1, "master_skid_friction_N": rmu1, "wheel_traction_N": rmu0,
+        "traction_margin": margin, "wheel_torque_Nm": torque,
+    }  # fmt: skip
     return build_equilibrium(
         shape,
         flags,
@@ -80,20 +88,7 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
         **angle,
         slave_x_m=nan_if_lost(qx),
         slave_y_m=nan_if_lost(qy),
-        slave_wheel_normal_N=nan_if_undefined(n0),
-        slave_skid_normal_N=nan_if_undefined(n1),
-        slave_wheel_friction_N=nan_if_undefined(fmu0),
-        slave_skid_friction_N=nan_if_undefined(fmu1),
-        slave_virtual_force_N=nan_if_undefined(f_eps),
-        magnetic_force_x_N=nan_if_undefined(-bc(fx)),
-        magnetic_force_y_N=nan_if_undefined(-bc(fy)),
-        magnetic_torque_master_Nm=nan_if_undefined(tau_r),
-        master_wheel_normal_N=nan_if_undefined(r0),
-        master_skid_normal_N=nan_if_undefined(r1),
-        master_skid_friction_N=nan_if_undefined(rmu1),
-        wheel_traction_N=nan_if_undefined(rmu0),
-        traction_margin=nan_if_undefined(margin),
-        wheel_torque_Nm=nan_if_undefined(torque),
+        **{name: np.where(defined, bc(value), np.nan) for name, value in forces.items()},
         magnet_clearance_m=clear.magnet,
         sheet_clearance_m=clear.sheet,
         sheet_min_thickness_m=clear.thickness,
