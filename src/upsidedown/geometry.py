@@ -271,12 +271,19 @@ def rectangle_gap(
     Separated rectangles: the smallest distance of a corner of one from the other (the closest
     points of two disjoint convex polygons include a corner), each a point-to-box distance in
     the other's frame. Overlapping ones (no separating edge normal): the negative
-    separating-axis depth.
+    separating-axis depth. Parallel rectangles (``phi = pi`` everywhere) take the same values
+    as two aligned boxes, computed directly.
     """
     rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
     (hw_a, hl_a), (hw_b, hl_b) = (
         tuple(np.asarray(h, dtype=float) for h in pair) for pair in (first, second)
     )
+    if np.all(phi == np.pi):  # parallel, as on a flat sheet: two aligned boxes
+        out_x = np.abs(rx) - (hw_a + hw_b)  # > 0: apart along x
+        out_y = np.abs(ry) - (hl_a + hl_b)
+        apart = np.hypot(np.maximum(out_x, 0.0), np.maximum(out_y, 0.0))
+        separation = np.maximum(out_x, out_y)
+        return np.where(separation > 0, apart, separation)
     c, s = np.cos(phi), np.sin(phi)
     # the second's corners in the first's frame, the first's corners in the second's frame
     b = _corner_list(hw_b, hl_b, rx, ry, c, s)

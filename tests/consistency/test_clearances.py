@@ -48,6 +48,18 @@ def test_rectangle_gap_equals_the_least_squares_distance_of_the_filled_bodies():
     assert overlapping > 40 and separated > 40  # both cases were exercised
 
 
+def test_parallel_rectangles_take_the_general_formula_s_values():
+    """``phi = pi`` everywhere (a flat sheet) is computed as two aligned boxes: the same values
+    as the general corner-to-box formula a hair off parallel, overlapping or not."""
+    rng = np.random.default_rng(5)
+    a, b = rng.uniform(0.001, 0.01, (2, 500, 1)), rng.uniform(0.001, 0.01, (2, 500, 1))
+    rx, ry = rng.uniform(-0.025, 0.025, (2, 500, 1))
+    parallel = rectangle_gap((a[0], a[1]), (b[0], b[1]), rx, ry, np.full((500, 1), math.pi))
+    general = rectangle_gap((a[0], a[1]), (b[0], b[1]), rx, ry, np.full((500, 1), math.pi + 1e-13))
+    assert np.any(parallel <= 0) and np.any(parallel > 0)
+    np.testing.assert_allclose(parallel, general, rtol=0, atol=1e-14)
+
+
 def test_rectangle_gap_of_aligned_magnets_is_the_free_gap_across_the_sheet():
     """Coaxial, parallel bodies: (h_r - a_r) + t + (h_f - a_f), the flat sheet's free gap."""
     distance = 0.008 + 0.003 + 0.006
