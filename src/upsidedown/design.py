@@ -332,6 +332,7 @@ def _bend_clearance(cart: Cart, radius: float, concave: bool, half: tuple[float,
     contacts = cart_contacts(
         cart.wheel_x_m, cart.skid_x_m, cart.magnet.height_m, cart.wheel_radius_m, radius, concave
     )
+    assert contacts.axis is not None  # a circle of finite radius has an axis
     return float(rectangle_circle_clearance(*half, contacts.axis, radius, inside=concave))
 
 
@@ -490,9 +491,8 @@ def magnet_half_size_m(
 def magnet_half_length_m(magnet: Magnet, mu0: float = MU0) -> tuple[float, bool]:
     """Half the magnet's length along its axis (normal to the cart), m, and whether it is given
     (:func:`magnet_half_size_m`: a length that cannot hold the moment, or none, is estimated)."""
-    _, half = magnet_half_size_m(magnet, mu0)
-    half = float(half)
-    return half, magnet.length_m is not None and half == magnet.length_m / 2
+    half = float(magnet_half_size_m(magnet, mu0)[1])
+    return half, bool(magnet.length_m is not None and half == magnet.length_m / 2)
 
 
 def magnet_clearance_m(robot: Robot, thickness_m: float | None = None) -> float:
