@@ -154,7 +154,7 @@ class Balances:
             slave_matrix(track.slave_contacts, mu0, mu1, track.virtual), "slave"
         )
         #: the slave's inverse matrices for the other signs of its normal forces (Eq. 9 with
-        #: |N|), in the order of :data:`SIGN_PATTERNS`
+        #: ``mu |N|``), in the order of :data:`SIGN_PATTERNS`
         self.slave_sign_inverses = tuple(
             inverse(slave_matrix(track.slave_contacts, s0 * mu0, s1 * mu1, track.virtual), "slave")
             for s0, s1 in SIGN_PATTERNS
