@@ -1,7 +1,8 @@
 """The library's exception types, in one place.
 
 Bad input is an exception whose message names the field and the value; every type here but
-:class:`FolderExistsError` and :class:`OptionalDependencyError` derives from
+:class:`OptionalDependencyError` and the output refusals (:class:`OutputRefusedError`,
+:class:`FolderExistsError`: an :class:`OSError` naming the path) derives from
 :class:`ValueError`, so ``except ValueError`` catches them all. The command line turns each
 into one line on stderr and exit status 2.
 """
@@ -13,6 +14,7 @@ __all__ = [
     "MagnetDimensionsError",
     "RouteError",
     "SweepError",
+    "OutputRefusedError",
     "FolderExistsError",
     "OptionalDependencyError",
 ]
@@ -38,8 +40,23 @@ class SweepError(ValueError):
     """A sweep that cannot be run as asked (unknown name, bad range, wrong surface)."""
 
 
-class FolderExistsError(FileExistsError):
-    """The output folder exists and is not empty, and overwriting it was not asked for."""
+class OutputRefusedError(OSError):
+    """An output that will not be written: it exists and replacing it was not asked for, it is
+    no regular file or folder this program wrote, another process is writing it, or it cannot
+    be created there (see :mod:`upsidedown.io.atomic`). The message names the path;
+    ``filename`` holds it."""
+
+    def __init__(self, message: str, filename: str | None = None):
+        super().__init__(message)
+        self.filename = filename
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class FolderExistsError(OutputRefusedError, FileExistsError):
+    """The output folder exists and is not empty, and replacing it was not asked for (or it is
+    not a folder upsidedown wrote)."""
 
 
 class OptionalDependencyError(ImportError):

@@ -76,9 +76,9 @@ BAD_ARGUMENTS = [
     (["check", "a.toml", "b.toml"], "unexpected extra argument"),
     (["check", "a.toml", "--design", "b.toml"], "two design files given"),
     (["check", "-d", "missing.toml"], "missing.toml: design file not found"),
-    (["run", "--out", "/proc/upsidedown-test"], "cannot write to /proc/upsidedown-test"),
+    (["run", "--out", "/proc/upsidedown-test"], "--out /proc/upsidedown-test: cannot write in"),
     (["init"], "Missing argument"),
-    (["init", "/proc/nope.toml"], "cannot write /proc/nope.toml"),
+    (["init", "/proc/nope.toml"], "/proc/nope.toml: cannot write in /proc"),
     (["experiment", "park", "--design", "missing.toml"], "design file not found"),
     (["experiment", "nope"], "No such command 'nope'"),
 ]
@@ -287,7 +287,7 @@ def test_internal_error_is_a_short_message(capsys, monkeypatch):
     monkeypatch.setattr(basic.analysis, "operating_point", boom)
     monkeypatch.delenv("UPSIDEDOWN_DEBUG", raising=False)
     status, _, err = run(capsys, "point")
-    assert status == 1
+    assert status == 70, "an internal error has its own exit status: 1 means a condition fails"
     assert "internal error: RuntimeError: solver exploded" in err
     monkeypatch.setenv("UPSIDEDOWN_DEBUG", "1")
     with pytest.raises(RuntimeError):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typer.testing import CliRunner
 
 from upsidedown.cli import app, main
-from upsidedown.io import write_design
+from upsidedown.io import FOLDER_MARKER, write_design
 
 runner = CliRunner()
 
@@ -17,7 +17,7 @@ def test_figures_only_writes_the_chosen_figures(tmp_path):
         ["figures", "--out", str(out), "--only", "fig5,fig16", "--only", "fig9", "--points", "8"],
     )
     assert result.exit_code == 0, result.output
-    names = sorted(p.name for p in out.iterdir())
+    names = sorted(p.name for p in out.iterdir() if p.name != FOLDER_MARKER)
     assert names == sorted(
         f"{n}.{k}" for n in ("fig5", "fig9", "fig16") for k in ("png", "svg", "nc", "csv")
     )

@@ -233,7 +233,7 @@ def test_a_full_disk_is_a_clear_message_and_other_os_errors_are_bugs(capsys, mon
 
     monkeypatch.setattr(basic.analysis, "operating_point", odd)
     status = main(["point"])
-    assert status == 1
+    assert status == 70
     assert "internal error: OSError" in capsys.readouterr().err
 
 

@@ -47,7 +47,9 @@ def test_route_file_and_design_file(tmp_path):
     route.write_text('name = "wall"\n[[segment]]\nkind = "straight"\ntheta_deg = 0\n')
     design = tmp_path / "d.toml"
     design.write_text("[sheet]\nthickness_m = 0.001\n")
-    result = run("route", str(route), "--design", str(design), "--json", "--out", str(tmp_path))
+    result = run(
+        "route", str(route), "--design", str(design), "--json", "--out", str(tmp_path / "out")
+    )
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["route"] == "wall" and data["ok"] is True
@@ -151,9 +153,10 @@ def test_run_route_adds_the_route_to_the_report(tmp_path):
     from upsidedown import prototype
     from upsidedown.cli.route import route_for_run
     from upsidedown.report import DEFAULT_SECTIONS, build_report, with_section
+    from upsidedown.route import builtin_route
 
     robot = prototype()
-    routed = route_for_run(robot, None, tmp_path)
+    routed = route_for_run(robot, builtin_route(), tmp_path)
     assert routed["summary"]["route"] == "figure2"
     sections = with_section(DEFAULT_SECTIONS, "route", routed["section"], after="experiments")
     page = build_report(

@@ -272,7 +272,7 @@ def test_route_out_that_is_a_file_says_so_before_computing(capsys, monkeypatch, 
     ("content", "message"),
     [(None, "is a folder, expected a TOML route file"),
      (b"", "invalid route"),
-     (b"\xff\xfe\x00\x81binary", "not a text file (expected TOML)"),
+     (b"\xff\xfe\x00\x81binary", "not a UTF-8 text file (byte 0xff at offset 0)"),
      (b"[[segment]\n", "not valid TOML")],
 )  # fmt: skip
 def test_bad_route_files_name_the_file(capsys, tmp_path, content, message):

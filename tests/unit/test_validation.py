@@ -20,6 +20,7 @@ from upsidedown.io import (
     FOLDER_MARKER,
     DesignError,
     FolderExistsError,
+    OutputRefusedError,
     atomic_folder,
     atomic_write,
     design_from_dict,
@@ -344,7 +345,10 @@ def test_atomic_folder(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == [FOLDER_MARKER, "c.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
     (tmp_path / "file").write_text("x")
-    with pytest.raises(NotADirectoryError), atomic_folder(tmp_path / "file"):
+    with (
+        pytest.raises(OutputRefusedError, match="is a file, not a folder"),
+        atomic_folder(tmp_path / "file"),
+    ):
         pass
 
 

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import errno
 import os
 import sys
 from collections.abc import Sequence
+from contextlib import suppress
 from typing import Any
 
 import typer
@@ -54,29 +54,26 @@ from . import (  # noqa: E402,F401
     sweep,
 )
 from .common import Settings  # noqa: E402
+from .exits import MEANINGS, ExitCode, Terminated, signals_as_exceptions  # noqa: E402
 
-#: Exit statuses of the command line.
-EXIT_OK, EXIT_FAILS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+#: Exit statuses of the command line (:class:`~upsidedown.cli.exits.ExitCode`).
+EXIT_OK, EXIT_FAILS, EXIT_USAGE = ExitCode.OK, ExitCode.FAILS, ExitCode.BAD_INPUT
+EXIT_INTERNAL, EXIT_INTERRUPTED = ExitCode.INTERNAL_ERROR, ExitCode.INTERRUPTED
 
 #: What each exit status means, for every command (the reference pages list this table).
-EXIT_CODES: dict[int, str] = {
-    EXIT_OK: "done (check: every phase works with the margin; design: a feasible design found; "
-    "calibrate: the fit converged)",
-    EXIT_FAILS: "a design condition fails (check: some phase fails; design: no feasible design "
-    "in the ranges) or calibrate's fit does not converge; an internal error (a bug) too",
-    EXIT_USAGE: "bad input: an unknown option or design key, a value out of range, a file that "
-    "cannot be read, an existing output without --force, a missing optional package; a "
-    "configuration that cannot exist asked for with point or climb (the option and its "
-    "largest or smallest possible value are named)",
-    EXIT_INTERRUPTED: "interrupted (Ctrl-C); nothing half-written is left behind",
+EXIT_CODES: dict[int, str] = {int(code): text for code, text in MEANINGS.items()}
+
+#: The commands that exit with a status of their own for a result (not an error), and when.
+RESULT_EXITS: dict[str, dict[int, str]] = {
+    "check": {EXIT_FAILS: "some phase fails (or holds with less than --min-margin)"},
+    "design": {EXIT_FAILS: "no design in the ranges is feasible"},
+    "calibrate": {ExitCode.NOT_CONVERGED: "the fit does not converge"},
 }
 
-#: The commands that exit 1 for a result, and when; every other command reports a failing
-#: condition in its output and exits 0 (a failing phase is a result, not an error).
+#: The commands that exit 1 (a design condition fails), and when; every other command reports
+#: a failing condition in its output and exits 0 (a failing phase is a result, not an error).
 FAILS_WHEN: dict[str, str] = {
-    "check": "some phase fails (or holds with less than --min-margin)",
-    "design": "no design in the ranges is feasible",
-    "calibrate": "the fit does not converge",
+    name: when[EXIT_FAILS] for name, when in RESULT_EXITS.items() if EXIT_FAILS in when
 }
 
 #: Set this environment variable to see the traceback of an internal error.
@@ -96,17 +93,19 @@ def _show_click_error(err: Any) -> None:
     err.show()
 
 
-def _interrupted() -> int:
-    typer.echo("interrupted: nothing half-written was left behind", err=True)
-    return EXIT_INTERRUPTED
+def _interrupted(what: str = "interrupted", code: int = EXIT_INTERRUPTED) -> int:
+    typer.echo(f"{what}: nothing half-written was left behind", err=True)
+    return code
 
 
-#: OSError numbers that say the machine refused (full disk, read-only, permissions), not a bug.
-_ENVIRONMENT_ERRNOS = frozenset(
-    getattr(errno, name)
-    for name in ("ENOSPC", "EDQUOT", "EROFS", "EACCES", "EPERM", "EFBIG")
-    if hasattr(errno, name)
-)
+def _broken_pipe() -> int:
+    """stdout was closed by its reader (``| head``): exit quietly, as a killed pipe would."""
+    import os as _os
+
+    with suppress(OSError):  # no "Exception ignored" when Python flushes stdout at exit
+        devnull = _os.open(_os.devnull, _os.O_WRONLY)
+        _os.dup2(devnull, sys.stdout.fileno())
+    return ExitCode.BROKEN_PIPE
 
 
 #: Optional packages (module -> extra that installs it, what needs it).
@@ -117,8 +116,8 @@ _OPTIONAL_PACKAGES = {
 }
 
 
-def _internal_error(err: Exception) -> int:
-    """A short message for a bug (or the traceback, with ``UPSIDEDOWN_DEBUG=1``)."""
+def _internal_error(err: BaseException) -> int:
+    """A short message for a bug (or the traceback, with ``UPSIDEDOWN_DEBUG=1``): exit 70."""
     if os.environ.get(DEBUG_VARIABLE):
         raise err
     typer.echo(
@@ -127,42 +126,63 @@ def _internal_error(err: Exception) -> int:
         "to see the traceback and please report it.",
         err=True,
     )
-    return EXIT_FAILS
+    return EXIT_INTERNAL
 
 
 def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None) -> int:
-    """Run the command line; returns the exit status (0 works, 1 fails, 2 bad input, 130 ^C).
+    """Run the command line; returns the exit status (:class:`~upsidedown.cli.exits.ExitCode`:
+    0 works, 1 a design condition fails, 2 bad input or a refused output, 70 internal error,
+    130 Ctrl-C, 143 SIGTERM, 129 SIGHUP, 141 a closed output pipe).
 
     Typer runs in non-standalone mode so that every way out is mapped here: a
     :class:`~upsidedown.cli.common.UserError` or usage error prints one clear message and
-    exits 2, Ctrl-C exits 130, ``--help`` exits 0; an unexpected internal error prints a
-    short message instead of a traceback (set ``UPSIDEDOWN_DEBUG=1`` to see it).
-    ``settings`` (:class:`~upsidedown.cli.common.Settings`) reach every command.
+    exits 2, Ctrl-C, SIGTERM and SIGHUP clean up and exit 128 + the signal, ``--help`` exits 0;
+    an unexpected internal error prints a short message instead of a traceback (set
+    ``UPSIDEDOWN_DEBUG=1`` to see it). ``settings`` (:class:`~upsidedown.cli.common.Settings`)
+    reach every command.
     """
-    from ..io import DesignError
+    args = list(sys.argv[1:] if argv is None else argv)
+    with signals_as_exceptions():
+        try:
+            return _run(args, settings)
+        except Terminated as sig:  # while a message was being shown
+            return _interrupted(f"terminated ({sig.name})", sig.exit_code)
+        except KeyboardInterrupt:
+            return _interrupted()
+
+
+def _run(args: list[str], settings: Settings | None) -> int:
+    from ..io import DesignError, OutputRefusedError
     from .common import (
+        ENVIRONMENT_ERRNOS,
         ClickException,  # the class Typer itself raises
         UserError,
     )
 
-    args = list(sys.argv[1:] if argv is None else argv)
     try:
         rv = app(args=args, prog_name="upsidedown", standalone_mode=False, obj=settings)
     except UserError as err:
         err.show()
         return EXIT_USAGE
-    except DesignError as err:  # a design the analyses cannot use is bad input too
+    except (DesignError, OutputRefusedError) as err:  # bad input, a refused output
         typer.echo(f"error: {err}", err=True)
         return EXIT_USAGE
     except ClickException as err:
         _show_click_error(err)
-        return err.exit_code
+        # click's own base class says 1 (e.g. a file it cannot open): bad input here
+        return EXIT_USAGE if err.exit_code == EXIT_FAILS else err.exit_code
+    except Terminated as sig:
+        return _interrupted(f"terminated ({sig.name})", sig.exit_code)
     except (KeyboardInterrupt, typer.Abort):
         return _interrupted()
     except typer.Exit as err:
         return err.exit_code
     except BrokenPipeError:
-        return EXIT_FAILS
+        return _broken_pipe()
+    except SystemExit:  # Typer's own answer to a closed stdout: exit 1; not ours
+        if type(sys.stdout).__name__ == "PacifyFlushWrapper":
+            return _broken_pipe()
+        raise
     except OptionalDependencyError as err:  # installed, but too old
         typer.echo(f"error: {err}", err=True)
         return EXIT_USAGE
@@ -186,7 +206,7 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
         )
         return EXIT_USAGE
     except OSError as err:
-        if err.errno not in _ENVIRONMENT_ERRNOS or os.environ.get(DEBUG_VARIABLE):
+        if err.errno not in ENVIRONMENT_ERRNOS or os.environ.get(DEBUG_VARIABLE):
             return _internal_error(err)
         where = f"{err.filename}: " if err.filename else ""
         typer.echo(
@@ -199,17 +219,20 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
         return _internal_error(err)
     if rv == EXIT_INTERRUPTED:  # Typer turns KeyboardInterrupt into Exit(130)
         return _interrupted()
-    return rv if isinstance(rv, int) else EXIT_OK
+    return int(rv) if isinstance(rv, int) else EXIT_OK
 
 
 __all__ = [
     "app",
     "experiment_app",
     "main",
+    "ExitCode",
     "EXIT_OK",
     "EXIT_FAILS",
     "EXIT_USAGE",
+    "EXIT_INTERNAL",
     "EXIT_INTERRUPTED",
     "EXIT_CODES",
+    "RESULT_EXITS",
     "FAILS_WHEN",
 ]

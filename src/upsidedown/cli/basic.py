@@ -13,6 +13,7 @@ from . import app, experiment_app
 from .common import (
     POINT_HELP,
     DesignOption,
+    ForceOption,
     JsonOption,
     MagnetModelOption,
     UserError,
@@ -21,6 +22,7 @@ from .common import (
     emit_json,
     magnet_model_name,
     new_table,
+    output,
     point_options,
     refuse_impossible,
     robot_from,
@@ -33,17 +35,13 @@ from .figures import POINTS_HELP, check_figure_points
 @app.command()
 def init(
     file: Path = typer.Argument(..., help="where to write the design (TOML)", dir_okay=False),
-    force: bool = typer.Option(False, "--force", help="overwrite an existing file"),
+    force: bool = ForceOption,
 ) -> None:
     """Write the built-in prototype design as a commented TOML file to edit."""
     from ..design import prototype
 
-    if file.exists() and not force:
-        raise UserError(f"{file} exists; use --force to overwrite it")
-    try:
-        write_design(prototype(), file)
-    except OSError as err:
-        raise UserError(f"cannot write {file}: {err.strerror}") from None
+    with output(file, "file", force=force, option=None) as claim:
+        write_design(prototype(), claim.temp)
     typer.echo(f"wrote the prototype design to {file}")
 
 
@@ -217,7 +215,7 @@ def run(
     out: Path = typer.Option(Path("upsidedown-report"), "--out", "-o", help="output folder"),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
-    force: bool = typer.Option(False, "--force", help="replace a non-empty output folder"),
+    force: bool = ForceOption,
     points: int = typer.Option(None, "--points", help=f"{POINTS_HELP}, for the report's figures"),
     route: Path = typer.Option(
         None, "--route", help="also evaluate this route file (TOML) and report it", dir_okay=False
@@ -237,7 +235,6 @@ def run(
     The report is built in a temporary folder and moved into place when complete, so an
     interrupted run leaves nothing half-written.
     """
-    from ..io import FolderExistsError, atomic_folder, check_output_folder
     from .calibrate import measurement_files, read_files, validation_line
 
     robot = robot_from(design)
@@ -245,46 +242,41 @@ def run(
     table_spec = settings(ctx).table_spec
     check_figure_points(points)  # before the analyses: --points 100000 needs 75 GB
     datasets = read_files(measurement_files(ctx, measurements, "--measurements"))
-    try:
-        check_output_folder(out, force)
-        with atomic_folder(out, force) as tmp:
-            from ..report import DEFAULT_SECTIONS, build_report, with_section
+    if route is not None:
+        from .route import load_route_arg, route_for_run
 
-            data = run_analyses(robot, magnet_model, table_spec)
-            extras = {}
-            sections = DEFAULT_SECTIONS
-            if route is not None:  # the route's plot, CSV, JSON and report section
-                from .route import route_for_run
+        route = load_route_arg(route)  # a bad route file is refused before the analyses
+    with output(out, "folder", force=force) as claim:  # refused here, before computing
+        tmp = claim.temp
+        from ..report import DEFAULT_SECTIONS, build_report, with_section
 
-                routed = route_for_run(robot, route, tmp, magnet_model, table_spec)
-                data["route"], extras["route"] = routed["summary"], routed["result"]
-                sections = with_section(sections, "route", routed["section"], after="experiments")
-            if datasets:  # the model against the user's measurements
-                from ..report.validation import validation_for_run
+        data = run_analyses(robot, magnet_model, table_spec)
+        extras = {}
+        sections = DEFAULT_SECTIONS
+        if route is not None:  # the route's plot, CSV, JSON and report section
+            routed = route_for_run(robot, route, tmp, magnet_model, table_spec)
+            data["route"], extras["route"] = routed["summary"], routed["result"]
+            sections = with_section(sections, "route", routed["section"], after="experiments")
+        if datasets:  # the model against the user's measurements
+            from ..report.validation import validation_for_run
 
-                checked = validation_for_run(
-                    robot, datasets, tmp, magnet_model, table_spec, design_path=design
-                )
-                data["validation"] = checked["summary"]
-                sections = with_section(
-                    sections, "validation", checked["section"], after="experiments"
-                )
-            write_json({"design": robot, **data}, tmp / "summary.json")
-            _write_phase_csv(data["phases"], tmp / "phases.csv")
-            build_report(
-                robot,
-                tmp,
-                magnet_model,
-                analyses=data,
-                points=points,
-                extras=extras,
-                table_spec=table_spec,
-                sections=sections,
+            checked = validation_for_run(
+                robot, datasets, tmp, magnet_model, table_spec, design_path=design
             )
-    except FolderExistsError as err:
-        raise UserError(str(err)) from None
-    except OSError as err:
-        raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
+            data["validation"] = checked["summary"]
+            sections = with_section(sections, "validation", checked["section"], after="experiments")
+        write_json({"design": robot, **data}, tmp / "summary.json")
+        _write_phase_csv(data["phases"], tmp / "phases.csv")
+        build_report(
+            robot,
+            tmp,
+            magnet_model,
+            analyses=data,
+            points=points,
+            extras=extras,
+            table_spec=table_spec,
+            sections=sections,
+        )
     if json_out:
         emit_json(data)
         return

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import re
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import typer
 
@@ -37,12 +40,15 @@ __all__ = [
     "POINT_HELP",
     "refuse_impossible",
     "check_output_location",
+    "output",
+    "ENVIRONMENT_ERRNOS",
     "check_magnet_model",
     "check_seed",
     "magnet_model_name",
     "emit_json",
     "DesignOption",
     "JsonOption",
+    "ForceOption",
     "MagnetModelOption",
     "console",
     "shown",
@@ -301,29 +307,53 @@ def point_options(
     }
 
 
-def check_output_location(path: Path, option: str = "--out") -> None:
-    """Refuse an output path that cannot be written, before any computing.
+#: OSError numbers that say the machine refused (full disk, read-only, permissions, a file
+#: size limit), not a bug: bad input (exit 2) naming the path.
+ENVIRONMENT_ERRNOS = frozenset(
+    getattr(errno, name)
+    for name in ("ENOSPC", "EDQUOT", "EROFS", "EACCES", "EPERM", "EFBIG", "ENAMETOOLONG")
+    if hasattr(errno, name)
+)
 
-    The nearest existing folder on the way to ``path`` must be a folder (not a file) in which
-    a file can be created; ``path`` itself need not exist yet. Nothing is left behind.
-    """
-    import os
-    import tempfile
 
-    path = Path(path)
-    ancestor = path.absolute().parent
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise UserError(f"{option} {path}: cannot write there: {ancestor} is a file, not a folder")
+def check_output_location(
+    path: Path, option: str = "--out", kind: Literal["file", "folder"] = "file", force: bool = True
+) -> None:
+    """Refuse (exit 2) an output that cannot be written there, before any computing, without
+    creating anything: :func:`upsidedown.io.check_output`. With the default ``force`` only
+    the location is checked (the existing-output rule is :func:`output`'s)."""
+    from ..io import OutputRefusedError, check_output
+
     try:
-        fd, probe = tempfile.mkstemp(dir=ancestor, prefix=".upsidedown-probe-")
-        os.close(fd)
-        os.unlink(probe)
+        check_output(path, kind, force=force, option=option)
+    except OutputRefusedError as err:
+        raise UserError(str(err)) from None
+
+
+@contextmanager
+def output(
+    path: Path,
+    kind: Literal["file", "folder"],
+    *,
+    force: bool = False,
+    option: str | None = "--out",
+) -> Iterator[Any]:
+    """Claim a command's output: :func:`upsidedown.io.claim_output`, the rule every writer
+    follows (see :mod:`upsidedown.io.atomic`), with its refusals and a write the machine
+    refuses (a full disk, no permission, a file size limit) turned into exit status 2 naming
+    the path. Yields the :class:`~upsidedown.io.Claim`: write into ``claim.temp``.
+    """
+    from ..io import OutputRefusedError, claim_output
+
+    try:
+        with claim_output(path, kind, force=force, option=option) as claim:
+            yield claim
+    except OutputRefusedError as err:
+        raise UserError(str(err)) from None
     except OSError as err:
-        raise UserError(
-            f"{option} {path}: cannot write in {ancestor} ({err.strerror or err})"
-        ) from None
+        if err.errno not in ENVIRONMENT_ERRNOS:
+            raise
+        raise UserError(f"cannot write to {path}: {err.strerror or err}") from None
 
 
 def magnet_model_name(name: str) -> str:
@@ -387,6 +417,11 @@ DesignOption = typer.Option(
     dir_okay=False,
 )
 JsonOption = typer.Option(False, "--json", help="print JSON for machines instead of a table")
+ForceOption = typer.Option(
+    False,
+    "--force",
+    help="replace an existing output (a regular file, or a folder upsidedown wrote)",
+)
 MagnetModelOption = typer.Option(
     "dipole", "--magnet-model", help="dipole (the paper's point dipoles) or finite (Magpylib)"
 )

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import typer
@@ -10,12 +9,13 @@ import typer
 from . import app
 from .common import (
     DesignOption,
+    ForceOption,
     MagnetModelOption,
     UserError,
     check_magnet_model,
-    check_output_location,
     console,
     magnet_model_name,
+    output,
     robot_from,
     settings,
     shown,
@@ -75,6 +75,7 @@ def figures(
     magnet_model: str = MagnetModelOption,
     points: int = typer.Option(None, "--points", help=POINTS_HELP),
     progress: bool = typer.Option(False, "--progress", help="show sweep progress"),
+    force: bool = ForceOption,
 ) -> None:
     """Draw the paper's figures from the model: NAME.png, NAME.svg and data (NAME.nc, .csv)."""
     magnet_model_name(magnet_model)
@@ -82,36 +83,23 @@ def figures(
     names = _names(only)
     robot = robot_from(design)
     magnet_model = check_magnet_model(robot, magnet_model)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: is a file, not a folder; give a folder to write into")
-    check_output_location(out / "fig.png" if out.is_dir() else out)
     from ..figures import make_figures  # noqa: PLC0415
 
-    created = None  # the first folder on the way to ``out`` that this run makes
-    if not out.exists():
-        created = out.absolute()
-        while not created.parent.exists():
-            created = created.parent
-    try:
-        results = make_figures(
-            robot,
-            out,
-            only=names,
-            magnet_model=magnet_model,
-            progress=progress,
-            points=points,
-            table_spec=settings(ctx).table_spec,
-        )
-    except BaseException as err:
-        if created is not None:  # nothing half-written is left in folders made for this run
-            shutil.rmtree(created, ignore_errors=True)
-        if isinstance(err, ModuleNotFoundError):  # the command line names the extra
-            raise
-        if isinstance(err, ImportError):
+    with output(out, "folder", force=force) as claim:  # refused here, before computing
+        try:
+            results = make_figures(
+                robot,
+                claim.temp,
+                only=names,
+                magnet_model=magnet_model,
+                progress=progress,
+                points=points,
+                table_spec=settings(ctx).table_spec,
+            )
+        except ImportError as err:
+            if isinstance(err, ModuleNotFoundError):  # the command line names the extra
+                raise
             raise UserError(f"--magnet-model {magnet_model}: {err}") from None
-        if isinstance(err, OSError):
-            raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
-        raise
     show = console()
     for r in results:
         files = ", ".join(p.name for p in r.files.values())

@@ -10,13 +10,14 @@ import typer
 from . import app
 from .common import (
     DesignOption,
+    ForceOption,
     JsonOption,
     UserError,
     check_magnet_model,
-    check_output_location,
     check_seed,
     console,
     emit_json,
+    output,
     robot_from,
     settings,
     shown,
@@ -38,6 +39,7 @@ def dipole_error(
     design: Path = DesignOption,
     points: int = typer.Option(51, "--points", help="grid points per axis (>= 5)"),
     json_out: bool = JsonOption,
+    force: bool = ForceOption,
 ) -> None:
     """Map the point-dipole model's error against finite magnets (Magpylib).
 
@@ -55,9 +57,6 @@ def dipole_error(
         )
     robot = robot_from(design)
     check_magnet_model(robot, "finite", "dipole-error")  # names e.g. master.magnet.length_m
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out: {out} exists and is not a folder")
-    check_output_location(out / "dipole_error.png")  # before the minute of Magpylib calls
     from ..figures.dipole_error import (  # noqa: PLC0415
         dipole_error_map,
         plot_dipole_error_map,
@@ -66,21 +65,18 @@ def dipole_error(
     )
     from ..figures.style import save_data, save_figure  # noqa: PLC0415
 
-    try:
-        ds = dipole_error_map(robot, points=points, table_spec=settings(ctx).table_spec)
-    except ValueError as err:
-        raise UserError(str(err)) from None
-    try:
-        out.mkdir(parents=True, exist_ok=True)
+    with output(out, "folder", force=force) as claim:  # refused before the Magpylib calls
+        try:
+            ds = dipole_error_map(robot, points=points, table_spec=settings(ctx).table_spec)
+        except ValueError as err:
+            raise UserError(str(err)) from None
         axes = plot_dipole_error_map(ds)
-        files = save_figure(axes[0].figure, out / "dipole_error")
+        written = save_figure(axes[0].figure, claim.temp / "dipole_error")
         forces, margins = split_tables(ds)
-        files.update(save_data(forces, out / "dipole_error"))
-        files.update(
-            {f"margin_{k}": v for k, v in save_data(margins, out / "dipole_error_margin").items()}
-        )
-    except OSError as err:
-        raise UserError(f"--out {out}: cannot write ({err.strerror or err})") from None
+        written.update(save_data(forces, claim.temp / "dipole_error"))
+        margin_files = save_data(margins, claim.temp / "dipole_error_margin")
+        written.update({f"margin_{k}": v for k, v in margin_files.items()})
+    files = {key: out / path.name for key, path in written.items()}
     design_gap = ds.attrs["design_gap_m"]
     at_design = ratio_at_design_gap(ds)
     trusted = ds.attrs["trusted_gap_on_axis_m"]

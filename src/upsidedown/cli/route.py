@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+from contextlib import nullcontext
 from pathlib import Path
 
 import typer
@@ -30,15 +31,16 @@ from ..route import (
 from . import app
 from .common import (
     DesignOption,
+    ForceOption,
     JsonOption,
     MagnetModelOption,
     UserError,
     check_magnet_model,
-    check_output_location,
     check_seed,
     console,
     emit_json,
     new_table,
+    output,
     parse_angle,
     parse_length,
     parse_number,
@@ -73,14 +75,6 @@ ROUTE_FILES = {"plot": "route.png", "profile": "route_profile.csv", "summary": "
 POPSIZE_RANGE = (4, 100)
 MAXITER_RANGE = (1, 1000)
 SAMPLES_RANGE = (1, 10_000_000)
-
-
-def check_out_folder(out: Path, option: str = "--out") -> None:
-    """Refuse an output folder that is a file or cannot be written, before any computing."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"{option} {out}: is a file, not a folder; give a folder to write into")
-    check_output_location(out / ROUTE_FILES["plot"] if out.is_dir() else out, option)
 
 
 def parse_count(text: str, option: str, lo: int, hi: int) -> int:
@@ -217,10 +211,9 @@ def _show(name: str, value: float) -> str:
 
 
 def write_route_outputs(result: RouteResult, out: Path) -> dict[str, Path]:
-    """The plot, the profile CSV and the JSON summary of a route, in ``out``."""
+    """The plot, the profile CSV and the JSON summary of a route, in the folder ``out``."""
     from ..io import write_json
 
-    out.mkdir(parents=True, exist_ok=True)
     paths = {k: out / v for k, v in ROUTE_FILES.items()}
     plot_route(result, paths["plot"])
     write_profile_csv(result, paths["profile"])
@@ -228,16 +221,14 @@ def write_route_outputs(result: RouteResult, out: Path) -> dict[str, Path]:
     return paths
 
 
-def route_for_run(
-    robot, route_path: Path | None, out: Path, magnet_model: str = "dipole", table_spec=None
-) -> dict:
-    """For ``upsidedown run --route``: evaluate and write the files into ``out``.
+def route_for_run(robot, route, out: Path, magnet_model: str = "dipole", table_spec=None) -> dict:
+    """For ``upsidedown run --route``: evaluate ``route`` (a :class:`~upsidedown.route.Route`,
+    from :func:`load_route_arg`) and write the files into ``out``.
 
     Returns the JSON-ready ``summary``, the ``result``, the ``files`` and the report's route
     ``section`` (a builder reading ``ctx.extras["route"]``, for
     :func:`upsidedown.report.with_section`).
     """
-    route = load_route_arg(route_path)
     result = _evaluate(route, robot, magnet_model=magnet_model, table_spec=table_spec)
     paths = write_route_outputs(result, out)
 
@@ -293,6 +284,7 @@ def route_command(
     ),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
+    force: bool = ForceOption,
 ) -> None:
     """Evaluate the design along a whole route: margin and forces along the path, the first
     failure (where, which condition) and the weakest point of every segment.
@@ -303,18 +295,16 @@ def route_command(
     may set thickness_m (default: the design's). Example: upsidedown/data/figure2_route.toml.
     """
     route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 20)
-    check_out_folder(out)
-    result = _evaluate(
-        route,
-        robot,
-        resolution=resolution,
-        magnet_model=magnet_model,
-        table_spec=settings(ctx).table_spec,
-    )
-    try:
-        paths = write_route_outputs(result, out)
-    except OSError as err:
-        raise UserError(f"cannot write to {out}: {err.strerror or err}") from None
+    with output(out, "folder", force=force) as claim:  # refused here, before computing
+        result = _evaluate(
+            route,
+            robot,
+            resolution=resolution,
+            magnet_model=magnet_model,
+            table_spec=settings(ctx).table_spec,
+        )
+        written = write_route_outputs(result, claim.temp)
+    paths = {key: out / path.name for key, path in written.items()}
     if json_out:
         emit_json({**result.to_dict(), "files": {k: str(v) for k, v in paths.items()}})
         return
@@ -344,6 +334,7 @@ def design_command(
     ),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
+    force: bool = ForceOption,
 ) -> None:
     """Find the design maximising the worst traction margin along the route, subject to every
     operating condition and the limits; exit 1 when no design in the ranges is feasible.
@@ -380,27 +371,26 @@ def design_command(
                                     ("--maxiter", maxiter, MAXITER_RANGE)):  # fmt: skip
         if not lo <= value <= hi:
             raise UserError(f"{option}: must be between {lo} and {hi}, got {value}")
-    if write is not None:
-        check_output_location(write, "--write")
     route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
-    try:
-        result = search_design(
-            route, robot, ranges, limits, seed=seed, popsize=popsize, maxiter=maxiter,
-            resolution=resolution, magnet_model=magnet_model,
-            table_spec=settings(ctx).table_spec,
-        )  # fmt: skip
-    except ValueError as err:  # RouteError included
-        message = str(err)
-        if any(message.startswith((f"{name} ", f"{name}:")) for name in ranges):
-            message = f"--vary {message}"  # a range the design (or the search) cannot use
-        raise UserError(message) from None
-    if write is not None and result.feasible and result.robot is not None:
-        from ..io import write_design
-
+    claimed = output(write, "file", force=force, option="--write") if write else nullcontext()
+    with claimed as claim:  # --write refused here, before searching
         try:
-            write_design(result.robot.model_copy(update={"name": "optimum"}), write)
-        except OSError as err:
-            raise UserError(f"cannot write {write}: {err.strerror or err}") from None
+            result = search_design(
+                route, robot, ranges, limits, seed=seed, popsize=popsize, maxiter=maxiter,
+                resolution=resolution, magnet_model=magnet_model,
+                table_spec=settings(ctx).table_spec,
+            )  # fmt: skip
+        except ValueError as err:  # RouteError included
+            message = str(err)
+            if any(message.startswith((f"{name} ", f"{name}:")) for name in ranges):
+                message = f"--vary {message}"  # a range the design (or the search) cannot use
+            raise UserError(message) from None
+        if claim is not None and result.feasible and result.robot is not None:
+            from ..io import write_design
+
+            write_design(result.robot.model_copy(update={"name": "optimum"}), claim.temp)
+        elif claim is not None:
+            claim.discard()  # nothing feasible to write: the target stays as it was
     if json_out:
         emit_json(result.to_dict())
     else:

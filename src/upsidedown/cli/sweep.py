@@ -13,12 +13,14 @@ from ..io import suggestion
 from . import app
 from .common import (
     DesignOption,
+    ForceOption,
     MagnetModelOption,
     UserError,
     check_output_location,
     check_sheet,
     console,
     magnet_model_name,
+    output,
     parse_degrees,
     parse_length,
     parse_number,
@@ -123,13 +125,11 @@ def parse_fixed(text: str) -> tuple[str, float]:
     return name, float(_si(name, _typed(name, value, "--fixed")))
 
 
-def _check_writable(out: Path) -> None:
-    """Fail before a long sweep rather than after it."""
-    if out.is_dir():
-        raise UserError(f"--out {out}: is a folder; give a file name ending in .nc or .csv")
+def _check_writable(out: Path, force: bool) -> None:
+    """Fail before a long sweep rather than after it (the claim comes after the design checks)."""
+    check_output_location(out, force=force)
     if out.suffix.lower() not in (".nc", ".csv"):
         raise UserError(f"--out {out}: unknown output type {out.suffix!r}; use .nc or .csv")
-    check_output_location(out)
 
 
 def _summary(ds, out: Path, elapsed: float) -> None:
@@ -178,6 +178,7 @@ def sweep_command(
         None, "--dask", help="run the chunks on Dask: 'local' or a scheduler tcp://host:8786"
     ),
     chunk_size: int = typer.Option(200_000, "--chunk-size", help="points solved at once"),
+    force: bool = ForceOption,
 ) -> None:
     """Sweep parameters over a grid and write the results (NetCDF or CSV).
 
@@ -236,7 +237,7 @@ def sweep_command(
     )
     if too_many:
         raise UserError(f"--over: {too_many}")
-    _check_writable(out)
+    _check_writable(out, force)
     robot = robot_from(design)
     if surface == "cylinder":  # the carts must fit the tightest bend, like 'point' checks
         t_max = float(np.max(grid["t"])) if "t" in grid else values.get("t")
@@ -250,25 +251,23 @@ def sweep_command(
     total = math.prod(len(v) for v in grid.values())
     import xarray  # noqa: F401  (imported before the clock starts: the summary times the solve)
 
-    started = time.perf_counter()
-    try:
-        ds = sweep(
-            robot,
-            grid,
-            surface=surface,
-            quantities=list(quantity) if quantity else None,
-            fixed=values,
-            magnet_model=magnet_model,
-            table_spec=settings(ctx).table_spec,
-            chunk_size=chunk_size,
-            progress=total > chunk_size,
-            dask=dask,
-        )
-    except ValueError as err:  # SweepError, or a design the magnet model cannot use
-        raise UserError(str(err)) from None
-    elapsed = time.perf_counter() - started
-    try:
-        save(ds, out)
-    except OSError as err:
-        raise UserError(f"--out {out}: cannot write ({err.strerror or err})") from None
+    with output(out, "file", force=force) as claim:  # refused here, before computing
+        started = time.perf_counter()
+        try:
+            ds = sweep(
+                robot,
+                grid,
+                surface=surface,
+                quantities=list(quantity) if quantity else None,
+                fixed=values,
+                magnet_model=magnet_model,
+                table_spec=settings(ctx).table_spec,
+                chunk_size=chunk_size,
+                progress=total > chunk_size,
+                dask=dask,
+            )
+        except ValueError as err:  # SweepError, or a design the magnet model cannot use
+            raise UserError(str(err)) from None
+        elapsed = time.perf_counter() - started
+        save(ds, claim.temp)
     _summary(ds, out, elapsed)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-import tomllib
 import typing
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -21,6 +20,7 @@ from pydantic import BaseModel, ValidationError
 from ..design import ASSUMPTIONS, Robot, prototype
 from ..errors import DesignError
 from .atomic import atomic_write
+from .inputs import MAX_INPUT_BYTES, parse_toml, read_text_file
 from .messages import describe_value, format_validation
 
 __all__ = [
@@ -44,8 +44,8 @@ def _merge(base: dict, update: dict) -> dict:
     return out
 
 
-#: Largest design file read (a design file is a few kB; this guards against devices).
-MAX_DESIGN_BYTES = 1_000_000
+#: Largest design file read (:data:`upsidedown.io.inputs.MAX_INPUT_BYTES`, as every input).
+MAX_DESIGN_BYTES = MAX_INPUT_BYTES
 
 
 #: How a design file says that an optional field is not set (TOML has no null).
@@ -122,39 +122,25 @@ def design_from_dict(data: dict, source: str = "design") -> Robot:
 
 
 def load_design(path: str | os.PathLike) -> Robot:
-    """Read and validate a TOML design file; raises :class:`DesignError` with the field path."""
+    """Read and validate a TOML design file; raises :class:`DesignError` with the field path.
+
+    The file is read by :func:`upsidedown.io.inputs.read_text_file` (a regular UTF-8 file of
+    at most 1 MB).
+    """
     path = Path(path)
-    try:
-        if path.is_dir():
-            raise DesignError(f"{path}: is a folder, expected a TOML design file")
-        with path.open("rb") as fh:
-            raw = fh.read(MAX_DESIGN_BYTES + 1)
-    except FileNotFoundError as err:
-        raise DesignError(
-            f"{path}: design file not found (write one with 'upsidedown init {path}')"
-        ) from err
-    except IsADirectoryError as err:
-        raise DesignError(f"{path}: is a folder, expected a TOML design file") from err
-    except OSError as err:
-        raise DesignError(f"{path}: cannot read ({err.strerror or err})") from err
-    if len(raw) > MAX_DESIGN_BYTES:
-        raise DesignError(f"{path}: too large for a design file (over 1 MB); is it the right file?")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        raise DesignError(
-            f"{path}: not a UTF-8 text file (byte 0x{raw[err.start]:02x} at offset {err.start}); "
-            "a design file is TOML text"
-        ) from err
-    if "\x00" in text:
-        raise DesignError(f"{path}: contains NUL bytes; a design file is TOML text")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise DesignError(
-            f'{path}: not valid TOML: {err} (text values need quotes, e.g. shape = "cylinder"; '
-            "tables are written [master.magnet])"
-        ) from err
+    text = read_text_file(
+        path,
+        "design file",
+        DesignError,
+        missing_hint=f" (write one with 'upsidedown init {path}')",
+    )
+    data = parse_toml(
+        text,
+        path,
+        DesignError,
+        hint=' (text values need quotes, e.g. shape = "cylinder"; tables are written '
+        "[master.magnet])",
+    )
     if not data:
         raise DesignError(
             f"{path}: the design file sets nothing (empty or only comments); "

@@ -45,6 +45,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from ..design import Robot
 from ..errors import RouteError
+from ..io.inputs import parse_toml, read_text_file
 from ..io.messages import BOUND_WORDS, describe_value, did_you_mean, unit_of
 
 __all__ = [
@@ -353,23 +354,14 @@ def route_from_dict(data: dict, source: str = "route") -> Route:
 
 
 def load_route(path: str | os.PathLike) -> Route:
-    """Read and validate a TOML route file; raises :class:`RouteError` naming the field."""
+    """Read and validate a TOML route file; raises :class:`RouteError` naming the field.
+
+    The file is read like a design file (:func:`upsidedown.io.inputs.read_text_file`: a
+    regular UTF-8 file of at most 1 MB).
+    """
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError as err:
-        raise RouteError(f"{path}: route file not found") from err
-    except IsADirectoryError as err:
-        raise RouteError(f"{path}: is a folder, expected a TOML route file") from err
-    except OSError as err:
-        raise RouteError(f"{path}: cannot read ({err.strerror})") from err
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as err:
-        raise RouteError(f"{path}: not a text file (expected TOML)") from err
-    except tomllib.TOMLDecodeError as err:
-        raise RouteError(f"{path}: not valid TOML: {err}") from err
-    return route_from_dict(data, str(path))
+    text = read_text_file(path, "route file", RouteError)
+    return route_from_dict(parse_toml(text, path, RouteError), str(path))
 
 
 def builtin_route(name: str = "figure2") -> Route:

@@ -2,10 +2,15 @@
 
 The CSV has one row per grid point and the Dataset's metadata as ``#`` comment lines, so
 :func:`load` gives back the same :class:`xarray.Dataset` either way.
+
+The NetCDF file (NetCDF-4, HDF5) is built in memory and written by Python: the HDF5 library
+never writes to the disk itself, because on a full disk it crashes the process (a segmentation
+fault) instead of reporting the error. The file on disk costs its size once more in memory.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from pathlib import Path
@@ -13,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SweepError
-from ..io import atomic_path
+from ..io import atomic_path, atomic_write
 
 __all__ = ["save", "load"]
 
@@ -25,6 +30,20 @@ def _netcdf_engine() -> str:
     except ImportError:  # pragma: no cover - both are dependencies
         return "scipy"
     return "h5netcdf"
+
+
+#: The first bytes of an HDF5 file (NetCDF-4 is HDF5).
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def _netcdf_image(ds) -> memoryview:
+    """The NetCDF-4 file of ``ds``, in memory (see the module docstring)."""
+    buffer = io.BytesIO()
+    ds.to_netcdf(buffer, engine=_netcdf_engine())
+    image = buffer.getbuffer()
+    if _netcdf_engine() == "h5netcdf" and bytes(image[:8]) != HDF5_SIGNATURE:  # pragma: no cover
+        raise SweepError("this xarray cannot write NetCDF-4 in memory; upgrade xarray")
+    return image
 
 
 def _csv_header(ds) -> str:
@@ -48,14 +67,15 @@ def save(ds, path: str | os.PathLike) -> Path:
     suffix = path.suffix.lower()
     if suffix not in (".nc", ".csv"):
         raise SweepError(f"{path}: unknown output type {path.suffix!r}; use .nc or .csv")
-    with atomic_path(path) as tmp:
-        if suffix == ".nc":
-            ds.to_netcdf(tmp, engine=_netcdf_engine())
-        else:
-            frame = ds.to_dataframe().reset_index()
-            with open(tmp, "w", newline="") as fh:
-                fh.write(_csv_header(ds))
-                frame.to_csv(fh, index=False, float_format="%.17g")
+    if suffix == ".nc":
+        image = _netcdf_image(ds)
+        with atomic_write(path, "wb") as fh:
+            fh.write(image)
+        return path
+    frame = ds.to_dataframe().reset_index()
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        fh.write(_csv_header(ds))
+        frame.to_csv(fh, index=False, float_format="%.17g")
     return path
 
 

@@ -1,0 +1,90 @@
+"""Exit statuses of the command line, and the signals it turns into a clean exit.
+
+Every way out of :func:`upsidedown.cli.main` ends in one of :class:`ExitCode`; the README's
+exit-code table is checked against :data:`MEANINGS`. Exit status 1 means one thing only: a
+design condition fails (``check``, ``design``).
+
+SIGTERM and SIGHUP are handled like Ctrl-C (SIGINT): the handler raises :class:`Terminated`
+in the main thread, so every output being written is cleaned up on the way out (see
+:mod:`upsidedown.io.atomic`), and the command exits with 128 + the signal's number.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from enum import IntEnum
+
+__all__ = ["ExitCode", "MEANINGS", "Terminated", "SIGNAL_EXITS", "signals_as_exceptions"]
+
+
+class ExitCode(IntEnum):
+    """The exit statuses of ``upsidedown``."""
+
+    OK = 0
+    FAILS = 1
+    BAD_INPUT = 2
+    INTERNAL_ERROR = 70  # EX_SOFTWARE of sysexits.h
+    HANGUP = 129  # 128 + SIGHUP
+    INTERRUPTED = 130  # 128 + SIGINT
+    BROKEN_PIPE = 141  # 128 + SIGPIPE
+    TERMINATED = 143  # 128 + SIGTERM
+
+
+#: What each status means, in the words the README's table starts with.
+MEANINGS: dict[ExitCode, str] = {
+    ExitCode.OK: "done",
+    ExitCode.FAILS: "a design condition fails",
+    ExitCode.BAD_INPUT: "bad input, or an output refused",
+    ExitCode.INTERNAL_ERROR: "internal error",
+    ExitCode.HANGUP: "the terminal closed (SIGHUP)",
+    ExitCode.INTERRUPTED: "interrupted (Ctrl-C, SIGINT)",
+    ExitCode.BROKEN_PIPE: "the output pipe closed",
+    ExitCode.TERMINATED: "terminated (SIGTERM)",
+}
+
+#: The signals handled like Ctrl-C, and their exit statuses.
+SIGNAL_EXITS: dict[int, ExitCode] = {
+    signal.SIGTERM: ExitCode.TERMINATED,
+    **({signal.SIGHUP: ExitCode.HANGUP} if hasattr(signal, "SIGHUP") else {}),
+}
+
+
+class Terminated(BaseException):  # noqa: N818 - a signal, not an error
+    """Raised in the main thread by SIGTERM or SIGHUP (a :class:`BaseException`, like
+    :class:`KeyboardInterrupt`, so that no ``except Exception`` swallows it)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name
+
+    @property
+    def exit_code(self) -> ExitCode:
+        return SIGNAL_EXITS[self.signum]
+
+
+def _raise_terminated(signum: int, frame) -> None:
+    for other in SIGNAL_EXITS:  # a second signal must not cut the clean-up short
+        signal.signal(other, signal.SIG_IGN)
+    raise Terminated(signum)
+
+
+@contextmanager
+def signals_as_exceptions() -> Iterator[None]:
+    """While the block runs, SIGTERM and SIGHUP raise :class:`Terminated` (main thread only;
+    elsewhere the block runs unchanged). The previous handlers are restored afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    saved = {signum: signal.signal(signum, _raise_terminated) for signum in SIGNAL_EXITS}
+    try:
+        yield
+    finally:
+        for signum, handler in saved.items():
+            signal.signal(signum, handler)

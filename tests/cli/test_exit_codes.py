@@ -1,0 +1,89 @@
+"""Exit statuses: the README's table is the code's, and 1 means "a design condition fails".
+
+The code's statuses are :class:`upsidedown.cli.exits.ExitCode`; each way out is checked where
+it happens (bad input in ``test_cli_errors``, signals and a closed pipe in
+``test_safe_output_processes``); here: the table, the internal error and who may exit 1.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+import _upsidedown_entry
+import upsidedown.cli
+from upsidedown.cli import main
+from upsidedown.cli.exits import MEANINGS, ExitCode
+
+ROOT = Path(__file__).resolve().parents[2]
+CLI = ROOT / "src" / "upsidedown" / "cli"
+
+
+def readme_exit_codes() -> dict[int, str]:
+    """The rows of the README's exit-code table: code -> meaning."""
+    text = (ROOT / "README.md").read_text("utf-8")
+    table = text.split("Exit codes:", 1)[1].split("\n\n", 2)[1]
+    rows = {}
+    for line in table.splitlines()[2:]:
+        code, meaning = re.fullmatch(r"\| (\d+) \| (.+) \|", line).groups()
+        rows[int(code)] = meaning
+    return rows
+
+
+def test_the_readme_table_lists_every_exit_status_of_the_code():
+    rows = readme_exit_codes()
+    assert sorted(rows) == sorted(int(c) for c in ExitCode)
+    for code, meaning in rows.items():
+        assert meaning.startswith(MEANINGS[ExitCode(code)]), (code, meaning)
+
+
+def test_the_entry_point_and_the_command_line_agree_on_ctrl_c():
+    assert _upsidedown_entry.EXIT_INTERRUPTED == ExitCode.INTERRUPTED == 130
+
+
+def _exits_with(tree: ast.AST) -> list[tuple[str, object]]:
+    """(enclosing function, value) of every ``typer.Exit(value)`` / ``Exit(value)`` call."""
+    found = []
+    for func in ast.walk(tree):
+        if not isinstance(func, ast.FunctionDef):
+            continue
+        for node in ast.walk(func):
+            if (
+                isinstance(node, ast.Call)
+                and getattr(node.func, "attr", getattr(node.func, "id", None)) == "Exit"
+            ):
+                value = node.args[0] if node.args else None
+                shown = value.value if isinstance(value, ast.Constant) else ast.unparse(value)
+                found.append((func.name, shown))
+    return found
+
+
+def test_only_check_and_design_exit_1():
+    """Exit status 1 means a design condition fails, and nothing else."""
+    exits = [
+        (path.name, func, value)
+        for path in sorted(CLI.glob("*.py"))
+        for func, value in _exits_with(ast.parse(path.read_text("utf-8")))
+    ]
+    assert sorted(exits) == [("check.py", "check", 1), ("route.py", "design_command", 1)]
+
+
+def test_an_internal_error_has_its_own_status(capsys, monkeypatch):
+    def bug(*args, **kwargs):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(upsidedown.cli.basic.analysis, "operating_point", bug)
+    monkeypatch.delenv("UPSIDEDOWN_DEBUG", raising=False)
+    assert main(["point"]) == ExitCode.INTERNAL_ERROR == 70
+    assert "internal error: ZeroDivisionError: a bug" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("args", "code"),
+    [(["--help"], 0), ([], 2), (["check"], 1), (["point", "--t", "3"], 2)],
+)
+def test_statuses_of_ordinary_commands(capsys, args, code):
+    assert main(args) == code
