@@ -34,6 +34,7 @@ __all__ = [
     "Robot",
     "prototype",
     "ASSUMPTIONS",
+    "assumptions_kept",
     "NDFEB_POLARIZATION_T",
     "magnet_half_length_m",
     "magnet_half_size_m",
@@ -509,6 +510,12 @@ def magnet_clearance_m(robot: Robot, thickness_m: float | None = None) -> float:
     return (robot.master.magnet.height_m - a_r) + t + (robot.slave.magnet.height_m - a_f)
 
 
+#: A sheet at least this thick (m) is mentioned: most likely millimetres typed as metres.
+VERY_THICK_SHEET_M = 0.05
+
+#: A friction coefficient above this is mentioned: rare for a wheel or a skid on a sheet.
+HIGH_FRICTION = 1.0
+
 #: Ranges outside which a valid value is unusual enough to mention (SI), by field.
 _TYPICAL: dict[str, tuple[float, float]] = {
     "mass_kg": (0.005, 20.0),
@@ -526,7 +533,7 @@ def design_warnings(robot: Robot) -> list[tuple[str, str]]:
     """
     out: list[tuple[str, str]] = []
     sheet = robot.sheet
-    if sheet.thickness_m > 0.05:
+    if sheet.thickness_m >= VERY_THICK_SHEET_M:
         out.append(
             (
                 "sheet.thickness_m",
@@ -553,6 +560,17 @@ def design_warnings(robot: Robot) -> list[tuple[str, str]]:
             if not lo <= value <= hi:
                 out.append(
                     (f"{name}.{key}", f"{value:g} is outside the usual range [{lo:g}, {hi:g}]")
+                )
+        for key in ("wheel_friction", "skid_friction"):
+            value = getattr(cart, key)
+            if value > HIGH_FRICTION:
+                out.append(
+                    (
+                        f"{name}.{key}",
+                        f"a friction coefficient of {value:g} is above {HIGH_FRICTION:g}, rare for "
+                        "a wheel or a skid on a sheet (the prototype's are 0.01 to 0.67); is it "
+                        "the right value?",
+                    )
                 )
         half, given = magnet_half_length_m(cart.magnet, robot.mu0)
         if not given and half >= cart.magnet.height_m:
@@ -626,6 +644,44 @@ ASSUMPTIONS: dict[str, str] = {
     "master.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
     "slave.magnet.polarization_T": "NdFeB, 1.3 T (a common grade; not given by the paper)",
 }
+
+
+#: Assumptions that hold only together with other fields (the cylinder that "has the paper's
+#: moment" needs its diameter, length, polarisation and moment all unchanged).
+_ASSUMED_WITH: dict[str, tuple[str, ...]] = {
+    f"{cart}.magnet.{name}_m": tuple(
+        f"{cart}.magnet.{other}"
+        for other in ("diameter_m", "length_m", "polarization_T", "moment_Am2")
+    )  # fmt: skip
+    for cart in ("master", "slave")
+    for name in ("diameter", "length")
+}
+
+
+def _field_values(model: BaseModel, prefix: str = "") -> dict[str, object]:
+    out: dict[str, object] = {}
+    for name in type(model).model_fields:
+        value = getattr(model, name)
+        if isinstance(value, BaseModel):
+            out.update(_field_values(value, f"{prefix}{name}."))
+        else:
+            out[prefix + name] = value
+    return out
+
+
+def assumptions_kept(robot: Robot) -> dict[str, str]:
+    """The :data:`ASSUMPTIONS` that still describe ``robot``: field path -> the assumption.
+
+    An assumption holds where the design keeps the prototype's value (and the values it goes
+    with, for the magnets' assumed size); a value the design changed is the user's, and the
+    assumption's words ("typical sheet, 3 mm") would be wrong next to it.
+    """
+    given, assumed = _field_values(robot), _field_values(prototype())
+    return {
+        path: text
+        for path, text in ASSUMPTIONS.items()
+        if all(given[p] == assumed[p] for p in _ASSUMED_WITH.get(path, (path,)))
+    }
 
 
 def prototype() -> Robot:

@@ -127,3 +127,44 @@ def test_round_trip_keeps_a_field_set_to_none(tmp_path):
     path = tmp_path / "unlimited.toml"
     write_design(unlimited, path)
     assert load_design(path).motor_torque_limit_Nm is None
+
+
+def _comments(text: str) -> dict[str, str]:
+    """``table.key`` -> the comment of its line in a design file written by upsidedown."""
+    out, table = {}, ""
+    for line in text.splitlines():
+        if line.startswith("["):
+            table = line.strip("[]") + "."
+        elif "=" in line and not line.startswith("#"):
+            key, _, rest = line.partition("=")
+            out[table + key.strip()] = rest.partition("#")[2]
+    return out
+
+
+def test_a_written_design_flags_only_the_assumptions_it_keeps():
+    """``design --write best.toml`` wrote "typical sheet, 3 mm" next to a 1.0 mm sheet."""
+    changed = prototype().replace(
+        **{"sheet.thickness_m": 0.001, "master.magnet.moment_Am2": 0.8, "slave.com_y_m": 0.005}
+    )
+    comments = _comments(design_to_toml(changed))
+    assert "ASSUMED" not in comments["sheet.thickness_m"]
+    assert "3 mm" not in comments["sheet.thickness_m"]
+    assert "ASSUMED" not in comments["slave.com_y_m"]
+    # the cylinder "has the paper's moment" no more once the moment changed ...
+    assert "ASSUMED" not in comments["master.magnet.diameter_m"]
+    assert "ASSUMED" not in comments["master.magnet.length_m"]
+    # ... but the slave's magnet and every unchanged dimension keep their assumption
+    for path in ("slave.magnet.diameter_m", "sheet.park_thickness_m", "master.wheel_x_m"):
+        assert f"[ASSUMED: {ASSUMPTIONS[path]}]" in comments[path]
+    assert "ASSUMED" in comments["master.magnet.polarization_T"]  # 1.3 T is still assumed
+    flagged = {p for p, c in comments.items() if "ASSUMED" in c}
+    assert flagged == set(ASSUMPTIONS) - {
+        "sheet.thickness_m", "slave.com_y_m", "master.magnet.diameter_m",
+        "master.magnet.length_m",
+    }  # fmt: skip
+
+
+def test_the_prototype_flags_every_assumption():
+    comments = _comments(design_to_toml(prototype()))
+    for path, text in ASSUMPTIONS.items():
+        assert f"[ASSUMED: {text}]" in comments[path]

@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
+from pathlib import Path
 
 import pytest
 
@@ -219,6 +221,9 @@ def test_prototype_has_no_warnings():
             "150 mm",
         ),
         ({"master.mass_kg": 200.0}, "master.mass_kg", "usual range"),
+        ({"sheet.thickness_m": 0.05, "sheet.park_thickness_m": 0.06}, "sheet.thickness_m", "50 mm"),
+        ({"master.wheel_friction": 1.2}, "master.wheel_friction", "above 1"),
+        ({"slave.skid_friction": 1.5}, "slave.skid_friction", "above 1"),
         ({"master.com_x_m": 0.07}, "master.com_x_m", "outside the wheelbase"),
         ({"slave.magnet.moment_Am2": 5.0}, "slave.magnet.moment_Am2", "can hold"),
     ],
@@ -227,6 +232,27 @@ def test_suspicious_but_valid_values_warn(changes, path, words):
     warnings = dict(design_warnings(prototype().replace(**changes)))
     assert path in warnings
     assert words in warnings[path]
+
+
+def test_friction_up_to_1_gives_no_warning():
+    robot = prototype().replace(**{"master.wheel_friction": 1.0, "slave.skid_friction": 0.99})
+    assert design_warnings(robot) == []
+
+
+def test_the_readme_examples_of_warnings_warn():
+    """README: "Valid but unusual values (a 50 mm sheet, a ramp of 0.2°) are printed as
+    warnings"."""
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text("utf-8")
+    text = " ".join(readme.split())
+    sheet_mm, ramp_deg = re.search(
+        r"Valid but unusual values \(a (\d+) mm sheet, a ramp of ([\d.]+)°\)", text
+    ).groups()
+    sheet = float(sheet_mm) / 1000
+    robot = prototype().replace(
+        **{"sheet.thickness_m": sheet, "sheet.park_thickness_m": 2 * sheet,
+           "sheet.ramp_angle_deg": float(ramp_deg)}
+    )  # fmt: skip
+    assert {"sheet.thickness_m", "sheet.ramp_angle_deg"} <= set(dict(design_warnings(robot)))
 
 
 def test_warnings_are_printed_by_the_cli(tmp_path, capsys):

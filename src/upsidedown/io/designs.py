@@ -17,7 +17,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from ..design import ASSUMPTIONS, Robot, prototype
+from ..design import Robot, assumptions_kept, prototype
 from ..errors import DesignError
 from .atomic import atomic_write
 from .inputs import MAX_INPUT_BYTES, parse_toml, read_text_file
@@ -176,7 +176,13 @@ def _toml_value(value: Any) -> str:
     return str(value)
 
 
-def _emit(model: BaseModel, table: str, lines: list[str], notes: Mapping[str, str]) -> None:
+def _emit(
+    model: BaseModel,
+    table: str,
+    lines: list[str],
+    notes: Mapping[str, str],
+    assumed: Mapping[str, str],
+) -> None:
     nested = []
     listed = []
     for name, info in type(model).model_fields.items():
@@ -194,8 +200,8 @@ def _emit(model: BaseModel, table: str, lines: list[str], notes: Mapping[str, st
         comment = info.description or ""
         if path in notes:  # a note replaces the assumption (a calibrated value is measured)
             comment += f"  [{' '.join(notes[path].split())}]"
-        elif path in ASSUMPTIONS:
-            comment += f"  [ASSUMED: {ASSUMPTIONS[path]}]"
+        elif path in assumed:  # only where the value written is still the assumed one
+            comment += f"  [ASSUMED: {assumed[path]}]"
         if value is None:
             lines.append(f"{name} = {json.dumps(NOT_SET)}   # {comment} (not set)")
         else:
@@ -204,7 +210,7 @@ def _emit(model: BaseModel, table: str, lines: list[str], notes: Mapping[str, st
         sub = f"{table}.{name}" if table else name
         lines.append("")
         lines.append(f"[{sub}]")
-        _emit(value, sub, lines, notes)
+        _emit(value, sub, lines, notes, assumed)
     for name, items in listed:
         sub = f"{table}.{name}" if table else name
         for item in items:
@@ -246,7 +252,7 @@ def design_to_toml(
         '# An optional field is unset with key = "none" (e.g. no motor torque limit).',
         "",
     ]
-    _emit(robot, "", lines, notes or {})
+    _emit(robot, "", lines, notes or {}, assumptions_kept(robot))
     return "\n".join(lines) + "\n"
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 from pydantic import BaseModel
 
 from .. import __version__
-from ..design import ASSUMPTIONS, Robot
+from ..design import Robot, assumptions_kept
 from ..quantities import field_unit
 from .context import FIGURES_DIR, ReportContext, e, fmt_value, html_table
 
@@ -42,20 +42,8 @@ def design_rows(robot: Robot) -> list[dict]:
     paper's Figure 10 gives no dimensions) where the design keeps the prototype's assumed
     value, else None.
     """
-    from ..design import prototype  # noqa: PLC0415
-
     rows: list[dict] = []
-    reference = {}
-
-    def flat(model: BaseModel, prefix: str) -> None:
-        for name in type(model).model_fields:
-            value = getattr(model, name)
-            if isinstance(value, BaseModel):
-                flat(value, prefix + name + ".")
-            else:
-                reference[prefix + name] = value
-
-    flat(prototype(), "")
+    assumed = assumptions_kept(robot)
 
     def walk(model: BaseModel, prefix: str, listed: bool = False) -> None:
         for name, info in type(model).model_fields.items():
@@ -77,7 +65,7 @@ def design_rows(robot: Robot) -> list[dict]:
                     "unit": unit_of_field(name),
                     "description": info.description or "",
                     # an assumed dimension the design file changed is the user's, not ours
-                    "assumed": ASSUMPTIONS.get(path) if reference.get(path) == value else None,
+                    "assumed": assumed.get(path),
                 }
             )
 
