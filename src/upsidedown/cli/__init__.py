@@ -137,6 +137,7 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
     Typer runs in non-standalone mode so that every way out is mapped here: a
     :class:`~upsidedown.cli.common.UserError` or usage error prints one clear message and
     exits 2, Ctrl-C, SIGTERM and SIGHUP clean up and exit 128 + the signal, ``--help`` exits 0;
+    long steps show progress bars on a terminal (:mod:`upsidedown.cli.progress`);
     an unexpected internal error prints a short message instead of a traceback (set
     ``UPSIDEDOWN_DEBUG=1`` to see it). ``settings`` (:class:`~upsidedown.cli.common.Settings`)
     reach every command.
@@ -158,9 +159,11 @@ def _run(args: list[str], settings: Settings | None) -> int:
         ClickException,  # the class Typer itself raises
         UserError,
     )
+    from .progress import progress_bars, wanted
 
     try:
-        rv = app(args=args, prog_name="upsidedown", standalone_mode=False, obj=settings)
+        with progress_bars(wanted(args)):  # stopped before any message below is shown
+            rv = app(args=args, prog_name="upsidedown", standalone_mode=False, obj=settings)
     except UserError as err:
         err.show()
         return EXIT_USAGE

@@ -74,7 +74,6 @@ def figures(
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     points: int = typer.Option(None, "--points", help=POINTS_HELP),
-    progress: bool = typer.Option(False, "--progress", help="show sweep progress"),
     force: bool = ForceOption,
 ) -> None:
     """Draw the paper's figures from the model: NAME.png, NAME.svg and data (NAME.nc, .csv)."""
@@ -92,7 +91,6 @@ def figures(
                 claim.temp,
                 only=names,
                 magnet_model=magnet_model,
-                progress=progress,
                 points=points,
                 table_spec=settings(ctx).table_spec,
             )

@@ -248,7 +248,6 @@ def sweep_command(
             if n in grid or n in values
         ]
         check_sheet(robot, t_max, rho_min, face, options=", ".join([*given, "--face"]))
-    total = math.prod(len(v) for v in grid.values())
     import xarray  # noqa: F401  (imported before the clock starts: the summary times the solve)
 
     with output(out, "file", force=force) as claim:  # refused here, before computing
@@ -263,7 +262,6 @@ def sweep_command(
                 magnet_model=magnet_model,
                 table_spec=settings(ctx).table_spec,
                 chunk_size=chunk_size,
-                progress=total > chunk_size,
                 dask=dask,
             )
         except ValueError as err:  # SweepError, or a design the magnet model cannot use

@@ -15,8 +15,9 @@ Modules: :mod:`.magnetic` (Fig. 3), :mod:`.slave` (Fig. 5, 7, 9), :mod:`.surface
 three-dimensional model).
 
 To add a figure (it then appears in ``upsidedown figures --only`` and in the report), put a
-:class:`FigureSpec` in :data:`FIGURES`; ``compute`` must accept ``points``, ``magnet_model``,
-``progress`` and ``table_spec`` keywords and return a Dataset with a ``title`` attribute::
+:class:`FigureSpec` in :data:`FIGURES`; ``compute`` must accept ``points``, ``magnet_model`` and
+``table_spec`` keywords and return a Dataset with a ``title`` attribute; a long one reports its
+progress with :func:`upsidedown.progress.task` (it never prints)::
 
 
     FIGURES["route"] = FigureSpec("route", "Route margins", "caption", compute, plot)
@@ -32,6 +33,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..design import Robot
+from ..progress import ProgressCallback, task, using
 from . import experiments, heading, magnetic, slave, surfaces
 
 if TYPE_CHECKING:
@@ -201,7 +203,7 @@ def make_figures(
     out_dir: str | os.PathLike,
     only: Iterable[str] | None = None,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     points: int | None = None,
     table_spec: TableSpec | None = None,
 ) -> list[FigureOutput]:
@@ -214,7 +216,8 @@ def make_figures(
     only : names from :data:`FIGURES`, or None for all. An unknown name raises ``KeyError``
         listing the valid ones.
     magnet_model : ``"dipole"`` (the paper's) or ``"finite"`` (Magpylib).
-    progress : bool — passed to the sweeps.
+    progress : callable or None — receives the progress, one unit per figure (and the
+        sweeps' own; :mod:`upsidedown.progress`; None: the callback installed, if any).
     points : int or None — grid points per axis of every figure (None: each figure's
         default; small values make quick previews).
     table_spec : TableSpec, optional — the finite magnets' force-table grid.
@@ -232,20 +235,18 @@ def make_figures(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results = []
-    for name in FIGURES:
-        if name not in names:
-            continue
-        spec = FIGURES[name]
-        log.info("computing %s", name)
-        data = spec.compute(
-            robot,
-            points=points,
-            magnet_model=magnet_model,
-            progress=progress,
-            table_spec=table_spec,
-        )
-        fig = draw(spec, data)
-        files = save_figure(fig, out / name)
-        files.update(save_data(data, out / name))
-        results.append(FigureOutput(name, spec.title, spec.caption, data, files))
+    chosen = [name for name in FIGURES if name in names]
+    with using(progress), task("figures", total=len(chosen)) as advance:
+        for name in chosen:
+            spec = FIGURES[name]
+            log.info("computing %s", name)
+            advance(0, description=f"figures: {name}")
+            data = spec.compute(
+                robot, points=points, magnet_model=magnet_model, table_spec=table_spec
+            )
+            fig = draw(spec, data)
+            files = save_figure(fig, out / name)
+            files.update(save_data(data, out / name))
+            results.append(FigureOutput(name, spec.title, spec.caption, data, files))
+            advance()
     return results

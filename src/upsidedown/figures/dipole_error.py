@@ -32,6 +32,7 @@ from ..analysis import check_magnet_model, make_params
 from ..design import Robot
 from ..magnetics import DipoleModel
 from ..magnetics.finite import MagnetBody, direct_slave_force
+from ..progress import ProgressCallback
 from ..statics import solve_parked
 from .style import new_figure, styled
 
@@ -61,7 +62,7 @@ def dipole_error_map(
     robot: Robot,
     points: int | None = None,
     magnet_model: str = "finite",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     gap_range_m: tuple[float, float] = (0.5e-3, 60e-3),
     offset_max_m: float = 60e-3,
     theta_rad: float = -math.pi / 2,
@@ -78,8 +79,7 @@ def dipole_error_map(
         Grid points per axis (default 51).
     magnet_model : str
         Accepted for the figure registry; the map always compares both models.
-    progress : bool
-        Unused (kept for the registry).
+    progress : unused (the Magpylib calls report their progress themselves).
     gap_range_m : (float, float), m
         Face-to-face gaps mapped (log-spaced).
     offset_max_m : float, m

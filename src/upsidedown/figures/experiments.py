@@ -21,6 +21,7 @@ import numpy as np
 
 from ..analysis import experiment_park, experiment_slip
 from ..design import Robot
+from ..progress import ProgressCallback
 from .style import model_label, new_figure, styled
 
 if TYPE_CHECKING:
@@ -58,7 +59,7 @@ def experiment1(
     points: int | None = None,
     masses_kg=(0.2, 0.4, 0.6, 1.2),
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Experiment 1, model side (Fig. 16): break-free thickness per master mass.
@@ -140,7 +141,7 @@ def experiment2(
     thicknesses_m=(0.002, 0.003, 0.004, 0.005),
     radius_m: float = 0.3,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Experiment 2, model side (Fig. 17): ``theta_slip`` over master mass x thickness.

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..design import Robot
+from ..progress import ProgressCallback
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -27,7 +28,7 @@ def response_surface(
     quantities: tuple[str, ...] = ("traction_margin",),
     fixed: dict[str, float] | None = None,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Quantities over the grid ``over`` (outer product); other inputs from ``fixed``/design."""

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..analysis import make_params
 from ..design import Robot
+from ..progress import ProgressCallback
 from .style import model_label, new_figure, styled
 
 if TYPE_CHECKING:
@@ -31,7 +32,7 @@ def dipole_force_map(
     points: int | None = None,
     span_m: float | None = None,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Force on a slave-like dipole at each point around the master dipole (Figure 3).
@@ -43,7 +44,7 @@ def dipole_force_map(
     span_m : float, m — half-width of the square map (default 2.5 magnet distances at the
         design's sheet thickness).
     magnet_model : ``"dipole"`` or ``"finite"``.
-    progress : bool — unused (the map is one vectorised evaluation); kept for the registry.
+    progress : unused (the map is one vectorised evaluation); kept for the registry.
 
     Returns
     -------

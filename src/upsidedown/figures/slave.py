@@ -23,6 +23,7 @@ import numpy as np
 
 from ..analysis import make_params, parking_profile
 from ..design import Robot
+from ..progress import ProgressCallback
 from ..statics import cylinder_track, flat_track, solve_cylinder, solve_flat, virtual_force
 from .style import failure_label, model_label, new_figure, styled
 
@@ -73,7 +74,7 @@ def virtual_force_flat(
     thickness_m: float | None = None,
     theta_deg=ORIENTATIONS_DEG,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """``F_eps_f(s)`` on a flat sheet (Figure 5) and the stable ``s_eq`` per orientation.
@@ -85,7 +86,7 @@ def virtual_force_flat(
     thickness_m : float, m — sheet thickness (default: the design's).
     theta_deg : sequence of float, deg — gravity orientations (one curve each).
     magnet_model : ``"dipole"`` or ``"finite"``.
-    progress : bool — unused, kept for the registry.
+    progress : unused, kept for the registry.
 
     Returns an xarray.Dataset: ``F_eps`` (N) over ``theta`` (deg) x ``s`` (m), ``s_eq`` (m),
     ``failures`` and ``ok`` of the equilibrium at each orientation.
@@ -115,7 +116,7 @@ def virtual_force_cylinder(
     radius_m: float | None = None,
     theta_deg=ORIENTATIONS_DEG,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """``F_eps_f(alpha)`` on the bent sheet (Figure 7) and the stable ``alpha_eq``.
@@ -219,7 +220,7 @@ def parking_forces(
     thickness_m: float | None = None,
     theta_deg: float = -90.0,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Forces vs the master's offset ``s`` ahead of the parked slave (Figure 9).

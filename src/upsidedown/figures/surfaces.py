@@ -25,6 +25,7 @@ import numpy as np
 from ..analysis import ramp_travel_to_park
 from ..conditions import Failure
 from ..design import Robot
+from ..progress import ProgressCallback
 from .grid import response_surface
 from .style import model_label, new_figure, styled, surface_panel
 
@@ -117,7 +118,7 @@ def curved_thickness_surface(
     t_range_m: tuple[float, float] = (0.001, 0.006),
     radius_m: float | None = None,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Fig. 11: the bent sheet (design ``rho``, default 0.3 m) over ``t`` x ``theta``.
@@ -150,7 +151,7 @@ def curved_radius_surface(
     rho_range_m: tuple[float, float] = (0.1, 1.0),
     thickness_m: float | None = None,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Fig. 12: the bent sheet at the design's ``t`` over ``rho`` (m) x ``theta`` (rad)."""
@@ -178,7 +179,7 @@ def ceiling_mass_surface(
     mass_range_kg: tuple[float, float] = (0.1, 1.2),
     t_range_m: tuple[float, float] = (0.001, 0.006),
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Fig. 13: upside down on a flat ceiling (``theta = +90 deg``) over master mass x ``t``."""
@@ -205,7 +206,7 @@ def parking_surface(
     t_range_m: tuple[float, float] = (0.002, 0.025),
     theta_deg: float = -90.0,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Fig. 14a: ``T_mu`` driving away from the parked slave over offset ``s`` x gap ``t``."""
@@ -234,7 +235,7 @@ def ramp_surface(
     thickness_m: float | None = None,
     theta_deg: float = -90.0,
     magnet_model: str = "dipole",
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     table_spec: TableSpec | None = None,
 ):
     """Fig. 14b: ``T_mu`` on the ramp over travel ``L`` (m) x angle ``gamma`` (rad).

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..design import Robot
+from ..progress import task
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -19,34 +20,48 @@ def compute_analyses(
     ``table_spec`` is the finite magnets' force-table grid (default: the full grid)."""
     from .. import analysis  # noqa: PLC0415
 
-    def phases(model: str) -> list[dict]:
-        verdicts = analysis.flat_phases(robot, magnet_model=model, table_spec=table_spec)
-        verdicts += analysis.bend_phases(robot, magnet_model=model, table_spec=table_spec)
-        return [v.to_dict() for v in verdicts]
+    compare = compares_magnet_models(robot, magnet_model)
+    with task("analyses: phases and experiments", total=6 if compare else 4) as advance:
 
-    def park(model: str) -> list[dict]:
-        return analysis.experiment_park(robot, magnet_model=model, table_spec=table_spec).points()
+        def phases(model: str) -> list[dict]:
+            advance(0, description=f"analyses: phases ({model})")
+            verdicts = analysis.flat_phases(robot, magnet_model=model, table_spec=table_spec)
+            verdicts += analysis.bend_phases(robot, magnet_model=model, table_spec=table_spec)
+            advance()
+            return [v.to_dict() for v in verdicts]
 
-    result = {
-        "phases": phases(magnet_model),
-        "experiment_park": park(magnet_model),
-        "experiment_slip": analysis.experiment_slip(
-            robot, magnet_model=magnet_model, table_spec=table_spec
-        ).to_dict(),
-    }
-    from .headings import compute_headings  # noqa: PLC0415
+        def park(model: str) -> list[dict]:
+            advance(0, description=f"analyses: Experiment 1 ({model})")
+            found = analysis.experiment_park(robot, magnet_model=model, table_spec=table_spec)
+            advance()
+            return found.points()
 
-    result["headings"] = compute_headings(robot)  # the three-dimensional model (dipoles)
-    if compares_magnet_models(robot, magnet_model):
-        other = "dipole" if magnet_model == "finite" else "finite"
-        result["magnet_model_comparison"] = {
-            magnet_model: result["phases"],
-            other: phases(other),
-            "experiment_park": {
-                magnet_model: result["experiment_park"],
-                other: park(other),
-            },
+        def slip(model: str) -> dict:
+            advance(0, description=f"analyses: Experiment 2 ({model})")
+            found = analysis.experiment_slip(robot, magnet_model=model, table_spec=table_spec)
+            advance()
+            return found.to_dict()
+
+        result = {
+            "phases": phases(magnet_model),
+            "experiment_park": park(magnet_model),
+            "experiment_slip": slip(magnet_model),
         }
+        from .headings import compute_headings  # noqa: PLC0415
+
+        advance(0, description="analyses: headings (three-dimensional model)")
+        result["headings"] = compute_headings(robot)  # the three-dimensional model (dipoles)
+        advance()
+        if compare:
+            other = "dipole" if magnet_model == "finite" else "finite"
+            result["magnet_model_comparison"] = {
+                magnet_model: result["phases"],
+                other: phases(other),
+                "experiment_park": {
+                    magnet_model: result["experiment_park"],
+                    other: park(other),
+                },
+            }
     return result
 
 

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..design import Robot
 from ..io import atomic_write
+from ..progress import ProgressCallback
 from .analyses import compute_analyses
 from .context import FIGURES_DIR, ReportContext, SectionBuilder, e
 from .headings import headings_section
@@ -118,7 +119,7 @@ def build_report(
     analyses: dict | None = None,
     figures: Iterable[str] | None = None,
     points: int | None = None,
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     extras: dict[str, Any] | None = None,
     table_spec: TableSpec | None = None,
     sections: Sequence[Section] = DEFAULT_SECTIONS,
@@ -135,7 +136,8 @@ def build_report(
     figures : figure names (default: every figure of :data:`upsidedown.figures.FIGURES`);
         an empty list makes a report without figures.
     points : int — grid points per axis of the figures (None: their defaults).
-    progress : bool — progress bars in the sweeps.
+    progress : callable or None — receives the figures' progress (:mod:`upsidedown.progress`;
+        None: the callback installed, if any).
     extras : dict — anything extra for added sections (``ctx.extras``).
     table_spec : TableSpec — the finite magnets' force-table grid (default: the full grid).
     sections : the page's sections in order (default :data:`DEFAULT_SECTIONS`; add one with

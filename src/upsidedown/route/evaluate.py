@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..analysis import APPROACH_LABEL, MagnetModelName, ramp_first_failure
 from ..conditions import Failure, NamedFailures, failure_names, ranked_margin
 from ..design import Robot
+from ..progress import task
 from .schema import ParkSegment, RampSegment, Route, check_route
 from .solve import (
     PROFILE_KEYS,
@@ -495,12 +496,14 @@ def evaluate_batch(
         k: np.broadcast_to(np.asarray(v, dtype=float).ravel(), (n,)) for k, v in values.items()
     }
     parts = []
-    for lo in range(0, n, chunk):
-        hi = min(n, lo + chunk)
-        part = {k: v[lo:hi] for k, v in arrays.items()}
-        ctx = design_batch(robot, part, hi - lo, magnet_model, table_spec)
-
-        parts.append(_reduce(route, ctx, resolution))
+    starts = range(0, n, chunk)
+    with task(f"route {route.name}: {n:,} designs", total=n) as advance:
+        for lo in starts:
+            hi = min(n, lo + chunk)
+            part = {k: v[lo:hi] for k, v in arrays.items()}
+            ctx = design_batch(robot, part, hi - lo, magnet_model, table_spec)
+            parts.append(_reduce(route, ctx, resolution))
+            advance(hi - lo)
     if len(parts) == 1:
         return parts[0]
     cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731

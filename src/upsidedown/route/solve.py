@@ -29,6 +29,7 @@ from ..analysis import (
     ramp_length_m,
 )
 from ..design import Robot
+from ..progress import task
 from ..quantities import DESIGN_VARIABLES, ROUTE_PROFILE_KEYS, SPATIAL_INPUTS, nominal_value
 from ..statics import (
     OVERRIDES,
@@ -455,11 +456,14 @@ def solve_route(route: Route, ctx: DesignBatch, resolution: float):
     """Every segment of ``route`` for the design batch ``ctx``, sampled at ``resolution`` times
     the default points per segment: a list of ``(segment, u, SegmentSolution)``."""
     out = []
-    for seg in route.segment:
-        u = segment_positions(_resolved_points(seg, resolution))
-        res = solve_segment(seg, ctx, u)
-        res.length = np.broadcast_to(res.length, (ctx.n, 1))
-        out.append((seg, u, res))
+    designs = f", {ctx.n:,} designs" if ctx.n > 1 else ""
+    with task(f"route {route.name}: segments{designs}", total=len(route.segment)) as advance:
+        for seg in route.segment:
+            u = segment_positions(_resolved_points(seg, resolution))
+            res = solve_segment(seg, ctx, u)
+            res.length = np.broadcast_to(res.length, (ctx.n, 1))
+            out.append((seg, u, res))
+            advance()
     return out
 
 

@@ -32,6 +32,7 @@ from scipy.optimize import differential_evolution
 from ..analysis import MagnetModelName
 from ..conditions import failure_names
 from ..design import Robot
+from ..progress import task
 from ..quantities import DESIGN_VARIABLES, check_seed, nominal_value
 from ..route import (
     SLACK_KEYS,
@@ -321,25 +322,28 @@ def search_design(
         lo = np.array([bounds[k][0] for k in free])
         hi = np.array([bounds[k][1] for k in free])
 
-        def callback(intermediate_result):
-            nonlocal generations
-            generations += 1
+        with task(f"design search (at most {maxiter} generations)", total=maxiter) as advance:
 
-        de = differential_evolution(
-            objective,
-            bounds=list(zip(lo, hi, strict=True)),
-            popsize=popsize,
-            maxiter=maxiter,
-            tol=tol,
-            rng=rng,
-            polish=False,
-            init="latinhypercube",
-            x0=np.clip(x0, lo, hi),
-            vectorized=True,
-            updating="deferred",
-            callback=callback,
-            integrality=[DESIGN_VARIABLES[k].integer for k in free],
-        )
+            def callback(intermediate_result):
+                nonlocal generations
+                generations += 1
+                advance()
+
+            de = differential_evolution(
+                objective,
+                bounds=list(zip(lo, hi, strict=True)),
+                popsize=popsize,
+                maxiter=maxiter,
+                tol=tol,
+                rng=rng,
+                polish=False,
+                init="latinhypercube",
+                x0=np.clip(x0, lo, hi),
+                vectorized=True,
+                updating="deferred",
+                callback=callback,
+                integrality=[DESIGN_VARIABLES[k].integer for k in free],
+            )
         best = {k: float(de.x[i]) for i, k in enumerate(free)}
         coarse_feasible = bool(de.fun < 0)
     else:

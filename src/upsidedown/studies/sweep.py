@@ -38,6 +38,7 @@ from ..conditions import Failure
 from ..design import Robot
 from ..errors import SweepError
 from ..io.messages import suggestion
+from ..progress import ProgressCallback, task, using
 from ..quantities import (
     HEADING_POINT_KEYS,
     OVERRIDE,
@@ -327,37 +328,20 @@ def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) 
     )
 
 
-def _progress_bar(total: int, enabled: bool):
-    """``(advance, stop)`` callables of a rich progress bar on stderr (no-ops if disabled)."""
-    if not enabled or total <= 1:
-        return (lambda: None), (lambda: None)
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
-    bar = Progress(
-        "[progress.description]{task.description}",
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeRemainingColumn(),
-        console=Console(stderr=True),
-        transient=True,
-    )
-    bar.start()
-    task = bar.add_task("sweep (chunks)", total=total)
-    return lambda: bar.advance(task), bar.stop
+def _chunks_task(bounds):
+    """The progress step of a sweep: one unit per chunk (:func:`upsidedown.progress.task`)."""
+    size = bounds[0][1] - bounds[0][0] if bounds else 0
+    return task(f"sweep ({len(bounds)} chunks of {size:,} points)", total=len(bounds))
 
 
-def _run_local(spec: _Spec, bounds, outputs, progress: bool) -> None:
-    advance, stop_bar = _progress_bar(len(bounds), progress)
-    try:
+def _run_local(spec: _Spec, bounds, outputs) -> None:
+    with _chunks_task(bounds) as advance:
         for start, stop in bounds:
             _store(outputs, start, stop, _solve_chunk(spec, start, stop))
             advance()
-    finally:
-        stop_bar()
 
 
-def _run_dask(spec: _Spec, bounds, outputs, progress: bool, address: str) -> None:
+def _run_dask(spec: _Spec, bounds, outputs, address: str) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError as err:  # pragma: no cover - dask is an optional extra
@@ -378,20 +362,19 @@ def _run_dask(spec: _Spec, bounds, outputs, progress: bool, address: str) -> Non
             client = Client(address, timeout=timeout)
         except (OSError, TimeoutError) as err:
             raise SweepError(f"cannot reach the Dask scheduler at {address}: {err}") from err
-    advance, stop_bar = _progress_bar(len(bounds), progress)
     try:
         [remote_spec] = client.scatter([spec], broadcast=True)
         futures = {
             client.submit(_solve_chunk, remote_spec, start, stop, pure=False): (start, stop)
             for start, stop in bounds
         }
-        for future in as_completed(futures):
-            start, stop = futures[future]
-            _store(outputs, start, stop, future.result())
-            future.release()
-            advance()
+        with _chunks_task(bounds) as advance:
+            for future in as_completed(futures):
+                start, stop = futures[future]
+                _store(outputs, start, stop, future.result())
+                future.release()
+                advance()
     finally:
-        stop_bar()
         client.close()
         if cluster is not None:
             cluster.close()
@@ -411,7 +394,7 @@ def sweep(
     magnet_model: str = "dipole",
     table_spec: TableSpec | None = None,
     chunk_size: int = 200_000,
-    progress: bool = False,
+    progress: ProgressCallback | None = None,
     dask: str | None = None,
 ):
     """Solve the outer product of the coordinates in ``over``; return an ``xarray.Dataset``.
@@ -439,8 +422,9 @@ def sweep(
         The finite magnets' force-table grid (default: the full grid).
     chunk_size : int
         Points solved at once; memory use grows with it (about 2 kB a point in the solver).
-    progress : bool
-        A progress bar on stderr when there is more than one chunk.
+    progress : callable, optional
+        Receives the sweep's progress, one unit per chunk (:mod:`upsidedown.progress`;
+        default: the callback installed with :func:`upsidedown.progress.reporting`, if any).
     dask : str, optional
         ``"local"`` runs the chunks on a local Dask cluster (one worker, two threads);
         ``"tcp://host:8786"`` submits them to that scheduler (its workers need upsidedown).
@@ -477,10 +461,11 @@ def sweep(
     if "iterations" in outputs:
         outputs["iterations"] = np.empty(size, dtype=np.int64)
     outputs["failures"] = np.empty(size, dtype=np.int32)
-    if dask is None:
-        _run_local(spec, bounds, outputs, progress)
-    else:
-        _run_dask(spec, bounds, outputs, progress, dask)
+    with using(progress):
+        if dask is None:
+            _run_local(spec, bounds, outputs)
+        else:
+            _run_dask(spec, bounds, outputs, dask)
 
     dims = spec.names
     shape = spec.shape

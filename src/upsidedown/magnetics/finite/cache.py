@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ...io.atomic import atomic_write
+from ...progress import task
 from .bodies import MagnetBody
 from .table import ForceTable, TableSpec
 
@@ -79,7 +80,8 @@ class TableCache:
         table = self._read(path, geometry, spec)
         if table is None:
             log.info("computing the finite-magnet force table %s (once per magnet pair)", path)
-            table = ForceTable.build(*geometry, spec)
+            with task("finite-magnet force table (built once per magnet pair, then cached)"):
+                table = ForceTable.build(*geometry, spec)
             save_table(path, table.values)
         self._tables[path] = table
         return table

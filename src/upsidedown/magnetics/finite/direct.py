@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ...progress import task
 from ..dipole import MU0
 from .bodies import MagnetBody
 from .requirement import magpylib
@@ -81,12 +82,15 @@ def _getft_chunks(make_pair, n_poses: int, cells: int, meshing, eps: float):
 
     chunk = max(1, _CHUNK_CELLS // max(cells, 1))
     forces, torques = [], []
-    for start in range(0, n_poses, chunk):
-        sl = slice(start, min(n_poses, start + chunk))
-        source, target = make_pair(sl)
-        f, t = magpy.getFT(source, target, meshing=meshing, eps=eps, squeeze=False)
-        forces.append(f[0, :, 0, :])
-        torques.append(t[0, :, 0, :])
+    starts = range(0, n_poses, chunk)
+    with task(f"Magpylib forces ({n_poses:,} poses)", total=len(starts)) as advance:
+        for start in starts:
+            sl = slice(start, min(n_poses, start + chunk))
+            source, target = make_pair(sl)
+            f, t = magpy.getFT(source, target, meshing=meshing, eps=eps, squeeze=False)
+            forces.append(f[0, :, 0, :])
+            torques.append(t[0, :, 0, :])
+            advance()
     return np.concatenate(forces), np.concatenate(torques)
 
 
