@@ -98,7 +98,7 @@ def test_outputs_are_refused_when_they_exist(capsys, files):
     (files / "calibrated.toml").write_text("keep me\n")
     args = ["calibrate", "example_pull.csv", "--fit", "polarization"]
     status, _, err = run(capsys, *args, "--write", "calibrated.toml")
-    assert status == 2 and "--write calibrated.toml: exists; use --force" in err
+    assert status == 2 and "--write calibrated.toml exists; use --force" in err
     assert (files / "calibrated.toml").read_text() == "keep me\n"
     status, _, err = run(capsys, *args, "--write", "calibrated.toml", "--force")
     assert status == 0, err
@@ -119,13 +119,15 @@ def test_the_table_output_and_warnings(capsys, files):
     assert "warning: the measurements do not depend on master_wheel_friction" in err
 
 
-def test_a_fit_that_does_not_converge_exits_1(capsys, files):
+def test_a_fit_that_does_not_converge_exits_3_and_writes_its_result(capsys, files):
+    """Exit status 1 means a design condition fails; a fit that does not converge is 3."""
     status, out, _ = run(
         capsys, "calibrate", "example_pull.csv", "--fit", "polarization", "--max-evaluations",
-        "1", "--json",
+        "1", "--json", "--write", "unconverged.toml",
     )  # fmt: skip
-    assert status == 1
+    assert status == 3
     assert json.loads(out)["converged"] is False
+    assert load_design(files / "unconverged.toml")
 
 
 @pytest.mark.parametrize(
@@ -161,7 +163,7 @@ def test_bad_options_exit_2(capsys, files, args, words):
 
 def test_a_missing_file_exits_2(capsys, files):
     status, _, err = run(capsys, "validate", "nothing.csv")
-    assert status == 2 and "nothing.csv: no such file" in err
+    assert status == 2 and "nothing.csv: measurement file not found" in err
 
 
 def test_example_data_writes_the_shipped_files_once(capsys, tmp_path, monkeypatch):
@@ -175,22 +177,21 @@ def test_example_data_writes_the_shipped_files_once(capsys, tmp_path, monkeypatc
     assert run(capsys, "example-data", "data", "--force")[0] == 0
 
 
-def test_no_progress_display_under_json_or_without_a_terminal(capsys, files, monkeypatch):
-    import upsidedown.cli.calibrate as command
+def test_the_fit_reports_its_evaluations_as_progress_and_prints_nothing(capsys, files):
+    """The calibration's progress goes to the one progress callback (drawn by the command line
+    on a terminal, see ``test_progress``); under --json nothing reaches stderr."""
+    from upsidedown.calibration import calibrate, read_measurements
+    from upsidedown.design import prototype
+    from upsidedown.progress import reporting
 
-    shown = []
-    real = command._progress
-
-    def spy(enabled):
-        shown.append(enabled)
-        return real(enabled)
-
-    monkeypatch.setattr(command, "_progress", spy)
+    events = []
+    with reporting(events.append):
+        fitted = calibrate(prototype(), [read_measurements("example_pull.csv")], ["polarization"])
+    assert events[0].kind == "start" and events[0].description.startswith("calibration of")
+    assert events[-1].kind == "finish" and events[-1].done == fitted.evaluations
+    assert capsys.readouterr() == ("", "")
     status, _, err = run(capsys, "calibrate", "example_pull.csv", "--fit", "polarization", "--json")
-    assert status == 0 and err == "" and shown == [False]
-    monkeypatch.setattr(command.sys.stderr, "isatty", lambda: True, raising=False)
-    status, _, _ = run(capsys, "calibrate", "example_pull.csv", "--fit", "polarization")
-    assert status == 0 and shown == [False, True]
+    assert status == 0 and err == ""
 
 
 def test_experiments_with_measurements_side_by_side(capsys, files):

@@ -96,7 +96,7 @@ def test_bad_calibration_files_are_named(calib_json, tmp_path, change, words):
 
 
 def test_unreadable_calibration_files(tmp_path):
-    with pytest.raises(CalibrationFileError, match="no such file"):
+    with pytest.raises(CalibrationFileError, match="calibration file not found"):
         load_calibration(tmp_path / "none.json")
     (tmp_path / "x.json").write_text("{not json")
     with pytest.raises(CalibrationFileError, match="not JSON"):

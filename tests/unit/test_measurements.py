@@ -156,13 +156,13 @@ def test_empty_and_malformed_files(tmp_path, text, words):
 
 
 def test_unreadable_files(tmp_path):
-    with pytest.raises(MeasurementError, match="no such file"):
+    with pytest.raises(MeasurementError, match="measurement file not found"):
         read_measurements(tmp_path / "missing.csv")
     with pytest.raises(MeasurementError, match="is a folder"):
         read_measurements(tmp_path)
     binary = tmp_path / "b.csv"
     binary.write_bytes(b"\xff\xfe\x00\x81")
-    with pytest.raises(MeasurementError, match="not a text"):
+    with pytest.raises(MeasurementError, match="not a UTF-8 text file"):
         read_measurements(binary)
 
 

@@ -39,6 +39,7 @@ from scipy.stats import t as student_t
 
 from ..analysis import MagnetModelName
 from ..design import Robot
+from ..progress import task
 from .measurements import Measurements
 from .parameters import FITTABLE, bounds, check_names, design_value, typical
 from .predict import PairForceBackend, Predictor, predictor
@@ -388,7 +389,8 @@ def calibrate(
     datasets : measurement files (:func:`.measurements.read_measurements`).
     names : fittable names.
     magnet_model : "dipole" or "finite".
-    progress : callable, optional - called with the number of model evaluations so far.
+    progress : callable, optional - called with the number of model evaluations so far (the
+        evaluations are also reported to :func:`upsidedown.progress.task`).
     pair_force_backend : see :func:`.predict.predictor`.
     max_evaluations : int, optional - budget of least-squares iterations (default 50 per
         parameter).
@@ -396,6 +398,33 @@ def calibrate(
     table_spec : TableSpec, optional - grid of the finite magnets' force table (default: the
         full grid).
     """
+    with task(f"calibration of {', '.join(names)}: model evaluations") as advance:
+        done = [0]
+
+        def counted(evaluations: int) -> None:
+            advance(evaluations - done[0])
+            done[0] = evaluations
+            if progress is not None:
+                progress(evaluations)
+
+        options = dict(pair_force_backend=pair_force_backend, max_evaluations=max_evaluations)
+        options.update(relative_step=relative_step, table_spec=table_spec)
+        return _fit(robot, datasets, names, magnet_model, progress=counted, **options)
+
+
+def _fit(
+    robot: Robot,
+    datasets: Sequence[Measurements],
+    names: Sequence[str],
+    magnet_model: MagnetModelName = "dipole",
+    *,
+    progress: Callable[[int], None] | None = None,
+    pair_force_backend: PairForceBackend = "auto",
+    max_evaluations: int | None = None,
+    relative_step: float = RELATIVE_STEP,
+    table_spec=None,
+) -> Calibration:
+    """:func:`calibrate` itself."""
     started = time.process_time()
     names = list(check_names(list(names)))
     if not names:

@@ -38,10 +38,11 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+
+from ..io.inputs import read_text_file
 
 __all__ = [
     "Kind",
@@ -279,16 +280,13 @@ def read_measurements(path: str | os.PathLike, name: str | None = None) -> Measu
         and column).
     """
     name = os.fspath(path) if name is None else name
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise MeasurementError(f"{name}: no such file", name) from None
-    except IsADirectoryError:
-        raise MeasurementError(f"{name}: is a folder, not a measurement file", name) from None
-    except UnicodeDecodeError:
-        raise MeasurementError(f"{name}: not a text (UTF-8) CSV file", name) from None
-    except OSError as err:
-        raise MeasurementError(f"{name}: cannot read it ({err.strerror or err})", name) from None
+    text = read_text_file(
+        path,
+        "measurement file",
+        lambda message: MeasurementError(message, name),
+        text_format="CSV",
+        name=name,
+    )
     header_comments: list[str] = []
     rows: list[tuple[int, list[str]]] = []
     for number, raw in enumerate(text.splitlines(), start=1):

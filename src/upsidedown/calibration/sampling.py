@@ -14,12 +14,12 @@ import json
 import math
 import os
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..design import Robot
+from ..io.inputs import read_text_file
 from .parameters import FITTABLE, UnknownParameterError, bounds, check_names, resolve
 
 __all__ = [
@@ -62,12 +62,9 @@ class CalibrationFile:
 def load_calibration(path: str | os.PathLike) -> CalibrationFile:
     """Read and check a calibration JSON (``calib.json`` of ``upsidedown calibrate --out``)."""
     name = os.fspath(path)
+    text = read_text_file(path, "calibration file", CalibrationFileError, text_format="JSON")
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CalibrationFileError(f"{name}: no such file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise CalibrationFileError(f"{name}: cannot read it ({err})") from None
+        data = json.loads(text)
     except json.JSONDecodeError as err:
         raise CalibrationFileError(f"{name}: not JSON ({err.msg}, line {err.lineno})") from None
     if not isinstance(data, dict) or not isinstance(data.get("parameters"), dict):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import sys
 from pathlib import Path
 
 import typer
@@ -12,17 +11,19 @@ from ..quantities import FIT_PARAMETERS
 from . import app
 from .common import (
     DesignOption,
+    ForceOption,
     JsonOption,
     UserError,
     check_magnet_model,
-    check_output_location,
     console,
     emit_json,
     new_table,
+    output,
     robot_from,
     settings,
     shown,
 )
+from .exits import ExitCode
 
 FilesArgument = typer.Argument(
     ..., help="measurement files (CSV, SI units; the kind is told by the columns)"
@@ -292,28 +293,6 @@ def validate(
         _print_validation(result, models)
 
 
-@contextlib.contextmanager
-def _progress(enabled: bool):
-    """A Rich progress display on stderr (a counter of model evaluations), or nothing."""
-    if not enabled:
-        yield None
-        return
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
-    bar = Progress(
-        SpinnerColumn(),
-        TextColumn("calibrating: {task.completed} model evaluations"),
-        BarColumn(),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-        transient=True,
-    )
-    with bar:
-        task = bar.add_task("calibrate", total=None)
-        yield lambda evaluations: bar.update(task, completed=evaluations)
-
-
 def _print_calibration(result: dict, files: list[str]) -> None:
     out = console()
     table = new_table(
@@ -383,7 +362,7 @@ def calibrate(
     out: Path = typer.Option(
         None, "--out", "-o", help="folder for calib.json, points.csv and the figures"
     ),
-    force: bool = typer.Option(False, "--force", help="replace an existing --write / --out"),
+    force: bool = ForceOption,
     max_evaluations: int = typer.Option(
         None,
         "--max-evaluations",
@@ -394,45 +373,43 @@ def calibrate(
     """Fit named parameters to measurements (bounded least squares): values, standard
     errors, 95 % intervals, correlations, and the error before and after.
 
-    Exit 0 when the fit converges, 1 when it does not, 2 on bad input."""
+    Exit 0 when the fit converges, 3 when it does not (its results are written all the same),
+    2 on bad input."""
     from ..calibration import UnknownParameterError
     from ..calibration import calibrate as run_calibrate
-    from ..io import FolderExistsError, check_output_folder
+    from ..calibration.design_file import write_calibrated_design
+    from ..calibration.output import write_calibration_folder
 
     robot = robot_from(design)
     (model,) = _magnet_models(robot, magnet_model, allow_both=False)
     if max_evaluations is not None and not 1 <= max_evaluations <= 100_000:
         raise UserError(f"--max-evaluations: must be between 1 and 100000, got {max_evaluations}")
-    if write is not None:
-        if write.exists() and not force:
-            raise UserError(f"--write {write}: exists; use --force to overwrite it")
-        check_output_location(write, "--write")
-    if out is not None:
-        try:
-            check_output_folder(out, force)
-        except (FolderExistsError, NotADirectoryError) as err:
-            raise UserError(f"--out {out}: {err}") from None
-        check_output_location(out / "calib.json", "--out")
     datasets = read_files(files)
     names = [n.strip() for item in fit for n in item.split(",") if n.strip()]
     shown = [str(f) for f in files]
-    try:
-        with _progress(not json_out and sys.stderr.isatty()) as progress:
+    with contextlib.ExitStack() as claims:  # both outputs refused here, before the fit
+        design_file = write and claims.enter_context(
+            output(write, "file", force=force, option="--write")
+        )
+        folder = out and claims.enter_context(output(out, "folder", force=force))
+        try:
             calibration = run_calibrate(
                 robot,
                 datasets,
                 names,
                 model,
-                progress=progress,
                 max_evaluations=max_evaluations,
                 table_spec=settings(ctx).table_spec,
             )
-    except UnknownParameterError as err:
-        raise UserError(f"--fit: {err}") from None
-    except ValueError as err:
-        raise UserError(str(err)) from None
-    result = calibration.to_dict()
-    _write_outputs(robot, calibration, result, shown, write, out, force)
+        except UnknownParameterError as err:
+            raise UserError(f"--fit: {err}") from None
+        except ValueError as err:
+            raise UserError(str(err)) from None
+        result = calibration.to_dict()
+        if folder:
+            write_calibration_folder(folder.temp, robot, calibration, result, shown)
+        if design_file:
+            write_calibrated_design(design_file.temp, robot, calibration, shown)
     if json_out:
         emit_json(result)
     else:
@@ -444,7 +421,7 @@ def calibrate(
         if out is not None:
             console().print(f"calibration written to {out} (calib.json, points.csv, figures)")
     if not calibration.converged:
-        raise typer.Exit(1)  # the fit did not converge (EXIT_FAILS)
+        raise typer.Exit(ExitCode.NOT_CONVERGED)
 
 
 #: The files ``example-data`` writes (shipped in ``upsidedown/data``).
@@ -462,42 +439,24 @@ def example_data(
     folder: Path = typer.Argument(
         Path("."), help="folder to write the files into", file_okay=False
     ),
-    force: bool = typer.Option(False, "--force", help="overwrite files of the same names"),
+    force: bool = ForceOption,
 ) -> None:
     """Write the shipped measurement files to a folder: real pull measurements of two NdFeB
-    magnets (WarmT, with their design) and SYNTHETIC measurements of the prototype."""
-    from ..calibration.examples import data_path
-    from ..io import atomic_write
+    magnets (WarmT, with their design) and SYNTHETIC measurements of the prototype.
 
-    taken = [name for name in EXAMPLE_DATA if (folder / name).exists()]
-    if taken and not force:
-        raise UserError(f"{folder / taken[0]} exists; use --force to overwrite it")
-    check_output_location(folder / EXAMPLE_DATA[0], "FOLDER")
-    try:
-        for name in EXAMPLE_DATA:
-            with atomic_write(folder / name) as fh:
-                fh.write(data_path(name).read_text(encoding="utf-8"))
-    except OSError as err:
-        raise UserError(f"cannot write to {folder}: {err.strerror or err}") from None
+    The folder may hold other files: each of the five is its own output (refused if it
+    exists, unless --force), all claimed before any is written and moved into place together.
+    """
+    from ..calibration.examples import data_path
+
+    with contextlib.ExitStack() as claims:
+        written = [
+            (name, claims.enter_context(output(folder / name, "file", force=force, option=None)))
+            for name in EXAMPLE_DATA
+        ]
+        for name, claim in written:
+            claim.temp.write_text(data_path(name).read_text(encoding="utf-8"), encoding="utf-8")
     typer.echo(
         f"wrote {', '.join(EXAMPLE_DATA)} to {folder} (warmt_*: real measurements; "
         "example_*: synthetic, generated by the model)"
     )
-
-
-def _write_outputs(robot, calibration, result, files, write, out, force) -> None:
-    from ..calibration.design_file import write_calibrated_design
-    from ..io import FolderExistsError, atomic_folder
-
-    try:
-        if out is not None:
-            from ..calibration.output import write_calibration_folder
-
-            with atomic_folder(out, force) as tmp:
-                write_calibration_folder(tmp, robot, calibration, result, files)
-        if write is not None:
-            write_calibrated_design(write, robot, calibration, files)
-    except FolderExistsError as err:
-        raise UserError(str(err)) from None
-    except OSError as err:
-        raise UserError(f"cannot write the outputs: {err.strerror or err}") from None

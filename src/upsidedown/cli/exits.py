@@ -2,7 +2,7 @@
 
 Every way out of :func:`upsidedown.cli.main` ends in one of :class:`ExitCode`; the README's
 exit-code table is checked against :data:`MEANINGS`. Exit status 1 means one thing only: a
-design condition fails (``check``, ``design``).
+design condition fails (``check``, ``design``); a calibration that does not converge is 3.
 
 SIGTERM and SIGHUP are handled like Ctrl-C (SIGINT): the handler raises :class:`Terminated`
 in the main thread, so every output being written is cleaned up on the way out (see
@@ -26,6 +26,7 @@ class ExitCode(IntEnum):
     OK = 0
     FAILS = 1
     BAD_INPUT = 2
+    NOT_CONVERGED = 3
     INTERNAL_ERROR = 70  # EX_SOFTWARE of sysexits.h
     HANGUP = 129  # 128 + SIGHUP
     INTERRUPTED = 130  # 128 + SIGINT
@@ -38,6 +39,7 @@ MEANINGS: dict[ExitCode, str] = {
     ExitCode.OK: "done",
     ExitCode.FAILS: "a design condition fails",
     ExitCode.BAD_INPUT: "bad input, or an output refused",
+    ExitCode.NOT_CONVERGED: "the fit did not converge",
     ExitCode.INTERNAL_ERROR: "internal error",
     ExitCode.HANGUP: "the terminal closed (SIGHUP)",
     ExitCode.INTERRUPTED: "interrupted (Ctrl-C, SIGINT)",

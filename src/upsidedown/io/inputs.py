@@ -1,10 +1,11 @@
-"""Input files the command line reads (design files, route files, ...): one way to read them.
+"""Input files the command line reads (design, route, measurement and calibration files): one
+way to read them.
 
-Every input file is a small TOML text file. :func:`read_text_file` refuses what is not one
-before reading it: a folder, a device (``/dev/zero`` would be read for ever), a fifo or a
-socket (reading would block), a file over :data:`MAX_INPUT_BYTES`, text that is not UTF-8 or
-holds NUL bytes. :func:`parse_toml` names the key a TOML error is about (tomllib says only
-"Cannot overwrite a value" for a key set twice).
+Every input file is a small text file (TOML, CSV or JSON). :func:`read_text_file` refuses
+what is not one before reading it: a folder, a device (``/dev/zero`` would be read for
+ever), a fifo or a socket (reading would block), a file over :data:`MAX_INPUT_BYTES`, text
+that is not UTF-8 or holds NUL bytes. :func:`parse_toml` names the key a TOML error is about
+(tomllib says only "Cannot overwrite a value" for a key set twice).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import os
 import re
 import stat
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
 
 __all__ = ["MAX_INPUT_BYTES", "read_text_file", "parse_toml"]
@@ -32,57 +34,62 @@ _NOT_REGULAR = (
 def read_text_file(
     path: str | os.PathLike,
     what: str,
-    error: type[Exception],
+    error: Callable[[str], Exception],
     missing_hint: str = "",
+    text_format: str = "TOML",
+    name: str | None = None,
 ) -> str:
     """The text of the input file ``path`` (``what``: "design file", "route file", ...).
 
-    Raises ``error`` with the path and the reason for a missing file (plus ``missing_hint``),
-    a folder, anything but a regular file, a file over :data:`MAX_INPUT_BYTES`, text that is
-    not UTF-8 (a byte-order mark is allowed) or holds NUL bytes.
+    Raises ``error(message)`` naming the file (``name``, default: the path) and the reason for
+    a missing file (plus ``missing_hint``), a folder, anything but a regular file, a file over
+    :data:`MAX_INPUT_BYTES`, text that is not UTF-8 (a byte-order mark is allowed) or holds
+    NUL bytes. ``text_format`` ("TOML", "CSV", "JSON") words the messages.
     """
-    path = Path(path)
+    shown = os.fspath(path) if name is None else name
     try:
         # O_NONBLOCK: opening a fifo must not wait for a writer (it is refused below)
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        fd = os.open(
+            Path(path), os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+        )
     except FileNotFoundError as err:
-        raise error(f"{path}: {what} not found{missing_hint}") from err
+        raise error(f"{shown}: {what} not found{missing_hint}") from err
     except IsADirectoryError as err:  # pragma: no cover - O_RDONLY opens a folder on Linux
-        raise error(f"{path}: is a folder, expected a TOML {what}") from err
+        raise error(f"{shown}: is a folder, expected a {text_format} {what}") from err
     except OSError as err:
-        raise error(f"{path}: cannot read ({err.strerror or err})") from err
+        raise error(f"{shown}: cannot read ({err.strerror or err})") from err
     try:
         st = os.fstat(fd)
         if stat.S_ISDIR(st.st_mode):
-            raise error(f"{path}: is a folder, expected a TOML {what}")
+            raise error(f"{shown}: is a folder, expected a {text_format} {what}")
         kind = next((words for test, words in _NOT_REGULAR if test(st.st_mode)), None)
         if kind is not None:
             raise error(
-                f"{path}: is {kind}, not a regular file; a {what} must be a file "
+                f"{shown}: is {kind}, not a regular file; a {what} must be a file "
                 "(save it to one first)"
             )
     except BaseException:
         os.close(fd)
         raise
-    too_large = f"{path}: too large for a {what} (over 1 MB); is it the right file?"
+    too_large = f"{shown}: too large for a {what} (over 1 MB); is it the right file?"
     with os.fdopen(fd, "rb") as fh:
         if st.st_size > MAX_INPUT_BYTES:
             raise error(too_large)
         try:
             raw = fh.read(MAX_INPUT_BYTES + 1)  # a size of 0 proves nothing (/proc)
         except OSError as err:
-            raise error(f"{path}: cannot read ({err.strerror or err})") from err
+            raise error(f"{shown}: cannot read ({err.strerror or err})") from err
     if len(raw) > MAX_INPUT_BYTES:
         raise error(too_large)
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:
         raise error(
-            f"{path}: not a UTF-8 text file (byte 0x{raw[err.start]:02x} at offset {err.start}); "
-            f"a {what} is TOML text"
+            f"{shown}: not a UTF-8 text file (byte 0x{raw[err.start]:02x} at offset {err.start}); "
+            f"a {what} is {text_format} text"
         ) from err
     if "\x00" in text:
-        raise error(f"{path}: contains NUL bytes; a {what} is TOML text")
+        raise error(f"{shown}: contains NUL bytes; a {what} is {text_format} text")
     return text
 
 
