@@ -11,11 +11,6 @@ from ..io import DesignError, write_design, write_json
 from ..quantities import OUTPUTS, POINT_KEYS
 from . import app, experiment_app
 from .common import (
-    POINT_HELP,
-    DesignOption,
-    ForceOption,
-    JsonOption,
-    MagnetModelOption,
     UserError,
     check_magnet_model,
     console,
@@ -23,13 +18,29 @@ from .common import (
     magnet_model_name,
     new_table,
     output,
-    point_options,
     refuse_impossible,
     robot_from,
     settings,
     shown,
 )
 from .figures import POINTS_HELP, check_figure_points
+from .options import (
+    DesignOption,
+    FaceOption,
+    ForceOption,
+    GammaOption,
+    HeadingOption,
+    JsonOption,
+    MagnetModelOption,
+    ParkOffsetOption,
+    SurfaceOption,
+    ThetaOption,
+    ThicknessOption,
+    TravelOption,
+    out_option,
+    point_options,
+    rho_option,
+)
 
 
 @app.command()
@@ -77,15 +88,15 @@ def print_point(result: dict, title: str) -> None:
 @app.command()
 def point(
     ctx: typer.Context,
-    t: str = typer.Option(None, "--t", help=POINT_HELP["t"]),
-    theta: str = typer.Option("-90", "--theta", help=POINT_HELP["theta"]),
-    surface: str = typer.Option("flat", "--surface", help=POINT_HELP["surface"]),
-    rho: str = typer.Option(None, "--rho", help=POINT_HELP["rho"]),
-    face: str = typer.Option(None, "--face", help=POINT_HELP["face"]),
-    gamma: str = typer.Option("0", "--gamma", help=POINT_HELP["gamma"]),
-    travel: str = typer.Option("0", "--travel", help=POINT_HELP["travel"]),
-    park_offset: str = typer.Option(None, "--park-offset", help=POINT_HELP["park_offset"]),
-    heading: str = typer.Option(None, "--heading", help=POINT_HELP["heading"]),
+    t: str = ThicknessOption,
+    theta: str = ThetaOption,
+    surface: str = SurfaceOption,
+    rho: str = rho_option(),
+    face: str = FaceOption,
+    gamma: str = GammaOption,
+    travel: str = TravelOption,
+    park_offset: str = ParkOffsetOption,
+    heading: str = HeadingOption,
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
@@ -212,7 +223,7 @@ def run_analyses(robot, magnet_model: str, table_spec=None) -> dict:
 def run(
     ctx: typer.Context,
     design: Path = DesignOption,
-    out: Path = typer.Option(Path("upsidedown-report"), "--out", "-o", help="output folder"),
+    out: Path = out_option(Path("upsidedown-report"), "output folder"),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
     force: bool = ForceOption,

@@ -10,9 +10,6 @@ import typer
 from ..quantities import FIT_PARAMETERS
 from . import app
 from .common import (
-    DesignOption,
-    ForceOption,
-    JsonOption,
     UserError,
     check_magnet_model,
     console,
@@ -24,6 +21,7 @@ from .common import (
     shown,
 )
 from .exits import ExitCode
+from .options import DesignOption, ForceOption, JsonOption, MagnetModelOption, out_option
 
 FilesArgument = typer.Argument(
     ..., help="measurement files (CSV, SI units; the kind is told by the columns)"
@@ -353,15 +351,11 @@ def calibrate(
         help="a parameter to fit (repeat for more): " + ", ".join(FIT_PARAMETERS),
     ),
     design: Path = DesignOption,
-    magnet_model: str = typer.Option(
-        "dipole", "--magnet-model", help="dipole (the paper's point dipoles) or finite (Magpylib)"
-    ),
+    magnet_model: str = MagnetModelOption,
     write: Path = typer.Option(
         None, "--write", help="write the calibrated design here (TOML)", dir_okay=False
     ),
-    out: Path = typer.Option(
-        None, "--out", "-o", help="folder for calib.json, points.csv and the figures"
-    ),
+    out: Path = out_option(None, "folder for calib.json, points.csv and the figures"),
     force: bool = ForceOption,
     max_evaluations: int = typer.Option(
         None,

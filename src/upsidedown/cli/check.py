@@ -16,8 +16,6 @@ from ..analysis import DEFAULT_MIN_MARGIN, check_design
 from ..io import DesignError
 from . import app
 from .common import (
-    JsonOption,
-    MagnetModelOption,
     UserError,
     check_magnet_model,
     console,
@@ -26,6 +24,7 @@ from .common import (
     robot_from,
     settings,
 )
+from .options import JsonOption, MagnetModelOption
 
 __all__ = ["check"]
 

@@ -36,8 +36,6 @@ __all__ = [
     "parse_number",
     "robot_from",
     "check_sheet",
-    "point_options",
-    "POINT_HELP",
     "refuse_impossible",
     "check_output_location",
     "output",
@@ -46,10 +44,6 @@ __all__ = [
     "check_seed",
     "magnet_model_name",
     "emit_json",
-    "DesignOption",
-    "JsonOption",
-    "ForceOption",
-    "MagnetModelOption",
     "console",
     "shown",
     "new_table",
@@ -233,80 +227,6 @@ def check_sheet(
         raise UserError(f"{options} do not fit the design: {details}") from None
 
 
-#: Help of the options of ``upsidedown point`` (the explorer's controls say the same).
-POINT_HELP = {
-    "t": "sheet thickness (m, or with unit: 3mm)",
-    "theta": "gravity angle in degrees: -90 floor, 0 wall, 90 ceiling",
-    "surface": "flat or cylinder",
-    "rho": "bend radius of the master face (cylinder), m",
-    "face": "concave (default) or convex (cylinder)",
-    "gamma": "ramp angle, degrees (flat)",
-    "travel": "travel L along the ramp, m (flat)",
-    "park_offset": "park: master this far ahead of the parked slave, m",
-    "heading": "heading in degrees on a flat sheet (three-dimensional model): 0 up, 90 across "
-    "(the master's +z side uphill), 180 down",
-}
-
-
-def point_options(
-    robot: Robot,
-    t: str | None = None,
-    theta: str = "-90",
-    surface: str = "flat",
-    rho: str | None = None,
-    face: str | None = None,
-    gamma: str = "0",
-    travel: str = "0",
-    park_offset: str | None = None,
-    heading: str | None = None,
-) -> dict[str, Any]:
-    """The options of ``upsidedown point`` as typed (text: ``"3mm"``, ``"-30"``), checked and
-    converted to the keyword arguments of :func:`upsidedown.analysis.operating_point` (SI,
-    radians). A bad value or combination raises :class:`UserError` naming the option. With a
-    ``heading`` the dict also holds ``heading_rad`` (the three-dimensional model,
-    :func:`upsidedown.spatial.heading_point`, flat sheets only).
-    """
-    thickness = None if t is None else parse_length(t, "--t")
-    theta_rad = parse_angle(theta, "--theta", -180, 180)
-    if surface not in ("flat", "cylinder"):
-        raise UserError(f"--surface: expected 'flat' or 'cylinder', got {surface!r}")
-    if face is not None and face not in ("concave", "convex"):
-        raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
-    gamma_rad = parse_angle(gamma, "--gamma", -89, 89)
-    travel_m = parse_length(travel, "--travel", allow_zero=True)
-    offset = (
-        None if park_offset is None else parse_length(park_offset, "--park-offset", allow_zero=True)
-    )
-    if surface == "cylinder" and (offset is not None or gamma_rad != 0 or travel_m != 0):
-        raise UserError("--park-offset, --gamma and --travel apply to flat sheets only")
-    if surface == "flat" and (rho is not None or face is not None):
-        raise UserError("--rho and --face apply to --surface cylinder only")
-    if offset is not None and (gamma_rad != 0 or travel_m != 0):
-        raise UserError("--park-offset (parking) cannot be combined with --gamma/--travel")
-    rho_m = None if rho is None else parse_length(rho, "--rho")
-    if surface == "cylinder":
-        check_sheet(robot, thickness, rho_m, face)
-    extra: dict[str, Any] = {}
-    if heading is not None:
-        extra["heading_rad"] = parse_angle(heading, "--heading", -360, 360)
-        if surface != "flat" or offset is not None or gamma_rad != 0 or travel_m != 0:
-            raise UserError(
-                "--heading: the three-dimensional model covers flat sheets only; drop "
-                "--surface cylinder, --park-offset, --gamma and --travel"
-            )
-    return {
-        **extra,
-        "theta_rad": theta_rad,
-        "thickness_m": thickness,
-        "surface": surface,
-        "bend_radius_m": rho_m,
-        "face": face,
-        "ramp_angle_rad": gamma_rad,
-        "travel_m": travel_m,
-        "park_offset_m": offset,
-    }
-
-
 #: OSError numbers that say the machine refused (full disk, read-only, permissions, a file
 #: size limit), not a bug: bad input (exit 2) naming the path.
 ENVIRONMENT_ERRNOS = frozenset(
@@ -407,24 +327,6 @@ def check_seed(seed: int) -> int:
 
 def emit_json(data: Any) -> None:
     sys.stdout.write(json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n")
-
-
-DesignOption = typer.Option(
-    None,
-    "--design",
-    "-d",
-    help="TOML design file (default: the built-in prototype)",
-    dir_okay=False,
-)
-JsonOption = typer.Option(False, "--json", help="print JSON for machines instead of a table")
-ForceOption = typer.Option(
-    False,
-    "--force",
-    help="replace an existing output (a regular file, or a folder upsidedown wrote)",
-)
-MagnetModelOption = typer.Option(
-    "dipole", "--magnet-model", help="dipole (the paper's point dipoles) or finite (Magpylib)"
-)
 
 
 def console():

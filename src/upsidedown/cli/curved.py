@@ -12,27 +12,27 @@ from .. import analysis
 from ..io import DesignError
 from . import app, experiment_app
 from .common import (
-    DesignOption,
-    JsonOption,
-    MagnetModelOption,
     UserError,
     check_sheet,
     console,
     emit_json,
     magnet_model_name,
     new_table,
-    parse_length,
     parse_number,
     refuse_impossible,
     robot_from,
     settings,
 )
-
-
-def _face(face: str | None) -> str | None:
-    if face is not None and face not in ("concave", "convex"):
-        raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
-    return face
+from .options import (
+    DesignOption,
+    FaceOption,
+    JsonOption,
+    MagnetModelOption,
+    ThicknessOption,
+    parse_face,
+    parse_input,
+    rho_option,
+)
 
 
 def _fmt(value: float | None, scale: float = 1.0, digits: str = ".3f") -> str:
@@ -98,9 +98,9 @@ def _print_climb(result: dict, step_deg: float) -> None:
 @app.command()
 def climb(
     ctx: typer.Context,
-    rho: str = typer.Option(None, "--rho", help="bend radius of the master's face (m, or 30cm)"),
-    t: str = typer.Option(None, "--t", help="sheet thickness (m, or with unit: 3mm)"),
-    face: str = typer.Option(None, "--face", help="concave (default) or convex"),
+    rho: str = rho_option(None, "bend radius of the master's face (m, or 30cm)"),
+    t: str = ThicknessOption,
+    face: str = FaceOption,
     points: int = typer.Option(181, "--points", help="path angles from floor to ceiling (>= 2)"),
     step: str = typer.Option("10", "--step", help="table row spacing, degrees (table only)"),
     design: Path = DesignOption,
@@ -110,26 +110,27 @@ def climb(
     """Climb a bend from floor to ceiling: margin and contact forces, and where it fails."""
 
     robot = robot_from(design)
-    rho_m = None if rho is None else parse_length(rho, "--rho")
-    t_m = None if t is None else parse_length(t, "--t")
+    rho_m = None if rho is None else parse_input("rho", rho, "--rho")
+    t_m = None if t is None else parse_input("t", t, "--t")
+    face = parse_face(face)
     step_deg = parse_number(step, "--step")
     if step_deg <= 0:
         raise UserError(f"--step: must be > 0 degrees, got {step!r}")
     if not 2 <= points <= 100_000:
         raise UserError(f"--points: must be between 2 and 100000, got {points}")
-    check_sheet(robot, t_m, rho_m, _face(face))
+    check_sheet(robot, t_m, rho_m, face)
     theta = [(-0.5 + k / (points - 1)) * math.pi for k in range(points)]
     models = dict(magnet_model=magnet_model_name(magnet_model), table_spec=settings(ctx).table_spec)
     try:
         whole_bend = analysis.configuration(robot, np.array(theta), t_m, "cylinder", rho_m,
-                                            _face(face))  # fmt: skip
+                                            face)  # fmt: skip
         refuse_impossible(analysis.geometry_limit(robot, whole_bend, **models))
         result = analysis.climb_profile(
             robot,
             rho=rho_m,
             t=t_m,
             theta_rad_array=theta,
-            face=_face(face),
+            face=face,
             **models,
         ).to_dict()
     except (ValueError, DesignError) as err:
@@ -144,8 +145,8 @@ def climb(
 @experiment_app.command("slip", context_settings={"allow_extra_args": True})
 def experiment_slip(
     ctx: typer.Context,
-    rho: str = typer.Option("0.3", "--rho", help="bend radius (m); the paper used 0.3 m"),
-    face: str = typer.Option(None, "--face", help="concave (default) or convex"),
+    rho: str = rho_option("0.3", "bend radius (m); the paper used 0.3 m"),
+    face: str = FaceOption,
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
@@ -163,13 +164,14 @@ def experiment_slip(
     robot = robot_from(design)
     if experiment_with_measurements(ctx, robot, measurements, "slip", magnet_model, json_out):
         return
-    rho_m = parse_length(rho, "--rho")
-    check_sheet(robot, None, rho_m, _face(face), options="--rho/--face")
+    rho_m = parse_input("rho", rho, "--rho")
+    face = parse_face(face)
+    check_sheet(robot, None, rho_m, face, options="--rho/--face")
     try:
         result = analysis.experiment_slip(
             robot,
             rho=rho_m,
-            face=_face(face),
+            face=face,
             magnet_model=magnet_model_name(magnet_model),
             table_spec=settings(ctx).table_spec,
         )

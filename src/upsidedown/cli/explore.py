@@ -17,7 +17,8 @@ from pathlib import Path
 import typer
 
 from . import app
-from .common import DesignOption, UserError, robot_from
+from .common import UserError, robot_from
+from .options import DesignOption
 
 __all__ = ["explore", "DEFAULT_PORT", "EXTRA_PACKAGES"]
 

@@ -8,9 +8,6 @@ import typer
 
 from . import app
 from .common import (
-    DesignOption,
-    ForceOption,
-    MagnetModelOption,
     UserError,
     check_magnet_model,
     console,
@@ -20,6 +17,7 @@ from .common import (
     settings,
     shown,
 )
+from .options import DesignOption, ForceOption, MagnetModelOption, out_option
 
 #: Grid points per axis that ``figures --points`` and ``run --points`` accept. The figures'
 #: own defaults run from 61 (the response surfaces, a grid of points x points equilibria) to
@@ -62,9 +60,7 @@ def _names(only: list[str] | None) -> list[str] | None:
 @app.command()
 def figures(
     ctx: typer.Context,
-    out: Path = typer.Option(
-        Path("upsidedown-figures"), "--out", "-o", help="folder for the PNG, SVG and data files"
-    ),
+    out: Path = out_option(Path("upsidedown-figures"), "folder for the PNG, SVG and data files"),
     only: list[str] = typer.Option(
         None,
         "--only",

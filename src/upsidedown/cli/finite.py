@@ -9,9 +9,6 @@ import typer
 
 from . import app
 from .common import (
-    DesignOption,
-    ForceOption,
-    JsonOption,
     UserError,
     check_magnet_model,
     check_seed,
@@ -22,6 +19,7 @@ from .common import (
     settings,
     shown,
 )
+from .options import DesignOption, ForceOption, JsonOption, out_option, seed_option
 
 #: Most random poses ``finite-table`` checks (a minute of direct Magpylib calls).
 MAX_SAMPLES = 10_000
@@ -33,9 +31,7 @@ MAX_POINTS = 201
 @app.command("dipole-error")
 def dipole_error(
     ctx: typer.Context,
-    out: Path = typer.Option(
-        Path("upsidedown-dipole-error"), "--out", "-o", help="folder for the PNG, SVG and data"
-    ),
+    out: Path = out_option(Path("upsidedown-dipole-error"), "folder for the PNG, SVG and data"),
     design: Path = DesignOption,
     points: int = typer.Option(51, "--points", help="grid points per axis (>= 5)"),
     json_out: bool = JsonOption,
@@ -112,7 +108,7 @@ def finite_table(
     ctx: typer.Context,
     design: Path = DesignOption,
     samples: int = typer.Option(40, "--samples", help="random poses checked against Magpylib"),
-    seed: int = typer.Option(0, "--seed", help="random seed of the checked poses"),
+    seed: int = seed_option("the checked poses"),
     json_out: bool = JsonOption,
 ) -> None:
     """Build (or load) the design's finite-magnet force table and check it against Magpylib.

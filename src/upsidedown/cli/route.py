@@ -30,10 +30,6 @@ from ..route import (
 )
 from . import app
 from .common import (
-    DesignOption,
-    ForceOption,
-    JsonOption,
-    MagnetModelOption,
     UserError,
     check_magnet_model,
     check_seed,
@@ -47,6 +43,15 @@ from .common import (
     robot_from,
     settings,
     shown,
+)
+from .options import (
+    DesignOption,
+    ForceOption,
+    JsonOption,
+    MagnetModelOption,
+    out_option,
+    resolution_option,
+    seed_option,
 )
 
 __all__ = [
@@ -276,11 +281,9 @@ def route_command(
     ctx: typer.Context,
     route_file: Path = RouteArgument,
     design: Path = DesignOption,
-    out: Path = typer.Option(
-        Path("upsidedown-route"), "--out", "-o", help="folder for route.png, CSV and JSON"
-    ),
-    resolution: float = typer.Option(
-        1.0, "--resolution", help="samples per segment, relative to the default (2 deg on bends)"
+    out: Path = out_option(Path("upsidedown-route"), "folder for route.png, CSV and JSON"),
+    resolution: float = resolution_option(
+        1.0, "samples per segment, relative to the default (2 deg on bends)"
     ),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
@@ -323,12 +326,10 @@ def design_command(
         None, "--limit", help="motor_torque=1.2 (N·m), master_mass<=0.5, total_mass<=0.3, ..."
     ),
     design: Path = DesignOption,
-    seed: int = typer.Option(0, "--seed", help="seed of the search (reproducible)"),
+    seed: int = seed_option("the search"),
     popsize: int = typer.Option(12, "--popsize", help="population per varied parameter (4..100)"),
     maxiter: int = typer.Option(60, "--maxiter", help="generations at most (1..1000)"),
-    resolution: float = typer.Option(
-        0.5, "--resolution", help="route sampling during the search (1 = full)"
-    ),
+    resolution: float = resolution_option(0.5, "route sampling during the search (1 = full)"),
     write: Path = typer.Option(
         None, "--write", help="write the optimal design as a TOML design file", dir_okay=False
     ),
@@ -472,13 +473,11 @@ def robust_command(
     samples: str = typer.Option(
         "10000", "--samples", "-n", help="Monte Carlo samples (1 .. 10000000; 1e4 is fine)"
     ),
-    seed: int = typer.Option(0, "--seed", help="seed of the draws (reproducible)"),
+    seed: int = seed_option("the draws"),
     distribution: str = typer.Option(
         "uniform", "--distribution", help="uniform (within +-tol) or normal (sigma = tol)"
     ),
-    resolution: float = typer.Option(
-        0.5, "--resolution", help="route sampling (1 = every 2 deg on bends)"
-    ),
+    resolution: float = resolution_option(0.5, "route sampling (1 = every 2 deg on bends)"),
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     calibration: Path = typer.Option(

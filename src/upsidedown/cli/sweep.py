@@ -12,9 +12,6 @@ import typer
 from ..io import suggestion
 from . import app
 from .common import (
-    DesignOption,
-    ForceOption,
-    MagnetModelOption,
     UserError,
     check_output_location,
     check_sheet,
@@ -27,6 +24,19 @@ from .common import (
     robot_from,
     settings,
     shown,
+)
+from .options import (
+    DesignOption,
+    FaceOption,
+    ForceOption,
+    MagnetModelOption,
+    SurfaceOption,
+    check_surface_options,
+    out_option,
+    parse_face,
+    parse_input,
+    parse_surface,
+    rho_option,
 )
 
 
@@ -61,7 +71,7 @@ def _typed(name: str, text: str, option: str) -> float:
     if q.kind == "length":
         value = parse_length(text, what, allow_zero=not q.low_open)
     elif q.kind == "angle":
-        value = parse_degrees(text, what, -180.0, 180.0)
+        value = parse_degrees(text, what)  # the range is the registry's, checked below
     else:
         value = parse_number(text.strip(), what)
     if not q.accepts(_si(name, value)):
@@ -162,10 +172,10 @@ def sweep_command(
         "--over",
         help="swept parameter NAME=START:STOP:COUNT (repeatable), e.g. t=1mm:6mm:51",
     ),
-    out: Path = typer.Option(..., "--out", "-o", help="output file: .nc (NetCDF) or .csv"),
-    surface: str = typer.Option("flat", "--surface", help="flat or cylinder"),
-    rho: str = typer.Option(None, "--rho", help="bend radius of the master face (cylinder), m"),
-    face: str = typer.Option(None, "--face", help="concave (default) or convex (cylinder)"),
+    out: Path = out_option(..., "output file: .nc (NetCDF) or .csv"),
+    surface: str = SurfaceOption,
+    rho: str = rho_option(),
+    face: str = FaceOption,
     fixed: list[str] = typer.Option(
         None, "--fixed", help="a parameter not swept, NAME=VALUE (repeatable)"
     ),
@@ -195,12 +205,9 @@ def sweep_command(
 
     from ..studies.sweep import QUANTITIES, save, sweep
 
-    if surface not in ("flat", "cylinder"):
-        raise UserError(f"--surface: expected 'flat' or 'cylinder', got {surface!r}")
-    if face is not None and face not in ("concave", "convex"):
-        raise UserError(f"--face: expected 'concave' or 'convex', got {face!r}")
-    if surface == "flat" and (rho is not None or face is not None):
-        raise UserError("--rho and --face apply to --surface cylinder only")
+    parse_surface(surface)
+    parse_face(face)
+    check_surface_options(surface, rho, face)
     magnet_model_name(magnet_model)
     if chunk_size < 1:
         raise UserError(f"--chunk-size: must be at least 1, got {chunk_size}")
@@ -223,7 +230,7 @@ def sweep_command(
     if rho is not None:
         if "rho" in values or "rho" in grid:
             raise UserError("--rho: rho is already given")
-        values["rho"] = parse_length(rho, "--rho")
+        values["rho"] = parse_input("rho", rho, "--rho")
     if face is not None:
         values["face"] = face
     for q in quantity or []:

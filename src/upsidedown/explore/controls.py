@@ -23,7 +23,7 @@ from typing import Any
 
 from pydantic import BaseModel
 
-from ..cli.common import POINT_HELP as HELP
+from ..cli.options import POINT_HELP as HELP
 from ..design import Robot, prototype
 from ..quantities import INPUTS, OUTPUTS, POINT_KEYS, Quantity
 from .state import POINT_OPTIONS

@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 from typing import Any
 from urllib.parse import parse_qsl
 
-from ..cli.common import UserError, point_options
+from ..cli.common import UserError
+from ..cli.options import point_options
 from ..design import Robot, design_warnings, prototype
 from ..io import DesignError, design_from_dict
 
