@@ -91,3 +91,18 @@ def test_an_internal_error_has_its_own_status(capsys, monkeypatch):
 )
 def test_statuses_of_ordinary_commands(capsys, args, code):
     assert main(args) == code
+
+
+def test_the_readme_numbers_of_outputs_inputs_and_progress_are_the_code_s():
+    """README: stale temporaries after 15 minutes, inputs of at most 1 MB, a bar after a
+    second: the constants behind them."""
+    from upsidedown.cli.progress import SHOW_AFTER_S
+    from upsidedown.io import STALE_AFTER_S
+    from upsidedown.io.inputs import MAX_INPUT_BYTES
+
+    text = " ".join((ROOT / "README.md").read_text("utf-8").split())
+    minutes = int(re.search(r"has not changed for (\d+) minutes", text).group(1))
+    assert minutes * 60 == STALE_AFTER_S
+    megabytes = int(re.search(r"regular UTF-8 file of at most (\d+) MB", text).group(1))
+    assert megabytes * 1_000_000 == MAX_INPUT_BYTES
+    assert "once it has run for a second" in text and SHOW_AFTER_S == 1.0

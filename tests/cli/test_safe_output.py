@@ -17,12 +17,14 @@ import stat
 
 import pytest
 
+import upsidedown.calibration
 import upsidedown.cli.basic
 import upsidedown.cli.route
 import upsidedown.figures
 import upsidedown.figures.dipole_error
 import upsidedown.studies.optimize
 import upsidedown.studies.sweep
+from upsidedown.calibration.examples import data_path
 from upsidedown.cli import main
 from upsidedown.io import FOLDER_MARKER
 
@@ -47,8 +49,10 @@ def no_computing(monkeypatch):
     monkeypatch.setattr(upsidedown.figures, "make_figures", _never)
     monkeypatch.setattr(upsidedown.figures.dipole_error, "dipole_error_map", _never)
     monkeypatch.setattr(upsidedown.cli.basic, "run_analyses", _never)
+    monkeypatch.setattr(upsidedown.calibration, "calibrate", _never)
 
 
+PULL = str(data_path("example_pull.csv"))
 #: Every command that writes: (arguments with OUT for the output, kind of output, file name).
 WRITERS = {
     "init": (["init", "OUT"], "file", "robot.toml"),
@@ -58,7 +62,12 @@ WRITERS = {
     "figures": (["figures", "--only", "fig3", "--out", "OUT"], "folder", "figs"),
     "dipole-error": (["dipole-error", "--out", "OUT"], "folder", "map"),
     "run": (["run", "--out", "OUT"], "folder", "report"),
-}
+    "calibrate --write": (
+        ["calibrate", PULL, "--fit", "polarization", "--write", "OUT"], "file", "fitted.toml"
+    ),
+    "calibrate --out": (["calibrate", PULL, "--fit", "polarization", "--out", "OUT"], "folder",
+                        "calib"),
+}  # fmt: skip
 
 
 def _args(name: str, out) -> list[str]:
@@ -117,6 +126,17 @@ def test_force_never_replaces_a_report_folder_you_added_a_file_to(capsys, tmp_pa
     status, text = run(capsys, *_args(name, out), "--force")
     assert status == 2 and "my-robot.toml, which upsidedown did not write" in text
     assert (out / "my-robot.toml").read_text() == "my work"
+
+
+def test_example_data_writes_all_five_files_or_none(capsys, tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    (tmp_path / "example_exp2.csv").write_text("my own measurements")
+    status, text = run(capsys, "example-data", tmp_path)
+    assert status == 2 and f"{tmp_path / 'example_exp2.csv'} exists; use --force" in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["example_exp2.csv", "notes.txt"]
+    assert (tmp_path / "example_exp2.csv").read_text() == "my own measurements"
+    assert run(capsys, "example-data", tmp_path, "--force")[0] == 0
+    assert len(list(tmp_path.glob("*.csv"))) == 4 and (tmp_path / "notes.txt").exists()
 
 
 def test_sweep_route_and_figures_replace_their_own_output_with_force(capsys, tmp_path):
