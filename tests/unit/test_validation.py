@@ -240,19 +240,23 @@ def test_friction_up_to_1_gives_no_warning():
 
 
 def test_the_readme_examples_of_warnings_warn():
-    """README: "Valid but unusual values (a 50 mm sheet, a ramp of 0.2°) are printed as
-    warnings"."""
+    """README: "Valid but unusual values (a 50 mm sheet, a ramp of 0.2°, a friction
+    coefficient above 1) are printed as warnings"."""
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text("utf-8")
     text = " ".join(readme.split())
-    sheet_mm, ramp_deg = re.search(
-        r"Valid but unusual values \(a (\d+) mm sheet, a ramp of ([\d.]+)°\)", text
+    sheet_mm, ramp_deg, friction = re.search(
+        r"Valid but unusual values \(a (\d+) mm sheet, a ramp of ([\d.]+)°, a friction "
+        r"coefficient above (\d+)\)",
+        text,
     ).groups()
     sheet = float(sheet_mm) / 1000
     robot = prototype().replace(
         **{"sheet.thickness_m": sheet, "sheet.park_thickness_m": 2 * sheet,
-           "sheet.ramp_angle_deg": float(ramp_deg)}
+           "sheet.ramp_angle_deg": float(ramp_deg),
+           "master.wheel_friction": float(friction) + 0.01}
     )  # fmt: skip
-    assert {"sheet.thickness_m", "sheet.ramp_angle_deg"} <= set(dict(design_warnings(robot)))
+    warned = set(dict(design_warnings(robot)))
+    assert {"sheet.thickness_m", "sheet.ramp_angle_deg", "master.wheel_friction"} <= warned
 
 
 def test_warnings_are_printed_by_the_cli(tmp_path, capsys):
