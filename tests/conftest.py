@@ -74,3 +74,30 @@ def make_cli():
     """``make_cli(spec)``: a :class:`Cli` on the table grid ``spec`` (the caller sets the cache
     folder)."""
     return Cli
+
+
+@pytest.fixture
+def run_main(capsys):
+    """``run_main("point", "--t", "3")`` -> ``(status, text)``: the real entry point
+    (:func:`upsidedown.cli.main`) in-process; ``text`` is stdout and stderr as one line of
+    words (Rich panels unwrapped). Fails the test on a traceback or an internal error."""
+    from upsidedown.cli import main
+
+    def run(*args) -> tuple[int, str]:
+        status = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        assert "Traceback" not in out + err and "internal error" not in out + err
+        return status, " ".join((out + err).replace("│", " ").split())
+
+    return run
+
+
+def _never(*args, **kwargs):
+    raise AssertionError("must be refused before this is computed")
+
+
+@pytest.fixture
+def never():
+    """A stand-in for a long computation that fails the test if it is reached: a refusal
+    must come before any computing."""
+    return _never

@@ -14,7 +14,6 @@ import pytest
 
 import upsidedown.cli.basic
 import upsidedown.cli.route
-from upsidedown.cli import main
 from upsidedown.io import load_design
 from upsidedown.io.inputs import MAX_INPUT_BYTES
 from upsidedown.route import load_route
@@ -22,21 +21,10 @@ from upsidedown.route import load_route
 ROUTE = '[[segment]]\nkind = "straight"\ntheta_deg = 0\n'
 
 
-def run(capsys, *args) -> tuple[int, str]:
-    status = main([str(a) for a in args])
-    out, err = capsys.readouterr()
-    assert "Traceback" not in out + err and "internal error" not in out + err
-    return status, " ".join((out + err).replace("│", " ").split())
-
-
-def _never(*args, **kwargs):
-    raise AssertionError("must be refused before this is computed")
-
-
 @pytest.fixture(autouse=True)
-def no_computing(monkeypatch):
-    monkeypatch.setattr(upsidedown.cli.route, "evaluate_route", _never)
-    monkeypatch.setattr(upsidedown.cli.basic, "run_analyses", _never)
+def no_computing(monkeypatch, never):
+    monkeypatch.setattr(upsidedown.cli.route, "evaluate_route", never)
+    monkeypatch.setattr(upsidedown.cli.basic, "run_analyses", never)
 
 
 ROUTE_COMMANDS = [
@@ -47,24 +35,41 @@ ROUTE_COMMANDS = [
 ]
 
 
+def _args(command, path, tmp_path):
+    return [path if a == "FILE" else str(tmp_path / "out") if a == "OUT" else a for a in command]
+
+
 @pytest.mark.parametrize("command", ROUTE_COMMANDS, ids=lambda c: c[0])
-@pytest.mark.parametrize(
-    ("path", "words"),
-    [("/dev/zero", "is a character device, not a regular file"),
-     ("/dev/null", "is a character device, not a regular file")],
-)  # fmt: skip
-def test_a_device_as_route_file_is_refused_at_once(capsys, tmp_path, command, path, words):
-    args = [path if a == "FILE" else str(tmp_path / "out") if a == "OUT" else a for a in command]
-    status, text = run(capsys, *args)
-    assert status == 2 and f"{path}: {words}; a route file must be a file" in text
+def test_dev_null_as_route_file_is_refused(run_main, tmp_path, command):
+    status, text = run_main(*_args(command, "/dev/null", tmp_path))
+    words = "/dev/null: is a character device, not a regular file; a route file must be a file"
+    assert status == 2 and words in text
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_route_file_over_1_mb_is_refused(capsys, tmp_path):
+def _memory_limit():
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))  # 3 GB: a regression fails here
+
+
+@pytest.mark.parametrize("command", ROUTE_COMMANDS, ids=lambda c: c[0])
+def test_dev_zero_as_route_file_is_refused_at_once(tmp_path, command):
+    """In a subprocess with a memory limit: before the fix it read until killed (23 GB)."""
+    done = subprocess.run(
+        [sys.executable, "-m", "upsidedown", *_args(command, "/dev/zero", tmp_path)],
+        capture_output=True, text=True, timeout=120, preexec_fn=_memory_limit, cwd=tmp_path,
+    )  # fmt: skip
+    words = "/dev/zero: is a character device, not a regular file; a route file must be a file"
+    assert done.returncode == 2 and words in " ".join(done.stderr.split())
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_route_file_over_1_mb_is_refused(run_main, tmp_path):
     big = tmp_path / "big.toml"
     big.write_text(ROUTE + "# padding\n" * (MAX_INPUT_BYTES // 10))
     assert big.stat().st_size > MAX_INPUT_BYTES
-    status, text = run(capsys, "route", big, "--out", tmp_path / "out")
+    status, text = run_main("route", big, "--out", tmp_path / "out")
     assert status == 2 and f"{big}: too large for a route file (over 1 MB)" in text
 
 
@@ -101,7 +106,7 @@ def test_a_fifo_as_input_is_refused_without_waiting_for_a_writer(tmp_path, optio
     assert done.returncode == 2 and "is a named pipe (fifo), not a regular file" in done.stderr
 
 
-def test_a_symlinked_input_is_read_through(capsys, tmp_path):
+def test_a_symlinked_input_is_read_through(run_main, tmp_path):
     real = tmp_path / "real.toml"
     real.write_text("[master]\nmass_kg = 0.4\n")
     link = tmp_path / "link.toml"
@@ -121,16 +126,16 @@ def test_a_symlinked_input_is_read_through(capsys, tmp_path):
         ("name = 'a'\nname = 'b'\n", "the key 'name' is set twice (lines 1 and 2)"),
     ],
 )  # fmt: skip
-def test_a_key_given_twice_in_a_design_file_is_named(capsys, tmp_path, text, words):
+def test_a_key_given_twice_in_a_design_file_is_named(run_main, tmp_path, text, words):
     path = tmp_path / "dup.toml"
     path.write_text(text)
-    status, out = run(capsys, "point", "--design", path)
+    status, out = run_main("point", "--design", path)
     assert status == 2 and f"{path}: not valid TOML: {words}" in out
 
 
-def test_a_key_given_twice_in_a_route_file_is_named(capsys, tmp_path):
+def test_a_key_given_twice_in_a_route_file_is_named(run_main, tmp_path):
     path = tmp_path / "dup.toml"
     path.write_text('[[segment]]\nkind = "floor"\nlength_m = 1\nlength_m = 2\n')
-    status, out = run(capsys, "route", path, "--out", tmp_path / "o")
+    status, out = run_main("route", path, "--out", tmp_path / "o")
     assert status == 2
     assert "not valid TOML: the key 'segment.length_m' is set twice (lines 3 and 4)" in out

@@ -407,24 +407,13 @@ def calibrate(
             if progress is not None:
                 progress(evaluations)
 
-        options = dict(pair_force_backend=pair_force_backend, max_evaluations=max_evaluations)
-        options.update(relative_step=relative_step, table_spec=table_spec)
-        return _fit(robot, datasets, names, magnet_model, progress=counted, **options)
+        settings = (pair_force_backend, max_evaluations, relative_step, table_spec)
+        return _fit(robot, datasets, names, magnet_model, counted, *settings)
 
 
-def _fit(
-    robot: Robot,
-    datasets: Sequence[Measurements],
-    names: Sequence[str],
-    magnet_model: MagnetModelName = "dipole",
-    *,
-    progress: Callable[[int], None] | None = None,
-    pair_force_backend: PairForceBackend = "auto",
-    max_evaluations: int | None = None,
-    relative_step: float = RELATIVE_STEP,
-    table_spec=None,
-) -> Calibration:
-    """:func:`calibrate` itself."""
+def _fit(robot, datasets, names, magnet_model, progress, pair_force_backend, max_evaluations,
+         relative_step, table_spec) -> Calibration:  # fmt: skip
+    """:func:`calibrate` itself (the same arguments, all given)."""
     started = time.process_time()
     names = list(check_names(list(names)))
     if not names:
