@@ -98,6 +98,8 @@ def test_a_killed_writer_leaves_a_temporary_the_next_one_removes_when_stale(tmp_
     proc.communicate(timeout=60)
     [stale] = [p for p in temporaries(tmp_path) if p.is_dir()]
     assert (stale / FOLDER_MARKER).is_file()
+    lock = tmp_path / ".report.upsidedown-lock"
+    assert lock.is_file(), "the killed writer's lock file is left too (the lock itself is not)"
     # look-alikes upsidedown did not make: never removed, however old
     foreign = tmp_path / ".report.1a2b3c4d.upsidedown-tmp"
     foreign.mkdir()
@@ -111,9 +113,10 @@ def test_a_killed_writer_leaves_a_temporary_the_next_one_removes_when_stale(tmp_
     assert finish(start(env, "init", tmp_path / "a.toml"))[0] == 0
     assert stale.exists()
     os.utime(stale, (long_ago, long_ago))
+    os.utime(lock, (long_ago, long_ago))
     status, _, err = finish(start(env, "init", tmp_path / "b.toml"))
     assert status == 0 and f"removed 1 stale temporary of an interrupted upsidedown: {stale}" in err
-    assert not stale.exists()
+    assert not stale.exists() and not lock.exists()
     assert (foreign / "thesis.tex").read_text() == "years of work" and other.exists()
 
 

@@ -26,7 +26,7 @@ The rule, for every command that writes (and every command added later)
    cut) leaves its temporary. The next writer in that folder removes it when its name is
    upsidedown's (``*.upsidedown-tmp``, ``*.upsidedown-old``; a folder must also hold
    :data:`FOLDER_MARKER`), no process holds its target's lock and it has not changed for
-   :data:`STALE_AFTER_S` seconds.
+   :data:`STALE_AFTER_S` seconds; a lock file nobody holds, unchanged as long, goes too.
 
 How a command writes (one function: :func:`claim_output`)
 ---------------------------------------------------------

@@ -59,6 +59,8 @@ _TAG = "upsidedown"
 #: Temporaries' names: ``.SHORT.1a2b3c4d.upsidedown-tmp[.suffix]`` (``-old``: a replaced folder).
 _TEMP = re.compile(r"\.(?P<short>.+)\.[0-9a-f]{8}\." + _TAG + r"-(?:tmp|old)(?:\.[^.]{1,16})?",
                    re.S)  # fmt: skip
+#: Lock files: ``.SHORT.upsidedown-lock``.
+_LOCK = re.compile(r"\..+\." + _TAG + r"-lock", re.S)
 #: Temporary folders of upsidedown before the lock (recognised by the marker inside).
 _LEGACY_TEMP = re.compile(r"\..+\.[0-9a-f]{8}\.(?:tmp|old)", re.S)
 
@@ -361,6 +363,9 @@ def remove_stale(folder: Path, own_lock: Path) -> list[Path]:
     except OSError:
         return removed
     for entry in entries:
+        if _LOCK.fullmatch(entry.name) and Path(entry.path) != own_lock:
+            _remove_stale_lock(Path(entry.path), now)
+            continue
         match = _TEMP.fullmatch(entry.name)
         legacy = match is None and _LEGACY_TEMP.fullmatch(entry.name) is not None
         if match is None and not legacy:
@@ -398,6 +403,30 @@ def remove_stale(folder: Path, own_lock: Path) -> list[Path]:
             ", ".join(str(p) for p in removed),
         )
     return removed
+
+
+def _remove_stale_lock(lock: Path, now: float) -> None:
+    """Remove a lock file nobody holds that has not changed for :data:`STALE_AFTER_S`: taken
+    first (so no writer holds it), checked to be the file at that name, then unlinked; a
+    writer that opened it meanwhile sees the name gone and takes a new one (:class:`TargetLock`)."""
+    if fcntl is None:  # pragma: no cover
+        return
+    try:
+        fd = os.open(lock, os.O_RDWR | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOFOLLOW", 0))
+    except OSError:
+        return
+    try:
+        mine = os.fstat(fd)
+        if not stat.S_ISREG(mine.st_mode) or now - mine.st_mtime < STALE_AFTER_S:
+            return
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        now_there = os.stat(lock)
+        if (now_there.st_dev, now_there.st_ino) == (mine.st_dev, mine.st_ino):
+            os.unlink(lock)
+    except OSError:
+        return
+    finally:
+        os.close(fd)
 
 
 def _subfolders(path: Path) -> list[Path]:
