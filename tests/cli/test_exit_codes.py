@@ -101,7 +101,7 @@ def test_the_readme_numbers_of_outputs_inputs_and_progress_are_the_code_s():
     from upsidedown.io.inputs import MAX_INPUT_BYTES
 
     text = " ".join((ROOT / "README.md").read_text("utf-8").split())
-    minutes = int(re.search(r"has not changed for (\d+) minutes", text).group(1))
+    minutes = int(re.search(r"have not changed for (\d+) minutes", text).group(1))
     assert minutes * 60 == STALE_AFTER_S
     megabytes = int(re.search(r"regular UTF-8 file of at most (\d+) MB", text).group(1))
     assert megabytes * 1_000_000 == MAX_INPUT_BYTES
