@@ -146,7 +146,7 @@ def cli_reference() -> str:
     """Every command with its usage, help, options (type, default) and exit statuses."""
     import typer.main
 
-    from upsidedown.cli import EXIT_CODES, EXIT_FAILS, FAILS_WHEN, app
+    from upsidedown.cli import EXIT_CODES, RESULT_EXITS, ExitCode, app
 
     root = typer.main.get_command(app)
     root_ctx = type(root).context_class(root, info_name="upsidedown")
@@ -167,10 +167,12 @@ def cli_reference() -> str:
         usage = command.get_usage(ctx).removeprefix("Usage:").strip()
         out.append(f"\n.. code-block:: text\n\n   {usage}\n")
         out.append(table(["option", "value", "default", "meaning"], _option_rows(command, ctx)))
-        fails = FAILS_WHEN.get(name)
-        statuses = "0 done"
-        statuses += f"; {EXIT_FAILS} {fails}" if fails else ""
-        statuses += "; 2 bad input; 130 interrupted."
+        results = RESULT_EXITS.get(name, {})
+        statuses = "; ".join(
+            ["0 done", *(f"{int(code)} {when}" for code, when in results.items())]
+            + [f"{int(ExitCode.BAD_INPUT)} bad input", f"{int(ExitCode.INTERRUPTED)} interrupted"]
+        )
+        statuses += "."
         out.append(f"Exit status: {escape(statuses)}\n")
     return "\n".join(out)
 

@@ -1,4 +1,4 @@
-"""Exit statuses: the README's table is the code's, and 1 means "a design condition fails".
+"""Exit statuses: the reference's table is the code's, and 1 means "a design condition fails".
 
 The code's statuses are :class:`upsidedown.cli.exits.ExitCode`; each way out is checked where
 it happens (bad input in ``test_cli_errors``, signals and a closed pipe in
@@ -9,35 +9,29 @@ from __future__ import annotations
 
 import ast
 import re
+import sys
 from pathlib import Path
 
 import pytest
 
 import _upsidedown_entry
 import upsidedown.cli
-from upsidedown.cli import main
+from upsidedown.cli import EXIT_CODES, main
 from upsidedown.cli.exits import MEANINGS, ExitCode
 
 ROOT = Path(__file__).resolve().parents[2]
 CLI = ROOT / "src" / "upsidedown" / "cli"
 
 
-def readme_exit_codes() -> dict[int, str]:
-    """The rows of the README's exit-code table: code -> meaning."""
-    text = (ROOT / "README.md").read_text("utf-8")
-    table = text.split("Exit codes:", 1)[1].split("\n\n", 2)[1]
-    rows = {}
-    for line in table.splitlines()[2:]:
-        code, meaning = re.fullmatch(r"\| (\d+) \| (.+) \|", line).groups()
-        rows[int(code)] = meaning
-    return rows
-
-
-def test_the_readme_table_lists_every_exit_status_of_the_code():
-    rows = readme_exit_codes()
-    assert sorted(rows) == sorted(int(c) for c in ExitCode)
-    for code, meaning in rows.items():
-        assert meaning.startswith(MEANINGS[ExitCode(code)]), (code, meaning)
+def test_the_reference_lists_every_exit_status_of_the_code():
+    """The command line reference (generated from ``upsidedown.cli.EXIT_CODES``) lists every
+    :class:`ExitCode` with its meaning."""
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    refgen = pytest.importorskip("refgen")
+    text = " ".join(refgen.cli_reference().split())
+    assert {int(code): MEANINGS[code] for code in ExitCode} == EXIT_CODES
+    for code in ExitCode:
+        assert f"* - ``{int(code)}`` - {refgen.escape(MEANINGS[code])}" in text, code
 
 
 def test_the_entry_point_and_the_command_line_agree_on_ctrl_c():
@@ -55,7 +49,7 @@ def _exits_with(tree: ast.AST) -> list[tuple[str, object]]:
                 isinstance(node, ast.Call)
                 and getattr(node.func, "attr", getattr(node.func, "id", None)) == "Exit"
             ):
-                value = node.args[0] if node.args else None
+                value = node.args[0] if node.args else ast.Constant(0)  # Exit() is 0
                 shown = value.value if isinstance(value, ast.Constant) else ast.unparse(value)
                 found.append((func.name, shown))
     return found
@@ -72,7 +66,7 @@ def test_only_check_and_design_exit_1():
     ones = sorted(e for e in exits if e[2] in (1, "ExitCode.FAILS", "EXIT_FAILS"))
     assert ones == [("check.py", "check", 1), ("route.py", "design_command", 1)]
     others = [e for e in exits if e not in ones]
-    assert others and all(str(v).startswith("ExitCode.") for _, _, v in others), others
+    assert others and all(v == 0 or str(v).startswith("ExitCode.") for _, _, v in others), others
 
 
 def test_an_internal_error_has_its_own_status(capsys, monkeypatch):
@@ -93,14 +87,14 @@ def test_statuses_of_ordinary_commands(capsys, args, code):
     assert main(args) == code
 
 
-def test_the_readme_numbers_of_outputs_inputs_and_progress_are_the_code_s():
-    """README: stale temporaries after 15 minutes, inputs of at most 1 MB, a bar after a
-    second: the constants behind them."""
+def test_the_documented_numbers_of_outputs_inputs_and_progress_are_the_code_s():
+    """docs/howto/your-files.md: stale temporaries after 15 minutes, inputs of at most 1 MB, a
+    bar after a second: the constants behind them."""
     from upsidedown.cli.progress import SHOW_AFTER_S
     from upsidedown.io import STALE_AFTER_S
     from upsidedown.io.inputs import MAX_INPUT_BYTES
 
-    text = " ".join((ROOT / "README.md").read_text("utf-8").split())
+    text = " ".join((ROOT / "docs" / "howto" / "your-files.md").read_text("utf-8").split())
     minutes = int(re.search(r"have not changed for (\d+) minutes", text).group(1))
     assert minutes * 60 == STALE_AFTER_S
     megabytes = int(re.search(r"regular UTF-8 file of at most (\d+) MB", text).group(1))

@@ -239,10 +239,11 @@ def test_friction_up_to_1_gives_no_warning():
     assert design_warnings(robot) == []
 
 
-def test_the_readme_examples_of_warnings_warn():
-    """README: "Valid but unusual values (a 50 mm sheet, a ramp of 0.2°, a friction
-    coefficient above 1) are printed as warnings"."""
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text("utf-8")
+def test_the_documented_examples_of_warnings_warn():
+    """The design file reference: "Valid but unusual values (a 50 mm sheet, a ramp of 0.2°, a
+    friction coefficient above 1) are printed as warnings"."""
+    docs = Path(__file__).resolve().parents[2] / "docs" / "reference" / "design-file.rst"
+    readme = docs.read_text("utf-8")
     text = " ".join(readme.split())
     sheet_mm, ramp_deg, friction = re.search(
         r"Valid but unusual values \(a (\d+) mm sheet, a ramp of ([\d.]+)°, a friction "

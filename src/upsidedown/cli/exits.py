@@ -1,8 +1,9 @@
 """Exit statuses of the command line, and the signals it turns into a clean exit.
 
-Every way out of :func:`upsidedown.cli.main` ends in one of :class:`ExitCode`; the README's
-exit-code table is checked against :data:`MEANINGS`. Exit status 1 means one thing only: a
-design condition fails (``check``, ``design``); a calibration that does not converge is 3.
+Every way out of :func:`upsidedown.cli.main` ends in one of :class:`ExitCode`; the command
+line reference lists :data:`MEANINGS` (``upsidedown.cli.EXIT_CODES``). Exit status 1 means
+one thing only: a design condition fails (``check``, ``design``); a calibration that does not
+converge is 3.
 
 SIGTERM and SIGHUP are handled like Ctrl-C (SIGINT): the handler raises :class:`Terminated`
 in the main thread, so every output being written is cleaned up on the way out (see
@@ -34,17 +35,24 @@ class ExitCode(IntEnum):
     TERMINATED = 143  # 128 + SIGTERM
 
 
-#: What each status means, in the words the README's table starts with.
+#: What each status means, for every command.
 MEANINGS: dict[ExitCode, str] = {
-    ExitCode.OK: "done",
-    ExitCode.FAILS: "a design condition fails",
-    ExitCode.BAD_INPUT: "bad input, or an output refused",
-    ExitCode.NOT_CONVERGED: "the fit did not converge",
-    ExitCode.INTERNAL_ERROR: "internal error",
-    ExitCode.HANGUP: "the terminal closed (SIGHUP)",
-    ExitCode.INTERRUPTED: "interrupted (Ctrl-C, SIGINT)",
-    ExitCode.BROKEN_PIPE: "the output pipe closed",
-    ExitCode.TERMINATED: "terminated (SIGTERM)",
+    ExitCode.OK: "done (check: every phase works with the margin; design: a feasible design "
+    "found; calibrate: the fit converged)",
+    ExitCode.FAILS: "a design condition fails (check: some phase fails; design: no feasible "
+    "design in the ranges); nothing else exits 1",
+    ExitCode.BAD_INPUT: "bad input, or an output refused: an unknown option or design key, a "
+    "value out of range, an input file that is not a regular file or is over 1 MB, an existing "
+    "output without --force, an output that cannot be written (no permission, a full disk), a "
+    "missing optional package",
+    ExitCode.NOT_CONVERGED: "the fit did not converge (calibrate; its results are written all "
+    "the same)",
+    ExitCode.INTERNAL_ERROR: "internal error: a bug in upsidedown, not in your input "
+    "(UPSIDEDOWN_DEBUG=1 shows the traceback)",
+    ExitCode.HANGUP: "the terminal closed (SIGHUP); cleaned up as for Ctrl-C",
+    ExitCode.INTERRUPTED: "interrupted (Ctrl-C, SIGINT); nothing half-written is left behind",
+    ExitCode.BROKEN_PIPE: "the output pipe closed (upsidedown point --json | head -1)",
+    ExitCode.TERMINATED: "terminated (SIGTERM); nothing half-written is left behind",
 }
 
 #: The signals handled like Ctrl-C, and their exit statuses.
