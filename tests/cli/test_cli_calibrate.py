@@ -119,13 +119,14 @@ def test_the_table_output_and_warnings(capsys, files):
     assert "warning: the measurements do not depend on master_wheel_friction" in err
 
 
-def test_a_fit_that_does_not_converge_exits_3_and_writes_its_result(capsys, files):
-    """Exit status 1 means a design condition fails; a fit that does not converge is 3."""
+def test_a_fit_that_does_not_converge_exits_1_and_writes_its_result(capsys, files):
+    """Exit status 1 means a result fails: here the fit did not converge (its result is still
+    written, for a look)."""
     status, out, _ = run(
         capsys, "calibrate", "example_pull.csv", "--fit", "polarization", "--max-evaluations",
         "1", "--json", "--write", "unconverged.toml",
     )  # fmt: skip
-    assert status == 3
+    assert status == 1
     assert json.loads(out)["converged"] is False
     assert load_design(files / "unconverged.toml")
 

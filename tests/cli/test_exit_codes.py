@@ -55,16 +55,20 @@ def _exits_with(tree: ast.AST) -> list[tuple[str, object]]:
     return found
 
 
-def test_only_check_and_design_exit_1():
-    """Exit status 1 means a design condition fails, and nothing else; every other status a
-    command sets itself is a named :class:`ExitCode`."""
+def test_only_check_design_and_calibrate_exit_1():
+    """Exit status 1 means a result fails (a design condition, calibrate's fit), and nothing
+    else; every other status a command sets itself is a named :class:`ExitCode`."""
     exits = [
         (path.name, func, value)
         for path in sorted(CLI.glob("*.py"))
         for func, value in _exits_with(ast.parse(path.read_text("utf-8")))
     ]
     ones = sorted(e for e in exits if e[2] in (1, "ExitCode.FAILS", "EXIT_FAILS"))
-    assert ones == [("check.py", "check", 1), ("route.py", "design_command", 1)]
+    assert ones == [
+        ("calibrate.py", "calibrate", "ExitCode.FAILS"),
+        ("check.py", "check", 1),
+        ("route.py", "design_command", 1),
+    ]
     others = [e for e in exits if e not in ones]
     assert others and all(v == 0 or str(v).startswith("ExitCode.") for _, _, v in others), others
 

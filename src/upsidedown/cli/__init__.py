@@ -67,7 +67,7 @@ EXIT_CODES: dict[int, str] = {int(code): text for code, text in MEANINGS.items()
 RESULT_EXITS: dict[str, dict[int, str]] = {
     "check": {EXIT_FAILS: "some phase fails (or holds with less than --min-margin)"},
     "design": {EXIT_FAILS: "no design in the ranges is feasible"},
-    "calibrate": {ExitCode.NOT_CONVERGED: "the fit does not converge"},
+    "calibrate": {EXIT_FAILS: "the fit does not converge"},
 }
 
 #: The commands that exit 1 (a design condition fails), and when; every other command reports

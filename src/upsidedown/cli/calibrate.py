@@ -415,7 +415,7 @@ def calibrate(
         if out is not None:
             console().print(f"calibration written to {out} (calib.json, points.csv, figures)")
     if not calibration.converged:
-        raise typer.Exit(ExitCode.NOT_CONVERGED)
+        raise typer.Exit(ExitCode.FAILS)
 
 
 #: The files ``example-data`` writes (shipped in ``upsidedown/data``).

@@ -2,8 +2,8 @@
 
 Every way out of :func:`upsidedown.cli.main` ends in one of :class:`ExitCode`; the command
 line reference lists :data:`MEANINGS` (``upsidedown.cli.EXIT_CODES``). Exit status 1 means
-one thing only: a design condition fails (``check``, ``design``); a calibration that does not
-converge is 3.
+one thing only: a result fails (a design condition in ``check`` and ``design``, the fit in
+``calibrate``); bad input is 2 and a bug is 70, never 1.
 
 SIGTERM and SIGHUP are handled like Ctrl-C (SIGINT): the handler raises :class:`Terminated`
 in the main thread, so every output being written is cleaned up on the way out (see
@@ -27,7 +27,6 @@ class ExitCode(IntEnum):
     OK = 0
     FAILS = 1
     BAD_INPUT = 2
-    NOT_CONVERGED = 3
     INTERNAL_ERROR = 70  # EX_SOFTWARE of sysexits.h
     HANGUP = 129  # 128 + SIGHUP
     INTERRUPTED = 130  # 128 + SIGINT
@@ -39,14 +38,14 @@ class ExitCode(IntEnum):
 MEANINGS: dict[ExitCode, str] = {
     ExitCode.OK: "done (check: every phase works with the margin; design: a feasible design "
     "found; calibrate: the fit converged)",
-    ExitCode.FAILS: "a design condition fails (check: some phase fails; design: no feasible "
-    "design in the ranges); nothing else exits 1",
+    ExitCode.FAILS: "a result fails: a design condition (check: some phase fails; design: no "
+    "feasible design in the ranges) or calibrate's fit does not converge (its results are "
+    "written all the same); nothing else exits 1",
     ExitCode.BAD_INPUT: "bad input, or an output refused: an unknown option or design key, a "
     "value out of range, an input file that is not a regular file or is over 1 MB, an existing "
     "output without --force, an output that cannot be written (no permission, a full disk), a "
-    "missing optional package",
-    ExitCode.NOT_CONVERGED: "the fit did not converge (calibrate; its results are written all "
-    "the same)",
+    "missing optional package; a configuration that cannot exist asked for with point or "
+    "climb (the option and its largest or smallest possible value are named)",
     ExitCode.INTERNAL_ERROR: "internal error: a bug in upsidedown, not in your input "
     "(UPSIDEDOWN_DEBUG=1 shows the traceback)",
     ExitCode.HANGUP: "the terminal closed (SIGHUP); cleaned up as for Ctrl-C",
