@@ -109,6 +109,14 @@ def test_design_download_loads_back_and_checks(client, capsys, tmp_path):
     assert client.get("/download/design.toml?master.mass_kg=-1").status_code == 400
 
 
+def test_a_design_name_in_any_script_gives_an_ascii_file_name(client):
+    """Header values are Latin-1 on the wire: letters outside ASCII (here U+00AA, a Latin-1
+    byte that is no UTF-8) become dashes in the offered file name."""
+    response = client.get("/download/design.toml?name=%C2%AAb%C3%A9")
+    assert response.status_code == 200
+    assert 'filename="-b-.toml"' in response.headers["content-disposition"]
+
+
 @pytest.mark.parametrize("suffix", ["csv", "nc"])
 def test_map_download_is_the_map(client, tmp_path, suffix):
     query = "theta=0&surface=cylinder&rho=0.4"

@@ -97,7 +97,7 @@ def test_the_commands_that_exit_1_are_the_ones_that_say_so():
     for name, command, _ in refgen.cli_commands():
         source = inspect.getsource(inspect.getmodule(command.callback))
         body = source.split(f"def {command.callback.__name__}(", 1)[1].split("\n@", 1)[0]
-        if re.search(r"Exit\((1|EXIT_FAILS)\)", body):
+        if re.search(r"Exit\((1|EXIT_FAILS|ExitCode\.FAILS)\)", body):
             raising.add(name)
     assert raising == set(FAILS_WHEN)
 

@@ -302,7 +302,9 @@ def create_app(
         return view
 
     def _filename(state: State, suffix: str) -> str:
-        stem = "".join(c if c.isalnum() or c in "-_" else "-" for c in state.robot.name)
+        stem = "".join(
+            c if (c.isascii() and c.isalnum()) or c in "-_" else "-" for c in state.robot.name
+        )
         return f"{stem or 'design'}{suffix}"
 
     async def download_design(request: Request) -> Response:
