@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import resource
+import shutil
 import signal
 import subprocess
 import sys
@@ -83,9 +84,19 @@ def test_two_runs_into_the_same_folder_exactly_one_wins(tmp_path, env):
 @pytest.mark.parametrize("command", ["run", "route"])
 def test_a_signal_while_writing_leaves_nothing(tmp_path, env, command, signum, code, words):
     out = tmp_path / "a" / "out"  # its folder "a" is made for it, and removed again
-    proc = start(env, command, "--out", out)
-    wait_for(lambda: (tmp_path / "a").exists() and temporaries(tmp_path / "a"))
-    proc.send_signal(signum)
+    for _ in range(5):  # a loaded machine may finish writing between a look and a signal
+        proc = start(env, command, "--out", out)
+        wait_for(lambda: (tmp_path / "a").exists() and temporaries(tmp_path / "a"))
+        proc.send_signal(signal.SIGSTOP)  # frozen: the temporary is still there, or not
+        if temporaries(tmp_path / "a"):
+            break
+        proc.send_signal(signal.SIGCONT)
+        assert finish(proc)[0] == 0
+        shutil.rmtree(tmp_path / "a")
+    else:
+        pytest.fail("the command always finished writing before it could be signalled")
+    proc.send_signal(signum)  # delivered while it is still writing
+    proc.send_signal(signal.SIGCONT)
     status, _, err = finish(proc)
     assert status == code and words in err
     assert list(tmp_path.iterdir()) == []
