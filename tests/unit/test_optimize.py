@@ -123,3 +123,20 @@ def test_search_varies_the_lateral_geometry_and_a_magnet_count_over_every_headin
     assert res.margin == pytest.approx(verdict.worst_margin, abs=0.02)
     windows = {w.name: w for w in res.windows}
     assert windows["master_magnet_count"].low == round(windows["master_magnet_count"].low)
+
+
+@pytest.mark.parametrize(
+    "ranges",
+    [
+        {"master_wheel_friction": (0.3, 0.4)},  # below the design's 0.67; 0.4 - 0.3 rounds up
+        {"master_wheel_friction": (0.7, 0.9)},  # above it
+        {"t": (0.0041, 0.0057), "master_wheel_friction": (0.3, 0.4)},
+    ],
+    ids=lambda r: ",".join(f"{k}={lo}:{hi}" for k, (lo, hi) in r.items()),
+)
+def test_a_range_that_excludes_the_design_s_own_value_is_searched(ranges):
+    # the search starts from the design's value pulled into the ranges: inside them even when
+    # the range's floating-point width puts its upper end a rounding error beyond it
+    found = search_design(ROUTE, ROBOT, ranges, seed=1, **FAST | {"maxiter": 2, "windows": False})
+    for name, (lo, hi) in ranges.items():
+        assert lo <= found.values[name] <= hi

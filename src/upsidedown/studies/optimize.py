@@ -195,6 +195,20 @@ def _bounds(
     return out, problems
 
 
+def _start_inside(x0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The search's first point: the design's values ``x0`` pulled into ``[lo, hi]``, and in
+    from an end where the range's rounded width puts the end itself outside it (SciPy checks
+    ``(x - (lo + hi) / 2) / (hi - lo) + 1/2`` in ``[0, 1]``: 0.3:0.4 gives 1 + 2e-16 at 0.4)."""
+    x = np.clip(x0, lo, hi)
+    middle, width = 0.5 * (lo + hi), np.abs(hi - lo)
+    for _ in range(8):  # a step or two of one ulp each is enough
+        scaled = (x - middle) / width + 0.5
+        if np.all((scaled >= 0) & (scaled <= 1)):
+            break
+        x = np.where(scaled > 1, np.nextafter(x, lo), np.where(scaled < 0, np.nextafter(x, hi), x))
+    return x
+
+
 def _limited_robot(robot: Robot, limits: list[Limit]) -> Robot:
     for lim in limits:
         if lim.name == "motor_torque":
@@ -338,7 +352,7 @@ def search_design(
                 rng=rng,
                 polish=False,
                 init="latinhypercube",
-                x0=np.clip(x0, lo, hi),
+                x0=_start_inside(x0, lo, hi),
                 vectorized=True,
                 updating="deferred",
                 callback=callback,
