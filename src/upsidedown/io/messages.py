@@ -13,7 +13,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from ..design import Robot
+from ..design import ArrayMagnet, Robot
 from ..quantities import field_unit
 
 __all__ = [
@@ -142,15 +142,29 @@ def format_validation(err: ValidationError, source: str, data: dict | None = Non
     """One line per problem: the field path, the value given and what was expected."""
     known = known_keys(Robot)
     lines = [f"{source}: invalid design"]
-    for e in err.errors():
+    errors = err.errors()
+    for e in errors:
         loc = tuple(e["loc"])
         path = ".".join(str(p) for p in loc)
         value = e.get("input")
         kind = e["type"]
         ctx = e.get("ctx") or {}
         unit = unit_of(path)
+        if kind in ("too_short", "tuple_type", "list_type") and isinstance(value, (list, str)):
+            if any(tuple(o["loc"])[: len(loc)] == loc and len(o["loc"]) > len(loc) for o in errors):
+                continue  # a table of the list is wrong: that is the message, not the count
+            lines.append(
+                f"  {path}: expected one or more [[{path}]] tables, got {describe_value(value)}"
+            )
+            continue
         if kind == "extra_forbidden":
-            suggestion = did_you_mean(path, known)
+            index = next((i for i, p in enumerate(loc) if isinstance(p, int)), None)
+            if index is not None:  # a key of one [[cart.magnets]] table
+                head = ".".join(str(p) for p in loc[: index + 1])
+                known_here = [f"{head}.{name}" for name in ArrayMagnet.model_fields]
+                suggestion = did_you_mean(path, known_here)
+            else:
+                suggestion = did_you_mean(path, known)
             more = f" (did you mean {suggestion!r}?)" if suggestion else ""
             lines.append(f"  {path}: unknown key{more}")
             continue
