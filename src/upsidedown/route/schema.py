@@ -80,8 +80,13 @@ BUILTIN_ROUTES = {
 }
 
 
+#: Route files are read as written: a number is a number (not the text "0.003", not true),
+#: finite, and a count a whole number (as design files are read).
+_STRICT = ConfigDict(frozen=True, extra="forbid", strict=True, allow_inf_nan=False)
+
+
 class _Segment(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _STRICT
 
     name: str | None = Field(None, description="label used in tables and plots")
     points: int | None = Field(
@@ -228,7 +233,7 @@ _SEGMENT_TYPES = {
 class Route(BaseModel):
     """A whole track: segments in driving order and the slave's state at the start."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _STRICT
 
     name: str = "route"
     description: str = ""
@@ -334,9 +339,15 @@ def _format_route_errors(err: ValidationError, source: str) -> str:
             bound = BOUND_WORDS[kind].format(**{k: ctx.get(k) for k in ("gt", "ge", "lt", "le")})
             expected = f"expected a number {bound}" + (f" ({unit})" if unit else "")
             lines.append(f"  {where}{given}: {expected}")
-        elif kind in ("float_type", "float_parsing", "int_type", "int_parsing"):
+        elif kind in ("float_type", "float_parsing"):
             expected = "expected a number" + (f" in {unit}" if unit else "")
             lines.append(f"  {where}{given}: {expected}")
+        elif kind in ("int_type", "int_parsing", "int_from_float"):
+            lines.append(f"  {where}{given}: expected a whole number")
+        elif kind == "finite_number":
+            lines.append(f"  {where}{given}: expected a finite number")
+        elif kind == "bool_type":
+            lines.append(f"  {where}{given}: expected true or false")
         else:
             msg = e["msg"].removeprefix("Value error, ")
             if kind == "literal_error":
