@@ -13,7 +13,13 @@ Modules, from the file to the fit:
 """
 
 from .fit import Calibration, ParameterEstimate, calibrate
-from .measurements import KINDS, MeasurementError, Measurements, read_measurements
+from .measurements import (
+    KINDS,
+    MeasurementError,
+    Measurements,
+    check_fits_design,
+    read_measurements,
+)
 from .parameters import FITTABLE, UnknownParameterError
 from .predict import Prediction, predictor
 from .validate import DatasetErrors, Validation, validate
@@ -26,6 +32,7 @@ __all__ = [
     "MeasurementError",
     "Measurements",
     "read_measurements",
+    "check_fits_design",
     "FITTABLE",
     "UnknownParameterError",
     "Prediction",

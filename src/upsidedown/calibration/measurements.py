@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ..design import Cart, Robot, Sheet
 from ..io.inputs import read_text_file
 
 __all__ = [
@@ -51,6 +52,7 @@ __all__ = [
     "MeasurementError",
     "read_measurements",
     "kind_of_columns",
+    "check_fits_design",
 ]
 
 Array = NDArray[np.float64]
@@ -140,6 +142,23 @@ _POSITIVE = {
     "theta_sd_deg",
 }
 _TEXT = {"interaction": ("attract", "repel")}
+
+
+def _largest(model: type, name: str) -> float:
+    """The largest value a design file accepts for ``model``'s field ``name``."""
+    return next(m.le for m in model.model_fields[name].metadata if hasattr(m, "le"))
+
+
+#: Columns with an upper end: the design file's field for the same quantity (a sheet of
+#: 0.5 m or a 10^9 kg master is a slip of the unit, not a measurement), by column.
+_LARGEST = {
+    "t_m": ("sheet.thickness_m", _largest(Sheet, "thickness_m")),
+    "t_min_m": ("sheet.park_thickness_m", _largest(Sheet, "park_thickness_m")),
+    "rho_m": ("sheet.bend_radius_m", _largest(Sheet, "bend_radius_m")),
+    "master_mass_kg": ("master.mass_kg", _largest(Cart, "mass_kg")),
+    "face_gap_m": ("a magnet's height_m", 1.0),  # two magnets' faces, at most 1 m apart
+    "lateral_offset_m": ("a cart's x, wheel_x_m", _largest(Cart, "wheel_x_m")),
+}
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
@@ -255,6 +274,16 @@ def _number(text: str, name: str, line: int, column: str) -> float:
     if column in _POSITIVE and value <= 0:
         what = next((w for key, w in _WHAT.items() if key in f"_{column}"), "a gap")
         raise MeasurementError(f"{where}: {text!r}: {what} must be > 0", name, line, column)
+    if column in _LARGEST and abs(value) > _LARGEST[column][1]:
+        field_name, largest = _LARGEST[column]
+        unit = column.rsplit("_", 1)[-1]
+        raise MeasurementError(
+            f"{where}: {text!r} is more than {largest:g} {unit}, the most a design file "
+            f"accepts for {field_name}; is the unit right?",
+            name,
+            line,
+            column,
+        )
     if column.startswith("theta_slip") and not -90.0 <= value <= 90.0:
         raise MeasurementError(
             f"{where}: {text!r} is outside [-90, 90] degrees (-90 floor, 0 wall, 90 ceiling)",
@@ -380,3 +409,42 @@ def _assemble(name, kind: Kind, columns, values, lines, header) -> Measurements:
         inputs=inputs,
         header=list(header),
     )
+
+
+def check_fits_design(robot: Robot, data: Measurements) -> None:
+    """Refuse the rows of a slip file whose sheet the design cannot drive on: a bend
+    (``rho_m``, with its ``t_m``, on the design's face) its carts or magnets do not fit, a sheet
+    a convex face cannot take; raises :class:`MeasurementError` naming the line (the design's
+    own checks, :class:`upsidedown.design.Robot`)."""
+    from pydantic import ValidationError
+
+    from ..io import format_validation
+
+    if "t_m" not in data.inputs:
+        return
+    rho = data.inputs.get("rho_m")
+    seen: set[tuple[float, float | None]] = set()
+    for k, t in enumerate(data.inputs["t_m"]):
+        sheet = (float(t), None if rho is None else float(rho[k]))
+        if sheet in seen:
+            continue
+        seen.add(sheet)
+        changes: dict[str, object] = {
+            "sheet.thickness_m": sheet[0],
+            "sheet.park_thickness_m": max(sheet[0], robot.sheet.park_thickness_m),
+        }
+        if sheet[1] is not None:
+            changes["sheet.bend_radius_m"] = sheet[1]
+        try:
+            robot.replace(**changes)
+        except ValidationError as err:
+            problems = format_validation(err, data.file).splitlines()[1:]
+            line = int(data.lines[k])
+            columns = "t_m" if sheet[1] is None else "t_m, rho_m"
+            raise MeasurementError(
+                f"{data.file}:{line}: columns {columns}: the design cannot drive this sheet: "
+                + "; ".join(p.strip() for p in problems),
+                data.file,
+                line,
+                "rho_m" if sheet[1] is not None else "t_m",
+            ) from None

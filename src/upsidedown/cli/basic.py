@@ -45,7 +45,7 @@ from .options import (
 
 @app.command()
 def init(
-    file: Path = typer.Argument(..., help="where to write the design (TOML)", dir_okay=False),
+    file: Path = typer.Argument(..., help="where to write the design (TOML)"),
     force: bool = ForceOption,
 ) -> None:
     """Write the built-in prototype design as a commented TOML file to edit."""
@@ -252,7 +252,7 @@ def run(
     magnet_model = check_magnet_model(robot, magnet_model)
     table_spec = settings(ctx).table_spec
     check_figure_points(points)  # before the analyses: --points 100000 needs 75 GB
-    datasets = read_files(measurement_files(ctx, measurements, "--measurements"))
+    datasets = read_files(measurement_files(ctx, measurements, "--measurements"), robot)
     if route is not None:
         from .route import load_route_arg, route_for_run
 

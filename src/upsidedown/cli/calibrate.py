@@ -7,6 +7,7 @@ from pathlib import Path
 
 import typer
 
+from ..design import Robot
 from ..quantities import FIT_PARAMETERS
 from . import app
 from .common import (
@@ -38,14 +39,18 @@ def measurement_files(ctx: typer.Context, given: list[Path] | None, option: str)
     return [*(given or []), *extra]
 
 
-def read_files(files: list[Path]):
-    """The measurement files read and checked; bad input is a :class:`UserError` (exit 2)."""
-    from ..calibration import MeasurementError, read_measurements
+def read_files(files: list[Path], robot: Robot):
+    """The measurement files read and checked, also against ``robot`` (a bend it does not
+    fit); bad input is a :class:`UserError` (exit 2)."""
+    from ..calibration import MeasurementError, check_fits_design, read_measurements
 
     try:
-        return [read_measurements(f) for f in files]
+        datasets = [read_measurements(f) for f in files]
+        for data in datasets:
+            check_fits_design(robot, data)
     except MeasurementError as err:
         raise UserError(str(err)) from None
+    return datasets
 
 
 def _magnet_models(robot, name: str, allow_both: bool) -> tuple[str, ...]:
@@ -112,7 +117,7 @@ def experiment_comparison(
     from ..calibration import validate as run_validate
 
     kind = _EXPERIMENT_KINDS[experiment]
-    datasets = read_files(files)
+    datasets = read_files(files, robot)
     for data in datasets:
         if data.kind.name != kind:
             raise UserError(
@@ -278,7 +283,7 @@ def validate(
 
     robot = robot_from(design)
     models = _magnet_models(robot, magnet_model, allow_both=True)
-    datasets = read_files(files)
+    datasets = read_files(files, robot)
     try:
         result = run_validate(
             robot, datasets, models, table_spec=settings(ctx).table_spec
@@ -352,9 +357,7 @@ def calibrate(
     ),
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
-    write: Path = typer.Option(
-        None, "--write", help="write the calibrated design here (TOML)", dir_okay=False
-    ),
+    write: Path = typer.Option(None, "--write", help="write the calibrated design here (TOML)"),
     out: Path = out_option(None, "folder for calib.json, points.csv and the figures"),
     force: bool = ForceOption,
     max_evaluations: int = typer.Option(
@@ -378,7 +381,7 @@ def calibrate(
     (model,) = _magnet_models(robot, magnet_model, allow_both=False)
     if max_evaluations is not None and not 1 <= max_evaluations <= 100_000:
         raise UserError(f"--max-evaluations: must be between 1 and 100000, got {max_evaluations}")
-    datasets = read_files(files)
+    datasets = read_files(files, robot)
     names = [n.strip() for item in fit for n in item.split(",") if n.strip()]
     shown = [str(f) for f in files]
     with contextlib.ExitStack() as claims:  # both outputs refused here, before the fit

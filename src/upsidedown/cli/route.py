@@ -331,7 +331,7 @@ def design_command(
     maxiter: int = typer.Option(60, "--maxiter", help="generations at most (1..1000)"),
     resolution: float = resolution_option(0.5, "route sampling during the search (1 = full)"),
     write: Path = typer.Option(
-        None, "--write", help="write the optimal design as a TOML design file", dir_okay=False
+        None, "--write", help="write the optimal design as a TOML design file"
     ),
     magnet_model: str = MagnetModelOption,
     json_out: bool = JsonOption,
