@@ -362,6 +362,8 @@ def _run_dask(spec: _Spec, bounds, outputs, address: str) -> None:
             client = Client(address, timeout=timeout)
         except (OSError, TimeoutError) as err:
             raise SweepError(f"cannot reach the Dask scheduler at {address}: {err}") from err
+        except ValueError as err:  # an address Dask cannot read: an unknown scheme
+            raise SweepError(f"not a Dask scheduler address: {address!r} ({err})") from err
     try:
         [remote_spec] = client.scatter([spec], broadcast=True)
         futures = {
