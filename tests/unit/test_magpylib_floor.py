@@ -27,11 +27,11 @@ def test_pyproject_floor_is_the_one_the_code_checks():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     floors = [
         spec
-        for extra in ("finite", "test")
+        for extra in ("finite", "test", "docs")
         for spec in project["optional-dependencies"][extra]
         if spec.startswith("magpylib")
     ]
-    assert floors == ["magpylib>=6.0", "magpylib>=6.0"]
+    assert floors == ["magpylib>=6.0"] * 3  # the docs draw finite-magnet figures too
     assert MAGPYLIB_FLOOR == (6, 0)
     installed = tuple(int(p) for p in re.findall(r"\d+", magpylib.__version__)[:2])
     assert installed >= MAGPYLIB_FLOOR

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import typer
 
-try:  # Typer >= 0.22 vendors its own copy of click; its exceptions are the ones it handles
+try:  # Typer >= 0.26 vendors its own copy of click; its exceptions are the ones it handles
     from typer._click.exceptions import ClickException
 except ImportError:  # pragma: no cover - older Typer on the real click
     from click import ClickException
