@@ -39,6 +39,7 @@ __all__ = [
     "magnet_half_length_m",
     "magnet_half_size_m",
     "magnet_clearance_m",
+    "row_spacing_m",
     "design_warnings",
 ]
 
@@ -339,6 +340,14 @@ def _bodies_overlap(a: Magnet, pa: tuple[float, ...], b: Magnet, pb: tuple[float
     return math.hypot(max(dx - hx, 0.0), max(dz - hz, 0.0)) < r
 
 
+def row_spacing_m(magnet: Magnet, axis: str = "x") -> float:
+    """The least pitch (m) of a row of ``magnet`` along the cart's ``axis`` ("x" or "z") at
+    which neighbours do not overlap: its diameter, or its block's width (x) or depth (z); 0
+    for a magnet without sizes."""
+    _, half_x, half_z = _footprint(magnet)
+    return 2 * (half_z if axis == "z" else half_x)
+
+
 def _check_magnets_apart(cart: Cart) -> None:
     """Refuse a cart whose own magnets overlap: a row's ``pitch_m`` closer than a magnet's
     size along the row, two ``[[cart.magnets]]`` bodies that share volume (or, without sizes,
@@ -363,9 +372,8 @@ def _check_magnets_apart(cart: Cart) -> None:
         return
     if row.count == 1:
         return
-    kind, half_x, half_z = _footprint(cart.magnet)
-    size = 2 * (half_z if row.axis == "z" else half_x)
-    if kind != "point" and row.pitch_m < size:
+    size = row_spacing_m(cart.magnet, row.axis)
+    if row.pitch_m < size:
         raise ValueError(
             f"magnet_row.pitch_m = {row.pitch_m!r}: the row's magnets ({size * 1e3:g} mm "
             f"across along {row.axis}) would overlap; expected a pitch of at least {size:g} m"

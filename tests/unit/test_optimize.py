@@ -140,3 +140,18 @@ def test_a_range_that_excludes_the_design_s_own_value_is_searched(ranges):
     found = search_design(ROUTE, ROBOT, ranges, seed=1, **FAST | {"maxiter": 2, "windows": False})
     for name, (lo, hi) in ranges.items():
         assert lo <= found.values[name] <= hi
+
+
+def test_the_search_never_returns_a_row_of_overlapping_magnets():
+    """A row's pitch below the magnet's 13.5 mm diameter is refused in a design file; the
+    search over a row's count and pitch must not return one either (its windows neither)."""
+    route = route_from_dict({"segment": [{"kind": "straight", "theta_deg": 0}]})
+    ranges = {"master_magnet_count": (1.0, 3.0), "master_magnet_pitch": (0.004, 0.03)}
+    res = search_design(route, ROBOT, ranges, seed=2, popsize=6, maxiter=6, window_points=9)
+    count, pitch = res.values["master_magnet_count"], res.values["master_magnet_pitch"]
+    assert res.feasible
+    assert count == 1 or pitch >= 0.0135, res.values
+    assert res.robot is not None and res.robot.master.magnet_row.pitch_m == pitch
+    for w in res.windows:
+        if w.name == "master_magnet_pitch" and count > 1:
+            assert w.low >= 0.0135, w

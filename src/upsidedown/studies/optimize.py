@@ -31,7 +31,7 @@ from scipy.optimize import differential_evolution
 
 from ..analysis import MagnetModelName
 from ..conditions import failure_names
-from ..design import Robot
+from ..design import Robot, row_spacing_m
 from ..progress import task
 from ..quantities import DESIGN_VARIABLES, check_seed, nominal_value
 from ..route import (
@@ -195,6 +195,24 @@ def _bounds(
     return out, problems
 
 
+def _row_overlap(robot: Robot, values: dict[str, np.ndarray], n: int) -> np.ndarray:
+    """How far the candidates' magnet rows overlap, relative to the magnet's size along the
+    row (:func:`upsidedown.design.row_spacing_m`; 0 where they do not): a design the search
+    must not return, as a design file with it is refused."""
+    out = np.zeros(n)
+    for name in ("master", "slave"):
+        cart = getattr(robot, name)
+        if cart.magnets is not None:
+            continue
+        row = cart.magnet_row
+        count = np.broadcast_to(values.get(f"{name}_magnet_count", row.count), (n,))
+        pitch = np.broadcast_to(values.get(f"{name}_magnet_pitch", row.pitch_m), (n,))
+        size = row_spacing_m(cart.magnet, row.axis)
+        if size > 0:  # relative, as the derived limits' excess
+            out += np.where(count > 1, np.maximum(size - pitch, 0.0) / size, 0.0)
+    return out
+
+
 def _start_inside(x0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """The search's first point: the design's values ``x0`` pulled into ``[lo, hi]``, and in
     from an end where the range's rounded width puts the end itself outside it (SciPy checks
@@ -316,7 +334,8 @@ def search_design(
         n = len(next(iter(columns.values())))
         evaluations += n
         batch = evaluate_batch(route, robot, columns, n=n, resolution=res, **models)
-        return batch, _derived_violation(limits, columns, robot, n)
+        violation = _derived_violation(limits, columns, robot, n)
+        return batch, violation + _row_overlap(robot, columns, n)
 
     def columns_of(x: np.ndarray) -> dict[str, np.ndarray]:
         x = np.atleast_2d(x)
