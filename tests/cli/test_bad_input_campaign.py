@@ -120,6 +120,7 @@ DESIGN_FILES = [
     design("a date for a thickness", "[sheet]\nthickness_m = 1979-05-27\n",
            "sheet.thickness_m", "1979"),
     design("face capitalised", '[sheet]\nface = "Convex"\n', "sheet.face", "'Convex'"),
+    design("lists nested 100,000 deep", "name = " + "[" * 100_000, "d.toml", "nested too deeply"),
 ]  # fmt: skip
 
 ROUTE_FILES = [
@@ -159,6 +160,11 @@ ROUTE_FILES = [
         ("route", "--magnet-model", "finite", "--out", "o", "r.toml"),
         ("--magnet-model finite", "segment[0] has a heading"),
         {"r.toml": '[[segment]]\nkind = "straight"\ntheta_deg = 0\nheading_deg = 30\n'}),
+    Bad("a heading route with finite magnets, in run",
+        ("run", "--route", "headings", "--magnet-model", "finite", "--out", "rep"),
+        ("--magnet-model finite", "segment[0] has a heading")),
+    route_file("tables nested 100,000 deep", "a = " + "{b = " * 100_000, "r.toml",
+               "nested too deeply"),
 ]  # fmt: skip
 
 MEASUREMENTS = [
@@ -215,6 +221,9 @@ OPTIONS = [
     options("robust tolerance inf", "robust", "--tol", "t=inf", words=("--tol t=inf", "'inf'")),
     options("robust calibration a list", "robust", "--calibration", "c.json",
             words=("--calibration", "c.json", "'parameters'"), files={"c.json": "[1, 2]"}),
+    options("robust calibration nested 100,000 deep", "robust", "--calibration", "c.json",
+            words=("--calibration", "c.json", "nested too deeply"),
+            files={"c.json": "[" * 100_000}),
     options("robust resolution -1", "robust", "--tol", "t=0.1mm", "--resolution", "-1",
             words=("--resolution", "got -1")),
     options("sweep chunk size -5", "sweep", "--over", "t=1mm:3mm:2", "--chunk-size", "-5",

@@ -67,6 +67,10 @@ def load_calibration(path: str | os.PathLike) -> CalibrationFile:
         data = json.loads(text)
     except json.JSONDecodeError as err:
         raise CalibrationFileError(f"{name}: not JSON ({err.msg}, line {err.lineno})") from None
+    except RecursionError:  # "[[[[..." within the size cap: deeper than Python parses
+        raise CalibrationFileError(
+            f"{name}: not a calibration file: its lists or tables are nested too deeply"
+        ) from None
     if not isinstance(data, dict) or not isinstance(data.get("parameters"), dict):
         raise CalibrationFileError(
             f"{name}: no 'parameters' table; expected the calib.json written by "

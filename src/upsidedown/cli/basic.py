@@ -254,9 +254,10 @@ def run(
     check_figure_points(points)  # before the analyses: --points 100000 needs 75 GB
     datasets = read_files(measurement_files(ctx, measurements, "--measurements"), robot)
     if route is not None:
-        from .route import load_route_arg, route_for_run
+        from .route import check_route_model, load_route_arg, route_for_run
 
         route = load_route_arg(route)  # a bad route file is refused before the analyses
+        check_route_model(route, magnet_model)
     with output(out, "folder", force=force) as claim:  # refused here, before computing
         tmp = claim.temp
         from ..report import DEFAULT_SECTIONS, build_report, with_section

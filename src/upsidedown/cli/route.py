@@ -114,6 +114,13 @@ def _inputs(route_file: Path | None, design: Path | None, magnet_model: str, res
     route = load_route_arg(route_file)
     robot = robot_from(design)
     model = check_magnet_model(robot, magnet_model)
+    check_route_model(route, model)
+    return route, robot, model
+
+
+def check_route_model(route, model: str) -> None:
+    """Refuse a route with a heading under the finite-magnet model (exit 2, before computing):
+    the three-dimensional model uses point dipoles."""
     headings = [
         i for i, seg in enumerate(route.segment) if getattr(seg, "headings_deg", None) is not None
     ]
@@ -122,7 +129,6 @@ def _inputs(route_file: Path | None, design: Path | None, magnet_model: str, res
             f"--magnet-model {model}: segment[{headings[0]}] has a heading; the "
             "three-dimensional model uses point dipoles (--magnet-model dipole)"
         )
-    return route, robot, model
 
 
 def _evaluate(route, robot, **kwargs) -> RouteResult:

@@ -156,3 +156,8 @@ def parse_toml(text: str, path: str | os.PathLike, error: type[Exception], hint:
         explained = _explain(err, text)
         more = hint if explained == str(err) else ""
         raise error(f"{path}: not valid TOML: {explained}{more}") from err
+    except RecursionError:  # "a = [[[[..." within the size cap: deeper than Python parses
+        raise error(
+            f"{path}: not a design or route file: its lists or tables are nested too deeply "
+            "(thousands of brackets)"
+        ) from None
