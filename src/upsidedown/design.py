@@ -20,7 +20,6 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
-from scipy.optimize import brentq
 
 from .geometry import cart_contacts, rectangle_circle_clearance
 from .magnetics import MU0
@@ -442,6 +441,8 @@ def _check_bend_clearance(
         sizes = zip(half, ("wide", "long"), strict=True)
         size = " x ".join(f"{2 * h * 1e3:g} mm {word}" for h, word in sizes if h)
         what = f"the {name}'s magnet ({size}) would cut into the {own} face"
+    from scipy.optimize import brentq  # noqa: PLC0415 - SciPy only for this message
+
     hint = ""
     try:  # the smallest design radius at which it clears (it clears on a flat sheet)
         clears = lambda r: _bend_clearance(cart, r + offset, concave, half)  # noqa: E731

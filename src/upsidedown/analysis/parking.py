@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 from ..conditions import Failure, ranked_margin
 from ..design import Robot
@@ -254,6 +253,8 @@ def break_free_thickness(
         return BreakFreeThickness(lo, "free_at_lower_end", False, None, 0, 0, **common)
     if f_hi <= 0:
         return BreakFreeThickness(None, "never_free", False, None, 0, 0, **common)
+    from scipy.optimize import brentq  # noqa: PLC0415 - SciPy only when a root is sought
+
     root, info = brentq(worst, lo, hi, xtol=BREAK_FREE_XTOL_M, full_output=True)
     root = float(root)
     below = max(t for t, f in evaluated if f <= 0 and t <= root)

@@ -12,7 +12,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..conditions import failure_names
-from ..figures.style import MARGIN_FLOOR
 from .evaluate import SLAVE_STATES, RouteResult
 from .solve import PROFILE_KEYS
 
@@ -51,6 +50,8 @@ def plot_route(result: RouteResult, path: str | os.PathLike | None = None, ax=No
     if path is not None and ax is None:
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    from ..figures.style import MARGIN_FLOOR  # noqa: PLC0415 - the figures only when drawing
 
     prof = result.profile
     s = prof["s_m"]

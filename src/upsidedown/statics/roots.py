@@ -173,10 +173,16 @@ def hump_brackets(ev, todo, values, aligned, half, offsets, length_per_q, lo, hi
     hi[sel], f_hi[sel] = aligned[sel] + half[sel] * offsets[k[up] + 1], f_right[up]
 
 
+def present(indices: NDArray[np.intp]) -> NDArray[np.intp]:
+    """The distinct values of the non-negative ``indices``, ascending (``np.unique`` without
+    its overhead on small batches)."""
+    return np.flatnonzero(np.bincount(indices)) if indices.size else indices
+
+
 def values_at(values: dict, j: NDArray[np.intp], pts: NDArray[np.intp]) -> Array:
     """``values[j[i]][pts[i]]`` for every i: grid values at per-point grid positions."""
     out = np.empty(pts.size)
-    for jj in np.unique(j):
+    for jj in present(j):
         sel = j == jj
         out[sel] = values[int(jj)][pts[sel]]
     return out
@@ -215,7 +221,7 @@ def find_equilibrium(
     bracket = np.full(n, -1, dtype=np.intp)  # chosen interval per point, -1: none yet
     todo = np.arange(n)
     values: dict[int, Array] = {}  # F_eps_f at grid point j (valid where it was evaluated)
-    for d in np.unique(distance):
+    for d in sorted(set(distance.tolist())):
         if todo.size == 0:
             break
         group = np.flatnonzero(distance == d)  # ascending: the lower interval wins a tie
@@ -239,7 +245,7 @@ def find_equilibrium(
     hi = np.where(found, aligned + half * offsets[np.minimum(k + 1, grid_points - 1)], lo)
     f_lo = np.zeros(n)
     f_hi = np.zeros(n)
-    for i in np.unique(bracket[found]):
+    for i in present(bracket[found]):
         sel = bracket == i
         f_lo[sel] = values[i][sel]
         f_hi[sel] = values[i + 1][sel]
