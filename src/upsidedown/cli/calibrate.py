@@ -42,6 +42,8 @@ def measurement_files(ctx: typer.Context, given: list[Path] | None, option: str)
 def read_files(files: list[Path], robot: Robot):
     """The measurement files read and checked, also against ``robot`` (a bend it does not
     fit); bad input is a :class:`UserError` (exit 2)."""
+    if not files:  # SciPy's statistics (the calibration package) only when there are some
+        return []
     from ..calibration import MeasurementError, check_fits_design, read_measurements
 
     try:

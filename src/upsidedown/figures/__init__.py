@@ -25,21 +25,34 @@ progress with :func:`upsidedown.progress.task` (it never prints)::
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import logging
+import multiprocessing as mp
 import os
+import signal
+import threading
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..design import Robot
-from ..progress import ProgressCallback, task, using
+from ..progress import ProgressCallback, reporting, task, using
 from . import experiments, heading, magnetic, slave, surfaces
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
-__all__ = ["FigureSpec", "FigureOutput", "FIGURES", "make_figures", "figure_names", "draw"]
+__all__ = [
+    "FigureSpec",
+    "FigureOutput",
+    "FIGURES",
+    "make_figures",
+    "figure_workers",
+    "figure_names",
+    "draw",
+]
 
 log = logging.getLogger(__name__)
 
@@ -206,6 +219,7 @@ def make_figures(
     progress: ProgressCallback | None = None,
     points: int | None = None,
     table_spec: TableSpec | None = None,
+    workers: int | None = None,
 ) -> list[FigureOutput]:
     """Compute, draw and save the figures ``only`` (default: all of :data:`FIGURES`).
 
@@ -216,15 +230,19 @@ def make_figures(
     only : names from :data:`FIGURES`, or None for all. An unknown name raises ``KeyError``
         listing the valid ones.
     magnet_model : ``"dipole"`` (the paper's) or ``"finite"`` (Magpylib).
-    progress : callable or None — receives the progress, one unit per figure (and the
-        sweeps' own; :mod:`upsidedown.progress`; None: the callback installed, if any).
+    progress : callable or None — receives the progress, one unit per figure (and, when the
+        figures are made in this process, the sweeps' own; :mod:`upsidedown.progress`; None:
+        the callback installed, if any).
     points : int or None — grid points per axis of every figure (None: each figure's
         default; small values make quick previews).
     table_spec : TableSpec, optional — the finite magnets' force-table grid.
+    workers : int or None — processes that compute, draw and render the figures at once
+        (None: :func:`figure_workers`; 1: all in this process). Every file is written by
+        this process, in registry order, and is the same whatever the number of workers.
 
     Returns one :class:`FigureOutput` per figure, in registry order.
     """
-    from .style import save_data, save_figure  # noqa: PLC0415
+    from .style import write_rendered  # noqa: PLC0415
 
     names = figure_names() if only is None else list(dict.fromkeys(only))
     unknown = [n for n in names if n not in FIGURES]
@@ -236,17 +254,73 @@ def make_figures(
     out.mkdir(parents=True, exist_ok=True)
     results = []
     chosen = [name for name in FIGURES if name in names]
-    with using(progress), task("figures", total=len(chosen)) as advance:
-        for name in chosen:
+    job = functools.partial(
+        _render_one, robot=robot, points=points, magnet_model=magnet_model, table_spec=table_spec
+    )
+    if workers is None:
+        workers = figure_workers(len(chosen), magnet_model, progress is not None)
+    with (
+        using(progress),
+        task("figures", total=len(chosen)) as advance,
+        _pool(min(workers, len(chosen))) as pool,
+    ):
+        rendered = pool.imap(job, chosen) if pool is not None else map(job, chosen)
+        for name, (data, files) in zip(chosen, rendered, strict=True):
             spec = FIGURES[name]
-            log.info("computing %s", name)
-            advance(0, description=f"figures: {name}")
-            data = spec.compute(
-                robot, points=points, magnet_model=magnet_model, table_spec=table_spec
-            )
-            fig = draw(spec, data)
-            files = save_figure(fig, out / name)
-            files.update(save_data(data, out / name))
-            results.append(FigureOutput(name, spec.title, spec.caption, data, files))
-            advance()
+            paths = write_rendered(files, out / name)
+            results.append(FigureOutput(name, spec.title, spec.caption, data, paths))
+            advance(description=f"figures: {name}")
     return results
+
+
+def figure_workers(figures: int, magnet_model: str = "dipole", progress: bool = False) -> int:
+    """How many processes :func:`make_figures` uses by default: one per core this process may
+    run on (at most one per figure), where processes can be forked; 1 (this process) when the
+    caller passes a ``progress`` callback (the sweeps report only from this process), for the
+    finite-magnet model (each process would read or build its force table) and when this
+    process runs other threads (forking them can deadlock)."""
+    if progress or magnet_model != "dipole" or threading.active_count() > 1:
+        return 1
+    if "fork" not in mp.get_all_start_methods():  # pragma: no cover - not Linux/macOS
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, figures))
+
+
+def _render_one(name: str, **options):
+    """Compute figure ``name`` and render it and its data in memory (in a worker process or
+    here): ``(data, {format: bytes or text})``."""
+    from .style import render_data, render_figure  # noqa: PLC0415
+
+    spec = FIGURES[name]
+    log.info("computing %s", name)
+    data = spec.compute(options.pop("robot"), **options)
+    files = render_figure(draw(spec, data))
+    files.update(render_data(data, name))
+    return data, files
+
+
+def _quiet_worker() -> None:
+    # Ctrl-C reaches the whole process group: the parent handles it and stops the workers;
+    # the parent's progress callback (a terminal's bars) is not called from a worker
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _WORKER_PROGRESS.enter_context(reporting(None))
+
+
+#: Keeps a worker's ``reporting(None)`` open for the worker's life.
+_WORKER_PROGRESS = contextlib.ExitStack()
+
+
+@contextlib.contextmanager
+def _pool(workers: int):
+    """A pool of ``workers`` forked processes (they share what this process has imported and
+    the registry as it is now), or None for one worker. Leaving the block (an error, Ctrl-C)
+    stops them; they write no files."""
+    if workers <= 1:
+        yield None
+        return
+    with mp.get_context("fork").Pool(workers, initializer=_quiet_worker) as pool:
+        yield pool

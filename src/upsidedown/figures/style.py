@@ -36,6 +36,9 @@ __all__ = [
     "surface_panel",
     "save_figure",
     "save_data",
+    "render_figure",
+    "render_data",
+    "write_rendered",
     "failure_label",
     "model_label",
 ]
@@ -274,20 +277,35 @@ def surface_panel(
     return handles
 
 
-def save_figure(fig, base: Path) -> dict[str, Path]:
-    """Save ``fig`` as ``base.png`` (150 dpi) and ``base.svg``, atomically; closes it."""
+def render_figure(fig) -> dict[str, bytes]:
+    """``fig`` rendered as PNG (150 dpi) and SVG, in memory (``{"png": ..., "svg": ...}``);
+    closes it."""
     plt = _pyplot()
     out = {}
     for fmt in ("png", "svg"):
-        path = base.with_suffix("." + fmt)
         buffer = io.BytesIO()
         with plt.rc_context(_RC):
             fig.savefig(buffer, format=fmt, dpi=150)
-        with atomic_write(path, "wb") as fh:
-            fh.write(buffer.getvalue())
-        out[fmt] = path
+        out[fmt] = buffer.getvalue()
     plt.close(fig)
     return out
+
+
+def write_rendered(rendered: dict[str, bytes | str], base: Path) -> dict[str, Path]:
+    """Write each ``rendered`` format as ``base.FORMAT`` (bytes as they are, text as UTF-8),
+    atomically; returns the paths."""
+    out = {}
+    for fmt, data in rendered.items():
+        path = base.with_suffix("." + fmt)
+        with atomic_write(path, "w" if isinstance(data, str) else "wb") as fh:
+            fh.write(data)
+        out[fmt] = path
+    return out
+
+
+def save_figure(fig, base: Path) -> dict[str, Path]:
+    """Save ``fig`` as ``base.png`` (150 dpi) and ``base.svg``, atomically; closes it."""
+    return write_rendered(render_figure(fig), base)
 
 
 def _netcdf_ready(ds):
@@ -322,15 +340,20 @@ _RESERVED = {
 }
 
 
+def render_data(ds, title: str) -> dict[str, bytes | str]:
+    """The figure's data as NetCDF (bytes) and as a long CSV table (text) headed by its
+    ``title`` attribute (``title`` where it has none), in memory (``{"nc": ..., "csv": ...}``).
+    """
+    frame = ds.to_dataframe() if ds.sizes else ds.to_pandas()
+    text = io.StringIO()
+    text.write(f"# {ds.attrs.get('title', title)}; units in column names / NetCDF attrs\n")
+    frame.to_csv(text)
+    return {
+        "nc": bytes(_netcdf_ready(ds).to_netcdf(engine="scipy")),
+        "csv": text.getvalue(),
+    }
+
+
 def save_data(ds, base: Path) -> dict[str, Path]:
     """The figure's data as ``base.nc`` (NetCDF) and ``base.csv`` (long table), atomically."""
-    nc = base.with_suffix(".nc")
-    data = bytes(_netcdf_ready(ds).to_netcdf(engine="scipy"))
-    with atomic_write(nc, "wb") as fh:
-        fh.write(data)
-    csv = base.with_suffix(".csv")
-    frame = ds.to_dataframe() if ds.sizes else ds.to_pandas()
-    with atomic_write(csv) as fh:
-        fh.write(f"# {ds.attrs.get('title', base.stem)}; units in column names / NetCDF attrs\n")
-        frame.to_csv(fh)
-    return {"nc": nc, "csv": csv}
+    return write_rendered(render_data(ds, base.stem), base)

@@ -1,0 +1,68 @@
+"""Figures made in worker processes: the same files as made in this process, errors raised
+here, and no worker where there is nothing to share (one figure, progress bars, finite
+magnets). Nothing here is timed (``benchmarks/run_bench.py`` shows the times)."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+import upsidedown.figures as figures
+from upsidedown import prototype
+from upsidedown.figures import FIGURES, FigureSpec, figure_workers, make_figures
+
+POINTS = 8
+SOME = ["fig5", "fig9", "fig11", "fig16"]
+
+
+def normalised_svg(data: bytes) -> bytes:
+    # Matplotlib's SVG carries the time it was written and random ids for its clip paths and
+    # glyphs, different on every save (in one process too): compare everything else
+    data = re.sub(rb"<dc:date>[^<]*</dc:date>", b"", data)
+    return re.sub(rb'(id="|url\(#|href="#)[A-Za-z0-9_]+', rb"\1X", data)
+
+
+def file_contents(folder):
+    out = {}
+    for path in sorted(folder.iterdir()):
+        data = path.read_bytes()
+        out[path.name] = normalised_svg(data) if path.suffix == ".svg" else data
+    return out
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return prototype()
+
+
+def test_workers_write_the_same_files_as_one_process(robot, tmp_path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    serial = make_figures(robot, one, only=SOME, points=POINTS, workers=1)
+    parallel = make_figures(robot, two, only=SOME, points=POINTS, workers=2)
+    assert [r.name for r in parallel] == [r.name for r in serial] == SOME  # registry order
+    assert file_contents(one) == file_contents(two)
+    assert len(file_contents(one)) == 4 * len(SOME)  # png, svg, nc, csv
+    for a, b in zip(serial, parallel, strict=True):
+        assert a.title == b.title and a.caption == b.caption
+        assert {k: p.name for k, p in a.files.items()} == {k: p.name for k, p in b.files.items()}
+        assert a.data.identical(b.data)
+
+
+def failing_compute(robot, **options):
+    raise RuntimeError("no figure today")
+
+
+def test_an_error_in_a_worker_is_raised_here(robot, tmp_path, monkeypatch):
+    spec = FigureSpec("broken", "Broken", "raises", failing_compute, FIGURES["fig5"].plot)
+    monkeypatch.setitem(figures.FIGURES, "broken", spec)
+    with pytest.raises(RuntimeError, match="no figure today"):
+        make_figures(robot, tmp_path, only=["fig5", "broken", "fig9"], points=POINTS, workers=2)
+    assert not (tmp_path / "broken.png").exists()
+
+
+def test_default_workers():
+    assert figure_workers(1) == 1  # nothing to share
+    assert figure_workers(12, progress=True) == 1  # the bars would interleave
+    assert figure_workers(12, magnet_model="finite") == 1  # each worker would need the table
+    assert 1 <= figure_workers(12) <= 12
