@@ -14,7 +14,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .balances import Balances
-from .evaluators import evaluator_for
+from .compiled import flat_dipole_search, use_compiled
+from .evaluators import DipoleKernel, evaluator_for
 
 __all__ = ["RootResult", "illinois", "EquilibriumSearch", "find_equilibrium", "hump_brackets"]
 
@@ -214,6 +215,10 @@ def find_equilibrium(
     """
     ev = evaluator_for(solver)
     shape, n = ev.shape, ev.size
+    if isinstance(ev, DipoleKernel) and ev.flat and use_compiled(n):
+        position, found, converged, iterations = flat_dipole_search(ev, grid_points, xtol_m)
+        return EquilibriumSearch(*(a.reshape(shape) for a in (position, found, converged,
+                                                              iterations)))  # fmt: skip
     aligned, half = ev.full("aligned"), ev.full("half")
     offsets = np.linspace(-1.0, 1.0, grid_points)
     centre = grid_points // 2

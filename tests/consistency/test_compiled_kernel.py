@@ -1,0 +1,106 @@
+"""The compiled (Numba) flat equilibrium search against the NumPy path: the same results, to
+the last bit, on random batches that contain every kind of failure; and when each path runs.
+
+Skipped where Numba is not installed (the ``fast`` extra); the NumPy path is then the only one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import upsidedown as ud
+from upsidedown.conditions import Failure
+from upsidedown.statics import compiled
+
+pytest.importorskip("numba")
+
+
+def both(monkeypatch, solve):
+    """``solve()`` through the NumPy path and through the compiled loop."""
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
+    reference = solve()
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
+    return reference, solve()
+
+
+def assert_same(reference, fast):
+    for field in dataclasses.fields(reference):
+        want = np.asarray(getattr(reference, field.name))
+        got = np.asarray(getattr(fast, field.name))
+        assert got.dtype == want.dtype and got.shape == want.shape, field.name
+        np.testing.assert_array_equal(got, want, err_msg=field.name)  # NaN where NaN
+        if want.dtype.kind == "f":  # the tolerance the brief asks for, implied by equality
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=0, err_msg=field.name)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_random_designs_and_poses_give_the_same_bits(monkeypatch, seed):
+    rng = np.random.default_rng(seed)
+    n = 30_000
+    params = ud.Params.from_robot(
+        ud.prototype(),
+        magnet_moment=rng.uniform(0.2, 2.0, n),
+        slave_mass=rng.uniform(0.01, 1.0, n),
+    )
+    t, theta = rng.uniform(0.0, 0.03, n), rng.uniform(-np.pi, np.pi, n)
+    travel, gamma = rng.uniform(-0.1, 0.1, n), rng.uniform(-0.6, 0.6, n)
+    reference, fast = both(monkeypatch, lambda: ud.solve_flat(params, t, theta, travel, gamma))
+    assert_same(reference, fast)
+    failures = np.asarray(reference.failures)
+    # the batch holds working points and the failures the search itself decides
+    assert (failures == 0).any()
+    for failure in (Failure.NO_SLAVE_EQUILIBRIUM, Failure.SLAVE_WHEEL_LIFTED):
+        assert (failures & int(failure)).any(), failure
+    assert np.isnan(np.asarray(reference.slave_offset_m)).any()
+
+
+def test_the_benchmark_grid_and_a_scalar_give_the_same_bits(monkeypatch):
+    params = ud.Params.from_robot(ud.prototype())
+    t = np.linspace(0.001, 0.006, 41)[:, None]
+    theta = np.radians(np.linspace(-90.0, 90.0, 181))[None, :]
+    assert_same(*both(monkeypatch, lambda: ud.solve_flat(params, t, theta)))
+    assert_same(*both(monkeypatch, lambda: ud.solve_flat(params, 0.003, 0.3)))
+
+
+def test_the_grid_of_designs_gives_the_same_bits(monkeypatch):
+    params = ud.Params.from_robot(ud.prototype(), magnet_moment=np.linspace(0.3, 1.5, 60)[:, None])
+    theta = np.linspace(-np.pi / 2, np.pi / 2, 90)
+    assert_same(*both(monkeypatch, lambda: ud.solve_flat(params, 0.004, theta)))
+
+
+def test_the_compiled_loop_finds_the_equilibrium_it_reports(monkeypatch):
+    # independent of the NumPy path: the virtual force vanishes at the slave's position
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
+    params = ud.Params.from_robot(ud.prototype())
+    theta = np.linspace(-np.pi / 2, np.pi / 2, 37)
+    eq = ud.solve_flat(params, 0.003, theta)
+    ok = np.asarray(eq.failures) & int(Failure.NO_SLAVE_EQUILIBRIUM) == 0
+    assert ok.sum() > 30
+    residual = np.asarray(eq.slave_virtual_force_N)[ok]
+    weight = float(np.asarray(params.slave.mass)) * params.gravity
+    assert np.max(np.abs(residual)) < 1e-6 * weight
+
+
+def test_when_the_compiled_loop_runs(monkeypatch):
+    monkeypatch.delenv(compiled.KERNEL_VARIABLE, raising=False)
+    assert not compiled.use_compiled(compiled.COMPILED_MIN_POINTS - 1)  # small: NumPy
+    assert compiled.use_compiled(compiled.COMPILED_MIN_POINTS)
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
+    assert not compiled.use_compiled(10**9)
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
+    assert compiled.use_compiled(1)
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "fortran")
+    with pytest.raises(ValueError, match="UPSIDEDOWN_KERNEL='fortran'"):
+        compiled.use_compiled(1)
+
+
+def test_without_numba_the_numpy_path_runs(monkeypatch):
+    monkeypatch.setattr(compiled, "numba_available", lambda: False)
+    monkeypatch.delenv(compiled.KERNEL_VARIABLE, raising=False)
+    assert not compiled.use_compiled(10**9)
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
+    with pytest.raises(ModuleNotFoundError, match="upsidedown\\[fast\\]"):
+        compiled.use_compiled(1)
