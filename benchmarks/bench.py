@@ -88,6 +88,25 @@ def machine() -> str:
     )
 
 
+def write_results(path, script: str, command: str, what: str, lines: list[str]) -> None:
+    """Write a benchmark's tables (Markdown ``lines``) to ``path`` for the performance page,
+    headed by the marker naming ``script``, the ``command`` run, the machine, the load and the
+    time, and ``what`` was measured."""
+    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    load = f"{os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else "?"
+    text = [
+        f"<!-- written by benchmarks/{script} --write; do not edit by hand -->",
+        "",
+        f"`{command}` (machine: {machine()}; load average {load} at the end; {now}; {what}):",
+        "",
+        *lines,
+        "",
+    ]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(text), encoding="utf-8")
+    print(f"written to {path}")
+
+
 def bench_dipoles(sizes) -> None:
     print("\n1. dipole force + torque evaluations per second")
     print(f"   {'N':>9}  {'3-D API (/s)':>14}  {'planar kernel (/s)':>18}")

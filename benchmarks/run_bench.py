@@ -3,6 +3,7 @@
 Run by hand, not in the test suite::
 
     python benchmarks/run_bench.py
+    python benchmarks/run_bench.py --write benchmarks/results/run.md
 
 Prints, for one run on this machine:
 
@@ -18,6 +19,7 @@ the CPU times show the work. Workers cut the wall time, never the CPU time.
 
 from __future__ import annotations
 
+import argparse
 import os
 import resource
 import subprocess
@@ -26,8 +28,12 @@ import tempfile
 import time
 from pathlib import Path
 
-import upsidedown as ud
-from upsidedown.figures import figure_workers, make_figures
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from bench import write_results  # noqa: E402
+
+import upsidedown as ud  # noqa: E402
+from upsidedown.figures import figure_workers, make_figures  # noqa: E402
 
 
 def children_cpu() -> float:
@@ -42,10 +48,14 @@ def timed(fn) -> tuple[float, float]:
     return time.perf_counter() - wall, time.process_time() - cpu + children_cpu() - kids
 
 
-def main() -> int:
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--write", type=Path, help="also write the table (Markdown) here")
+    args = parser.parse_args(argv)
     robot = ud.prototype()
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"upsidedown run benchmark; load average {load:.1f}, {os.cpu_count()} cores")
+    rows = ["| workload | wall time | CPU time |", "|---|---|---|"]
     with tempfile.TemporaryDirectory() as tmp:
         make_figures(robot, Path(tmp) / "warm", only=["fig5"], workers=1)  # imports
         workers = figure_workers(12)
@@ -54,12 +64,19 @@ def main() -> int:
             wall, cpu = timed(lambda count=count, label=label: make_figures(
                 robot, Path(tmp) / label.split()[0], workers=count))  # fmt: skip
             print(f"   {label:<22}: wall {wall:6.2f} s   CPU {cpu:6.2f} s")
+            rows.append(f"| figure set, {label} | {wall:.2f} s | {cpu:.2f} s |")
         print("\n2. upsidedown run (a fresh process)")
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
         argv = [sys.executable, "-m", "upsidedown", "run", "--out", str(Path(tmp) / "report")]
         wall, cpu = timed(lambda: subprocess.run(argv, env=env, check=True,
                                                  stdout=subprocess.DEVNULL))  # fmt: skip
         print(f"   {'run':<22}: wall {wall:6.2f} s   CPU {cpu:6.2f} s   (target: under 4 s)")
+        rows.append(
+            f"| `upsidedown run` (fresh process, default workers) | {wall:.2f} s | {cpu:.2f} s |"
+        )
+    if args.write:
+        write_results(args.write, "run_bench.py", "python benchmarks/run_bench.py",
+                      "wall and CPU time", rows)  # fmt: skip
     return 0
 
 

@@ -4,6 +4,7 @@ Run by hand, not in the test suite::
 
     python benchmarks/startup_bench.py              # 15 rounds
     python benchmarks/startup_bench.py --rounds 40  # steadier numbers on a busy machine
+    python benchmarks/startup_bench.py --write benchmarks/results/startup.md
 
 Each round runs every command once, in turn (so a change of the machine's load hits all of
 them alike), as a fresh process, and measures the process's CPU time (user + system, from
@@ -26,6 +27,9 @@ import resource
 import statistics
 import subprocess
 import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 #: Packages a quick command should not import (they are imported where they are used).
 HEAVY = ("scipy", "scipy.optimize", "xarray", "pandas", "matplotlib", "magpylib", "dask")
@@ -74,6 +78,7 @@ def imported_heavy(python: str, args: list[str], env: dict[str, str]) -> list[st
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=15, help="runs of every command")
+    parser.add_argument("--write", type=Path, help="also write the table (Markdown) here")
     args = parser.parse_args(argv)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     cmds = commands(sys.executable)
@@ -89,15 +94,33 @@ def main(argv=None) -> int:
     base_label = next(iter(cmds))
     base_min, base_med = min(times[base_label]), statistics.median(times[base_label])
     print(f"  {'command':<28} {'min (s)':>8} {'median (s)':>10} {'ratio min':>9} {'median':>7}")
+    rows = [
+        "| command | CPU time, min | median | ratio to `import numpy` (min) | (median) |",
+        "|---|---|---|---|---|",
+    ]
     for label, ts in times.items():
         lo, med = min(ts), statistics.median(ts)
         print(
             f"  {label:<28} {lo:>8.3f} {med:>10.3f} {lo / base_min:>8.2f}x {med / base_med:>6.2f}x"
         )
+        rows.append(
+            f"| `{label}` | {lo:.3f} s | {med:.3f} s "
+            f"| {lo / base_min:.2f}x | {med / base_med:.2f}x |"
+        )
     print("  target: upsidedown point <= 3x the baseline")
+    imports = []
     for args_ in (["point"], ["--version"]):
         heavy = ", ".join(imported_heavy(sys.executable, args_, env))
-        print(f"  upsidedown {' '.join(args_)} imports: {heavy or 'none of ' + ', '.join(HEAVY)}")
+        line = f"upsidedown {' '.join(args_)} imports: {heavy or 'none of ' + ', '.join(HEAVY)}"
+        print("  " + line)
+        imports.append(line)
+    if args.write:
+        from bench import write_results  # noqa: PLC0415 - the same header as every benchmark
+
+        lines = [*rows, "", *(f"- {line}" for line in imports)]
+        write_results(args.write, "startup_bench.py",
+                      f"python benchmarks/startup_bench.py --rounds {args.rounds}",
+                      "CPU time of a fresh process, bytecode cached", lines)  # fmt: skip
     return 0
 
 

@@ -220,19 +220,38 @@ def _kernel():
     global _KERNEL
     if _KERNEL is None:
         import numba  # noqa: PLC0415 - optional, and slow to import
+        from numba import types  # noqa: PLC0415
 
-        _KERNEL = numba.njit(cache=True, nogil=True)(_search)
+        # one signature, whatever the arrays' layouts: a single compilation (cached on disk)
+        def ro(dtype, ndim):
+            return types.Array(dtype, ndim, "A", readonly=True)
+
+        f8, i8, b1 = types.float64, types.int64, types.boolean
+        signature = types.void(
+            *[ro(f8, 1)] * 12, ro(f8, 2), ro(f8, 3), *[ro(f8, 1)] * 3, f8, ro(f8, 2),
+            ro(f8, 1), ro(i8, 1), ro(b1, 1), f8, i8,
+            types.Array(f8, 1, "C"), types.Array(b1, 1, "C"), types.Array(b1, 1, "C"),
+            types.Array(i8, 1, "C"),
+        )  # fmt: skip
+        _KERNEL = numba.njit(signature, cache=True, nogil=True)(_search)
     return _KERNEL
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    """A read-only view (the kernel's one signature takes read-only inputs)."""
+    view = array.view()
+    view.flags.writeable = False
+    return view
 
 
 def flat_dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int = 100):
     """:func:`.roots.find_equilibrium` for a flat :class:`.evaluators.DipoleKernel` ``ev``,
     compiled: ``(position, found, converged, iterations)``, 1-D over the batch's points."""
     n = ev.size
-    line = lambda key: np.broadcast_to(np.asarray(ev.v[key], dtype=float), (n,))  # noqa: E731
+    line = lambda key: np.broadcast_to(np.asarray(ev.v[key], dtype=np.float64), (n,))  # noqa: E731
     keys = ("mr", "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g")
-    rows = np.broadcast_to(ev.rows, (n, 9))
-    alts = np.broadcast_to(ev.alternatives, (n, 3, 9))
+    rows = np.broadcast_to(np.asarray(ev.rows, dtype=np.float64), (n, 9))
+    alts = np.broadcast_to(np.asarray(ev.alternatives, dtype=np.float64), (n, 3, 9))
     offsets = np.linspace(-1.0, 1.0, grid_points)
     centre = grid_points // 2
     distance = np.abs(np.arange(grid_points - 1) + 0.5 - centre)
@@ -245,7 +264,8 @@ def flat_dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter
     iterations = np.empty(n, dtype=np.int64)
     _kernel()(
         *(line(k) for k in keys), rows, alts, line("aligned"), line("half"),
-        line("length_per_q"), float(ev.mu0), np.array(SIGN_PATTERNS), offsets, order,
-        group_end, float(xtol_m), int(maxiter), position, found, converged, iterations,
+        line("length_per_q"), float(ev.mu0), _frozen(np.array(SIGN_PATTERNS)),
+        _frozen(offsets), _frozen(order), _frozen(group_end), float(xtol_m), int(maxiter),
+        position, found, converged, iterations,
     )  # fmt: skip
     return position, found, converged, iterations

@@ -19,6 +19,8 @@ __all__ = ["DipoleKernel", "PointEvaluator", "FullEvaluator", "evaluator_for", "
 Array = NDArray[np.float64]
 
 _LOADS = (0, 1, 4)  # the rows of B_f that carry loads (force x', force y', moment)
+# np.ix_(_LOADS, _LOADS), made once (np.ix_ itself costs more than a small batch's search)
+_LOAD_ROWS, _LOAD_COLUMNS = (np.array(_LOADS)[:, None], np.array(_LOADS)[None, :])
 
 
 def slave_blocks(solver: Balances, shape: tuple[int, ...]) -> tuple[Array, Array]:
@@ -27,10 +29,9 @@ def slave_blocks(solver: Balances, shape: tuple[int, ...]) -> tuple[Array, Array
     9 numbers, of the pressed matrix (``(9,)`` or ``(points, 9)``) and of each sign pattern of
     :data:`~.balances.SIGN_PATTERNS` (Eq. 9 with |N|: ``(3, 9)`` or ``(points, 3, 9)``). One
     design gives one block for all points."""
-    pick = np.ix_(_LOADS, _LOADS)
 
     def block(inv: Array) -> Array:
-        return inv[(..., *pick)].reshape(inv.shape[:-2] + (9,))
+        return inv[..., _LOAD_ROWS, _LOAD_COLUMNS].reshape(inv.shape[:-2] + (9,))
 
     pressed = block(solver.slave_inv)
     alternatives = np.stack([block(m) for m in solver.slave_sign_inverses], axis=-2)
