@@ -307,6 +307,11 @@ def _quiet_worker() -> None:
     # Ctrl-C reaches the whole process group: the parent handles it and stops the workers;
     # the parent's progress callback (a terminal's bars) is not called from a worker
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # the command line's SIGTERM and SIGHUP handlers clean up the parent's files: a worker
+    # has none and simply ends when the pool stops it
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "SIGHUP"):
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
     _WORKER_PROGRESS.enter_context(reporting(None))
 
 
@@ -322,5 +327,13 @@ def _pool(workers: int):
     if workers <= 1:
         yield None
         return
-    with mp.get_context("fork").Pool(workers, initializer=_quiet_worker) as pool:
+    pool = mp.get_context("fork").Pool(workers, initializer=_quiet_worker)
+    try:
         yield pool
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()  # every task is done: the workers end on their own
+    finally:
+        pool.join()
