@@ -1,5 +1,6 @@
 """Quick commands import only what they use: SciPy, xarray, pandas, Matplotlib and Magpylib are
-imported where they are needed, not when the package or the command line starts.
+imported where they are needed, not when the package or the command line starts; a signal
+that lands during such a late import is still the signal.
 
 Each check runs in a fresh interpreter (a subprocess) and reads its ``sys.modules``; nothing
 here is timed (``benchmarks/startup_bench.py`` shows the start-up times)."""
@@ -7,10 +8,14 @@ here is timed (``benchmarks/startup_bench.py`` shows the start-up times)."""
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 
 import pytest
+
+from upsidedown import analysis
+from upsidedown.cli.exits import Terminated
 
 #: Heavy packages a quick command must not import.
 HEAVY = ("scipy", "scipy.optimize", "xarray", "pandas", "matplotlib", "magpylib", "dask")
@@ -61,3 +66,27 @@ def test_quick_command_imports_no_heavy_package(args):
 def test_the_probe_sees_a_heavy_import():
     # the check can fail: a command that draws imports Matplotlib, and the probe says so
     assert "matplotlib" in imported_heavy("import matplotlib.pyplot")
+
+
+@pytest.mark.parametrize(
+    ("raised", "status", "words"),
+    [
+        (Terminated(signal.SIGTERM), 143, "terminated (SIGTERM)"),
+        (KeyboardInterrupt(), 130, "interrupted"),
+    ],
+    ids=["SIGTERM", "Ctrl-C"],
+)
+def test_a_signal_during_a_lazy_import_is_the_signal(run_main, monkeypatch, raised, status, words):
+    # A signal that lands while an imported module makes a class reaches the command line as
+    # Python 3.11's RuntimeError("Error calling __set_name__ ...") wrapping it: still the
+    # signal's exit status and message, not an internal error.
+    class Field:
+        def __set_name__(self, owner, name):
+            raise raised
+
+    def importing(*args, **kwargs):
+        type("ReportContext", (), {"figures": Field()})
+
+    monkeypatch.setattr(analysis, "operating_point", importing)
+    code, text = run_main("point")
+    assert code == status and words in text

@@ -152,6 +152,19 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
             return _interrupted()
 
 
+def _signal_inside(err: BaseException) -> BaseException | None:
+    """The Ctrl-C or SIGTERM/SIGHUP that ``err`` wraps, if any: Python turns an exception
+    raised while a class is being made (a signal during an import) into a RuntimeError."""
+    seen = set()
+    cause = err.__cause__ or err.__context__
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, Terminated | KeyboardInterrupt):
+            return cause
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return None
+
+
 def _run(args: list[str], settings: Settings | None) -> int:
     from ..io import DesignError, OutputRefusedError
     from .common import (
@@ -219,6 +232,11 @@ def _run(args: list[str], settings: Settings | None) -> int:
         )
         return EXIT_USAGE
     except Exception as err:  # noqa: BLE001 - never a traceback for the user
+        signalled = _signal_inside(err)
+        if isinstance(signalled, Terminated):
+            return _interrupted(f"terminated ({signalled.name})", signalled.exit_code)
+        if signalled is not None:
+            return _interrupted()
         return _internal_error(err)
     if rv == EXIT_INTERRUPTED:  # Typer turns KeyboardInterrupt into Exit(130)
         return _interrupted()
