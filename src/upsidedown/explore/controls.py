@@ -25,10 +25,17 @@ from pydantic import BaseModel
 
 from ..cli.options import POINT_HELP as HELP
 from ..design import Robot, prototype
-from ..quantities import INPUTS, OUTPUTS, POINT_KEYS, Quantity
+from ..quantities import HEADING_POINT_KEYS, INPUTS, OUTPUTS, POINT_KEYS, Quantity
 from .state import POINT_OPTIONS
 
-__all__ = ["design_controls", "is_control", "point_controls", "output_controls", "GROUP_TITLES"]
+__all__ = [
+    "design_controls",
+    "is_control",
+    "point_controls",
+    "output_controls",
+    "lateral_controls",
+    "GROUP_TITLES",
+]
 
 #: Titles of the design file's tables, in the order the file lists them.
 GROUP_TITLES: dict[str, str] = {
@@ -196,6 +203,7 @@ _POINT = {
     "gamma": ("ramp angle", -30.0, 30.0, "linear", "ramp"),
     "travel": ("travel along the ramp", 0.0, 0.3, "linear", "ramp"),
     "park_offset": ("master ahead of slave", 0.0, 0.15, "linear", "parking"),
+    "heading": ("heading (3-D model)", -180.0, 180.0, "linear", "driving"),
 }
 
 
@@ -203,7 +211,7 @@ def point_controls() -> list[dict]:
     """The operating point's controls, the options of ``upsidedown point`` (lengths in m,
     angles in degrees): ``key``, ``option``, ``label``, ``symbol``, ``unit``, ``kind``,
     ``bounds``, ``slider``, ``choices``, ``applies`` (the mode it belongs to: any, cylinder,
-    ramp, parking)."""
+    ramp, parking, driving: the heading, unset for the planar model)."""
 
     def common(key: str, label: str, applies: str) -> dict:
         return {
@@ -243,6 +251,7 @@ def point_controls() -> list[dict]:
         number("gamma"),
         number("travel"),
         number("park_offset"),
+        number("heading"),
     ]
 
 
@@ -265,3 +274,21 @@ def output_controls() -> list[dict]:
         for o in (OUTPUTS[key],)
     ]
     return rows
+
+
+def lateral_controls() -> list[dict]:
+    """The numbers a point at a heading shows beyond the headline ones (the keys of its
+    ``lateral`` dict that ``upsidedown point --heading`` prints), as :func:`output_controls`
+    describes them."""
+    return [
+        {
+            "key": key,
+            "label": o.label or o.long_name,
+            "unit": o.shown_unit,
+            "scale": o.display_scale,
+            "symbol": o.symbol,
+            "description": o.long_name,
+        }
+        for key in HEADING_POINT_KEYS
+        for o in (OUTPUTS[key],)
+    ]

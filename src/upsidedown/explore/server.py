@@ -5,7 +5,9 @@ Routes (every state is the page's URL query, see :mod:`.state`):
 - ``/``: the page; ``/static/...`` its script and style; ``/vendor/plotly.min.js`` the
   plotting library, served from the installed ``plotly`` package (nothing from the network);
 - ``/api/controls``: the controls (design fields, operating point) and the start state;
-- ``/api/point``, ``/api/map``, ``/api/phases``: the results for a state (:mod:`.views`);
+- ``/api/point``, ``/api/map``, ``/api/phases``: the results for a state (:mod:`.views`; at a
+  heading, the three-dimensional model's, :mod:`.heading_views`); ``/api/headings``: the
+  traction margin over every heading at the state's inclination and thickness;
 - ``/download/design.toml``, ``/download/map.csv``, ``/download/map.nc``: files;
 - ``/api/stats``: how many requests were computed, served from the cache or dropped.
 
@@ -42,7 +44,8 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
 from ..io import design_to_toml
-from .controls import design_controls, output_controls, point_controls
+from .controls import design_controls, lateral_controls, output_controls, point_controls
+from .heading_views import heading_curve
 from .state import State, StateError, read_state
 from .views import design_view, map_payload, map_spec, margin_map, phases_view, point_view
 
@@ -119,11 +122,30 @@ def compute_phases(state: State) -> dict:
     return out
 
 
+def headings_key(state: State) -> str:
+    """The curve over headings depends on the point but not on its heading."""
+    options = {k: v for k, v in state.options.items() if k != "heading_rad"}
+    return "headings" + state.design_key + repr(sorted(options.items())) + repr(state.pinned)
+
+
+def compute_headings(state: State) -> dict:
+    """The margin over every heading at the state's inclination and thickness (and the
+    pinned design's), with the library's verdict over them."""
+    out = {
+        "key": _digest(headings_key(state)),
+        "headings": heading_curve(state.robot, state.options),
+    }
+    if state.pinned is not None:
+        out["pinned"] = heading_curve(state.pinned, state.options)
+    return out
+
+
 #: The results the page asks for: endpoint -> (cache key, computation, sends "have").
 VIEWS: dict[str, tuple[Callable[[State], str], Callable[[State], dict], bool]] = {
     "point": (point_key, compute_point, False),
     "map": (map_key, compute_map, True),
     "phases": (phases_key, compute_phases, True),
+    "headings": (headings_key, compute_headings, True),
 }
 
 
@@ -268,6 +290,7 @@ def create_app(
         "design": design_controls(),
         "point": point_controls(),
         "outputs": output_controls(),
+        "lateral": lateral_controls(),
     }
 
     async def page(request: Request) -> Response:
@@ -296,7 +319,10 @@ def create_app(
             if has_key and request.query_params.get("have") == _digest(key):
                 ex.stats[f"{endpoint}.unchanged"] += 1
                 return JSONResponse({"unchanged": True, "key": _digest(key)})
-            value = await ex.result(request, endpoint, key, lambda: compute(state))
+            try:  # a design the model refuses: its message, by the key it is about
+                value = await ex.result(request, endpoint, key, lambda: compute(state))
+            except StateError as err:
+                return _bad_state(err)
             return JSONResponse(SUPERSEDED if value is None else value)
 
         return view

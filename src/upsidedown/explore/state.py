@@ -4,10 +4,12 @@ A state is a list of ``key=value`` pairs (the URL's query):
 
 - the options of ``upsidedown point`` by their names, as typed on the command line (lengths in
   metres or with a unit, ``3mm``; angles in degrees): ``t``, ``theta``, ``surface``, ``rho``,
-  ``face``, ``gamma``, ``travel``, ``park_offset``;
+  ``face``, ``gamma``, ``travel``, ``park_offset``, ``heading`` (given: the three-dimensional
+  model at that heading, :func:`upsidedown.spatial.heading_point`; absent: the planar model);
 - design fields by their path in the design file, valued as in the design file (TOML values,
   SI units): ``master.mass_kg=0.3``, ``master.magnet.shape=cylinder``. Fields not given take
-  the prototype's value, as in a design file;
+  the prototype's value, as in a design file. A magnet array is one TOML inline array of
+  inline tables: ``master.magnets=[{x_m = -0.01, y_m = 0.005}, {x_m = 0.01, y_m = 0.005}]``;
 - ``pin``: a second design to compare with, itself a query of design fields.
 
 A bad value gets the message the command line gives for it (``upsidedown point`` for the
@@ -34,6 +36,7 @@ __all__ = [
     "PIN_KEY",
     "MAX_KEYS",
     "MAX_VALUE_CHARS",
+    "MAX_LONG_VALUE_CHARS",
     "StateError",
     "State",
     "read_state",
@@ -52,6 +55,7 @@ POINT_OPTIONS: dict[str, str] = {
     "gamma": "--gamma",
     "travel": "--travel",
     "park_offset": "--park-offset",
+    "heading": "--heading",
 }
 
 #: The key holding the pinned design (a query of design fields).
@@ -64,6 +68,13 @@ PAGE_KEYS = frozenset({"client", "seq", "have"})
 #: Largest state accepted: a design has about 40 fields.
 MAX_KEYS = 200
 MAX_VALUE_CHARS = 400
+#: Longest value of a key holding many values: a magnet array (``*.magnets``, up to 64
+#: magnets) or the pinned design.
+MAX_LONG_VALUE_CHARS = 8000
+
+
+def _longest(key: str) -> int:
+    return MAX_LONG_VALUE_CHARS if key == PIN_KEY or key.endswith(".magnets") else MAX_VALUE_CHARS
 
 
 class StateError(ValueError):
@@ -175,8 +186,9 @@ def _pairs(query: str | Iterable[tuple[str, str]]) -> list[tuple[str, str]]:
     if len(pairs) > MAX_KEYS:
         raise StateError({"": f"too many keys ({len(pairs)}; at most {MAX_KEYS})"})
     for key, value in pairs:
-        if len(key) > MAX_VALUE_CHARS or len(value) > MAX_VALUE_CHARS:
-            raise StateError({key[:60]: f"{key[:60]}: value too long (at most {MAX_VALUE_CHARS})"})
+        if len(key) > MAX_VALUE_CHARS or len(value) > _longest(key):
+            longest = _longest(key[:MAX_VALUE_CHARS])
+            raise StateError({key[:60]: f"{key[:60]}: value too long (at most {longest})"})
     return pairs
 
 
@@ -230,12 +242,29 @@ def read_state(query: str | Iterable[tuple[str, str]]) -> State:
     )
 
 
+def _inline(value: Any) -> str:
+    """A value as TOML writes it inline (a table's unset fields left out)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, dict):
+        items = ", ".join(f"{k} = {_inline(v)}" for k, v in value.items() if v is not None)
+        return "{" + items + "}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_inline(v) for v in value) + "]"
+    return repr(value)
+
+
 def _text(value: Any) -> str:
-    """A design value as typed in the page (the inverse of :func:`toml_value`)."""
+    """A design value as typed in the page (the inverse of :func:`toml_value`); a magnet
+    array as one TOML inline array of inline tables."""
     if value is None:
         return "none"
     if isinstance(value, str):
         return value if toml_value(value) == value else json.dumps(value)
+    if isinstance(value, bool | list | tuple):
+        return _inline(value)
     return repr(value)
 
 

@@ -3,12 +3,13 @@
 - :func:`point_view`: the operating point as ``upsidedown point --json`` gives it
   (:func:`upsidedown.analysis.operating_point`, which decides whether the magnets touch), the
   robot drawn there (:mod:`.scene`) and the design table with its assumptions
-  (:func:`upsidedown.report.design_rows`);
+  (:func:`upsidedown.report.design_rows`); at a heading, as ``upsidedown point --heading``
+  gives it (:mod:`.heading_views`);
 - :func:`phases_view`: the verdict per phase, as ``upsidedown run`` and ``check`` give it
   (:func:`upsidedown.analysis.flat_phases` and :func:`upsidedown.analysis.bend_phases`);
 - :func:`margin_map`: the traction margin over inclination x thickness from the sweep
   engine (:func:`upsidedown.studies.sweep.sweep`), on the point's surface, with its other
-  inputs fixed at the point's values.
+  inputs fixed at the point's values (at a heading: the three-dimensional model's map there).
 
 No physics here: these functions choose what to solve and format the results.
 """
@@ -48,7 +49,12 @@ _WIDER_T_M = (0.01, 0.015, 0.02, 0.03, 0.05, 0.1, 0.2, 0.5)
 
 
 def point_view(robot: Robot, options: dict[str, Any]) -> dict:
-    """The operating point (the dict ``upsidedown point --json`` prints) and its scene."""
+    """The operating point (the dict ``upsidedown point --json`` prints) and its scene; with
+    ``heading_rad`` the three-dimensional model's point (``upsidedown point --heading``)."""
+    if "heading_rad" in options:
+        from .heading_views import heading_point_view
+
+        return heading_point_view(robot, options)
     op = operating_point(robot, **options)
     result = to_jsonable(op.to_dict())
     result["scene"] = to_jsonable(robot_scene(robot, op, result["failures"]))
@@ -83,6 +89,8 @@ def map_spec(state: State) -> dict[str, Any]:
         fixed["face"] = o["face"] or sheet.face
     elif o["park_offset_m"] is not None:
         fixed["park_offset"] = o["park_offset_m"]
+    elif "heading_rad" in o:  # the three-dimensional model (flat sheets, driving)
+        fixed["heading"] = o["heading_rad"]
     else:
         fixed["gamma"] = o["ramp_angle_rad"]
         fixed["travel"] = o["travel_m"]
@@ -130,4 +138,8 @@ def map_payload(ds) -> dict:
         "failures": failures.tolist(),
         "surface": ds.attrs["surface"],
         "mode": ds.attrs["mode"],
+        "model": ds.attrs.get("model", "planar"),
+        "heading_deg": (
+            float(np.degrees(ds.attrs["fixed_heading"])) if "fixed_heading" in ds.attrs else None
+        ),
     }

@@ -48,6 +48,7 @@ window.ExplorerDraw = (function () {
     if (inp.surface === "cylinder") where.push(`ρ = ${g4(inp.bend_radius_m)} m, ${inp.face}`);
     if ("park_offset_m" in inp) where.push(`parked, master ${g4(inp.park_offset_m * 1e3)} mm ahead`);
     if (inp.ramp_angle_deg) where.push(`ramp γ = ${g4(inp.ramp_angle_deg)}°, L = ${g4(inp.travel_m * 1e3)} mm`);
+    if ("heading_deg" in inp) where.push(`heading ψ = ${g4(inp.heading_deg)}° (three-dimensional model, point dipoles)`);
     text.replaceChildren(el("span", {text: `at ${where.join(", ")}: `}));
     if (p.ok) text.append("every operating condition holds");
     else {
@@ -131,6 +132,7 @@ window.ExplorerDraw = (function () {
     if (m.surface === "cylinder" && inp) fixed.push(`bend ρ = ${g4(inp.bend_radius_m)} m, ${inp.face}`);
     else if (m.mode === "parking") fixed.push("parked slave");
     else fixed.push("flat sheet");
+    if (m.model === "three-dimensional") fixed.push(`heading ψ = ${g4(m.heading_deg)}°, three-dimensional model`);
     const layout = {
       margin: {l: 56, r: 10, t: 30, b: 46}, plot_bgcolor: "#bdbdbd",
       title: {text: `traction margin T_μ over inclination × thickness (${fixed.join(", ")})`, font: {size: 12}, x: 0.02},
@@ -195,7 +197,7 @@ window.ExplorerDraw = (function () {
                     svg("title", {}, "the sheet")));
     const colour = {master: ["#b4cbe6", "#4d6f96"], slave: ["#e6d6b0", "#8c7646"]};
     const bad = "#d01010";
-    const order = {body: 0, magnet: 1, skid: 2, wheel: 3, com: 4};
+    const order = {body: 0, magnet: 1, skid: 2, wheel: 3, tyre: 3, com: 4};
     const parts = sc.parts.slice().sort((a, b) => order[a.kind] - order[b.kind]);
     for (const part of parts) {
       const cart = part.id.split(".")[0];
@@ -211,6 +213,8 @@ window.ExplorerDraw = (function () {
       } else if (part.kind === "wheel") {
         g.append(svg("circle", {cx: part.center[0], cy: -part.center[1], r: part.radius, fill: failed ? "rgba(208,16,16,0.25)" : "rgba(70,70,70,0.22)", stroke, "stroke-width": width}));
         g.append(svg("circle", {cx: part.center[0], cy: -part.center[1], r: fs / 5, fill: line}));
+      } else if (part.kind === "tyre") {  // a wheel seen from above (the plan view)
+        g.append(svg("polygon", {points: poly(part.polygon), fill: failed ? "rgba(208,16,16,0.45)" : "#555", stroke, "stroke-width": width}));
       } else if (part.kind === "skid") {
         g.append(svg("polygon", {points: poly(part.polygon), fill: failed ? bad : line, stroke, "stroke-width": width}));
       } else if (part.kind === "com") {
@@ -246,8 +250,20 @@ window.ExplorerDraw = (function () {
                    "stroke-width": fs / 6, "marker-end": "url(#head-weight)"}),
       svg("text", {x: x1 - pad * 0.5 - fs * 0.5, y: -y1 + pad * 0.3 + 2 * fs, "font-size": fs, "text-anchor": "end", fill: "#555"}, "g")));
     const box = document.getElementById("scene");
-    box.replaceChildren(el("div", {class: "scene-title", text: `robot to scale, gravity down · arrows: 1 N = ${g4(k)} mm`}), root);
+    const plan = sc.view === "plan";
+    const title = plan ? `seen from the master's side, uphill up, master heading ψ = ${g4(sc.heading_deg)}° · in-plane forces: 1 N = ${g4(k)} mm`
+                       : `robot to scale, gravity down · arrows: 1 N = ${g4(k)} mm`;
+    box.replaceChildren(el("div", {class: "scene-title", text: title}), root);
+    box.dataset.view = plan ? "plan" : "side";
     const lost = sc.slave_found ? "" : " The slave finds no equilibrium: drawn where it would be aligned, without its forces.";
+    if (plan) {
+      document.getElementById("scene-caption").textContent =
+        "Plan view (three-dimensional model): the sheet's plane with the fall line down the page; blue: master, tan: slave " +
+        "(on the far face, seen through the sheet), dark squares: magnets (every one of an array), ⊕ centres of mass, red: what fails. " +
+        "Arrows: the forces' components in the sheet's plane: traction and side force of each driven wheel and the frictions (orange), " +
+        "magnetic forces (purple), weights (grey); the slave's two rolling resistances and its side force are drawn as one force at its axle; hover for values. Wheel 0 is on the +z side." + lost;
+      return;
+    }
     document.getElementById("scene-caption").textContent =
       "Blue: master; tan: slave; dark: magnets; ⊕ centres of mass; red: the contact or part that fails. Arrows: contact normals (blue), " +
       "traction and friction (orange), magnetic forces (purple), weights (grey), the bumper (brown); hover for values. " +

@@ -4,25 +4,26 @@
 
 (function () {
   const Draw = window.ExplorerDraw;  // draw.js: the results on the page
+  const Heading = window.ExplorerHeading;  // heading.js: the three-dimensional model's
   const {g4, el} = Draw;
   const CLIENT = Math.random().toString(36).slice(2, 10);
-  const POINT_KEYS = ["t", "theta", "surface", "rho", "face", "gamma", "travel", "park_offset"];
+  const POINT_KEYS = ["t", "theta", "surface", "rho", "face", "gamma", "travel", "park_offset", "heading"];
   let controls = null;
   const state = new Map();       // key -> text, as in the URL
   let pin = null;                // the pinned design (a query of design fields) or null
   let version = 0;
   const changedAt = {};
-  const applied = {point: -1, map: -1, phases: -1};
+  const applied = {point: -1, map: -1, phases: -1, headings: -1};
   const timings = [];            // {version, ms} from a change to every result shown
   const shownAfter = [];         // {version, name, ms} from a change to each kind shown
-  let lastPoint = null, lastMap = null, lastPhases = null, lastErrors = {};
+  let lastPoint = null, lastMap = null, lastPhases = null, lastHeadings = null, lastErrors = {};
   const fields = {};             // key -> {row, slider, entry, spec}
 
   // for machines (the tests): what the page shows and how long each update took
   window.explorer = {
     timings, shownAfter, state, client: CLIENT, g4,
     get version() { return version; },
-    results: () => ({point: lastPoint, map: lastMap, phases: lastPhases, errors: lastErrors}),
+    results: () => ({point: lastPoint, map: lastMap, phases: lastPhases, headings: lastHeadings, errors: lastErrors}),
   };
 
   // ------------------------------------------------------------------ formatting
@@ -101,12 +102,13 @@
     point: new Channel("point", applyPoint),
     map: new Channel("map", applyMap),
     phases: new Channel("phases", applyPhases),
+    headings: new Channel("headings", applyHeadings),
   };
 
   function done(name, v) {
     if (v === version && applied[name] < v) shownAfter.push({version: v, name, ms: performance.now() - changedAt[v]});
     applied[name] = Math.max(applied[name], v);
-    const all = Math.min(applied.point, applied.map, applied.phases);
+    const all = Math.min(applied.point, applied.map, applied.phases, applied.headings);
     if (all === version && document.body.dataset.applied !== String(version)) {
       const ms = performance.now() - changedAt[version];
       timings.push({version, ms});
@@ -198,13 +200,13 @@
 
   function onChoice(key, value) {
     if (key === "mode") {
-      for (const k of ["gamma", "travel", "park_offset"]) state.delete(k);
+      for (const k of ["gamma", "travel", "park_offset", "heading"]) state.delete(k);  // heading: driving only
       if (value === "ramp") {
         const ramp = currentDesignValue("sheet.ramp_angle_deg");
         state.set("gamma", String(ramp === null ? 10 : ramp));
       } else if (value === "parking") state.set("park_offset", "0.01");
     } else if (key === "surface") {
-      for (const k of ["gamma", "travel", "park_offset", "rho", "face"]) state.delete(k);
+      for (const k of ["gamma", "travel", "park_offset", "rho", "face", "heading"]) state.delete(k);
       if (value === "cylinder") state.set("surface", "cylinder"); else state.delete("surface");
     } else setValue(key, value);
     changed();
@@ -254,8 +256,10 @@
     fields.mode.row.classList.remove("changed");
     const m = mode();
     const flat = m !== "cylinder";
+    // the heading (the three-dimensional model) applies while driving on a flat sheet; shown
+    // elsewhere only when the URL gives one, to say why it does not apply
     const show = {rho: !flat, face: !flat, mode: flat, gamma: m === "ramp", travel: m === "ramp",
-                  park_offset: m === "parking"};
+                  park_offset: m === "parking", heading: m === "driving" || state.has("heading")};
     for (const [k, visible] of Object.entries(show)) fields[k].row.hidden = !visible;
     fields.mode.entry.value = flat ? m : "driving";
     fields.surface.entry.value = flat ? "flat" : "cylinder";
@@ -264,7 +268,8 @@
   function showValue(key, value) {
     const f = fields[key];
     if (!f) return;
-    const text = state.has(key) ? state.get(key) : shortText(value);
+    // an unset heading is the planar model: an empty entry (its placeholder says so)
+    const text = state.has(key) ? state.get(key) : (key === "heading" && value === null ? "" : shortText(value));
     if (document.activeElement !== f.entry) f.entry.value = text;
     if (f.slider) {
       const v = state.has(key) ? Number(state.get(key)) : Number(value);
@@ -297,11 +302,19 @@
     if (inp.surface === "cylinder") { showValue("rho", inp.bend_radius_m); showValue("face", inp.face); }
     if ("ramp_angle_deg" in inp) { showValue("gamma", inp.ramp_angle_deg); showValue("travel", inp.travel_m); }
     if ("park_offset_m" in inp) showValue("park_offset", inp.park_offset_m);
+    showValue("heading", "heading_deg" in inp ? inp.heading_deg : null);
     refreshFieldClasses();
     Draw.verdict(p);
     Draw.numbers(p, body.pinned || null, controls.outputs);
+    Heading.lateral(p, body.pinned || null, controls.lateral);
     Draw.scene(p);
     if (lastMap) Draw.map(lastMap, inp, moveTo);
+    if (lastHeadings) Heading.curve(lastHeadings, currentHeading(), moveHeading);
+  }
+
+  function currentHeading() {
+    const inp = lastPoint && lastPoint.point.inputs;
+    return inp && "heading_deg" in inp ? inp.heading_deg : null;
   }
 
   // the map and the phases come with a key: the server sends them only when they changed
@@ -314,6 +327,13 @@
     if (fresh("map", status, body)) { lastMap = body; Draw.map(body, lastPoint && lastPoint.point.inputs, moveTo); }
   }
   function applyPhases(status, body) { if (fresh("phases", status, body)) { lastPhases = body; Draw.phases(body); } }
+  function applyHeadings(status, body) {
+    if (fresh("headings", status, body)) { lastHeadings = body; Heading.curve(body, currentHeading(), moveHeading); }
+  }
+  function moveHeading(heading) {  // a click on the curve over headings
+    state.set("heading", String(round4(heading)));
+    changed();
+  }
   function moveTo(theta, t) {  // a click on the map
     state.set("theta", String(round4(theta)));
     state.set("t", String(round4(t)));
@@ -330,6 +350,7 @@
       if (k === "pin") pin = v; else state.set(k, v);
     }
     buildControls();
+    fields.heading.entry.placeholder = "none: planar model";
     document.getElementById("pin").addEventListener("click", () => { pin = query(false, true); changed(); });
     document.getElementById("unpin").addEventListener("click", () => { pin = null; changed(); });
     document.getElementById("copy-link").addEventListener("click", async () => {
