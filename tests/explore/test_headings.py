@@ -20,6 +20,7 @@ from upsidedown.explore.server import create_app  # noqa: E402
 from upsidedown.explore.state import design_pairs, read_state  # noqa: E402
 from upsidedown.explore.views import map_payload, map_spec, margin_map  # noqa: E402
 from upsidedown.io import load_design, to_jsonable  # noqa: E402
+from upsidedown.quantities import HEADING_POINT_KEYS  # noqa: E402
 from upsidedown.spatial import (  # noqa: E402
     SpatialParams,
     heading_map,
@@ -262,3 +263,25 @@ def test_a_magnet_array_too_long_for_a_link_is_named():
     value = "[" + ", ".join(["{x_m = 0.0, y_m = 0.005, moment_Am2 = 0.01}"] * 200) + "]"
     with pytest.raises(ValueError, match=r"master\.magnets: value too long \(at most 8000\)"):
         read_state([("master.magnets", value)])
+
+
+def test_the_explorer_starts_on_a_design_with_magnet_arrays(tmp_path):
+    """``upsidedown explore --design`` with ``[[cart.magnets]]``: the start state is the
+    design, arrays and all."""
+    pairs = _array_pairs(tmp_path)
+    with TestClient(create_app(pairs), base_url=BASE) as c:
+        start = c.get("/api/controls").json()["start"]
+        assert read_state(start).robot == read_state(pairs).robot
+        body = c.get(f"/api/point?{start}&theta=0&heading=45").json()
+        assert body["point"]["inputs"]["heading_deg"] == pytest.approx(45.0)
+
+
+def test_the_lateral_numbers_are_the_rows_of_point_heading(client, capsys):
+    """The page's numbers across the track are the rows ``upsidedown point --heading``
+    prints, in its order and with its labels and units."""
+    code, out, _ = run_cli(capsys, "point", "--theta", "0", "--heading", "90")
+    assert code in (0, 1)
+    rows = client.get("/api/controls").json()["lateral"]
+    assert [r["key"] for r in rows] == list(HEADING_POINT_KEYS)
+    for r in rows:
+        assert r["label"] in out, r["label"]

@@ -255,40 +255,30 @@ def point_controls() -> list[dict]:
     ]
 
 
+def _number_row(key: str) -> dict:
+    """A result the page shows, described by the registry of named quantities."""
+    o = OUTPUTS[key]
+    return {
+        "key": key,
+        "label": o.label or o.long_name,
+        "unit": o.shown_unit,
+        "scale": o.display_scale,
+        "symbol": o.symbol,
+        "description": o.long_name,
+        "in_table": bool(o.label),
+    }
+
+
 def output_controls() -> list[dict]:
     """The headline numbers: every key of ``upsidedown point --json`` (``key``, ``label`` as
     the command line's table labels it, else the registry's long name, ``unit`` and ``scale``
     from SI as the table shows them, ``symbol``, ``description``, ``in_table``), the
     clearances of the magnets and the sheet among them."""
-    rows = [
-        {
-            "key": key,
-            "label": o.label or o.long_name,
-            "unit": o.shown_unit,
-            "scale": o.display_scale,
-            "symbol": o.symbol,
-            "description": o.long_name,
-            "in_table": bool(o.label),
-        }
-        for key in POINT_KEYS
-        for o in (OUTPUTS[key],)
-    ]
-    return rows
+    return [_number_row(key) for key in POINT_KEYS]
 
 
 def lateral_controls() -> list[dict]:
     """The numbers a point at a heading shows beyond the headline ones (the keys of its
     ``lateral`` dict that ``upsidedown point --heading`` prints), as :func:`output_controls`
     describes them."""
-    return [
-        {
-            "key": key,
-            "label": o.label or o.long_name,
-            "unit": o.shown_unit,
-            "scale": o.display_scale,
-            "symbol": o.symbol,
-            "description": o.long_name,
-        }
-        for key in HEADING_POINT_KEYS
-        for o in (OUTPUTS[key],)
-    ]
+    return [_number_row(key) for key in HEADING_POINT_KEYS]
