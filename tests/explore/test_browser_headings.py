@@ -25,8 +25,6 @@ def assert_heading_matches_cli(page, capsys, tmp_path) -> dict:
     compared = {**{k: expected[k] for k in POINT_KEYS if k in numbers}, **expected["lateral"]}
     assert set(HEADING_POINT_KEYS) <= set(compared) and len(compared) > 30
     for key, value in compared.items():
-        if key not in HEADING_POINT_KEYS and key not in POINT_KEYS:
-            continue  # a lateral quantity the command line does not print either
         if value is None:
             assert numbers[key] == "", key
         else:

@@ -22,6 +22,7 @@ from upsidedown.explore.views import map_payload, map_spec, margin_map  # noqa: 
 from upsidedown.io import load_design, to_jsonable  # noqa: E402
 from upsidedown.quantities import HEADING_POINT_KEYS  # noqa: E402
 from upsidedown.spatial import (  # noqa: E402
+    SPATIAL_FIELDS,
     SpatialParams,
     heading_map,
     heading_point,
@@ -282,6 +283,8 @@ def test_the_lateral_numbers_are_the_rows_of_point_heading(client, capsys):
     code, out, _ = run_cli(capsys, "point", "--theta", "0", "--heading", "90")
     assert code in (0, 1)
     rows = client.get("/api/controls").json()["lateral"]
-    assert [r["key"] for r in rows] == list(HEADING_POINT_KEYS)
+    keys = [r["key"] for r in rows]
+    assert keys[: len(HEADING_POINT_KEYS)] == list(HEADING_POINT_KEYS)
+    assert sorted(keys) == sorted(SPATIAL_FIELDS)  # and every other lateral quantity after them
     for r in rows:
-        assert r["label"] in out, r["label"]
+        assert (r["label"] in out) == r["in_table"], r["label"]

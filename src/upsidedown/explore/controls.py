@@ -278,7 +278,14 @@ def output_controls() -> list[dict]:
 
 
 def lateral_controls() -> list[dict]:
-    """The numbers a point at a heading shows beyond the headline ones (the keys of its
-    ``lateral`` dict that ``upsidedown point --heading`` prints), as :func:`output_controls`
-    describes them."""
-    return [_number_row(key) for key in HEADING_POINT_KEYS]
+    """The numbers a point at a heading shows beyond the headline ones, as
+    :func:`output_controls` describes them: the rows ``upsidedown point --heading`` prints,
+    then the rest of its ``lateral`` dict (the residual couple on the slave's yaw, the
+    magnetic torques on the master: ``in_table`` false)."""
+    from ..spatial.result import SPATIAL_FIELDS
+
+    rest = [key for key in SPATIAL_FIELDS if key not in HEADING_POINT_KEYS]
+    return [
+        *(_number_row(key) for key in HEADING_POINT_KEYS),
+        *({**_number_row(key), "in_table": False} for key in rest),
+    ]

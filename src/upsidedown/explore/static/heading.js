@@ -40,7 +40,7 @@ window.ExplorerHeading = (function () {
     box.append(el("p", {class: "models", "data-models": ""},
                     el("b", {text: "traction margin: "}), p.models.side_split, ". ",
                     el("b", {text: "slave: "}), p.models.slave,
-                    " (its yaw follows the master's heading; the residual yaw couple is shown above)."));
+                    " (its yaw follows the master's heading: the couple that would hold it is the residual above, about 0)."));
   }
 
   let drawnCurve = null;
