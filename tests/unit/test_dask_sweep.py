@@ -38,3 +38,19 @@ def test_unreachable_scheduler_is_a_named_error():
         pytest.raises(SweepError, match="cannot reach the Dask scheduler"),
     ):
         sweep(ROBOT, {"t": np.array([0.003])}, dask="tcp://127.0.0.1:1")
+
+
+@pytest.mark.parametrize("address", ["ftp://x", "tcp://127.0.0.1:1", "local"])
+def test_a_dask_sweep_leaves_dasks_global_scheduler_as_it_was(address):
+    """A client made for a sweep is never Dask's default: one that failed to connect used to
+    leave the global scheduler set to it, and a later, local sweep then failed (exit 70)."""
+    import dask.config
+
+    before = dask.config.get("scheduler", None)
+    with dask.config.set({"distributed.comm.timeouts.connect": "0.5s"}):
+        try:
+            sweep(ROBOT, {"t": np.array([0.003])}, dask=address)
+        except SweepError:
+            assert address != "local"
+    assert dask.config.get("scheduler", None) == before
+    assert bool(sweep(ROBOT, {"t": np.array([0.003])})["ok"].size)  # and the next one runs

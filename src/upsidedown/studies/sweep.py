@@ -352,14 +352,16 @@ def _run_dask(spec: _Spec, bounds, outputs, address: str) -> None:
         cluster = LocalCluster(
             n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
         )
-        client = Client(cluster)
+        client = Client(cluster, set_as_default=False)
     else:
         import dask.config
 
         # how long to wait for the scheduler: Dask's own setting (30 s unless configured)
         timeout = dask.config.get("distributed.comm.timeouts.connect")
         try:
-            client = Client(address, timeout=timeout)
+            # not the default client: a client that fails to connect would otherwise leave
+            # Dask's global scheduler set to it, for every later computation in the process
+            client = Client(address, timeout=timeout, set_as_default=False)
         except (OSError, TimeoutError) as err:
             raise SweepError(f"cannot reach the Dask scheduler at {address}: {err}") from err
         except ValueError as err:  # an address Dask cannot read: an unknown scheme
@@ -371,7 +373,7 @@ def _run_dask(spec: _Spec, bounds, outputs, address: str) -> None:
             for start, stop in bounds
         }
         with _chunks_task(bounds) as advance:
-            for future in as_completed(futures):
+            for future in as_completed(futures, loop=client.loop):
                 start, stop = futures[future]
                 _store(outputs, start, stop, future.result())
                 future.release()
