@@ -485,10 +485,15 @@ def _data_home(obj, member: str, module: str, documented: set[str]) -> str:
 
 def _home(obj, member: str, module: str, documented: set[str]) -> str:
     """The module whose page documents ``obj``: where it is defined, when that module is
-    public and lists it in ``__all__`` under the same name; else ``module`` itself."""
+    public and lists it in ``__all__`` under the same name (for a private file, ``_models.py``,
+    the package it belongs to); else ``module`` itself."""
     if _kind_of(obj) == "autodata":
         return _data_home(obj, member, module, documented)
     home = getattr(obj, "__module__", module)
+    if home not in documented:  # defined in a private file: the package it belongs to
+        parts = home.split(".")
+        private = next((i for i, part in enumerate(parts) if part.startswith("_")), len(parts))
+        home = ".".join(parts[:private])
     if home == module or home not in documented or getattr(obj, "__name__", None) != member:
         return module
     return home if member in getattr(importlib.import_module(home), "__all__", ()) else module

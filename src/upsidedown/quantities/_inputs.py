@@ -1,27 +1,5 @@
-"""The registry of named quantities: every name a person or a program uses for an input or a
-result, with its unit, paper symbol, bounds and the words people type for it.
-
-Inputs (:data:`INPUTS`) are design fields (``master_mass`` sets ``master.mass_kg``;
-``magnet_moment`` sets both magnets' ``moment_Am2``) or operating inputs that are no design
-field (``theta``, ``gamma``, ``travel``, ``park_offset``). Their bounds are read from the
-Pydantic fields of :class:`~upsidedown.design.Robot` (SI; a ``_deg`` field in radians) or
-stated here once. Outputs (:data:`OUTPUTS`) are the fields of
-:class:`~upsidedown.statics.Equilibrium` and the route profile's columns.
-
-Every table of names in the package is derived from these two: the core's array overrides
-(:data:`OVERRIDES`, :data:`CART_FIELDS`), the sweep's names (:data:`SWEEP_PARAMETERS`,
-:data:`SWEEP_QUANTITIES`), the design variables of the design search and the Monte Carlo
-(:data:`DESIGN_VARIABLES`), the keys of operating points and profiles (:data:`POINT_KEYS`,
-:data:`CLIMB_PROFILE_KEYS`, :data:`ROUTE_PROFILE_KEYS`), the words people type
-(:func:`aliases`), the command line's "did you mean 3mm?" limits (:data:`PLAUSIBLE_MAX_M`) and
-the units of design fields (:func:`field_unit`).
-
-The Python API is SI and radians throughout; ``kind`` says how a person types a value at the
-command line (a length with a unit, an angle in degrees, a plain number), where it is
-converted.
-
-To add a quantity, add an entry to :data:`INPUTS` or :data:`OUTPUTS` and give it the roles of
-the tables it belongs to (:data:`OVERRIDE`, :data:`VARY`, :data:`SWEEP`).
+"""The named inputs: for each, its unit, paper symbol, bounds (read from the design's
+Pydantic fields), the words people type for it and the tables (roles) it belongs to.
 """
 
 from __future__ import annotations
@@ -33,7 +11,7 @@ from typing import Literal
 
 import numpy as np
 
-from .design import Robot
+from ..design import Robot
 
 __all__ = [
     "OVERRIDE",
@@ -41,30 +19,10 @@ __all__ = [
     "SWEEP",
     "FIT",
     "SPATIAL",
-    "SPATIAL_INPUTS",
-    "SPATIAL_OUTPUTS",
-    "HEADING_POINT_KEYS",
     "Quantity",
-    "Output",
     "INPUTS",
-    "OUTPUTS",
     "inputs_with",
     "aliases",
-    "OVERRIDES",
-    "CART_FIELDS",
-    "DESIGN_VARIABLES",
-    "SWEEP_PARAMETERS",
-    "FIT_PARAMETERS",
-    "SWEEP_QUANTITIES",
-    "POINT_KEYS",
-    "CLIMB_PROFILE_KEYS",
-    "ROUTE_PROFILE_KEYS",
-    "PLAUSIBLE_MAX_M",
-    "FIELD_UNITS",
-    "field_unit",
-    "cf_unit",
-    "nominal_value",
-    "check_seed",
 ]
 
 #: Role: the batched core takes it as an array override (:meth:`Params.from_robot`).
@@ -199,39 +157,6 @@ class Quantity:
                 node = getattr(node, key)
         value = float(node)
         return math.radians(value) if self.path.endswith("_deg") else value
-
-
-@dataclass(frozen=True)
-class Output:
-    """A named result (SI).
-
-    Attributes
-    ----------
-    name : the field of :class:`~upsidedown.statics.Equilibrium` or the profile column.
-    long_name : what it is, in words, with the paper's symbol.
-    unit : SI unit (``"1"``: dimensionless).
-    symbol : the paper's symbol ("" when it has none).
-    label : the command line's table label (default: ``long_name``).
-    display_unit, display_scale : the unit the command line shows it in, and the factor from
-        SI (``slave_offset_m`` in mm: ``1e3``).
-    sweepable : a sweep can record it.
-    """
-
-    name: str
-    long_name: str
-    unit: str
-    symbol: str = ""
-    label: str = ""
-    display_unit: str | None = None
-    display_scale: float = 1.0
-    sweepable: bool = True
-
-    @property
-    def shown_unit(self) -> str:
-        """The unit of the command line's table."""
-        if self.display_unit is not None:
-            return self.display_unit
-        return "" if self.unit == "1" else self.unit
 
 
 def _roles(*names: str) -> frozenset[str]:
@@ -395,102 +320,6 @@ def _bounded(q: Quantity) -> Quantity:
 #: Every named input, by name, with the bounds of its design field.
 INPUTS: dict[str, Quantity] = {q.name: _bounded(q) for q in _DECLARED}
 
-_N, _NM = "N", "N·m"
-_OUTPUTS: tuple[Output, ...] = (
-    Output("traction_margin", "traction margin T_mu (Eq. 19)", "1", "T_μ",
-           "traction margin T_mu"),
-    Output("master_wheel_normal_N", "master wheel normal force R_perp0r", _N, "R_⊥0r",
-           "master wheel normal R_perp0r"),
-    Output("master_skid_normal_N", "master skid normal force R_perp1r", _N, "R_⊥1r",
-           "master skid normal R_perp1r"),
-    Output("master_skid_friction_N", "master skid friction F_mu1r", _N, "F_μ1r",
-           "master skid friction F_mu1r"),
-    Output("wheel_traction_N", "traction the driven wheel transmits R_mu0r", _N, "R_μ0r",
-           "wheel traction R_mu0r"),
-    Output("wheel_torque_Nm", "torque at the driven wheel", _NM, "", "wheel torque"),
-    Output("slave_position", "slave position s (flat, m) or alpha (cylinder, rad)", "m or rad",
-           "s, α"),
-    Output("slave_offset_m", "slave offset along its track from the aligned pose", "m", "",
-           "slave offset (along its track)", "mm", 1e3),
-    Output("slave_angle_rad", "slave misalignment angle alpha (cylinder)", "rad", "α",
-           "slave misalignment angle alpha", "deg", 180 / math.pi),
-    Output("slave_x_m", "slave magnet centre x, master frame", "m", "Q_f,x"),
-    Output("slave_y_m", "slave magnet centre y, master frame", "m", "Q_f,y"),
-    Output("slave_wheel_normal_N", "slave wheel normal force F_perp0f", _N, "F_⊥0f",
-           "slave wheel normal F_perp0f"),
-    Output("slave_skid_normal_N", "slave skid normal force F_perp1f", _N, "F_⊥1f",
-           "slave skid normal F_perp1f"),
-    Output("slave_wheel_friction_N", "slave wheel rolling resistance F_mu0f", _N, "F_μ0f"),
-    Output("slave_skid_friction_N", "slave skid friction F_mu1f", _N, "F_μ1f"),
-    Output("slave_virtual_force_N", "slave virtual force F_eps_f (the bumper force if parked)",
-           _N, "F_εf", "slave virtual force F_eps_f (bumper when parked)"),
-    Output("magnetic_force_x_N", "magnetic force on the master, x (master frame)", _N, "F_mr,x",
-           "magnetic force on master, x"),
-    Output("magnetic_force_y_N", "magnetic force on the master, y (master frame)", _N, "F_mr,y",
-           "magnetic force on master, y"),
-    Output("magnetic_torque_master_Nm", "magnetic torque on the master", _NM, "τ_mr"),
-    Output("magnet_clearance_m", "free gap between the magnets' bodies (<= 0: they touch)", "m",
-           "", "free gap between the magnets", "mm", 1e3),
-    Output("sheet_clearance_m", "smallest clearance of a magnet's body from its face of the sheet "
-           "(<= 0: in the sheet)", "m", "", "magnet clearance from the sheet", "mm", 1e3),
-    Output("sheet_min_thickness_m", "thinnest sheet under the robot (<= 0: its faces meet)", "m",
-           "", "thinnest sheet under the robot", "mm", 1e3),
-    Output("iterations", "equilibrium solver iterations", "1"),
-    # the three-dimensional model
-    Output("slave_lateral_offset_m", "slave offset across the track (+z)", "m", "s_z",
-           "slave offset across the track", "mm", 1e3),
-    Output("slave_yaw_couple_Nm", "couple that would hold the slave's yaw (about 0)", _NM, "C",
-           "slave yaw couple C (residual)"),
-    Output("slave_side_force_N", "side force of the slave's wheels (+z)", _N, "L_f",
-           "slave wheels' side force"),
-    Output("slave_side_margin", "slave side-grip margin", "1", "", "slave side-grip margin"),
-    Output("slave_wheel0_normal_N", "slave wheel normal force, +z side", _N, "",
-           "slave wheel normal, +z side"),
-    Output("slave_wheel1_normal_N", "slave wheel normal force, -z side", _N, "",
-           "slave wheel normal, -z side"),
-    Output("slave_course_stiffness_N", "yaw moment about the slave's axle per metre of offset "
-           "(> 0 steers back)", "N·m/m", "M_z", "slave course stiffness M_z"),
-    Output("slave_course_growth_per_m", "growth of a lateral disturbance per metre (> 0 grows)",
-           "1/m", "", "slave course growth rate"),
-    Output("magnetic_force_z_N", "magnetic force on the master, z (master frame)", _N, "F_mr,z",
-           "magnetic force on master, z"),
-    Output("magnetic_torque_master_x_Nm", "magnetic torque on the master about x (roll)", _NM,
-           "", "magnetic torque on master, x"),
-    Output("magnetic_torque_master_y_Nm", "magnetic torque on the master about y (yaw)", _NM,
-           "", "magnetic torque on master, y"),
-    Output("master_wheel0_normal_N", "master wheel normal force, +z side", _N, "",
-           "master wheel normal, +z side"),
-    Output("master_wheel1_normal_N", "master wheel normal force, -z side", _N, "",
-           "master wheel normal, -z side"),
-    Output("master_wheel0_traction_N", "master wheel traction, +z side", _N, "",
-           "master wheel traction, +z side"),
-    Output("master_wheel1_traction_N", "master wheel traction, -z side", _N, "",
-           "master wheel traction, -z side"),
-    Output("master_side_force_N", "side force of the master's wheels (+z)", _N, "L_r",
-           "master wheels' side force"),
-    Output("master_wheel0_side_force_N", "side force, master wheel on the +z side (most "
-           "favourable split)", _N, "", "master side force, +z wheel"),
-    Output("master_wheel1_side_force_N", "side force, master wheel on the -z side (most "
-           "favourable split)", _N, "", "master side force, -z wheel"),
-    Output("master_wheel0_usage", "cone usage, master wheel on the +z side", "1", "",
-           "cone usage, +z wheel"),
-    Output("master_wheel1_usage", "cone usage, master wheel on the -z side", "1", "",
-           "cone usage, -z wheel"),
-    Output("traction_only_margin", "traction margin without the side force", "1", "",
-           "margin of the traction alone"),
-    # columns of a route profile only
-    Output("s_m", "path coordinate s: master travel along the route", "m", "s",
-           sweepable=False),
-    Output("parameter", "theta (deg) on bends and straights, heading (deg) on straights with a "
-           "heading, L (m) on ramps, offset (m) in the slot", "", sweepable=False),
-    Output("thickness_m", "gap under the master (sheet thickness)", "m", "t", sweepable=False),
-    Output("bumper_force_N", "force on the bumper of the park slot (R_hc = F_eps_f)", _N, "R_hc",
-           sweepable=False),
-)  # fmt: skip
-
-#: Every named result, by name.
-OUTPUTS: dict[str, Output] = {o.name: o for o in _OUTPUTS}
-
 
 def inputs_with(role: str) -> dict[str, Quantity]:
     """The inputs of one role (:data:`OVERRIDE`, :data:`VARY`, :data:`SWEEP`, :data:`FIT`), in
@@ -501,175 +330,6 @@ def inputs_with(role: str) -> dict[str, Quantity]:
 def aliases(names: Iterable[str]) -> dict[str, str]:
     """Words people type for the inputs ``names``: ``{alias: name}`` (for "did you mean")."""
     return {alias: name for name in names for alias in INPUTS[name].aliases}
-
-
-def _outputs(*names: str) -> tuple[str, ...]:
-    unknown = [n for n in names if n not in OUTPUTS]
-    if unknown:
-        raise KeyError(f"not registered outputs: {unknown}")
-    return names
-
-
-#: The names :meth:`Params.from_robot` accepts as array overrides, with the design field(s).
-OVERRIDES: dict[str, tuple[str, ...]] = {n: q.paths for n, q in inputs_with(OVERRIDE).items()}
-
-#: Each cart parameter of the solvers and the design field it comes from (path in a Cart).
-CART_FIELDS: dict[str, str] = {
-    q.cart_field: q.path.removeprefix("master.")
-    for q in INPUTS.values()
-    if q.cart_field is not None and q.path.startswith("master.")
-}
-
-#: Everything ``--vary`` and ``--tol`` accept, by name (SI, radians).
-DESIGN_VARIABLES: dict[str, Quantity] = inputs_with(VARY)
-
-#: The names a sweep accepts as coordinates and fixed values (SI, radians).
-SWEEP_PARAMETERS: dict[str, Quantity] = inputs_with(SWEEP)
-
-#: The names a calibration can fit (``upsidedown calibrate --fit``), SI.
-FIT_PARAMETERS: dict[str, Quantity] = inputs_with(FIT)
-
-#: The quantities a sweep can record (the default is :data:`POINT_KEYS`).
-SWEEP_QUANTITIES: dict[str, Output] = {n: o for n, o in OUTPUTS.items() if o.sweepable}
-
-#: The master's condition quantities every table starts with.
-_MASTER_KEYS = ("traction_margin", "master_wheel_normal_N", "master_skid_normal_N")
-#: What a profile along a path (a climb, a route) shows of both carts.
-_PROFILE_KEYS = (
-    *_MASTER_KEYS,
-    "wheel_traction_N",
-    "wheel_torque_Nm",
-    "slave_wheel_normal_N",
-    "slave_skid_normal_N",
-)
-
-#: Keys of an operating point's JSON (and the quantities a sweep records by default).
-POINT_KEYS = _outputs(
-    *_MASTER_KEYS,
-    "master_skid_friction_N",
-    "wheel_traction_N",
-    "wheel_torque_Nm",
-    "slave_offset_m",
-    "slave_angle_rad",
-    "slave_wheel_normal_N",
-    "slave_skid_normal_N",
-    "slave_wheel_friction_N",
-    "slave_skid_friction_N",
-    "slave_virtual_force_N",
-    "magnetic_force_x_N",
-    "magnetic_force_y_N",
-    "magnetic_torque_master_Nm",
-    "magnet_clearance_m",
-    "sheet_clearance_m",
-    "sheet_min_thickness_m",
-)
-
-#: Quantities of a point of a climb up a bend (SI).
-CLIMB_PROFILE_KEYS = _outputs(*_PROFILE_KEYS, "slave_angle_rad", "slave_offset_m")
-
-#: Per-point quantities of a route profile (arrays along the path).
-ROUTE_PROFILE_KEYS = _outputs(
-    "s_m", "parameter", "thickness_m", *_PROFILE_KEYS, "slave_offset_m", "bumper_force_N"
-)
-
-#: The inputs only the three-dimensional model uses.
-SPATIAL_INPUTS: dict[str, Quantity] = inputs_with(SPATIAL)
-
-#: The results only the three-dimensional model gives (its
-#: :data:`upsidedown.spatial.SPATIAL_FIELDS`), in order.
-SPATIAL_OUTPUTS = _outputs(
-    "slave_lateral_offset_m",
-    "slave_yaw_couple_Nm",
-    "slave_side_force_N",
-    "slave_side_margin",
-    "slave_wheel0_normal_N",
-    "slave_wheel1_normal_N",
-    "slave_course_stiffness_N",
-    "slave_course_growth_per_m",
-    "magnetic_force_z_N",
-    "magnetic_torque_master_x_Nm",
-    "magnetic_torque_master_y_Nm",
-    "master_wheel0_normal_N",
-    "master_wheel1_normal_N",
-    "master_wheel0_traction_N",
-    "master_wheel1_traction_N",
-    "master_side_force_N",
-    "master_wheel0_side_force_N",
-    "master_wheel1_side_force_N",
-    "master_wheel0_usage",
-    "master_wheel1_usage",
-    "traction_only_margin",
-)
-
-#: What a point at a heading shows beyond :data:`POINT_KEYS`.
-HEADING_POINT_KEYS = _outputs(
-    "traction_only_margin",
-    "slave_lateral_offset_m",
-    "slave_side_force_N",
-    "slave_side_margin",
-    "slave_course_stiffness_N",
-    "slave_course_growth_per_m",
-    "master_side_force_N",
-    "master_wheel0_normal_N",
-    "master_wheel1_normal_N",
-    "master_wheel0_traction_N",
-    "master_wheel1_traction_N",
-    "master_wheel0_side_force_N",
-    "master_wheel1_side_force_N",
-    "master_wheel0_usage",
-    "master_wheel1_usage",
-    "slave_wheel0_normal_N",
-    "slave_wheel1_normal_N",
-    "magnetic_force_z_N",
-)
-
-#: Plausible largest value (m) of a length, by name and alias (``--t``, ``--vary t=..``,
-#: ``--over t``); a larger bare number is almost always millimetres typed as metres.
-PLAUSIBLE_MAX_M: dict[str, float] = {
-    name: q.plausible_max
-    for q in INPUTS.values()
-    if q.plausible_max is not None
-    for name in (q.name, *q.aliases)
-}
-
-#: Unit of a design field, from the suffix of its name (longest suffix first).
-FIELD_UNITS: tuple[tuple[str, str], ...] = (
-    ("_m_s2", "m/s²"),
-    ("_Am2", "A·m²"),
-    ("_Nm", "N·m"),
-    ("_kg", "kg"),
-    ("_deg", "deg"),
-    ("_T", "T"),
-    ("_m", "m"),
-)
-
-
-def field_unit(path: str) -> str:
-    """The unit of a design field (``sheet.thickness_m`` -> ``m``), "" when its name has none."""
-    leaf = path.rsplit(".", 1)[-1]
-    return next((unit for suffix, unit in FIELD_UNITS if leaf.endswith(suffix)), "")
-
-
-def cf_unit(unit: str) -> str:
-    """``unit`` as NetCDF ``units`` attributes spell it (UDUNITS): ``A·m²`` -> ``A m2``."""
-    return unit.replace("·", " ").replace("²", "2") or "1"
-
-
-def nominal_value(robot: Robot, name: str) -> float:
-    """The design's value of a :data:`DESIGN_VARIABLES` entry, SI (angles in radians)."""
-    return DESIGN_VARIABLES[name].nominal(robot)
-
-
-def check_seed(seed: object, what: str = "the seed") -> None:
-    """Refuse a seed NumPy cannot use (negative, not a whole number); None is no seed.
-
-    ``what`` names it in the ``ValueError``: ``"--seed:"`` gives "--seed: must be a whole
-    number >= 0, got -1".
-    """
-    if seed is None:
-        return
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"{what} must be a whole number >= 0, got {seed!r}")
 
 
 def _check_registry(entries: Mapping[str, Quantity]) -> None:
