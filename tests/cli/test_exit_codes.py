@@ -67,7 +67,7 @@ def test_only_check_design_and_calibrate_exit_1():
     assert ones == [
         ("calibrate.py", "calibrate", "ExitCode.FAILS"),
         ("check.py", "check", 1),
-        ("route.py", "design_command", 1),
+        ("studies.py", "design_command", 1),
     ]
     others = [e for e in exits if e not in ones]
     assert others and all(v == 0 or str(v).startswith("ExitCode.") for _, _, v in others), others

@@ -51,6 +51,7 @@ from . import (  # noqa: E402,F401
     finite,
     route,
     schema,
+    studies,
     sweep,
 )
 from .common import Settings  # noqa: E402

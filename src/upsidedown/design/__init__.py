@@ -14,9 +14,9 @@ wheel at ``x = -20 mm`` rides 20 mm ahead of the slave magnet in the world, its 
 The code is in four files of this package, all importable from here: ``_models.py``, the
 validated parameter objects (:class:`Magnet`, :class:`Cart`, :class:`Sheet`, :class:`Robot`);
 ``_overlap.py``, the check that a cart's magnets do not share space;
-``_checks.py``, what a valid design implies (the
-magnets' body sizes, the gap between them) and the warnings for valid but suspicious values;
-``_prototype.py``, the paper's prototype and the assumptions it rests on.
+``_checks.py``, what a valid design implies (the magnets' body sizes, the gap between them)
+and the warnings for valid but suspicious values; ``_prototype.py``, the paper's prototype and
+the assumptions it rests on.
 """
 
 from ._checks import (
