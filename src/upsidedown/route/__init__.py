@@ -14,22 +14,17 @@ Modules, each readable in one sitting; the package keeps the public API:
   checks (bend direction and fit, ramp ends);
 * :mod:`.solve`: a design batch resolved, one segment solved by the core (with the
   magnets-touching check), every segment of a route;
-* :mod:`.evaluate`: one design along the route (profile, verdicts, the refined first failure)
-  and per-design reductions of a batch; the departures from the paper are listed there;
+* :mod:`.evaluate`: one design along the route (profile, verdicts, the refined first failure);
+  the departures from the paper are listed there;
+* :mod:`.batch`: a batch of designs along the route, reduced per design (the design search's
+  and the Monte Carlo's);
 * :mod:`.plot`: the margin plot, the profile CSV and the report section.
 """
 
 from __future__ import annotations
 
-from .evaluate import (
-    SLACK_KEYS,
-    BatchResult,
-    FailurePoint,
-    RouteResult,
-    SegmentSummary,
-    evaluate_batch,
-    evaluate_route,
-)
+from .batch import SLACK_KEYS, BatchResult, evaluate_batch
+from .evaluate import FailurePoint, RouteResult, SegmentSummary, evaluate_route
 from .plot import plot_route, route_report_section, write_profile_csv
 from .schema import (
     BUILTIN_ROUTE,
