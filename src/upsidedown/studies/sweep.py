@@ -19,38 +19,37 @@ converts the degrees and "3mm" a person types.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from ..analysis import (
     PARKED_CONTACT_NOTE,
-    POINT_KEYS,
     SLAVE_CONTACT_KEYS,
-    check_magnet_model,
     make_params,
 )
 from ..conditions import Failure
 from ..design import Robot
 from ..errors import SweepError
-from ..io.messages import suggestion
 from ..progress import ProgressCallback, task, using
 from ..quantities import (
-    HEADING_POINT_KEYS,
     OVERRIDE,
     SPATIAL,
-    SPATIAL_OUTPUTS,
-    SWEEP_PARAMETERS,
-    SWEEP_QUANTITIES,
-    aliases,
     cf_unit,
 )
 from ..statics import solve_cylinder, solve_flat, solve_parked
 from .sweep_files import load, save
+from .sweep_spec import (
+    ALIASES,
+    PARAMETERS,
+    QUANTITIES,
+    SweepSpec,
+    check_value,
+    prepare_sweep,
+    too_many_points,
+)
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -77,83 +76,12 @@ __all__ = [
 MAX_POINTS = 20_000_000
 
 
-def too_many_points(sizes: dict[str, int], limit: int) -> str | None:
-    """Why a grid of these axis sizes (``{name: points}``) is refused, or None when it has no
-    more than ``limit`` points."""
-    total = math.prod(sizes.values())
-    if total <= limit:
-        return None
-    grid = " x ".join(f"{name} {n:,}" for name, n in sizes.items())
-    gigabytes = total * 130 / 1e9
-    return (
-        f"the sweep has {total:,} points ({grid}), more than the limit of {limit:,} "
-        f"(the results alone would take about {gigabytes:,.0f} GB of memory); use fewer "
-        "points, or split it into several sweeps over parts of a range"
-    )
-
-
-#: Names a sweep accepts in ``over`` and ``fixed`` (SI, radians), with units and ranges: the
-#: registry's (:data:`upsidedown.quantities.SWEEP_PARAMETERS`).
-PARAMETERS = SWEEP_PARAMETERS
-
-#: Quantities a sweep can report: (units, long name). The default is analysis.POINT_KEYS.
-QUANTITIES: dict[str, tuple[str, str]] = {
-    name: (cf_unit(out.unit), out.long_name) for name, out in SWEEP_QUANTITIES.items()
-}
-
-_RESERVED = ("failures", "ok")
-
-#: Words people type for the sweep's names, for "did you mean" hints.
-ALIASES = aliases(PARAMETERS)
-
-
-def _suggest(name: str, known) -> str:
-    """`` (did you mean 'x'?)`` for a mistyped sweep name or quantity, or an empty string."""
-    return suggestion(name, known, ALIASES, cutoff=0.5)
-
-
-def check_value(name: str, value: float) -> None:
-    """Refuse (:class:`~upsidedown.errors.SweepError`) a value of the sweep parameter ``name``
-    (SI, radians) that is not finite or out of its range."""
-    q = PARAMETERS[name]
-    if not math.isfinite(value):
-        raise SweepError(f"{name}: {value!r} is not a finite number")
-    if not q.accepts(value):
-        unit = "" if q.unit == "1" else f" {q.unit}"
-        raise SweepError(f"{name} = {value:g}{unit} is out of range {q.range_text()}")
-
-
-@dataclass(frozen=True)
-class _Spec:
-    """Everything a chunk needs (picklable: it travels to Dask workers)."""
-
-    robot: Robot
-    names: tuple[str, ...]
-    coords: tuple[NDArray[np.float64], ...]
-    fixed: tuple[tuple[str, float], ...]  # parameter values not swept, own units
-    surface: str
-    concave: bool
-    parking: bool
-    quantities: tuple[str, ...]
-    magnet_model: str
-    table_spec: TableSpec | None = None
-    spatial: bool = False  # the three-dimensional model (a heading or a lateral quantity)
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        return tuple(len(c) for c in self.coords)
-
-    @property
-    def size(self) -> int:
-        return int(np.prod(self.shape, dtype=np.int64))
-
-
 #: Points handed to the core at once inside a chunk: small enough that the solver's
 #: temporaries stay in the processor's cache (measured: 1.7x the rate of 200,000 at once).
 _BLOCK = 25_000
 
 
-def _solve_chunk(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
+def _solve_chunk(spec: SweepSpec, start: int, stop: int) -> dict[str, np.ndarray]:
     """Solve the grid points ``start:stop`` (flat C-order indices), block by block."""
     out: dict[str, np.ndarray] = {}
     for a in range(start, stop, _BLOCK):
@@ -165,7 +93,7 @@ def _solve_chunk(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
     return out
 
 
-def _solve_block(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
+def _solve_block(spec: SweepSpec, start: int, stop: int) -> dict[str, np.ndarray]:
     """Solve the grid points ``start:stop`` (flat C-order indices) as 1-D arrays."""
     index = np.unravel_index(np.arange(start, stop), spec.shape)
     values: dict[str, Any] = dict(spec.fixed)
@@ -199,149 +127,20 @@ def _solve_block(spec: _Spec, start: int, stop: int) -> dict[str, np.ndarray]:
     return out
 
 
-def _default_quantities(surface: str, spatial: bool = False) -> list[str]:
-    keys = list(POINT_KEYS)
-    if surface != "cylinder":  # undefined on a flat sheet: it would be NaN everywhere
-        keys.remove("slave_angle_rad")
-    if spatial:
-        keys += list(HEADING_POINT_KEYS)
-    return keys
-
-
-def _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec) -> _Spec:
-    if surface not in ("flat", "cylinder"):
-        raise SweepError(f"surface must be 'flat' or 'cylinder', got {surface!r}")
-    try:
-        check_magnet_model(magnet_model)
-    except ValueError as err:
-        raise SweepError(str(err)) from None
-    if not over:
-        raise SweepError("nothing to sweep: give at least one name in 'over'")
-    fixed = dict(fixed or {})
-    face = fixed.pop("face", robot.sheet.face)
-    if face not in ("concave", "convex"):
-        raise SweepError(f"face must be 'concave' or 'convex', got {face!r}")
-    for name in list(over) + list(fixed):
-        if name not in PARAMETERS:
-            raise SweepError(
-                f"unknown sweep parameter {name!r}{_suggest(name, PARAMETERS)}; "
-                f"known: {', '.join(PARAMETERS)}"
-            )
-    both = set(over) & set(fixed)
-    if both:
-        raise SweepError(f"{sorted(both)} given both in 'over' and in 'fixed'")
-    given = set(over) | set(fixed)
-    for name in sorted(given):
-        only = PARAMETERS[name].surface
-        if only is not None and only != surface:
-            raise SweepError(f"{name} applies to surface={only!r} sweeps only")
-    parking = "park_offset" in given
-    if parking and ({"travel", "gamma"} & given):
-        raise SweepError("park_offset (parking) cannot be combined with travel or gamma")
-    lateral = sorted(n for n in given if SPATIAL in PARAMETERS[n].roles)
-    spatial = bool(lateral) or any(q in SPATIAL_OUTPUTS for q in quantities or ())
-    if spatial:  # the three-dimensional model: a flat sheet at a heading
-        if surface != "flat" or parking or ({"travel", "gamma"} & given):
-            raise SweepError(
-                f"{(lateral or ['the lateral quantities'])[0]}: the three-dimensional model "
-                "(a heading) covers flat sheets only; drop rho, park_offset, travel and gamma"
-            )
-        if magnet_model != "dipole":
-            raise SweepError(
-                "a heading sweep uses point dipoles; the finite magnets are not available in "
-                "the three-dimensional model's sweeps (use magnet_model='dipole')"
-            )
-
-    arrays = {}
-    for name, values in over.items():
-        try:
-            arr = np.asarray(values, dtype=float)
-        except (TypeError, ValueError):
-            raise SweepError(f"{name}: expected numbers, got {values!r:.60}") from None
-        if arr.ndim != 1 or arr.size < 1:
-            raise SweepError(f"{name}: expected a 1-D array of at least one value")
-        arrays[name] = arr
-    too_many = too_many_points({n: a.size for n, a in arrays.items()}, MAX_POINTS)
-    if too_many:
-        raise SweepError(too_many)
-    coords = []
-    for name, arr in arrays.items():
-        bad = ~PARAMETERS[name].accepts_all(arr)
-        if bad.any():
-            check_value(name, float(arr[np.argmax(bad)]))
-        if np.unique(arr).size != arr.size:
-            raise SweepError(f"{name}: coordinate values must be distinct")
-        coords.append(arr.copy())
-    for name, value in fixed.items():
-        try:
-            fixed[name] = float(value)
-        except (TypeError, ValueError):
-            raise SweepError(f"fixed {name}: {value!r} is not a number") from None
-        check_value(name, fixed[name])
-
-    sheet = robot.sheet
-    defaults = {
-        "t": sheet.park_thickness_m if parking else sheet.thickness_m,
-        "theta": math.radians(-90.0),  # the floor
-    }
-    if surface == "cylinder":
-        defaults["rho"] = sheet.bend_radius_m
-    elif spatial:
-        defaults["heading"] = 0.0
-    elif not parking:
-        defaults.update(travel=0.0, gamma=0.0)
-    for name, value in defaults.items():
-        if name not in given:
-            fixed[name] = float(value)
-    if surface == "cylinder" and face == "convex":
-        t = coords[list(over).index("t")] if "t" in over else np.array([fixed["t"]])
-        rho = coords[list(over).index("rho")] if "rho" in over else np.array([fixed["rho"]])
-        if t.max() >= rho.min():
-            raise SweepError("on a convex face the sheet must be thinner than rho everywhere")
-
-    if quantities is None:
-        quantities = _default_quantities(surface, spatial)
-    quantities = list(quantities)
-    for q in quantities:
-        if q in _RESERVED:
-            raise SweepError(f"{q!r} is always in the result; do not ask for it")
-        if q not in QUANTITIES:
-            raise SweepError(
-                f"unknown quantity {q!r}{_suggest(q, QUANTITIES)}; known: {', '.join(QUANTITIES)}"
-            )
-        if q == "slave_angle_rad" and surface != "cylinder":
-            raise SweepError("slave_angle_rad is defined on cylinder sweeps only")
-    if len(set(quantities)) != len(quantities):
-        raise SweepError("a quantity is asked for twice")
-    return _Spec(
-        robot=robot,
-        names=tuple(over),
-        coords=tuple(coords),
-        fixed=tuple(sorted(fixed.items())),
-        surface=surface,
-        concave=face == "concave",
-        parking=parking,
-        quantities=tuple(quantities),
-        magnet_model=magnet_model,
-        table_spec=table_spec,
-        spatial=spatial,
-    )
-
-
 def _chunks_task(bounds):
     """The progress step of a sweep: one unit per chunk (:func:`upsidedown.progress.task`)."""
     size = bounds[0][1] - bounds[0][0] if bounds else 0
     return task(f"sweep ({len(bounds)} chunks of {size:,} points)", total=len(bounds))
 
 
-def _run_local(spec: _Spec, bounds, outputs) -> None:
+def _run_local(spec: SweepSpec, bounds, outputs) -> None:
     with _chunks_task(bounds) as advance:
         for start, stop in bounds:
             _store(outputs, start, stop, _solve_chunk(spec, start, stop))
             advance()
 
 
-def _run_dask(spec: _Spec, bounds, outputs, address: str) -> None:
+def _run_dask(spec: SweepSpec, bounds, outputs, address: str) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError as err:  # pragma: no cover - dask is an optional extra
@@ -457,7 +256,9 @@ def sweep(
         raise SweepError(
             f"dask must be 'local' or a scheduler address like tcp://host:8786, got {dask!r}"
         )
-    spec = _prepare(robot, over, surface, quantities, fixed, magnet_model, table_spec)
+    spec = prepare_sweep(
+        robot, over, surface, quantities, fixed, magnet_model, table_spec, MAX_POINTS
+    )
 
     size = spec.size
     bounds = [(a, min(a + chunk_size, size)) for a in range(0, size, chunk_size)]
