@@ -8,11 +8,12 @@ Modules, from the file to the fit:
 * :mod:`.predict` - the model's value at every measured point for a batch of parameter sets;
 * :mod:`.validate` - errors per point and per file, with the paper's own metrics;
 * :mod:`.fit` - bounded least squares, standard errors, intervals, correlations, warnings;
+* :mod:`.result` - the fitted parameters and the errors before and after (the JSON);
 * :mod:`.design_file`, :mod:`.output` - the calibrated design file and the output folder;
 * :mod:`.examples` - the shipped WarmT pull data and the synthetic prototype examples.
 """
 
-from .fit import Calibration, ParameterEstimate, calibrate
+from .fit import calibrate
 from .measurements import (
     KINDS,
     MeasurementError,
@@ -22,6 +23,7 @@ from .measurements import (
 )
 from .parameters import FITTABLE, UnknownParameterError
 from .predict import Prediction, predictor
+from .result import Calibration, ParameterEstimate
 from .validate import DatasetErrors, Validation, validate
 
 __all__ = [

@@ -11,8 +11,8 @@ from pathlib import Path
 
 from ..design import Robot
 from ..io import atomic_write, design_to_toml
-from .fit import Calibration
 from .parameters import FITTABLE, apply, changed_paths
+from .result import Calibration
 
 __all__ = [
     "calibrated_design",

@@ -30,7 +30,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,9 +40,10 @@ from ..analysis import MagnetModelName
 from ..design import Robot
 from ..progress import task
 from .measurements import Measurements
-from .parameters import FITTABLE, bounds, check_names, design_value, typical
+from .parameters import bounds, check_names, design_value, typical
 from .predict import PairForceBackend, Predictor, predictor
-from .validate import DatasetErrors, dataset_errors
+from .result import Calibration, ParameterEstimate
+from .validate import dataset_errors
 
 __all__ = [
     "Calibration",
@@ -66,113 +66,6 @@ SINGULAR_RCOND = 1e-6
 #: Floors of a file's estimated scatter (relative; degrees): no file gets infinite weight.
 _SCATTER_FLOOR = {"relative": 1e-4, "deg": 1e-3}
 _REWEIGHT_ROUNDS = 8
-
-
-@dataclass(frozen=True)
-class ParameterEstimate:
-    """One fitted parameter (SI). ``stderr``/``ci95`` are None where they cannot be had."""
-
-    name: str
-    initial: float
-    value: float
-    stderr: float | None
-    ci95: tuple[float, float] | None
-    lower: float
-    upper: float
-    at_bound: bool
-
-    def to_dict(self) -> dict:
-        entry = FITTABLE[self.name]
-        return {
-            "initial": self.initial,
-            "value": self.value,
-            "stderr": self.stderr,
-            "ci95": None if self.ci95 is None else list(self.ci95),
-            "unit": entry.unit,
-            "symbol": entry.symbol,
-            "bounds": [self.lower, self.upper],
-            "at_bound": self.at_bound,
-        }
-
-
-@dataclass(frozen=True)
-class Calibration:
-    """The outcome of :func:`calibrate`."""
-
-    magnet_model: str
-    parameters: list[ParameterEstimate]
-    correlation: Array | None
-    covariance: Array | None
-    before: list[DatasetErrors]
-    after: list[DatasetErrors]
-    converged: bool
-    message: str
-    evaluations: int
-    residual_variance: float | None
-    dof: int
-    scatter: list[float | None]
-    warnings: list[str] = field(default_factory=list)
-    seconds: float = 0.0  # CPU time of the fit (process time), s
-
-    @property
-    def names(self) -> list[str]:
-        return [p.name for p in self.parameters]
-
-    @property
-    def values(self) -> dict[str, float]:
-        return {p.name: p.value for p in self.parameters}
-
-    def to_dict(self) -> dict:
-        """The JSON of ``calibrate --json`` (and of ``calib.json``)."""
-        datasets = []
-        for k, (b, a) in enumerate(zip(self.before, self.after, strict=True)):
-            datasets.append(
-                {
-                    "file": b.data.file,
-                    "kind": b.data.kind.name,
-                    "n": b.data.n,
-                    "error_unit": b.data.kind.error_unit,
-                    "rms_error_before": b.rms_error,
-                    "rms_error_after": a.rms_error,
-                    "mean_abs_error_before": b.mean_abs_error,
-                    "mean_abs_error_after": a.mean_abs_error,
-                    "max_abs_error_after": a.max_abs_error,
-                    "paper_mean_abs_error_after": a.paper_mean_abs_error,
-                    "weighting": "sd column" if b.data.sd is not None else "scatter of the file",
-                    "scatter": self.scatter[k],
-                }
-            )
-        points = []
-        for b, a in zip(self.before, self.after, strict=True):
-            for pb, pa in zip(b.points(), a.points(), strict=True):
-                points.append(
-                    {
-                        "file": pb["file"],
-                        "line": pb["line"],
-                        "measured": pb["measured"],
-                        "model_before": pb["model"],
-                        "model_after": pa["model"],
-                        "error_before": pb["error"],
-                        "error_after": pa["error"],
-                        "note_after": pa["note"],
-                    }
-                )
-        matrix = lambda m: None if m is None else m.tolist()  # noqa: E731
-        return {
-            "converged": self.converged,
-            "message": self.message,
-            "magnet_model": self.magnet_model,
-            "parameters": {p.name: p.to_dict() for p in self.parameters},
-            "correlation": matrix(self.correlation),
-            "covariance": matrix(self.covariance),
-            "residual_variance": self.residual_variance,
-            "dof": self.dof,
-            "evaluations": self.evaluations,
-            "cpu_seconds": self.seconds,
-            "warnings": list(self.warnings),
-            "datasets": datasets,
-            "points": points,
-        }
 
 
 class _Problem:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ..design import Robot
 from ..io import atomic_write, write_json
-from .fit import Calibration
+from .result import Calibration
 
 __all__ = ["write_calibration_folder", "CALIBRATION_JSON"]
 
