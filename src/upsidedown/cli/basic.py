@@ -42,6 +42,8 @@ from .options import (
     rho_option,
 )
 
+__all__ = ["init", "point", "experiment_park", "run", "run_analyses"]
+
 
 @app.command()
 def init(

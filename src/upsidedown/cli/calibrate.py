@@ -24,6 +24,8 @@ from .common import (
 from .exits import ExitCode
 from .options import DesignOption, ForceOption, JsonOption, MagnetModelOption, out_option
 
+__all__ = ["validate", "calibrate", "example_data", "experiment_with_measurements"]
+
 FilesArgument = typer.Argument(
     ..., help="measurement files (CSV, SI units; the kind is told by the columns)"
 )

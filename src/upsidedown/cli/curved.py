@@ -34,6 +34,8 @@ from .options import (
     rho_option,
 )
 
+__all__ = ["climb", "experiment_slip"]
+
 
 def _fmt(value: float | None, scale: float = 1.0, digits: str = ".3f") -> str:
     return "undefined" if value is None else format(value * scale, digits)

@@ -19,6 +19,8 @@ from .common import (
 )
 from .options import DesignOption, ForceOption, MagnetModelOption, out_option
 
+__all__ = ["figures", "check_figure_points"]
+
 #: Grid points per axis that ``figures --points`` and ``run --points`` accept. The figures'
 #: own defaults run from 61 (the response surfaces, a grid of points x points equilibria) to
 #: 401 (the curves of Fig. 5 and 7); 401 per axis is a 160 000-point surface, far larger ones

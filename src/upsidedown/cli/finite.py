@@ -21,6 +21,8 @@ from .common import (
 )
 from .options import DesignOption, ForceOption, JsonOption, out_option, seed_option
 
+__all__ = ["dipole_error", "finite_table"]
+
 #: Most random poses ``finite-table`` checks (a minute of direct Magpylib calls).
 MAX_SAMPLES = 10_000
 #: Most grid points per axis of ``dipole-error`` (the map is direct Magpylib calls over a

@@ -39,6 +39,8 @@ from .options import (
     rho_option,
 )
 
+__all__ = ["sweep_command", "parse_over", "parse_fixed"]
+
 
 def _known_names() -> list[str]:
     from ..studies.sweep import PARAMETERS
