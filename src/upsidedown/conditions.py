@@ -94,7 +94,8 @@ _NAMES = {flag: (flag.name or "").lower() for flag in Failure}
 def traction_margin(
     wheel_traction: ArrayLike, wheel_normal: ArrayLike, wheel_friction: ArrayLike
 ) -> NDArray[np.float64]:
-    """Traction margin ``T_mu = 1 - |R_mu0r| / (mu_0r R_perp0r)``, Eq. 19.
+    """Traction margin ``T_mu = 1 - |R_mu0r| / (mu_0r R_perp0r)``, Eq. 19 (dimensionless; forces
+    in N).
 
     1 means no traction is needed, ``<= 0`` that the wheel slips. Where the wheel carries no
     load (``R_perp0r <= 0``) the margin is undefined and returned as NaN; the caller flags
@@ -111,8 +112,8 @@ def traction_margin(
 
 
 def ranked_margin(margin: ArrayLike) -> NDArray[np.float64]:
-    """Traction margins for finding the worst one: an undefined margin (NaN, the wheel lifted
-    off) ranks below every defined value, as ``-inf``."""
+    """Traction margins (dimensionless) for finding the worst one: an undefined margin (NaN,
+    the wheel lifted off) ranks below every defined value, as ``-inf``."""
     margin = np.asarray(margin, dtype=float)
     return np.where(np.isnan(margin), -np.inf, margin)
 

@@ -30,6 +30,9 @@ __all__ = [
 
 
 def finite_or_none(value) -> float | None:
+    """``value`` (a number or a 0-d array, in its own unit) as a float, or None when it is not
+    finite (JSON has no NaN).
+    """
     value = float(np.asarray(value))
     return value if math.isfinite(value) else None
 

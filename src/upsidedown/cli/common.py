@@ -102,6 +102,9 @@ def _comma_hint(text: str) -> str:
 
 
 def parse_number(text: str, what: str) -> float:
+    """A finite number from ``text`` (in the option's unit); anything else is exit 2 naming
+    ``what``.
+    """
     try:
         value = float(text)
     except ValueError:
@@ -326,6 +329,7 @@ def check_seed(seed: int) -> int:
 
 
 def emit_json(data: Any) -> None:
+    """Print ``data`` as JSON on stdout (SI values; NaN and infinities refused, never written)."""
     sys.stdout.write(json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n")
 
 

@@ -257,5 +257,6 @@ def design_to_toml(
 
 
 def write_design(robot: Robot, path: str | os.PathLike) -> None:
+    """Write ``robot`` as a TOML design file at ``path`` (SI field names), atomically."""
     with atomic_write(path) as fh:
         fh.write(design_to_toml(robot))

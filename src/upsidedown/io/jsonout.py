@@ -44,6 +44,7 @@ def to_jsonable(value: Any) -> Any:
 
 
 def write_json(data: Any, path: str | os.PathLike) -> None:
+    """Write ``data`` as indented JSON at ``path`` (SI values; no NaN), atomically."""
     with atomic_write(path) as fh:
         json.dump(to_jsonable(data), fh, indent=2, allow_nan=False)
         fh.write("\n")

@@ -28,6 +28,9 @@ __all__ = [
 
 
 def known_keys(model: type[BaseModel], prefix: str = "") -> list[str]:
+    """Every field path of ``model`` and its nested models (``master.magnet.height_m``), for "did
+    you mean" hints.
+    """
     keys = []
     for name, info in model.model_fields.items():
         keys.append(prefix + name)
@@ -53,6 +56,7 @@ def unit_of(path: str) -> str:
 
 
 def describe_value(value: Any) -> str:
+    """``value`` in words for an error message: "a table", "the text '3mm'", "the boolean true"."""
     if isinstance(value, dict):
         return "a table"
     if isinstance(value, list):

@@ -126,6 +126,9 @@ class Target:
 
 
 def resolve_target(path: str | os.PathLike, option: str | None) -> Target:
+    """The :class:`Target` of ``path`` (resolved through links), refusing an empty path or the root
+    folder; ``option`` names it in messages.
+    """
     given = Path(path)
     if str(path) == "":
         raise OutputRefusedError(f"{option or 'output'}: the path is empty", "")
@@ -136,6 +139,9 @@ def resolve_target(path: str | os.PathLike, option: str | None) -> Target:
 
 
 def lstat_target(target: Target) -> os.stat_result | None:
+    """The target's own ``os.lstat`` (a link not followed), None when nothing is there; a path that
+    cannot be looked at is refused.
+    """
     try:
         return os.lstat(target.path)
     except (FileNotFoundError, NotADirectoryError):  # a file on the way: existing_ancestor
@@ -156,6 +162,9 @@ def manifest(folder: Path) -> list[str]:
 
 
 def write_marker(folder: Path, entries: list[str] | None) -> None:
+    """Write the marker file that says the command line wrote ``folder`` (``entries``: what it
+    holds, None while incomplete).
+    """
     note = {"written_by": _TAG, "note": "upsidedown --force may replace this folder",
             "complete": entries is not None, "entries": entries or []}  # fmt: skip
     with open(folder / FOLDER_MARKER, "w", encoding="utf-8") as fh:

@@ -164,7 +164,8 @@ def _torque(ms, mt, r, mu0: float) -> NDArray[np.float64]:
 def dipole_energy(
     m_source: ArrayLike, m_target: ArrayLike, r: ArrayLike, mu0: float = MU0
 ) -> NDArray[np.float64]:
-    """Interaction energy ``U = -m_target . B_source(r)`` in joules, shape (...)."""
+    """Interaction energy ``U = -m_target . B_source(r)`` in joules, shape (...); the force of
+    Eq. 1 is ``-grad U`` (moments in A·m², ``r`` in m, ``mu0`` in N/A²)."""
     return -np.sum(_as3(m_target, "m_target") * dipole_field(m_source, r, mu0), axis=-1)
 
 
@@ -175,7 +176,7 @@ def planar_dipole_interaction(
     ry: ArrayLike,
     mu0: float = MU0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """In-plane dipoles: force on the target and torques on both, component-wise.
+    """In-plane dipoles: force on the target and torques on both, component-wise (Eq. 1-3).
 
     Equivalent to :func:`dipole_force` / :func:`dipole_torque` for moments and offsets with
     zero z-component (checked in the tests), but without building ``(..., 3)`` arrays.

@@ -54,6 +54,9 @@ e = html.escape
 
 
 def fmt_value(value: Any, digits: int = 4) -> str:
+    """``value`` for a report table: ``digits`` significant digits (in its own unit), yes/no, or a
+    dash for None and non-finite values.
+    """
     if value is None:
         return "—"
     if isinstance(value, bool):
@@ -66,6 +69,9 @@ def fmt_value(value: Any, digits: int = 4) -> str:
 
 
 def html_table(headers: Iterable[str], rows: Iterable[Iterable[str]], cls: str = "") -> str:
+    """An HTML table of ``headers`` and ``rows`` (cells already escaped HTML), with the CSS class
+    ``cls``.
+    """
     head = "".join(f"<th>{h}</th>" for h in headers)
     body = "\n".join("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>" for row in rows)
     return f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>\n{body}\n</tbody></table>'

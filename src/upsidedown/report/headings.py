@@ -30,6 +30,9 @@ def compute_headings(robot: Robot) -> dict:
 
 
 def headings_section(ctx: ReportContext) -> str:
+    """The report's section on headings (the wall's verdict and each angle's worst heading); empty
+    without a headings analysis.
+    """
     data = ctx.analyses.get("headings")
     if not data:
         return ""

@@ -77,6 +77,7 @@ def design_rows(robot: Robot) -> list[dict]:
 
 
 def header_section(ctx: ReportContext) -> str:
+    """The report's title, the verdict over every phase and the model used."""
     from ..figures.style import model_label  # noqa: PLC0415
 
     phases = ctx.analyses.get("phases", [])
@@ -101,6 +102,9 @@ def header_section(ctx: ReportContext) -> str:
 
 
 def design_section(ctx: ReportContext) -> str:
+    """The report's design table: every field (SI), and whether it is the paper's, the design file's
+    or an assumption.
+    """
     rows = []
     for r in design_rows(ctx.robot):
         value = r["value"]
@@ -131,6 +135,9 @@ def design_section(ctx: ReportContext) -> str:
 
 
 def phases_section(ctx: ReportContext) -> str:
+    """The report's table of phases: each verdict, the failing conditions and the worst traction
+    margin.
+    """
     phases = ctx.analyses.get("phases")
     if not phases:
         return ""
@@ -170,6 +177,7 @@ def phases_section(ctx: ReportContext) -> str:
 
 
 def figures_section(ctx: ReportContext) -> str:
+    """The report's figures, each with links to its SVG, PNG and data files."""
     if not ctx.figures:
         return ""
     toc = " · ".join(f'<a href="#{f.name}">{e(f.name)}</a>' for f in ctx.figures)
@@ -196,6 +204,9 @@ def figures_section(ctx: ReportContext) -> str:
 
 
 def experiments_section(ctx: ReportContext) -> str:
+    """The report's tables of the paper's experiments (parking: break-free gap, mm; slip: angles,
+    degrees).
+    """
     park = ctx.analyses.get("experiment_park")
     slip = ctx.analyses.get("experiment_slip")
     parts = []
@@ -324,6 +335,7 @@ def magnet_models_section(ctx: ReportContext) -> str:
 
 
 def data_section(ctx: ReportContext) -> str:
+    """The report's list of the data files written beside it."""
     standard = [
         (label, name)
         for name, label in (

@@ -121,7 +121,7 @@ class HeadingRange:
 
 @dataclass(frozen=True)
 class HeadingVerdict:
-    """The design at every heading on one sheet (a wall unless told otherwise)."""
+    """The design at every heading (degrees) on one sheet (a wall unless told otherwise)."""
 
     theta_deg: float
     thickness_m: float
@@ -178,7 +178,7 @@ def wall_verdict(
     theta_rad: float = 0.0,
     points: int = WALL_POINTS,
 ) -> HeadingVerdict:
-    """Does the design work at every heading on a sheet of inclination ``theta_rad`` (a wall
+    """Does the design work at every heading (rad) on a sheet of inclination ``theta_rad`` (a wall
     by default)? Headings 1 degree apart (:func:`heading_span`); failing ranges are contiguous
     runs of failing headings on that grid, with the union of their failures' names."""
     t = robot.sheet.thickness_m if thickness_m is None else thickness_m
@@ -275,7 +275,7 @@ def heading_map(
     thetas_rad: Array | None = None,
     points: int = MAP_POINTS,
 ) -> HeadingMap:
-    """Solve the design over a grid of headings x inclinations (floor to ceiling): ``points``
+    """Solve the design over a grid of headings x inclinations (rad, floor to ceiling): ``points``
     of each by default, headings as :func:`heading_span`."""
     t = robot.sheet.thickness_m if thickness_m is None else thickness_m
     params = SpatialParams.from_robot(robot)

@@ -71,7 +71,7 @@ class SpatialCart:
 
 @dataclass(frozen=True)
 class SpatialParams:
-    """Design parameters of the three-dimensional core (arrays broadcast over designs)."""
+    """Design parameters of the three-dimensional core (SI; arrays broadcast over designs)."""
 
     master: SpatialCart
     slave: SpatialCart

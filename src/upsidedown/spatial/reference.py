@@ -102,7 +102,7 @@ def _moment_about(points, forces):
 def reference_point(
     p: SpatialParams, thickness: float, theta: float, heading: float, index: tuple[int, ...] = ()
 ) -> ReferencePoint:
-    """Solve one configuration (design ``index`` of a batch of designs) independently."""
+    """Solve one configuration (design ``index`` of a batch of designs) independently (SI)."""
     mr, sl = _cart(p, "master", index), _cart(p, "slave", index)
     mu0 = p.mu0
     g = float(np.asarray(p.gravity).ravel()[0]) if np.ndim(p.gravity) else float(p.gravity)

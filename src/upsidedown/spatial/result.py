@@ -66,7 +66,7 @@ SPATIAL_FIELDS: dict[str, str] = {
 
 @dataclass(frozen=True)
 class SpatialEquilibrium:
-    """Solved configurations of the three-dimensional model (arrays over the batch shape).
+    """Solved configurations of the three-dimensional model (SI; arrays over the batch shape).
 
     ``planar`` holds the planar fields (see :class:`~upsidedown.statics.Equilibrium`; its
     ``failures`` are the full three-dimensional flags), ``extra`` the fields of

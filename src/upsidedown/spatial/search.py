@@ -42,7 +42,7 @@ STALLED_RESIDUAL_N = 1e-6
 
 
 class PlaneSearch(NamedTuple):
-    """What :func:`find_plane_equilibrium` found (1-D arrays over the flattened batch)."""
+    """What :func:`find_plane_equilibrium` found (SI; 1-D arrays over the flattened batch)."""
 
     sx: Array  # m, along the track (NaN where none was found)
     sz: Array  # m, across it

@@ -32,11 +32,15 @@ Array = NDArray[np.float64]
 
 
 def cross(ax, ay, bx, by):
+    """The z component of the cross product ``a x b`` of planar vectors (elementwise; in the product
+    of their units, e.g. m·N = N·m): the moments of the balances, Eq. 4-18.
+    """
     return ax * by - ay * bx
 
 
 def stack_matrix(rows: list[list[Array]]) -> Array:
-    """Stack matrix entries (arrays of any broadcastable shapes) into ``(..., n, m)``."""
+    """Stack matrix entries (arrays of any broadcastable shapes) into ``(..., n, m)``: the
+    balance matrices of Eq. 11 and Eq. 16 (docs/model.md, "Numerical method")."""
     flat = np.broadcast_arrays(*(np.asarray(e, dtype=float) for row in rows for e in row))
     width = len(rows[0])
     return np.stack(
@@ -74,7 +78,7 @@ def slave_matrix(c: CartContacts, mu_wheel, mu_skid, virtual: tuple[Array, Array
 
 
 def master_matrix(c: CartContacts, mu_skid) -> Array:
-    """``A_r`` of Eq. 11; unknowns (N0, N1, Fmu1, R_mu0). Skid friction along -t, traction +t."""
+    """``A_r`` of Eq. 11; unknowns (N0, N1, Fmu1, R_mu0), N. Skid friction along -t, traction +t."""
     (p0x, p0y), (p1x, p1y) = c.wheel, c.skid
     (n0x, n0y), (n1x, n1y) = c.wheel_normal, c.skid_normal
     (t0x, t0y), (t1x, t1y) = c.wheel_tangent, c.skid_tangent
@@ -134,6 +138,8 @@ def coulomb(x: list[Array], rows, fx, fy, tau, sign_inverses) -> list[Array]:
 
 
 def inverse(matrix: Array, what: str) -> Array:
+    """The inverse of a (batched) balance ``matrix``: the slave's (Eq. 4-10) or the master's
+    (Eq. 11-13) force and moment balance; a singular one is a ValueError naming ``what``."""
     try:
         return np.linalg.inv(matrix)
     except np.linalg.LinAlgError as err:  # pragma: no cover - guarded by design validation
@@ -141,7 +147,7 @@ def inverse(matrix: Array, what: str) -> Array:
 
 
 class Balances:
-    """Precomputed linear maps for one batch; evaluates slave and master balances."""
+    """Precomputed linear maps for one batch; evaluates slave and master balances (SI: N, N·m)."""
 
     def __init__(self, p: Params, track: Track, theta):
         self.p = p

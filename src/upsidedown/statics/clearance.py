@@ -65,13 +65,15 @@ def _above_surface(height, bodies) -> Array:
 
 
 def master_sheet_clearance(p: Params) -> Array:
-    """The master's magnets' smallest clearance from the flat master surface, ``h_r - a_r``
+    """The master's magnets' smallest clearance from the flat master surface (docs/model.md,
+    "Impossible geometry"), ``h_r - a_r``
     for a single magnet (m)."""
     return _last(_above_surface(p.master.height, p.magnet_bodies.master))
 
 
 def clearances(p: Params, track: Track, qx, qy, phi) -> Clearances:
-    """The clearances (m) with the slave's reference point at ``(qx, qy)`` and its frame turned
+    """The clearances (m; docs/model.md, "Impossible geometry") with the slave's reference
+    point at ``(qx, qy)`` and its frame turned
     by ``phi`` (the pose in the master frame, m and rad; arrays that broadcast with the batch),
     over every magnet of both carts (:class:`~.params.MagnetBodies`)."""
     sheet = track.sheet
@@ -120,7 +122,8 @@ def clearances(p: Params, track: Track, qx, qy, phi) -> Clearances:
 
 
 def geometry_flags(c: Clearances) -> NDArray[np.int64]:
-    """The impossible-geometry flags of :class:`Clearances` (each where its distance is
+    """The impossible-geometry flags (docs/model.md, "Impossible geometry") of
+    :class:`Clearances` (each where its distance, m, is
     ``<= 0``)."""
     flags = np.where(c.magnet <= 0, int(Failure.MAGNETS_TOUCH), 0)
     flags = flags | np.where(c.sheet <= 0, int(Failure.MAGNET_IN_SHEET), 0)

@@ -81,7 +81,7 @@ def coulomb_points(
 
 
 class DipoleKernel:
-    """``F_eps_f(q)`` of a whole batch, flattened to 1-D, on any subset of its points.
+    """``F_eps_f(q)`` (Eq. 10, N) of a whole batch, flattened to 1-D, on any subset of its points.
 
     The same arithmetic as :meth:`Balances.virtual_force` for point dipoles, but every
     per-point array is broadcast and flattened once, the pose terms that do not depend on
@@ -204,7 +204,8 @@ class DipoleKernel:
 
 
 def flatten(value, shape: tuple[int, ...]):
-    """A per-point array broadcast to ``shape`` and flattened (C order); one value: a float."""
+    """A per-point array broadcast to ``shape`` and flattened (C order; its own unit); one
+    value: a float (docs/model.md, "Numerical method")."""
     value = np.asarray(value, dtype=float)
     if value.size == 1:
         return float(value.reshape(()))
@@ -273,8 +274,8 @@ class PointEvaluator:
 
 
 class FullEvaluator:
-    """Fallback for magnetic models that cannot be restricted to a subset of the batch (no
-    ``take``, see :class:`PointEvaluator`): evaluates the whole batch through
+    """``F_eps_f`` (Eq. 10, N) for magnetic models that cannot be restricted to a subset of the
+    batch (no ``take``, see :class:`PointEvaluator`): evaluates the whole batch through
     :meth:`Balances.virtual_force` and picks the points asked for."""
 
     def __init__(self, solver: Balances):
@@ -303,7 +304,8 @@ class FullEvaluator:
 
 
 def evaluator_for(solver: Balances):
-    """The fastest evaluator of ``F_eps_f`` for ``solver``'s magnetic model: the flattened
+    """The fastest evaluator of ``F_eps_f`` (Eq. 10, N; docs/model.md, "Numerical method") for
+    ``solver``'s magnetic model: the flattened
     kernel for point dipoles, :class:`PointEvaluator` for models with ``take``, else
     :class:`FullEvaluator`."""
     magnets = solver.magnets

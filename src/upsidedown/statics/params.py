@@ -62,7 +62,8 @@ class CartBodies:
 
 
 def cart_bodies(cart, mu0: float, moment) -> CartBodies:
-    """The bodies of ``cart``'s magnets (a :class:`~upsidedown.design.Cart`): one at the origin,
+    """The bodies of ``cart``'s magnets (a :class:`~upsidedown.design.Cart`; docs/model.md,
+    "Impossible geometry"): one at the origin,
     a row along ``x`` of ``magnet_row.count`` copies ``pitch_m`` apart (a row across ``z``
     projects onto the single one), or each magnet of ``[[cart.magnets]]`` at ``(x_m, y_m - h)``
     with its own size. ``moment`` (A·m², may be a batch) sizes the single magnet and a row."""
@@ -83,7 +84,7 @@ def cart_bodies(cart, mu0: float, moment) -> CartBodies:
 
 @dataclass(frozen=True)
 class MagnetBodies:
-    """Both carts' magnets' bodies (:class:`CartBodies`), for the clearances."""
+    """Both carts' magnets' bodies (:class:`CartBodies`; sizes in m), for the clearances."""
 
     master: CartBodies
     slave: CartBodies
@@ -91,7 +92,7 @@ class MagnetBodies:
 
 @dataclass(frozen=True)
 class Params:
-    """Design parameters as broadcastable arrays; what the batched core consumes.
+    """Design parameters as broadcastable arrays (SI); what the batched core consumes.
 
     Build it with :meth:`from_robot`, overriding any of :data:`OVERRIDES` with arrays.
     """

@@ -85,7 +85,8 @@ def build_equilibrium(
     iterations: NDArray[np.int64],
     **values: object,
 ) -> Equilibrium:
-    """The one constructor the solvers use: every float field of ``shape``.
+    """The one constructor the solvers use: every float field of ``shape`` (SI; an undefined
+    value is NaN with its failure named, docs/model.md, "Failure names").
 
     ``values`` maps names of :data:`FLOAT_FIELDS` to arrays (SI, see :class:`Equilibrium`); an
     array of another shape is broadcast to ``shape``, a field not given is NaN (no slave: the

@@ -42,7 +42,8 @@ def illinois(
     *,
     indexed: bool = False,
 ) -> RootResult:
-    """Vectorised Illinois (modified regula falsi) on brackets ``[lo, hi]``.
+    """Vectorised Illinois (modified regula falsi) on brackets ``[lo, hi]`` (docs/model.md,
+    "Numerical method").
 
     ``f_lo`` and ``f_hi`` must have opposite signs (or be zero) where ``valid``; every point
     iterates until its bracket is narrower than its ``xtol`` or the residual is exactly zero.
@@ -121,9 +122,10 @@ def illinois(
 
 
 def hump_brackets(ev, todo, values, aligned, half, offsets, length_per_q, lo, hi, f_lo, f_hi):
-    """Stable roots the grid cannot see: a hump of ``F_eps_f`` that rises above zero between
-    two grid positions (the edge of the slave being left behind, where the stable and the
-    unstable root are closer than the grid spacing).
+    """Stable roots the grid cannot see (docs/model.md, "Numerical method"): a hump of
+    ``F_eps_f`` (N) that rises above zero between two grid positions (m or rad; the edge of the
+    slave being left behind, where the stable and the unstable root are closer than the grid
+    spacing).
 
     For the points ``todo`` without a grid bracket whose largest grid value is an interior
     local maximum at or below zero, maximise ``F_eps_f`` between its neighbours by golden
@@ -190,7 +192,7 @@ def values_at(values: dict, j: NDArray[np.intp], pts: NDArray[np.intp]) -> Array
 
 
 class EquilibriumSearch(NamedTuple):
-    """What :func:`find_equilibrium` found, arrays of the batch shape."""
+    """What :func:`find_equilibrium` found, arrays of the batch shape (SI: m or rad, N)."""
 
     position: Array  # q_eq: m on flat sheets, rad on a cylinder; NaN where none was found
     found: NDArray[np.bool_]  # a stable equilibrium exists
@@ -201,7 +203,8 @@ class EquilibriumSearch(NamedTuple):
 def find_equilibrium(
     solver: Balances, grid_points: int = 25, xtol_m: float = 1e-12
 ) -> EquilibriumSearch:
-    """Stable root of ``F_eps_f`` nearest the aligned pose, every point of the batch at once.
+    """Stable root of ``F_eps_f`` (Eq. 10; N) nearest the aligned pose, every point of the batch
+    at once (docs/model.md, "Numerical method").
 
     The search window (``aligned +- half_window``) is cut into ``grid_points - 1`` intervals;
     a point's bracket is the interval with ``F_eps_f`` going from > 0 to <= 0 whose centre is

@@ -130,6 +130,9 @@ def solve_flat(
 ) -> Equilibrium:
     """Driving on flat sheets (Phases A, C, D): slave equilibrium, master balance, conditions.
 
+    The slave's balance is Eq. 4-10, the master's Eq. 11-13, the conditions Eq. 19-20
+    (docs/model.md, "Slave on a flat or ramped sheet (Eq. 4–10)").
+
     Parameters
     ----------
     params : Params
@@ -164,7 +167,8 @@ def solve_cylinder(
 def solve_parked(
     params: Params, thickness: ArrayLike, theta: ArrayLike, park_offset: ArrayLike
 ) -> Equilibrium:
-    """Parking (Phase E, Section 3.4): slave held by the bumper, master ``park_offset`` ahead.
+    """Parking (Phase E, Section 3.4): slave held by the bumper, master ``park_offset`` ahead
+    (m; docs/model.md, "Parking and engaging (Section 3.4)").
 
     ``L = 0``, ``gamma = 0``, ``t = t_park``; the slave sits at ``s = -park_offset`` and the
     bumper takes ``F_eps_f`` (reported as ``slave_virtual_force_N``).
@@ -178,7 +182,8 @@ def solve_parked(
 
 
 def solve_master_alone(params: Params, theta: ArrayLike) -> Equilibrium:
-    """The master on its own (Phase F, free floor driving): no slave, no magnetic force."""
+    """The master on its own (Phase F, free floor driving): no slave, no magnetic force; its
+    balance is Eq. 11-13 without the magnetic terms, ``theta`` in rad, forces in N."""
     track = flat_track(params, params.master.height * 0 + 1.0, 0.0, 0.0)
     solver = Balances(params, track, theta)
     m = params.master

@@ -22,7 +22,8 @@ def table_accuracy(
     spec: TableSpec | None = None,
     cache: TableCache | None = None,
 ) -> dict:
-    """Build (or load) ``robot``'s force table and check it against direct Magpylib calls.
+    """Build (or load) ``robot``'s force table and check it against direct Magpylib calls
+    (docs/model.md, "Finite magnets").
 
     ``samples`` random poses the statics visit (sheets from 0.1 mm to 25 mm, lateral offsets up
     to 0.1 m, tilts up to 0.2 rad; ``seed`` of the draw) give the table's relative force error;

@@ -28,7 +28,8 @@ __all__ = [
 
 
 def missing_dimensions(magnet, where: str = "magnet") -> list[str]:
-    """Fields ``where.<field>`` a magnet lacks for the finite model (empty when it has enough).
+    """Fields ``where.<field>`` a magnet lacks for the finite model (empty when it has enough;
+    docs/model.md, "Finite magnets").
 
     A cylinder needs ``diameter_m`` and ``length_m``, a block ``width_m``, ``depth_m`` and
     ``length_m``; a point dipole (``shape = "dipole"``) either set. For a dipole missing both,
@@ -47,7 +48,8 @@ def missing_dimensions(magnet, where: str = "magnet") -> list[str]:
 
 
 def robot_missing_dimensions(robot) -> dict[str, list[str]]:
-    """The fields each magnet of ``robot`` lacks for the finite model, by magnet
+    """The fields each magnet of ``robot`` lacks for the finite model (docs/model.md, "Finite
+    magnets"), by magnet
     (``{"master.magnet": ["master.magnet.length_m"]}``); empty when both have enough."""
     return {
         where: missing
@@ -57,7 +59,8 @@ def robot_missing_dimensions(robot) -> dict[str, list[str]]:
 
 
 def magnet_dimensions_error(problems: dict[str, list[str]]) -> MagnetDimensionsError:
-    """The error naming every missing dimension: ``problems`` maps a magnet (e.g.
+    """The error naming every missing dimension of the finite model (docs/model.md, "Finite
+    magnets"): ``problems`` maps a magnet (e.g.
     ``"master.magnet"``) to its missing fields (:func:`missing_dimensions`)."""
     missing = [f for fields in problems.values() for f in fields]
     shown = ", ".join(missing)
@@ -184,7 +187,8 @@ class MagnetBody:
 
 
 def body_gap(master: MagnetBody, slave: MagnetBody, rx: ArrayLike, ry: ArrayLike, phi: ArrayLike):
-    """Distance between the two magnets' bodies, m; ``<= 0`` when they touch or overlap.
+    """Distance between the two magnets' bodies, m; ``<= 0`` when they touch or overlap
+    (docs/model.md, "Impossible geometry").
 
     The outline of each body in the plane of motion (width by length), which for these bodies
     (axes in the plane) contains every other section: :func:`upsidedown.geometry.rectangle_gap`

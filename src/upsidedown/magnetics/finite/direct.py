@@ -121,7 +121,8 @@ def _side_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0, on_slave: boo
 
 
 def slave_side_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0):
-    """Magpylib force on the slave (N) and its torque about ``Q_f`` (N·m), master as the source,
+    """Magpylib force on the slave (N) and its torque about ``Q_f`` (N·m), master as the source
+    (docs/model.md, "Finite magnets"),
     for flat pose arrays ``(p,)``: ``rx, ry`` (m), ``phi`` (rad). Returns two (p, 3) arrays."""
     return _side_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0, on_slave=True)
 
@@ -141,7 +142,8 @@ def direct_forces(
     eps: float = DEFAULT_EPS,
     mu0: float = MU0,
 ) -> PairForces:
-    """Magpylib force and torque on each magnet from the other, at the given poses.
+    """Magpylib force and torque on each magnet from the other, at the given poses (N, N·m;
+    docs/model.md, "Finite magnets").
 
     Parameters
     ----------
@@ -182,7 +184,8 @@ def direct_slave_force(
     eps: float = DEFAULT_EPS,
     mu0: float = MU0,
 ) -> tuple[Array, Array, Array]:
-    """Magpylib force on the slave and its torque about ``Q_f`` only (half the cost of
+    """Magpylib force on the slave and its torque about ``Q_f`` only (docs/model.md, "Finite
+    magnets"; half the cost of
     :func:`direct_forces`). Returns ``(Fx, Fy, tau_slave)`` in N and N·m, master frame."""
     rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
     f, t = slave_side_forces(
@@ -201,7 +204,8 @@ def direct_interaction(
     eps: float = DEFAULT_EPS,
     mu0: float = MU0,
 ) -> tuple[Array, Array, Array, Array]:
-    """:meth:`MagneticModel.interaction` evaluated directly with Magpylib (no table).
+    """:meth:`MagneticModel.interaction` evaluated directly with Magpylib (no table; the finite
+    magnets' Eq. 1-3, docs/model.md, "Finite magnets").
 
     Returns ``(Fx, Fy, tau_slave, tau_master)`` like the dipole model: force on the slave
     (N, master frame), torque on the slave about ``Q_f`` and on the master about ``Q_r``

@@ -158,7 +158,8 @@ def finite_model(
     spec: TableSpec | None = None,
     cache: TableCache | None = None,
 ) -> FiniteMagnetModel:
-    """The finite-magnet model of ``robot``'s magnets (cylinders or blocks, Magpylib).
+    """The finite-magnet model of ``robot``'s magnets (cylinders or blocks, Magpylib; SI;
+    docs/model.md, "Finite magnets").
 
     Parameters
     ----------

@@ -92,7 +92,8 @@ def _wrap(angle):
 
 
 class ForceTable:
-    """Normalised finite-minus-dipole force and torque on the slave, on a pose grid.
+    """Normalised finite-minus-dipole force and torque on the slave (dimensionless: over the
+    dipole force, N, and torque, N·m), on a pose grid.
 
     Build with :meth:`build` (or load it with :class:`~.cache.TableCache`). ``values`` has
     shape ``(n_psi, n_w, n_delta, 3)``: ``(Fx - Fx_dip) / F0``, ``(Fy - Fy_dip) / F0``,
