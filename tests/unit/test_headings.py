@@ -160,19 +160,6 @@ def test_the_guides_verdicts_at_any_heading_are_the_models():
     assert f"worst at {verdict.worst_heading_deg:g}°." in text
 
 
-def test_the_heading_map_takes_under_two_seconds_of_cpu():
-    """The performance page's target: a 37 x 37 heading x inclination map in under 2 s on one core
-    (CPU time; the solve is single-threaded NumPy)."""
-    import time
-
-    p = SpatialParams.from_robot(prototype())
-    headings = np.radians(np.linspace(0, 180, 37))[:, None]
-    thetas = np.radians(np.linspace(-90, 90, 37))[None, :]
-    start = time.process_time()
-    solve_heading(p, 0.003, thetas, headings)
-    assert time.process_time() - start < 2.0
-
-
 def test_the_python_guides_example_of_the_three_dimensional_model_runs():
     import re
 

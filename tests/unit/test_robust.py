@@ -69,7 +69,14 @@ def test_normal_distribution_and_groups_expand():
     res = monte_carlo(ROUTE, GOOD, TOLS, samples=200, seed=1, distribution="normal",
                       resolution=0.3)  # fmt: skip
     assert set(res.sensitivity) >= {"master_moment", "slave_moment", "slave_skid_friction", "t"}
-    assert 0.0 <= res.probability <= 1.0
+    # every failing sample has one first failure, counted by condition and by place, and
+    # fails somewhere in the condition it first failed in
+    failures = res.samples - res.successes
+    assert sum(res.first_condition.values()) == sum(res.first_where.values()) == failures
+    for condition, count in res.first_condition.items():
+        assert count <= res.any_condition[condition] <= failures
+    uniform = monte_carlo(ROUTE, GOOD, TOLS, samples=200, seed=1, resolution=0.3)
+    assert res.worst_margin_quantiles != uniform.worst_margin_quantiles  # another distribution
 
 
 def test_tolerances_that_draw_impossible_values_are_errors():

@@ -1,12 +1,11 @@
 """The shipped example measurements of the prototype (SYNTHETIC, and saying so) and the
-calibration the README shows on them: truth recovered, and fast enough.
+calibration the README shows on them: the truth recovered (its CPU time is measured by
+``benchmarks/calibration_bench.py``, not here).
 
 These use the real finite-magnet table of the prototype (the default grid and mesh), from the
 cache ``upsidedown`` keeps for a user (``$UPSIDEDOWN_CACHE`` or ``~/.cache/upsidedown``): built
 once on a fresh machine (about a minute), read afterwards.
 """
-
-import time
 
 import numpy as np
 import pytest
@@ -21,7 +20,7 @@ FILES = ("example_pull.csv", "example_exp1.csv", "example_exp2.csv")
 
 @pytest.fixture(scope="module")
 def table():
-    return finite_model(prototype())  # built (or read from the cache) before any timing
+    return finite_model(prototype())  # built (or read from the cache) once for the module
 
 
 def _values(text):
@@ -39,14 +38,11 @@ def test_example_files_are_what_the_stated_parameters_give(table):
         assert np.allclose(_values(shipped), _values(text), rtol=1e-5, atol=0)
 
 
-def test_readme_calibration_recovers_the_truth_in_under_30_s(table):
+def test_readme_calibration_recovers_the_truth(table):
     datasets = [read_measurements(data_path(f)) for f in FILES]
-    started = time.process_time()
     fit = calibrate(prototype(), datasets, list(EXAMPLE_TRUTH), "finite")
-    cpu = time.process_time() - started
     assert fit.converged and not fit.warnings
     for p in fit.parameters:
         assert p.ci95[0] < EXAMPLE_TRUTH[p.name] < p.ci95[1]
-    assert cpu < 30.0, f"{cpu:.1f} s of CPU time"
     rms = [(b.rms_error, a.rms_error) for b, a in zip(fit.before, fit.after, strict=True)]
     assert all(after < before / 3 for before, after in rms)
