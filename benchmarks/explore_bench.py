@@ -35,10 +35,22 @@ sys.path.insert(0, str(HERE.parent / "tests" / "explore"))
 from explore_support import (  # noqa: E402
     CHROMIUM_ARGS,
     SLIDER_BURST,
-    chromium_path,
     start_server,
     stop_server,
 )
+
+
+def chromium_path() -> str | None:
+    """The tests' lookup of the system's Chromium (``tests/conftest.py``)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "tests_conftest", HERE.parent / "tests" / "conftest.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.chromium_path()
+
 
 APPLIED = (
     "document.body.dataset.version !== '0' && "

@@ -7,6 +7,8 @@ they check, in a temporary cache folder, never the user's.
 
 from __future__ import annotations
 
+import shutil
+
 import pytest
 from typer.testing import CliRunner
 
@@ -101,3 +103,21 @@ def never():
     """A stand-in for a long computation that fails the test if it is reached: a refusal
     must come before any computing."""
     return _never
+
+
+#: The names the system's Chromium goes by (never a downloaded browser).
+CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "chrome")
+
+
+def chromium_path() -> str | None:
+    """The system's Chromium (the first of :data:`CHROMIUM_NAMES` on ``PATH``), or None."""
+    return next((path for name in CHROMIUM_NAMES if (path := shutil.which(name))), None)
+
+
+@pytest.fixture(scope="session")
+def chromium() -> str:
+    """The path of the system's Chromium; the test is skipped on a machine without one."""
+    path = chromium_path()
+    if path is None:
+        pytest.skip("no Chromium on this machine (apt-get install chromium): the test needs one")
+    return path

@@ -4,7 +4,7 @@ subprocess) and one headless Chromium (the system's), shared by a module's tests
 from __future__ import annotations
 
 import pytest
-from explore_support import CHROMIUM_ARGS, chromium_path, start_server, stop_server
+from explore_support import CHROMIUM_ARGS, start_server, stop_server
 
 
 @pytest.fixture(scope="module")
@@ -19,14 +19,11 @@ def explorer():
 
 
 @pytest.fixture(scope="module")
-def browser():
-    """The system's Chromium, driven by Playwright; closed (and Playwright's event loop with
-    it) when the module's tests are done, so that later tests may run their own loops."""
-    path = chromium_path()
-    if path is None:
-        pytest.skip(
-            "no Chromium on this machine (apt-get install chromium): the browser tests need one"
-        )
+def browser(chromium):
+    """The system's Chromium (:func:`chromium`: skipped without one), driven by Playwright;
+    closed (and Playwright's event loop with it) when the module's tests are done, so that
+    later tests may run their own loops."""
+    path = chromium
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as playwright:

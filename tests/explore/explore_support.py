@@ -1,11 +1,11 @@
 """Helpers of the explorer's tests: the command line in-process, a real explorer server
-(``upsidedown explore`` in a subprocess) and where Chromium is."""
+(``upsidedown explore`` in a subprocess) and how Chromium is started (where it is:
+``tests/conftest.py``)."""
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 import threading
@@ -152,14 +152,6 @@ def stop_server(server: Server) -> None:
         server.proc.wait()
     server.drainer.join(5)
     server.proc.stderr.close()
-
-
-def chromium_path() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome", "chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
 
 
 #: Page script: ``steps`` slider steps on the slider of ``key`` at once, from ``start`` (of its

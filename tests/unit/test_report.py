@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
@@ -136,14 +135,6 @@ def test_added_section_appears_and_text_is_escaped(tmp_path):
 # --------------------------------------------------------------------------- real browser
 
 
-def _chromium() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome", "chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
-
-
 _PROBE = """
 <script>
 window.addEventListener('load', function () {
@@ -195,11 +186,9 @@ def _render_image_status(browser: str, page: Path, tmp_path: Path) -> list[dict]
 
 
 @pytest.fixture(scope="module")
-def browser():
-    path = _chromium()
-    if path is None:
-        pytest.skip("no chromium binary (apt-get install chromium) to render the report")
-    return path
+def browser(chromium):
+    """The system's Chromium (skipped without one), to render the report."""
+    return chromium
 
 
 def test_report_renders_in_chromium_with_every_figure_loaded(built, browser, tmp_path):
