@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from upsidedown import prototype
-from upsidedown.analysis import operating_point
+from upsidedown.analysis import experiment_park, operating_point
 from upsidedown.cli import app
 from upsidedown.io import load_design
 from upsidedown.statics import Params, solve_flat
@@ -96,9 +96,10 @@ def test_experiment_park_json():
     data = invoke_json("experiment", "park")
     points = data["points"]
     assert [p["master_mass_kg"] for p in points] == [0.2, 0.4, 0.6, 1.2]
-    for p in points:
+    library = experiment_park(prototype()).points()
+    for p, q in zip(points, library, strict=True):
         assert {"master_mass_kg", "t_min_m", "index"} <= set(p)
-        assert p["index"] == pytest.approx(p["t_min_m"] / prototype().master.wheel_friction)
+        assert (p["t_min_m"], p["index"]) == (q["t_min_m"], q["index"])  # the library's
     t_min = [p["t_min_m"] for p in points]
     assert t_min == sorted(t_min, reverse=True)
 

@@ -230,7 +230,7 @@ def test_fig16_is_experiment_park(made, robot):
     assert list(ds.master_mass.values) == [r["master_mass_kg"] for r in rows]
     for k, r in enumerate(rows):
         assert float(ds.t_min[k]) == pytest.approx(r["t_min_m"])
-        assert float(ds["index"][k]) == pytest.approx(r["t_min_m"] / robot.master.wheel_friction)
+        assert float(ds["index"][k]) == r["index"]  # the library's, unchanged
 
 
 def test_fig17_is_experiment_slip(made, robot):

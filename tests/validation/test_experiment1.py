@@ -100,10 +100,19 @@ def test_t_min_in_a_plausible_range(points):
         assert 0 < p["t_min_m"] < 0.02
 
 
-def test_index_is_thickness_over_wheel_friction(points):
-    mu = ROBOT.master.wheel_friction
-    for p in points:
-        assert p["index"] == pytest.approx(p["t_min_m"] / mu, rel=1e-15)
+def test_index_times_the_wheel_friction_is_a_second_solvers_break_free_gap(points):
+    """The paper's index ``t_min / mu_0r``: times ``mu_0r`` it is the gap at which the
+    calibration's solver (the worst margin refined between grid points, to 1e-12 m) finds the
+    master breaking free, within the analysis grid's documented 1.5e-4 (docs/model.md,
+    "Experiments (Eq. 21)")."""
+    from upsidedown.calibration.solvers import OK, break_free_gaps
+
+    masses = np.array([p["master_mass_kg"] for p in points])
+    refined, status = break_free_gaps(ROBOT, "dipole", masses, {}, np.zeros_like(masses))
+    assert np.all(status == OK)
+    index = np.array([p["index"] for p in points])
+    assert index * ROBOT.master.wheel_friction == pytest.approx(refined, rel=1.5e-4)
+    assert np.all(np.diff(index) < 0)  # a heavier master breaks free at a thinner gap
 
 
 @pytest.mark.parametrize("k", [0, 1, 2, 3])
