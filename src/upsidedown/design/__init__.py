@@ -19,36 +19,10 @@ and the warnings for valid but suspicious values; ``_prototype.py``, the paper's
 the assumptions it rests on.
 """
 
-from ._checks import (
-    HIGH_FRICTION,
-    MAX_POLARIZATION_T,
-    VERY_THICK_SHEET_M,
-    design_warnings,
-    magnet_clearance_m,
-    magnet_half_length_m,
-    magnet_half_size_m,
-)
-from ._models import NDFEB_POLARIZATION_T, ArrayMagnet, Cart, Magnet, MagnetRow, Robot, Sheet
-from ._overlap import row_spacing_m
-from ._prototype import ASSUMPTIONS, assumptions_kept, prototype
+from . import _checks, _models, _overlap, _prototype
+from ._checks import *  # noqa: F403
+from ._models import *  # noqa: F403
+from ._overlap import *  # noqa: F403
+from ._prototype import *  # noqa: F403
 
-__all__ = [
-    "Magnet",
-    "ArrayMagnet",
-    "MagnetRow",
-    "Cart",
-    "Sheet",
-    "Robot",
-    "prototype",
-    "ASSUMPTIONS",
-    "assumptions_kept",
-    "NDFEB_POLARIZATION_T",
-    "MAX_POLARIZATION_T",
-    "VERY_THICK_SHEET_M",
-    "HIGH_FRICTION",
-    "magnet_half_length_m",
-    "magnet_half_size_m",
-    "magnet_clearance_m",
-    "row_spacing_m",
-    "design_warnings",
-]
+__all__ = [*_models.__all__, *_prototype.__all__, *_checks.__all__, *_overlap.__all__]

@@ -27,57 +27,9 @@ The code is in three files of this package, all importable from here: ``_inputs.
 inputs), ``_outputs.py`` (the results) and ``_tables.py`` (the tables derived from them).
 """
 
-from ._inputs import FIT, INPUTS, OVERRIDE, SPATIAL, SWEEP, VARY, Quantity, aliases, inputs_with
-from ._outputs import OUTPUTS, Output
-from ._tables import (
-    CART_FIELDS,
-    CLIMB_PROFILE_KEYS,
-    DESIGN_VARIABLES,
-    FIELD_UNITS,
-    FIT_PARAMETERS,
-    HEADING_POINT_KEYS,
-    OVERRIDES,
-    PLAUSIBLE_MAX_M,
-    POINT_KEYS,
-    ROUTE_PROFILE_KEYS,
-    SPATIAL_INPUTS,
-    SPATIAL_OUTPUTS,
-    SWEEP_PARAMETERS,
-    SWEEP_QUANTITIES,
-    cf_unit,
-    check_seed,
-    field_unit,
-    nominal_value,
-)
+from . import _inputs, _outputs, _tables
+from ._inputs import *  # noqa: F403
+from ._outputs import *  # noqa: F403
+from ._tables import *  # noqa: F403
 
-__all__ = [
-    "OVERRIDE",
-    "VARY",
-    "SWEEP",
-    "FIT",
-    "SPATIAL",
-    "SPATIAL_INPUTS",
-    "SPATIAL_OUTPUTS",
-    "HEADING_POINT_KEYS",
-    "Quantity",
-    "Output",
-    "INPUTS",
-    "OUTPUTS",
-    "inputs_with",
-    "aliases",
-    "OVERRIDES",
-    "CART_FIELDS",
-    "DESIGN_VARIABLES",
-    "SWEEP_PARAMETERS",
-    "FIT_PARAMETERS",
-    "SWEEP_QUANTITIES",
-    "POINT_KEYS",
-    "CLIMB_PROFILE_KEYS",
-    "ROUTE_PROFILE_KEYS",
-    "PLAUSIBLE_MAX_M",
-    "FIELD_UNITS",
-    "field_unit",
-    "cf_unit",
-    "nominal_value",
-    "check_seed",
-]
+__all__ = [*_inputs.__all__, *_outputs.__all__, *_tables.__all__]
