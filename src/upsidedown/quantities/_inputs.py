@@ -88,11 +88,6 @@ class Quantity:
         """The design field holding the nominal value (None for an operating input)."""
         return self.paths[0] if self.paths else None
 
-    @property
-    def friction(self) -> bool:
-        """A friction coefficient (kept >= 0 when tolerances are drawn)."""
-        return "friction" in self.name
-
     def show(self, value: float, digits: int = 4) -> str:
         """``value`` (SI) as a person reads it: mm, degrees, or the SI unit."""
         if self.kind == "length":

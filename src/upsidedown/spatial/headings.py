@@ -261,12 +261,6 @@ class HeadingMap:
             )
         return out
 
-    def failing_fraction(self) -> float:
-        return float(np.mean(self.failures != 0))
-
-    def named_failures(self) -> list[str]:
-        return failure_names(int(np.bitwise_or.reduce(self.failures.ravel())))
-
 
 def heading_map(
     robot: Robot,

@@ -49,10 +49,6 @@ class MagnetSet:
     def count(self) -> int:
         return int(np.broadcast_shapes(self.positions.shape, self.moments.shape)[-2])
 
-    def total_moment(self) -> Array:
-        """Sum of the moments, (..., 3), A·m²."""
-        return self.moments.sum(axis=-2)
-
 
 def single_magnet(moment: ArrayLike, sign: float) -> MagnetSet:
     """One magnet at the reference point, moment ``sign * moment`` along the cart's ``y``
