@@ -9,7 +9,8 @@ documents), counted once where it is defined. The rules, each checkable:
   return no physical quantity;
 * every public function of ``upsidedown.magnetics`` and ``upsidedown.statics`` cites its paper
   equation ("Eq. N") or its section of the model notes (``docs/model.md, "<heading>"``, whose
-  heading ``test_model_notes`` checks), except the modules of :data:`NOT_PHYSICS`.
+  heading ``test_model_notes`` checks), except the modules of :data:`NOT_PHYSICS` and the
+  names of :data:`NO_QUANTITY`.
 """
 
 from __future__ import annotations
@@ -51,6 +52,8 @@ NO_QUANTITY = {
     "upsidedown.magnetics.finite.cache.save_table": "a file",
     "upsidedown.magnetics.finite.requirement.magpylib": "an optional dependency",
     "upsidedown.spatial.params.has_arrays": "whether a design has magnet arrays",
+    "upsidedown.statics.compiled.numba_available": "whether a dependency is installed",
+    "upsidedown.statics.compiled.use_compiled": "which code path a batch takes",
 }
 
 #: Modules of magnetics/statics that implement no equation: the disk cache and a dependency.
@@ -114,6 +117,7 @@ def test_physics_functions_cite_their_equation():
         if name.startswith(("upsidedown.magnetics", "upsidedown.statics"))
         and not name.startswith(NOT_PHYSICS)
         and inspect.isfunction(obj)
+        and name not in NO_QUANTITY  # no physics in or out: no equation
         and not EQUATION.search(_own_doc(obj))
     )
     assert not missing, "no 'Eq. N' nor docs/model.md section:\n" + "\n".join(missing)

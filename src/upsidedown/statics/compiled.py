@@ -246,7 +246,8 @@ def _frozen(array: np.ndarray) -> np.ndarray:
 
 def flat_dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int = 100):
     """:func:`.roots.find_equilibrium` for a flat :class:`.evaluators.DipoleKernel` ``ev``,
-    compiled: ``(position, found, converged, iterations)``, 1-D over the batch's points."""
+    compiled: ``(position, found, converged, iterations)``, 1-D over the batch's points
+    (position in m; docs/model.md, "Numerical method")."""
     n = ev.size
     line = lambda key: np.broadcast_to(np.asarray(ev.v[key], dtype=np.float64), (n,))  # noqa: E731
     keys = ("mr", "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g")
