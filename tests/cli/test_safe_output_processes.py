@@ -52,6 +52,11 @@ def temporaries(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if ".upsidedown-" in p.name)
 
 
+def being_written(folder: Path) -> list[Path]:
+    """The temporaries an output is written into (not its lock, which outlives the move)."""
+    return [p for p in temporaries(folder) if p.name.endswith(".upsidedown-tmp")]
+
+
 def wait_for(condition, timeout: float = 120.0) -> None:
     deadline = time.monotonic() + timeout
     while not condition():
@@ -86,9 +91,9 @@ def test_a_signal_while_writing_leaves_nothing(tmp_path, env, command, signum, c
     out = tmp_path / "a" / "out"  # its folder "a" is made for it, and removed again
     for _ in range(5):  # a loaded machine may finish writing between a look and a signal
         proc = start(env, command, "--out", out)
-        wait_for(lambda: (tmp_path / "a").exists() and temporaries(tmp_path / "a"))
+        wait_for(lambda: (tmp_path / "a").exists() and being_written(tmp_path / "a"))
         proc.send_signal(signal.SIGSTOP)  # frozen: the temporary is still there, or not
-        if temporaries(tmp_path / "a"):
+        if being_written(tmp_path / "a"):
             break
         proc.send_signal(signal.SIGCONT)
         assert finish(proc)[0] == 0
@@ -98,8 +103,15 @@ def test_a_signal_while_writing_leaves_nothing(tmp_path, env, command, signum, c
     proc.send_signal(signum)  # delivered while it is still writing
     proc.send_signal(signal.SIGCONT)
     status, _, err = finish(proc)
-    assert status == code and words in err
-    assert list(tmp_path.iterdir()) == []
+    # Python may end an interrupted process by SIGINT itself (after the message and the
+    # clean-up), so that its parent sees an interrupt: a shell's $? is 130 all the same
+    assert status in ((code, -signal.SIGINT) if signum == signal.SIGINT else (code,)), err
+    assert words in err
+    left = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*"))
+    if left:  # the signal landed in the final rename itself: the whole output, nothing else
+        assert left[:2] == ["a", "a/out"] and (out / FOLDER_MARKER).is_file(), left
+        assert not [p for p in left if p.endswith(("-tmp", "-old", "-lock"))], left
+        assert (out / ("index.html" if command == "run" else "route.json")).is_file()
 
 
 def test_a_killed_writer_leaves_a_temporary_the_next_one_removes_when_stale(tmp_path, env):
