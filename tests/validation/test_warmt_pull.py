@@ -121,3 +121,20 @@ def test_the_tutorial_states_what_these_tests_assert():
     ):
         assert claim in words, claim
     assert re.search(r"tests/validation/test_warmt_pull\.py", section)
+
+
+def test_the_readme_states_the_same_facts():
+    """The README's short version of the tutorial's facts, from the same constants."""
+    text = (TUTORIAL.parents[2] / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Checked against real measurements\n", 1)[1].split("\n## ", 1)[0]
+    words = " ".join(section.split())
+    for claim in (
+        "WarmT/EM_harvester_simulation",
+        "small_magnet_spring.py",
+        f"J = {FITTED_J_T} T",
+        "26 points within 6 %",
+        f"largest error {LARGEST_PCT} %",
+        f"rms {RMS_PCT} %",
+        f"{-DIPOLE_AT_J_PCT} % too weak at the smallest gap",
+    ):
+        assert claim in words, claim
