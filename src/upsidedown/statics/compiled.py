@@ -55,6 +55,8 @@ def use_compiled(size: int) -> bool:
         return False
     if choice not in ("", "numba"):
         raise ValueError(f"{KERNEL_VARIABLE}={choice!r}: expected 'numpy' or 'numba'")
+    if choice == "" and size < COMPILED_MIN_POINTS:  # NumPy, without a search of sys.path
+        return False
     if not numba_available():
         if choice == "numba":
             raise ModuleNotFoundError(
