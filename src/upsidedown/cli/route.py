@@ -45,6 +45,7 @@ from .options import (
 
 __all__ = [
     "load_route_arg",
+    "route_inputs",
     "parse_vary",
     "parse_limit",
     "parse_tolerance",
@@ -75,8 +76,10 @@ def load_route_arg(path: Path | None):
         raise UserError(str(err)) from None
 
 
-def _inputs(route_file: Path | None, design: Path | None, magnet_model: str, resolution: float,
-            finest: float):  # fmt: skip
+def route_inputs(
+    route_file: Path | None, design: Path | None, magnet_model: str, resolution: float,
+    finest: float,
+):  # fmt: skip
     """The route, the design and the magnet model of a command; bad input is exit 2."""
     if not 0.05 <= resolution <= finest:
         raise UserError(f"--resolution must lie between 0.05 and {finest:g}, got {resolution:g}")
@@ -189,7 +192,7 @@ def route_command(
     (angle_deg, end_thickness_m, direction up or down) or park (action park or engage); each
     may set thickness_m (default: the design's). Example: upsidedown/data/figure2_route.toml.
     """
-    route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 20)
+    route, robot, magnet_model = route_inputs(route_file, design, magnet_model, resolution, 20)
     with output(out, "folder", force=force) as claim:  # refused here, before computing
         result = _evaluate(
             route,

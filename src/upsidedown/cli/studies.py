@@ -39,7 +39,7 @@ from .options import (
     resolution_option,
     seed_option,
 )
-from .route import RouteArgument, _inputs
+from .route import RouteArgument, route_inputs
 
 __all__ = ["parse_count", "parse_vary", "parse_limit", "parse_tolerance"]
 
@@ -204,7 +204,7 @@ def design_command(
                                     ("--maxiter", maxiter, MAXITER_RANGE)):  # fmt: skip
         if not lo <= value <= hi:
             raise UserError(f"{option}: must be between {lo} and {hi}, got {value}")
-    route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
+    route, robot, magnet_model = route_inputs(route_file, design, magnet_model, resolution, 4)
     claimed = output(write, "file", force=force, option="--write") if write else nullcontext()
     with claimed as claim:  # --write refused here, before searching
         try:
@@ -346,7 +346,7 @@ def robust_command(
     check_seed(seed)
     if distribution not in ("uniform", "normal"):
         raise UserError(f"--distribution: expected 'uniform' or 'normal', got {distribution!r}")
-    route, robot, magnet_model = _inputs(route_file, design, magnet_model, resolution, 4)
+    route, robot, magnet_model = route_inputs(route_file, design, magnet_model, resolution, 4)
     sampled, sampled_from = _calibration_draws(calibration, robot, count, seed, magnet_model)
     try:
         result = monte_carlo(
