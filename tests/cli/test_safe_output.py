@@ -10,6 +10,7 @@ every refusal comes before any computing.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import socket
@@ -164,9 +165,10 @@ def _device_like(tmp_path, what: str):
     if what == "fifo":
         os.mkfifo(path)
     else:
-        sock = socket.socket(socket.AF_UNIX)
-        sock.bind(str(path))
-        sock.close()
+        # bound by its name from inside the folder: a socket's path is limited to about 100
+        # bytes, and a long temporary folder (a user's, a CI's) is longer than that
+        with socket.socket(socket.AF_UNIX) as sock, contextlib.chdir(tmp_path):
+            sock.bind(what)
     return path
 
 
