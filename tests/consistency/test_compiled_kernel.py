@@ -1,5 +1,6 @@
-"""The compiled (Numba) flat equilibrium search against the NumPy path: the same results, to
-the last bit, on random batches that contain every kind of failure; and when each path runs.
+"""The compiled (Numba) equilibrium search against the NumPy path: on flat sheets the same
+results to the last bit, on bent sheets to 1e-12, on random batches that contain every kind of
+failure; and when each path runs.
 
 Skipped where Numba is not installed (the ``fast`` extra); the NumPy path is then the only one.
 """
@@ -84,10 +85,50 @@ def test_the_compiled_loop_finds_the_equilibrium_it_reports(monkeypatch):
     assert np.max(np.abs(residual)) < 1e-6 * weight
 
 
+def assert_close(reference, fast):
+    """The same flags and found points; every number within 1e-12 (relative)."""
+    for field in dataclasses.fields(reference):
+        want = np.asarray(getattr(reference, field.name))
+        got = np.asarray(getattr(fast, field.name))
+        assert got.dtype == want.dtype and got.shape == want.shape, field.name
+        if want.dtype.kind == "f":
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-300, err_msg=field.name)
+        else:
+            np.testing.assert_array_equal(got, want, err_msg=field.name)
+
+
+@pytest.mark.parametrize("concave", [True, False])
+def test_bent_sheets_agree_to_1e_12(monkeypatch, concave):
+    rng = np.random.default_rng(7 + concave)
+    n = 20_000
+    params = ud.Params.from_robot(
+        ud.prototype(),
+        magnet_moment=rng.uniform(0.2, 2.0, n),
+        slave_mass=rng.uniform(0.01, 1.0, n),
+    )
+    t, theta = rng.uniform(0.0005, 0.02, n), rng.uniform(-np.pi, np.pi, n)
+    radius = rng.uniform(0.05, 2.0, n)
+    reference, fast = both(
+        monkeypatch, lambda: ud.solve_cylinder(params, t, theta, radius, concave)
+    )
+    assert_close(reference, fast)
+    failures = np.asarray(reference.failures)
+    assert (failures == 0).any()
+    assert (failures & int(Failure.NO_SLAVE_EQUILIBRIUM)).any()
+    # the compiled loop finds the equilibrium it reports: the virtual force vanishes there
+    ok = (failures & int(Failure.NO_SLAVE_EQUILIBRIUM)) == 0
+    residual = np.abs(np.asarray(fast.slave_virtual_force_N)[ok])
+    weight = np.asarray(params.slave.mass) * params.gravity
+    assert np.nanmax(residual / np.broadcast_to(weight, (n,))[ok]) < 1e-6
+
+
 def test_when_the_compiled_loop_runs(monkeypatch):
     monkeypatch.delenv(compiled.KERNEL_VARIABLE, raising=False)
+    monkeypatch.setattr(compiled, "_KERNEL", None)  # not loaded in this process yet
     assert not compiled.use_compiled(compiled.COMPILED_MIN_POINTS - 1)  # small: NumPy
     assert compiled.use_compiled(compiled.COMPILED_MIN_POINTS)
+    assert compiled.prepare()  # loaded: every batch takes it from now on
+    assert compiled.use_compiled(1)
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
     assert not compiled.use_compiled(10**9)
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
@@ -99,8 +140,17 @@ def test_when_the_compiled_loop_runs(monkeypatch):
 
 def test_without_numba_the_numpy_path_runs(monkeypatch):
     monkeypatch.setattr(compiled, "numba_available", lambda: False)
+    monkeypatch.setattr(compiled, "_KERNEL", None)
     monkeypatch.delenv(compiled.KERNEL_VARIABLE, raising=False)
     assert not compiled.use_compiled(10**9)
+    assert not compiled.prepare()
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
     with pytest.raises(ModuleNotFoundError, match="upsidedown\\[fast\\]"):
         compiled.use_compiled(1)
+
+
+def test_switched_off_the_compiled_loop_is_not_loaded(monkeypatch):
+    monkeypatch.setattr(compiled, "_KERNEL", None)
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
+    assert not compiled.prepare()
+    assert compiled._KERNEL is None

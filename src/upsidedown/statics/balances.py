@@ -41,11 +41,13 @@ def cross(ax, ay, bx, by):
 def stack_matrix(rows: list[list[Array]]) -> Array:
     """Stack matrix entries (arrays of any broadcastable shapes) into ``(..., n, m)``: the
     balance matrices of Eq. 11 and Eq. 16 (docs/model.md, "Numerical method")."""
-    flat = np.broadcast_arrays(*(np.asarray(e, dtype=float) for row in rows for e in row))
-    width = len(rows[0])
-    return np.stack(
-        [np.stack(flat[i * width : (i + 1) * width], axis=-1) for i in range(len(rows))], axis=-2
-    )
+    entries = [[np.asarray(e, dtype=float) for e in row] for row in rows]
+    shape = np.broadcast_shapes(*(e.shape for row in entries for e in row))
+    out = np.empty(shape + (len(rows), len(rows[0])))
+    for i, row in enumerate(entries):
+        for j, entry in enumerate(row):
+            out[..., i, j] = entry  # broadcast by assignment: one array, no stacked copies
+    return out
 
 
 def slave_matrix(c: CartContacts, mu_wheel, mu_skid, virtual: tuple[Array, Array]) -> Array:

@@ -1,23 +1,29 @@
-"""The stable slave equilibrium on flat sheets with point dipoles, compiled (Numba), point by point.
+"""The stable slave equilibrium with point dipoles, compiled (Numba), point by point.
 
 The same algorithm as :func:`.roots.find_equilibrium` with :class:`.evaluators.DipoleKernel`
 (the grid visited outwards from the aligned pose, the hump search, the Illinois iteration;
 docs/model.md, "Numerical method"), written as one loop over the points, each point's
-arithmetic in the NumPy path's order, so that the results are the same to the last bit
-(``tests/consistency/test_compiled_kernel.py`` compares them on random batches, failures
-included). Only the flat sheet is compiled: it needs nothing but ``+ - * /`` and ``sqrt``,
-which are exact in IEEE arithmetic; the cylinder's ``sin`` and ``cos`` are not guaranteed
-to round as NumPy's do, so bent sheets keep the NumPy path.
+arithmetic in the NumPy path's order. On a flat sheet that needs nothing but ``+ - * /`` and
+``sqrt``, which are exact in IEEE arithmetic, so the results are the same to the last bit; on
+a cylinder the compiled ``sin`` and ``cos`` may round differently from NumPy's in the last
+bit, and the results agree to 1e-12 (``tests/consistency/test_compiled_kernel.py`` compares
+both on random batches, failures included). The loop stops the grid at the first bracket it
+meets, where the NumPy path evaluates a whole group of grid positions: the same bracket, one
+evaluation fewer when the slave rides near the aligned pose.
 
 Numba is optional (the ``fast`` extra). :func:`use_compiled` decides: the compiled loop runs
-for batches of at least :data:`COMPILED_MIN_POINTS` points where Numba is installed (the
-machine code is cached on disk, so only the first use on a machine compiles, a few seconds),
-never for small batches (importing Numba alone takes longer than they do). The environment
-variable :data:`KERNEL_VARIABLE` overrides it: ``numpy`` never, ``numba`` always.
+for a batch of at least :data:`COMPILED_MIN_POINTS` points where Numba is installed, and for
+every batch once it is loaded in the process (by such a batch, or by :func:`prepare`, which the
+studies that solve many small batches call first: design search, Monte Carlo, routes). A
+single small solve never imports Numba: the import alone (about 0.3 s) takes longer than the
+solve. The machine code is cached on disk, so only the first use on a machine compiles (a few
+seconds). The environment variable :data:`KERNEL_VARIABLE` overrides the choice: ``numpy``
+never, ``numba`` always.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import math
 import os
@@ -31,13 +37,14 @@ __all__ = [
     "KERNEL_VARIABLE",
     "numba_available",
     "use_compiled",
-    "flat_dipole_search",
+    "prepare",
+    "dipole_search",
 ]
 
-#: Batches of at least this many points use the compiled loop (where Numba is installed).
+#: Batches of at least this many points load the compiled loop (where Numba is installed).
 COMPILED_MIN_POINTS = 20_000
 
-#: ``numpy``: always the NumPy path; ``numba``: the compiled loop for every flat batch.
+#: ``numpy``: always the NumPy path; ``numba``: the compiled loop for every point-dipole batch.
 KERNEL_VARIABLE = "UPSIDEDOWN_KERNEL"
 
 _KERNEL = None  # the compiled function, made on first use
@@ -48,31 +55,60 @@ def numba_available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
-def use_compiled(size: int) -> bool:
-    """Whether a flat point-dipole batch of ``size`` points takes the compiled loop."""
+def _choice() -> str:
     choice = os.environ.get(KERNEL_VARIABLE, "").strip().lower()
-    if choice == "numpy":
-        return False
-    if choice not in ("", "numba"):
+    if choice not in ("", "numpy", "numba"):
         raise ValueError(f"{KERNEL_VARIABLE}={choice!r}: expected 'numpy' or 'numba'")
-    if choice == "" and size < COMPILED_MIN_POINTS:  # NumPy, without a search of sys.path
+    if choice == "numba" and not numba_available():
+        raise ModuleNotFoundError(
+            f"{KERNEL_VARIABLE}=numba needs Numba: pip install 'upsidedown[fast]'"
+        )
+    return choice
+
+
+def use_compiled(size: int) -> bool:
+    """Whether a point-dipole batch of ``size`` points takes the compiled loop."""
+    choice = _choice()
+    if choice:
+        return choice == "numba"
+    if _KERNEL is not None:  # loaded in this process: every batch
+        return True
+    # a small batch takes NumPy without a search of sys.path for Numba (about 30 us)
+    return size >= COMPILED_MIN_POINTS and numba_available()
+
+
+def prepare() -> bool:
+    """Load the compiled loop now, where Numba is installed and :data:`KERNEL_VARIABLE` does
+    not say ``numpy``, so that every later batch of this process takes it; whether it did.
+    For work that solves many small batches (a design search: hundreds of calls of a few
+    thousand points), where the import (about 0.3 s; a first compilation on a new machine, a
+    few seconds) pays for itself after a few calls (docs/model.md, "Numerical method")."""
+    choice = _choice()
+    if choice == "numpy" or not (choice == "numba" or numba_available()):
         return False
-    if not numba_available():
-        if choice == "numba":
-            raise ModuleNotFoundError(
-                f"{KERNEL_VARIABLE}=numba needs Numba: pip install 'upsidedown[fast]'"
-            )
-        return False
-    return choice == "numba" or size >= COMPILED_MIN_POINTS
+    _kernel()
+    return True
+
+
+#: The track kinds of the compiled loop: a flat sheet, a cylinder with the master on its
+#: concave face, on its convex face.
+FLAT, CONCAVE, CONVEX = 0, 1, 2
+
+#: The per-point inputs of the virtual force, in the order the loop reads them
+#: (:class:`.evaluators.DipoleKernel`'s names); a bent sheet's list is padded to the same length.
+FLAT_KEYS = ("mr", "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g")
+BENT_KEYS = ("mr", "mx", "my", "fx", "fy", "mf", "gx", "gy", "com_x", "com_y", "mr", "mr")
 
 
 def _search(
-    mr, x0, y0, dx, dy, tx, ty, c, sn, wx, wy, tg, rows, alts, aligned, half, length_per_q,
-    mu0, patterns, offsets, order, group_end, xtol_m, maxiter,
+    kind, d, rows, alts, aligned, half, length_per_q,
+    mu0, patterns, offsets, order, xtol_m, maxiter,
     position, found, converged, iterations,
 ):  # fmt: skip
-    """Per point ``i``: the search of :func:`.roots.find_equilibrium` (the arrays broadcast to
-    the batch, 1-D; ``rows`` ``(n, 9)``, ``alts`` ``(n, 3, 9)``); writes the outputs."""
+    """Per point ``i``: the search of :func:`.roots.find_equilibrium` on a track of ``kind``
+    (the arrays broadcast to the batch, 1-D: ``d`` the 12 per-point inputs of
+    :data:`FLAT_KEYS` or :data:`BENT_KEYS`; ``rows`` ``(n, 9)``, ``alts`` ``(n, 3, 9)``);
+    writes the outputs."""
     n = position.shape[0]
     grid = offsets.shape[0]
     values = np.empty(grid)
@@ -82,25 +118,40 @@ def _search(
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
 
     def virtual(q, i):
-        # F_eps_f at q for point i (DipoleKernel.__call__ on a flat sheet, coulomb_points)
-        rx = x0[i] + q * dx[i]
-        ry = y0[i] - q * dy[i]
+        # F_eps_f at q for point i (DipoleKernel.__call__, coulomb_points), term by term
+        mr = d[0][i]
+        if kind == FLAT:
+            rx = d[1][i] + q * d[3][i]
+            ry = d[2][i] - q * d[4][i]
+            tx, ty, c, sn = d[5][i], d[6][i], d[7][i], d[8][i]
+            wx, wy, tg = d[9][i], d[10][i], d[11][i]
+        else:
+            beta = np.pi + (q if kind == CONCAVE else -q)
+            cb, sb = np.cos(beta), np.sin(beta)
+            ox, oy = d[3][i], d[4][i]
+            rx = d[1][i] + (cb * -ox - sb * -oy)
+            ry = d[2][i] + (sb * -ox + cb * -oy)
+            tx, ty = -d[5][i] * sb, d[5][i] * cb
+            c, sn = cb, -sb
+            wx = c * d[6][i] - sn * d[7][i]
+            wy = sn * d[6][i] + c * d[7][i]
+            tg = d[8][i] * wy - d[9][i] * wx
         r2 = rx * rx + ry * ry
         dist = np.sqrt(r2)
         ux, uy = rx / dist, ry / dist
-        s_u = -mr[i] * uy
-        t_u = tx[i] * ux + ty[i] * uy
+        s_u = -mr * uy
+        t_u = tx * ux + ty * uy
         k_force = k_force0 / (r2 * r2)
-        radial = -mr[i] * ty[i] - 5 * s_u * t_u
-        fx = k_force * (s_u * tx[i] + radial * ux)
-        fy = k_force * (s_u * ty[i] - t_u * mr[i] + radial * uy)
+        radial = -mr * ty - 5 * s_u * t_u
+        fx = k_force * (s_u * tx + radial * ux)
+        fy = k_force * (s_u * ty - t_u * mr + radial * uy)
         k_field = k_field0 / (r2 * dist)
-        tau = k_field * (tx[i] * (3 * uy * s_u + mr[i]) - ty[i] * (3 * ux * s_u))
-        torque = tau + tg[i]
-        mfx = c[i] * fx - sn[i] * fy
-        mfy = sn[i] * fx + c[i] * fy
-        bx = mfx + wx[i]
-        by = mfy + wy[i]
+        tau = k_field * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
+        torque = tau + tg
+        mfx = c * fx - sn * fy
+        mfy = sn * fx + c * fy
+        bx = mfx + wx
+        by = mfy + wy
         f = -(rows[i, 6] * bx + rows[i, 7] * by + rows[i, 8] * torque)
         n0 = -(rows[i, 0] * bx + rows[i, 1] * by + rows[i, 2] * torque)
         n1 = -(rows[i, 3] * bx + rows[i, 4] * by + rows[i, 5] * torque)
@@ -118,21 +169,18 @@ def _search(
         # ---- the grid, visited outwards from the aligned pose
         have[:] = False
         bracket = -1
-        start = 0
         for g in range(order.shape[0]):
+            # the intervals of one distance from the centre come in ascending order and the
+            # lower one wins a tie, so the first bracket met is the one the NumPy path picks;
+            # the grid positions past it are not needed (same result, one evaluation fewer)
             j = order[g]
             for jj in (j, j + 1):
                 if not have[jj]:
                     values[jj] = virtual(centre_q + window * offsets[jj], i)
                     have[jj] = True
-            if group_end[g]:
-                for h in range(start, g + 1):
-                    interval = order[h]
-                    if bracket < 0 and values[interval] > 0 and values[interval + 1] <= 0:
-                        bracket = interval
-                start = g + 1
-                if bracket >= 0:
-                    break
+            if values[j] > 0 and values[j + 1] <= 0:
+                bracket = j
+                break
         is_found = bracket >= 0
         kk = bracket if is_found else 0
         lo = centre_q + window * offsets[kk]
@@ -230,8 +278,8 @@ def _kernel():
 
         f8, i8, b1 = types.float64, types.int64, types.boolean
         signature = types.void(
-            *[ro(f8, 1)] * 12, ro(f8, 2), ro(f8, 3), *[ro(f8, 1)] * 3, f8, ro(f8, 2),
-            ro(f8, 1), ro(i8, 1), ro(b1, 1), f8, i8,
+            i8, types.UniTuple(ro(f8, 1), len(FLAT_KEYS)), ro(f8, 2), ro(f8, 3),
+            *[ro(f8, 1)] * 3, f8, ro(f8, 2), ro(f8, 1), ro(i8, 1), f8, i8,
             types.Array(f8, 1, "C"), types.Array(b1, 1, "C"), types.Array(b1, 1, "C"),
             types.Array(i8, 1, "C"),
         )  # fmt: skip
@@ -246,29 +294,46 @@ def _frozen(array: np.ndarray) -> np.ndarray:
     return view
 
 
-def flat_dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int = 100):
-    """:func:`.roots.find_equilibrium` for a flat :class:`.evaluators.DipoleKernel` ``ev``,
-    compiled: ``(position, found, converged, iterations)``, 1-D over the batch's points
-    (position in m; docs/model.md, "Numerical method")."""
+@functools.cache
+def _grid(grid_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """The search grid's offsets (in half windows) and its intervals in the order visited,
+    outwards from the centre, the lower of two equally near first (read-only)."""
+    offsets = np.linspace(-1.0, 1.0, grid_points)
+    distance = np.abs(np.arange(grid_points - 1) + 0.5 - grid_points // 2)
+    order = np.lexsort((np.arange(grid_points - 1), distance)).astype(np.int64)
+    return _frozen(offsets), _frozen(order)
+
+
+_PATTERNS = _frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
+
+
+def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int = 100):
+    """:func:`.roots.find_equilibrium` for a :class:`.evaluators.DipoleKernel` ``ev`` (flat or
+    bent sheet), compiled: ``(position, found, converged, iterations)``, 1-D over the batch's
+    points (position in m on a flat sheet, rad on a cylinder; docs/model.md, "Numerical
+    method")."""
     n = ev.size
-    line = lambda key: np.broadcast_to(np.asarray(ev.v[key], dtype=np.float64), (n,))  # noqa: E731
-    keys = ("mr", "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g")
+
+    def line(key):
+        value = ev.v[key]
+        if isinstance(value, float):  # one value for the batch: a read-only stride-0 line
+            return np.broadcast_to(np.float64(value), (n,))
+        return _frozen(np.asarray(value, dtype=np.float64))
+
+    if ev.flat:
+        kind, keys = FLAT, FLAT_KEYS
+    else:
+        kind, keys = (CONCAVE if ev.concave else CONVEX), BENT_KEYS
     rows = np.broadcast_to(np.asarray(ev.rows, dtype=np.float64), (n, 9))
     alts = np.broadcast_to(np.asarray(ev.alternatives, dtype=np.float64), (n, 3, 9))
-    offsets = np.linspace(-1.0, 1.0, grid_points)
-    centre = grid_points // 2
-    distance = np.abs(np.arange(grid_points - 1) + 0.5 - centre)
-    order = np.lexsort((np.arange(grid_points - 1), distance)).astype(np.int64)
-    d_sorted = distance[order]
-    group_end = np.append(d_sorted[1:] != d_sorted[:-1], True)
+    offsets, order = _grid(grid_points)
     position = np.empty(n)
     found = np.empty(n, dtype=bool)
     converged = np.empty(n, dtype=bool)
     iterations = np.empty(n, dtype=np.int64)
     _kernel()(
-        *(line(k) for k in keys), rows, alts, line("aligned"), line("half"),
-        line("length_per_q"), float(ev.mu0), _frozen(np.array(SIGN_PATTERNS)),
-        _frozen(offsets), _frozen(order), _frozen(group_end), float(xtol_m), int(maxiter),
-        position, found, converged, iterations,
+        kind, tuple(line(k) for k in keys), rows, alts, line("aligned"), line("half"),
+        line("length_per_q"), float(ev.mu0), _PATTERNS, offsets, order, float(xtol_m),
+        int(maxiter), position, found, converged, iterations,
     )  # fmt: skip
     return position, found, converged, iterations

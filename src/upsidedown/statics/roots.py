@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .balances import Balances
-from .compiled import flat_dipole_search, use_compiled
+from .compiled import dipole_search, use_compiled
 from .evaluators import DipoleKernel, evaluator_for
 
 __all__ = ["RootResult", "illinois", "EquilibriumSearch", "find_equilibrium", "hump_brackets"]
@@ -218,8 +218,8 @@ def find_equilibrium(
     """
     ev = evaluator_for(solver)
     shape, n = ev.shape, ev.size
-    if isinstance(ev, DipoleKernel) and ev.flat and use_compiled(n):
-        position, found, converged, iterations = flat_dipole_search(ev, grid_points, xtol_m)
+    if isinstance(ev, DipoleKernel) and use_compiled(n):
+        position, found, converged, iterations = dipole_search(ev, grid_points, xtol_m)
         return EquilibriumSearch(*(a.reshape(shape) for a in (position, found, converged,
                                                               iterations)))  # fmt: skip
     aligned, half = ev.full("aligned"), ev.full("half")

@@ -45,7 +45,11 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
         q, n0, n1, fmu0, fmu1, f_eps, fx, fy, tau_r, r0, r1, rmu1, rmu0, margin, torque, qx, qy
     )
     shape = arrays[0].shape
-    bc = lambda a: np.broadcast_to(np.asarray(a), shape)  # noqa: E731
+
+    def bc(a):  # the batch's shape, without a new view where it has it already
+        a = np.asarray(a)
+        return a if a.shape == shape else np.broadcast_to(a, shape)
+
     found, converged, iterations = bc(found), bc(converged), bc(iterations)
     flags = np.zeros(shape, dtype=np.int64)
 

@@ -42,6 +42,7 @@ from ..route import (
     evaluate_batch,
     evaluate_route,
 )
+from ..statics.compiled import prepare as prepare_compiled
 from .windows import Window, binding_reasons, feasible_windows, format_value
 
 if TYPE_CHECKING:
@@ -280,6 +281,7 @@ def search_design(
     if not ranges:
         raise ValueError("give at least one parameter to vary")
     check_seed(seed)
+    prepare_compiled()  # hundreds of small batches: the compiled search pays for its import
     for name, (lo, hi) in ranges.items():
         if name not in DESIGN_VARIABLES:
             raise ValueError(f"unknown design variable {name!r}")

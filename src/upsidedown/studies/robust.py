@@ -44,6 +44,7 @@ from ..route import (
     evaluate_batch,
     evaluate_route,
 )
+from ..statics.compiled import prepare as prepare_compiled
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -336,6 +337,7 @@ def monte_carlo(
     if samples < 1:
         raise ValueError("samples must be >= 1")
     check_seed(seed)
+    prepare_compiled()  # a batch per route segment and chunk: the compiled search pays
     if distribution not in ("uniform", "normal"):
         raise ValueError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
     rng = np.random.default_rng(seed)
