@@ -158,15 +158,18 @@ class Balances:
         gx, gy = gravity_direction(theta)
         self.gx, self.gy = gx, gy
         mu0, mu1 = p.slave.wheel_friction, p.slave.skid_friction
-        self.slave_inv = inverse(
-            slave_matrix(track.slave_contacts, mu0, mu1, track.virtual), "slave"
-        )
+        pressed = slave_matrix(track.slave_contacts, mu0, mu1, track.virtual)
+        # the sign patterns change only the friction rows' mu entries: one stack, one inverse
+        stack = np.empty((1 + len(SIGN_PATTERNS),) + pressed.shape)
+        stack[:] = pressed
+        for k, (s0, s1) in enumerate(SIGN_PATTERNS, start=1):
+            stack[k, ..., 2, 0] = s0 * mu0 + 0.0  # + 0.0: as slave_matrix adds its zeros
+            stack[k, ..., 3, 1] = s1 * mu1 + 0.0
+        inverses = inverse(stack, "slave")
+        self.slave_inv = inverses[0]
         #: the slave's inverse matrices for the other signs of its normal forces (Eq. 9 with
         #: ``mu |N|``), in the order of :data:`SIGN_PATTERNS`
-        self.slave_sign_inverses = tuple(
-            inverse(slave_matrix(track.slave_contacts, s0 * mu0, s1 * mu1, track.virtual), "slave")
-            for s0, s1 in SIGN_PATTERNS
-        )
+        self.slave_sign_inverses = tuple(inverses[1:])
         self.master_inv = inverse(
             master_matrix(track.master_contacts, p.master.skid_friction), "master"
         )

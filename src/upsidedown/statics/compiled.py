@@ -304,6 +304,10 @@ def _grid(grid_points: int) -> tuple[np.ndarray, np.ndarray]:
     return _frozen(offsets), _frozen(order)
 
 
+#: Up to this many points the inputs are copied into one block (a few small copies cost less
+#: than a broadcast view per input); above it each is a view.
+_PACKED_MAX_POINTS = 4096
+
 _PATTERNS = _frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
 
 
@@ -324,6 +328,16 @@ def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int
         kind, keys = FLAT, FLAT_KEYS
     else:
         kind, keys = (CONCAVE if ev.concave else CONVEX), BENT_KEYS
+    if n <= _PACKED_MAX_POINTS:  # one small block of rows: cheaper than a view per input
+        packed = np.empty((len(keys) + 3, n))
+        for row, key in enumerate(keys + ("aligned", "half", "length_per_q")):
+            packed[row] = ev.v[key]
+        packed.flags.writeable = False
+        lines = tuple(packed)
+        data, (aligned, half, length_per_q) = lines[: len(keys)], lines[len(keys) :]
+    else:
+        data = tuple(line(k) for k in keys)
+        aligned, half, length_per_q = (line(k) for k in ("aligned", "half", "length_per_q"))
     rows = np.broadcast_to(np.asarray(ev.rows, dtype=np.float64), (n, 9))
     alts = np.broadcast_to(np.asarray(ev.alternatives, dtype=np.float64), (n, 3, 9))
     offsets, order = _grid(grid_points)
@@ -332,8 +346,7 @@ def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int
     converged = np.empty(n, dtype=bool)
     iterations = np.empty(n, dtype=np.int64)
     _kernel()(
-        kind, tuple(line(k) for k in keys), rows, alts, line("aligned"), line("half"),
-        line("length_per_q"), float(ev.mu0), _PATTERNS, offsets, order, float(xtol_m),
-        int(maxiter), position, found, converged, iterations,
+        kind, data, rows, alts, aligned, half, length_per_q, float(ev.mu0), _PATTERNS,
+        offsets, order, float(xtol_m), int(maxiter), position, found, converged, iterations,
     )  # fmt: skip
     return position, found, converged, iterations
