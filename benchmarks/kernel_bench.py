@@ -81,10 +81,12 @@ def rates(rows: list[str]) -> None:
     for n in (10_000, 100_000):
         params, args = random_batch(n)
         cases[f"{n:.0e} random points (designs, ramps)"] = (params, args, n)
+    cases["201 x 1001 grid on a 0.3 m bend (concave)"] = (prototype, grid + (0.3,), 201 * 1001)
     for label, (params, args, n) in cases.items():
         got = {}
+        how = ud.solve_cylinder if "bend" in label else ud.solve_flat
         for kernel in PATHS:
-            solve = lambda params=params, args=args: ud.solve_flat(params, *args)  # noqa: E731
+            solve = lambda params=params, args=args, how=how: how(params, *args)  # noqa: E731
             with_kernel(kernel, solve)  # warm-up (and the compile cache)
             got[kernel] = n / with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 3))
         ratio = got["numba"] / got["numpy"]
@@ -178,10 +180,97 @@ def baselines(rows: list[str], n_ref: int) -> None:
     )
 
 
+PLAIN = textwrap.dedent(
+    """
+    The slave's equilibrium search alone, per point: the compiled loop, the NumPy path, and a
+    plain Python loop of the same search (math on floats, the grid outwards from the aligned
+    pose, then SciPy's brentq to 1e-12 m: what one would write by hand, point by point).
+    """
+)
+
+
+def plain_search(ev, i: int, grid_points: int = 25) -> float:
+    """Point ``i``'s stable equilibrium, by hand: the virtual force in plain Python floats."""
+    from scipy.optimize import brentq  # noqa: PLC0415
+
+    v = {k: (x if isinstance(x, float) else float(x[i])) for k, x in ev.v.items()}
+    rows = [float(r) for r in np.broadcast_to(ev.rows, (ev.size, 9))[i]]
+    alts = np.broadcast_to(ev.alternatives, (ev.size, 3, 9))[i].tolist()
+    k_force, k_field = 3 * ev.mu0 / (4 * math.pi), ev.mu0 / (4 * math.pi)
+
+    def virtual(q: float) -> float:
+        rx, ry = v["x0"] + q * v["dx"], v["y0"] - q * v["dy"]
+        r2 = rx * rx + ry * ry
+        dist = math.sqrt(r2)
+        ux, uy = rx / dist, ry / dist
+        mr, tx, ty = v["mr"], v["tx"], v["ty"]
+        s_u, t_u = -mr * uy, tx * ux + ty * uy
+        radial = -mr * ty - 5 * s_u * t_u
+        fx = k_force / (r2 * r2) * (s_u * tx + radial * ux)
+        fy = k_force / (r2 * r2) * (s_u * ty - t_u * mr + radial * uy)
+        tau = k_field / (r2 * dist) * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
+        c, sn = v["c"], v["sn"]
+        bx, by = c * fx - sn * fy + v["wx"], sn * fx + c * fy + v["wy"]
+        torque = tau + v["torque_g"]
+        load = lambda r: -(r[0] * bx + r[1] * by + r[2] * torque)  # noqa: E731
+        if load(rows[0:3]) < 0 or load(rows[3:6]) < 0:
+            for (s0, s1), a in zip(((-1, 1), (1, -1), (-1, -1)), alts, strict=True):
+                if s0 * load(a[0:3]) >= 0 and s1 * load(a[3:6]) >= 0:
+                    return load(a[6:9])
+        return load(rows[6:9])
+
+    grid = [v["aligned"] + v["half"] * (2 * j / (grid_points - 1) - 1) for j in range(grid_points)]
+    centre = grid_points // 2
+    for k in sorted(range(grid_points - 1), key=lambda k: (abs(k + 0.5 - centre), k)):
+        lo, hi = virtual(grid[k]), virtual(grid[k + 1])
+        if lo > 0 and hi <= 0:
+            return brentq(virtual, grid[k], grid[k + 1], xtol=1e-12 / v["length_per_q"])
+    return math.nan
+
+
+def searches(rows: list[str], n_plain: int) -> None:
+    from upsidedown.statics.balances import Balances  # noqa: PLC0415
+    from upsidedown.statics.compiled import dipole_search  # noqa: PLC0415
+    from upsidedown.statics.evaluators import evaluator_for  # noqa: PLC0415
+    from upsidedown.statics.roots import find_equilibrium  # noqa: PLC0415
+    from upsidedown.statics.tracks import flat_track  # noqa: PLC0415
+
+    print("\n5." + PLAIN.rstrip())
+    params = ud.Params.from_robot(ud.prototype())
+    t = np.linspace(0.001, 0.006, 201)[:, None]
+    theta = np.radians(np.linspace(-90, 90, 1001))
+    solver = Balances(params, flat_track(params, t, 0.0, 0.0), theta)
+    ev = evaluator_for(solver)
+    compiled = ev.size / best_cpu_of(lambda: dipole_search(ev), 3)
+    numpy_path = ev.size / with_kernel("numpy", lambda: best_cpu_of(
+        lambda: find_equilibrium(solver), 3))  # fmt: skip
+    picks = np.random.default_rng(2).choice(ev.size, n_plain, replace=False)
+    start = time.process_time()
+    plain = [plain_search(ev, int(i)) for i in picks]
+    plain_rate = n_plain / (time.process_time() - start)
+    position = dipole_search(ev)[0][picks]
+    agree = np.nanmax(np.abs(np.array(plain) - position))
+    print(f"   compiled {compiled:,.0f} /s, NumPy path {numpy_path:,.0f} /s, "
+          f"plain loop {plain_rate:,.0f} /s (positions agree to {agree:.1e} m)")  # fmt: skip
+    rows.append("")
+    rows.append("| slave equilibrium search alone, 201 x 1001 grid | rate | compiled / this |")
+    rows.append("|---|---|---|")
+    for label, rate in (
+        ("compiled loop", compiled),
+        ("NumPy path (batched)", numpy_path),
+        (f"plain Python loop, point by point (math + SciPy `brentq`; {n_plain:,} points)",
+         plain_rate),
+    ):  # fmt: skip
+        rows.append(f"| {label} | {rate:,.0f} /s | {compiled / rate:,.1f}x |")
+    rows.append("")
+    rows.append(f"The plain loop's positions agree with the compiled loop's to {agree:.1e} m.")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", type=Path, help="also write the tables (Markdown) here")
     parser.add_argument("--reference-points", type=int, default=20)
+    parser.add_argument("--plain-points", type=int, default=5000)
     args = parser.parse_args(argv)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     load = f"{os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else "?"
@@ -192,6 +281,7 @@ def main(argv=None) -> int:
     small_batches(rows)
     start_up(rows)
     baselines(rows, args.reference_points)
+    searches(rows, args.plain_points)
     if args.write:
         write_results(args.write, "kernel_bench.py", "python benchmarks/kernel_bench.py",
                       "CPU time, best of 3", rows)  # fmt: skip

@@ -1,0 +1,119 @@
+"""The README's Performance section, made from the benchmark results (``benchmarks/results``).
+
+Every number of that section is a cell of a table a benchmark script wrote (``--write``), so
+the README states what was measured, not what was typed::
+
+    python benchmarks/readme_performance.py --write    # rewrite the README's section
+    python benchmarks/readme_performance.py            # print it
+
+``tests/unit/test_readme_performance.py`` checks that the README holds the section this script
+makes from the results in the repository.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import textwrap
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results"
+README = HERE.parent / "README.md"
+START, END = "<!-- performance: benchmarks/readme_performance.py -->", "<!-- /performance -->"
+
+
+def cell(name: str, row: str, column: int) -> str:
+    """The cell ``column`` (0: the row's label) of the table row labelled ``row`` in
+    ``results/<name>.md``."""
+    for line in (RESULTS / f"{name}.md").read_text(encoding="utf-8").splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("|") and cells[0] == row:
+            return cells[column]
+    raise KeyError(f"results/{name}.md has no row {row!r}")
+
+
+def rate(name: str, row: str, column: int) -> str:
+    """A rate cell without its ``/s``."""
+    return cell(name, row, column).removesuffix("/s").strip()
+
+
+def machine(name: str) -> str:
+    text = (RESULTS / f"{name}.md").read_text(encoding="utf-8")
+    found = re.search(r"machine: ([^;]+); Python ([^,]+), NumPy ([^;]+);", text)
+    if found is None:
+        raise KeyError(f"results/{name}.md names no machine")
+    return f"{found[1]}, Python {found[2]}, NumPy {found[3]}"
+
+
+def section() -> str:
+    """The section's Markdown, between its markers."""
+    grid, bend = "201 x 1001 grid (prototype)", "201 x 1001 grid on a 0.3 m bend (concave)"
+    plain = next(
+        line.split("|")[1].strip()
+        for line in (RESULTS / "kernel.md").read_text(encoding="utf-8").splitlines()
+        if line.startswith("| plain Python loop")
+    )
+    design = "design search (the how-to's example, 30 generations)"
+    lines = [
+        START,
+        "## Performance",
+        "",
+        f"Measured by the scripts in `benchmarks/` ({machine('kernel')}; CPU time, each "
+        "baseline run side by side in the same process). Every table, with its date and "
+        "load: [performance](docs/explanation/performance.md).",
+        "",
+        f"- **Big grids**: {rate('kernel', grid, 2)} full flat equilibria per second (slave "
+        "search, master balance, conditions, clearances) on a 201 x 1001 grid with the "
+        f"compiled search (`pip install 'upsidedown[fast]'`), {rate('kernel', grid, 1)} on "
+        f"the NumPy path (the baseline); on a 0.3 m bend {rate('kernel', bend, 2)} "
+        f"({rate('kernel', bend, 1)}).",
+        f"- **Against a plain loop**: the slave's equilibrium search alone runs at "
+        f"{rate('kernel', 'compiled loop', 1)} points per second compiled, "
+        f"{cell('kernel', plain, 2)} the rate of the same search written as a plain Python "
+        f"loop, point by point (floats and SciPy's `brentq`: {rate('kernel', plain, 1)} per "
+        "second).",
+        f"- **Small batches**: one `solve_flat` call takes {cell('kernel', 'n = 48', 2)} on 48 "
+        f"points (NumPy path {cell('kernel', 'n = 48', 1)}; target "
+        f"{cell('kernel', 'n = 48', 3)}) and {cell('kernel', 'n = 1', 2)} on one point "
+        f"(target {cell('kernel', 'n = 1', 3)}): the NumPy layers around the search dominate.",
+        f"- **Studies**: the how-to's design search takes {cell('studies', design, 2)} of CPU "
+        f"time ({cell('studies', design, 1)} on the NumPy path), a Monte Carlo study of 2,000 "
+        f"samples {cell('studies', 'Monte Carlo, 2,000 samples', 2)} "
+        f"({cell('studies', 'Monte Carlo, 2,000 samples', 1)}).",
+        f"- **Commands**: `upsidedown point` starts in {cell('startup', '`upsidedown point`', 3)}"
+        ' the CPU time of `python -c "import numpy"`; `upsidedown run` takes '
+        f"{cell('run', '`upsidedown run` (fresh process, default workers)', 1)} wall, "
+        f"{cell('run', '`upsidedown run` (fresh process, default workers)', 2)} CPU.",
+        END,
+    ]
+    wrapped = []
+    for line in lines:
+        indent = "  " if line.startswith("- ") else ""
+        wrapped.extend(textwrap.wrap(line, 96, subsequent_indent=indent, break_on_hyphens=False)
+                       or [""])  # fmt: skip
+    return "\n".join(wrapped)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--write", action="store_true", help="rewrite the README's section")
+    args = parser.parse_args(argv)
+    text = section()
+    if not args.write:
+        print(text)
+        return 0
+    readme = README.read_text(encoding="utf-8")
+    if START in readme:
+        head, rest = readme.split(START, 1)
+        readme = head + text + rest.split(END, 1)[1]
+    else:  # first time: before the documentation section
+        readme = readme.replace("## Documentation", text + "\n\n## Documentation", 1)
+    README.write_text(readme, encoding="utf-8")
+    print(f"written to {README}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
