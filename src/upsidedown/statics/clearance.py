@@ -103,6 +103,10 @@ def clearances(p: Params, track: Track, qx, qy, phi) -> Clearances:
         return Clearances(gap, np.minimum(master, slave) + np.zeros_like(gap), thickness)
     master = master_sheet_clearance(p)
     slave = _last(_above_surface(p.slave.height, sb))
+    args = (sheet["thickness"], sheet["travel"], sheet["gamma"], sheet["ramp_length"])
+    if not np.any(sheet["gamma"]):  # no ramp: t + run tan(0) is t, wherever the carts are
+        thickness = np.asarray(sheet["thickness"], dtype=float) + np.zeros_like(gap)
+        return Clearances(gap, np.minimum(master, slave) + np.zeros_like(gap), thickness)
     # the sheet's thickness changes monotonically along x on a ramp: its thinnest point under
     # the robot is under the foremost or the hindmost contact or body corner of either cart
     mc, sc = track.master_contacts, track.slave_contacts
@@ -112,7 +116,6 @@ def clearances(p: Params, track: Track, qx, qy, phi) -> Clearances:
     xs = [one(qx) + one(c) * x - one(sn) * y for x, y in corners]  # slave corners, master frame
     xs += [one(qx + c * sc.wheel[0] - sn * sc.wheel[1]), one(qx + c * sc.skid[0] - sn * sc.skid[1])]
     xs += [one(mc.wheel[0]), one(mc.skid[0]), mb.x - mb.half_width, mb.x + mb.half_width]
-    args = (sheet["thickness"], sheet["travel"], sheet["gamma"], sheet["ramp_length"])
     low = reduce(np.minimum, (_last(x) for x in xs))
     high = reduce(np.maximum, (-_last(-np.asarray(x)) for x in xs))
     thickness = np.minimum(*(ramp_sheet_thickness(x, *args) for x in (low, high)))

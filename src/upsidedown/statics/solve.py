@@ -27,6 +27,11 @@ __all__ = [
 ]
 
 
+def where_defined(defined, value):
+    """``value`` where ``defined``, NaN elsewhere (a new array either way)."""
+    return np.array(value, dtype=float) if defined.all() else np.where(defined, value, np.nan)
+
+
 def assemble(solver: Balances, q, found, converged, iterations, parked: bool) -> Equilibrium:
     """Contact forces, the master's balance and the operating conditions at slave positions
     ``q`` (NaN: no equilibrium ``found``), as an :class:`~.result.Equilibrium`. A ``parked``
@@ -92,7 +97,7 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
         **angle,
         slave_x_m=nan_if_lost(qx),
         slave_y_m=nan_if_lost(qy),
-        **{name: np.where(defined, bc(value), np.nan) for name, value in forces.items()},
+        **{name: where_defined(defined, bc(value)) for name, value in forces.items()},
         magnet_clearance_m=clear.magnet,
         sheet_clearance_m=clear.sheet,
         sheet_min_thickness_m=clear.thickness,
