@@ -72,6 +72,25 @@ def test_the_grid_of_designs_gives_the_same_bits(monkeypatch):
     assert_same(*both(monkeypatch, lambda: ud.solve_flat(params, 0.004, theta)))
 
 
+@pytest.mark.parametrize("n_designs", [7, 900])  # a packed block, and views
+def test_designs_that_change_the_balance_matrices_give_the_same_bits(monkeypatch, n_designs):
+    rng = np.random.default_rng(n_designs)
+    column = lambda lo, hi: rng.uniform(lo, hi, (n_designs, 1))  # noqa: E731
+    params = ud.Params.from_robot(
+        ud.prototype(),
+        slave_wheel_friction=column(0.05, 1.2),
+        slave_skid_friction=column(0.05, 1.2),
+        master_skid_friction=column(0.05, 1.0),
+        master_wheel_friction=column(0.3, 1.0),
+        master_com_x=column(-0.03, 0.03),
+        slave_magnet_height=column(0.004, 0.02),
+        gravity=column(1.0, 20.0),
+    )
+    theta = np.linspace(-np.pi, np.pi, 9)
+    assert_same(*both(monkeypatch, lambda: ud.solve_flat(params, 0.004, theta, 0.01, 0.1)))
+    assert_same(*both(monkeypatch, lambda: ud.solve_parked(params, 0.004, theta, 0.02)))
+
+
 def test_the_compiled_loop_finds_the_equilibrium_it_reports(monkeypatch):
     # independent of the NumPy path: the virtual force vanishes at the slave's position
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")

@@ -9,7 +9,8 @@ a cylinder the compiled ``sin`` and ``cos`` may round differently from NumPy's i
 bit, and the results agree to 1e-12 (``tests/consistency/test_compiled_kernel.py`` compares
 both on random batches, failures included). The loop stops the grid at the first bracket it
 meets, where the NumPy path evaluates a whole group of grid positions: the same bracket, one
-evaluation fewer when the slave rides near the aligned pose.
+evaluation fewer when the slave rides near the aligned pose. The contact forces at the
+equilibrium found are compiled too, on flat sheets (:mod:`.compiled_balance`).
 
 Numba is optional (the ``fast`` extra). :func:`use_compiled` decides: the compiled loop runs
 for a batch of at least :data:`COMPILED_MIN_POINTS` points where Numba is installed, and for
@@ -86,7 +87,10 @@ def prepare() -> bool:
     choice = _choice()
     if choice == "numpy" or not (choice == "numba" or numba_available()):
         return False
+    from . import compiled_balance  # noqa: PLC0415 - it imports this module
+
     _kernel()
+    compiled_balance._kernel()  # the contact forces' loop too: one import, one cache read
     return True
 
 
@@ -283,11 +287,11 @@ def _kernel():
             types.Array(f8, 1, "C"), types.Array(b1, 1, "C"), types.Array(b1, 1, "C"),
             types.Array(i8, 1, "C"),
         )  # fmt: skip
-        _KERNEL = numba.njit(signature, cache=True, nogil=True)(_search)
+        _KERNEL = numba.njit(signature, cache=True, nogil=True, error_model="numpy")(_search)
     return _KERNEL
 
 
-def _frozen(array: np.ndarray) -> np.ndarray:
+def frozen(array: np.ndarray) -> np.ndarray:
     """A read-only view (the kernel's one signature takes read-only inputs)."""
     view = array.view()
     view.flags.writeable = False
@@ -301,14 +305,14 @@ def _grid(grid_points: int) -> tuple[np.ndarray, np.ndarray]:
     offsets = np.linspace(-1.0, 1.0, grid_points)
     distance = np.abs(np.arange(grid_points - 1) + 0.5 - grid_points // 2)
     order = np.lexsort((np.arange(grid_points - 1), distance)).astype(np.int64)
-    return _frozen(offsets), _frozen(order)
+    return frozen(offsets), frozen(order)
 
 
 #: Up to this many points the inputs are copied into one block (a few small copies cost less
 #: than a broadcast view per input); above it each is a view.
-_PACKED_MAX_POINTS = 4096
+PACKED_MAX_POINTS = 4096
 
-_PATTERNS = _frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
+_PATTERNS = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
 
 
 def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int = 100):
@@ -322,13 +326,13 @@ def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int
         value = ev.v[key]
         if isinstance(value, float):  # one value for the batch: a read-only stride-0 line
             return np.broadcast_to(np.float64(value), (n,))
-        return _frozen(np.asarray(value, dtype=np.float64))
+        return frozen(np.asarray(value, dtype=np.float64))
 
     if ev.flat:
         kind, keys = FLAT, FLAT_KEYS
     else:
         kind, keys = (CONCAVE if ev.concave else CONVEX), BENT_KEYS
-    if n <= _PACKED_MAX_POINTS:  # one small block of rows: cheaper than a view per input
+    if n <= PACKED_MAX_POINTS:  # one small block of rows: cheaper than a view per input
         packed = np.empty((len(keys) + 3, n))
         for row, key in enumerate(keys + ("aligned", "half", "length_per_q")):
             packed[row] = ev.v[key]

@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike
 from ..conditions import Failure, traction_margin
 from .balances import Balances, master_flags
 from .clearance import clearances, geometry_flags, master_sheet_clearance
+from .compiled_balance import OUTPUTS, flat_balances
 from .params import Params
 from .result import Equilibrium, build_equilibrium
 from .roots import find_equilibrium
@@ -42,10 +43,17 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
     flags, and its forces are NaN."""
     p, tr = solver.p, solver.track
     q_eval = np.where(np.isfinite(q), q, tr.aligned)
-    (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
-    r0, r1, rmu1, rmu0 = solver.master_unknowns(fx, fy, tau_r)
-    margin = traction_margin(rmu0, r0, p.master.wheel_friction)
-    torque = np.abs(rmu0) * p.master.wheel_radius
+    fast = flat_balances(solver, q_eval)  # the same numbers, compiled, where it applies
+    if fast is not None:
+        n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r, r0, r1, rmu1, rmu0, margin, torque = (
+            fast[name] for name in OUTPUTS
+        )
+        phi = np.broadcast_to(tr.pose_data["phi"], np.shape(q_eval))
+    else:
+        (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
+        r0, r1, rmu1, rmu0 = solver.master_unknowns(fx, fy, tau_r)
+        margin = traction_margin(rmu0, r0, p.master.wheel_friction)
+        torque = np.abs(rmu0) * p.master.wheel_radius
     arrays = np.broadcast_arrays(
         q, n0, n1, fmu0, fmu1, f_eps, fx, fy, tau_r, r0, r1, rmu1, rmu0, margin, torque, qx, qy
     )

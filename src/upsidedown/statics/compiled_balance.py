@@ -1,0 +1,192 @@
+"""The contact forces at the found equilibrium on flat sheets with point dipoles, compiled.
+
+After the search (:mod:`.compiled`), a solve computes, at every point's slave position, the
+slave's pose, the dipole interaction (Eq. 1-3), the slave's unknowns under Coulomb friction
+(Eq. 4-10 with ``mu |N|``), the master's (Eq. 11-13), the traction margin (Eq. 19) and the
+wheel torque: in NumPy, a dozen temporary arrays per quantity, most of a big batch's time.
+:func:`flat_balances` does the same arithmetic as one loop over the points, term by term in
+the NumPy path's order (:meth:`.balances.Balances.slave_unknowns`,
+:func:`~upsidedown.magnetics.planar_dipole_interaction`,
+:meth:`.balances.Balances.master_unknowns`, :func:`~upsidedown.conditions.traction_margin`),
+so the results are the same to the last bit: it needs only ``+ - * /``, ``sqrt`` and ``abs``;
+the sines and cosines come from NumPy (``tests/consistency/test_compiled_kernel.py``).
+It runs where the compiled search does (:func:`.compiled.use_compiled`; docs/model.md,
+"Numerical method").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..magnetics import DipoleModel
+from .balances import SIGN_PATTERNS, Balances
+from .compiled import PACKED_MAX_POINTS, frozen, use_compiled
+
+__all__ = ["flat_balances", "OUTPUTS"]
+
+#: The rows of the loop's output, in order.
+OUTPUTS = ("n0", "n1", "fmu0", "fmu1", "f_eps", "qx", "qy", "fx", "fy", "tau_r",
+           "r0", "r1", "rmu1", "rmu0", "margin", "torque")  # fmt: skip
+
+#: The per-point inputs, in the order the loop reads them.
+INPUTS = ("q", "x0", "y0", "dx", "dy", "sin_phi", "cos_phi", "cos_back", "sin_back", "mr", "mf",
+          "slave_weight", "slave_com_x", "slave_com_y", "gx", "gy", "master_weight",
+          "master_com_x", "master_com_y", "wheel_friction", "wheel_radius")  # fmt: skip
+
+_KERNEL = None
+
+
+def _balances(d, slave, alts, master, patterns, mu0, out):
+    """Per point ``i``: the inputs ``d`` (:data:`INPUTS`), the slave's inverse rows times the
+    load columns (``slave`` ``(n, 15)``: rows N0, N1, Fmu0, Fmu1, F_eps by columns force x',
+    force y', moment; ``alts`` ``(n, 3, 15)`` per sign pattern), the master's (``master``
+    ``(n, 12)``: rows N0, N1, Fmu1, R_mu0 by columns x, y, moment); writes ``out`` (16, n)."""
+    n = out.shape[1]
+    x = np.empty(5)
+    y = np.empty(5)
+    for i in range(n):
+        q = d[0][i]
+        # the pose (planar_slave_pose)
+        qx = d[1][i] + q * d[3][i]
+        qy = d[2][i] - q * d[4][i]
+        # the dipoles (planar_dipole_interaction): source (0, -mr), target the slave moment
+        sx, sy = 0.0, -d[9][i]
+        tx, ty = -d[10][i] * d[5][i], d[10][i] * d[6][i]
+        r2 = qx * qx + qy * qy
+        dist = np.sqrt(r2)
+        ux, uy = qx / dist, qy / dist
+        s_u = sx * ux + sy * uy
+        t_u = tx * ux + ty * uy
+        s_t = sx * tx + sy * ty
+        k_force = 3 * mu0 / (4 * np.pi * r2 * r2)
+        radial = s_t - 5 * s_u * t_u
+        fx = k_force * (s_u * tx + t_u * sx + radial * ux)
+        fy = k_force * (s_u * ty + t_u * sy + radial * uy)
+        k_field = mu0 / (4 * np.pi * r2 * dist)
+        bsx = k_field * (3 * ux * s_u - sx)
+        bsy = k_field * (3 * uy * s_u - sy)
+        btx = k_field * (3 * ux * t_u - tx)
+        bty = k_field * (3 * uy * t_u - ty)
+        tau_f = tx * bsy - ty * bsx
+        tau_r = sx * bty - sy * btx
+        # the slave's loads in its own frame (Balances.slave_loads)
+        c, s = d[7][i], d[8][i]
+        gx, gy = d[14][i], d[15][i]
+        wsx, wsy = d[11][i] * gx, d[11][i] * gy
+        wx, wy = c * wsx - s * wsy, s * wsx + c * wsy
+        mfx, mfy = c * fx - s * fy, s * fx + c * fy
+        torque = tau_f + (d[12][i] * wy - d[13][i] * wx)
+        bx, by = mfx + wx, mfy + wy
+        # the slave's unknowns, pressed, then the first consistent sign pattern (coulomb)
+        for r in range(5):
+            x[r] = -(slave[i, 3 * r] * bx + slave[i, 3 * r + 1] * by + slave[i, 3 * r + 2] * torque)
+        if x[0] < 0 or x[1] < 0:
+            for k in range(patterns.shape[0]):
+                for r in range(5):
+                    y[r] = -(alts[i, k, 3 * r] * bx + alts[i, k, 3 * r + 1] * by
+                             + alts[i, k, 3 * r + 2] * torque)  # fmt: skip
+                if patterns[k, 0] * y[0] >= 0 and patterns[k, 1] * y[1] >= 0:
+                    x[:] = y
+                    break
+        # the master (Balances.master_unknowns)
+        wmx, wmy = d[16][i] * gx, d[16][i] * gy
+        b0 = -(wmx - fx)
+        b1 = -(wmy - fy)
+        b3 = -(d[17][i] * wmy - d[18][i] * wmx) - tau_r
+        r0 = master[i, 0] * b0 + master[i, 1] * b1 + master[i, 2] * b3
+        r1 = master[i, 3] * b0 + master[i, 4] * b1 + master[i, 5] * b3
+        rmu1 = master[i, 6] * b0 + master[i, 7] * b1 + master[i, 8] * b3
+        rmu0 = master[i, 9] * b0 + master[i, 10] * b1 + master[i, 11] * b3
+        # the traction margin (traction_margin) and the wheel torque
+        traction = abs(rmu0)
+        capacity = d[19][i] * r0
+        if capacity > 0:
+            margin = 1.0 - traction / capacity
+        elif traction == 0:
+            margin = 1.0
+        else:
+            margin = np.nan
+        if not r0 > 0:
+            margin = np.nan
+        for r in range(5):
+            out[r, i] = x[r]
+        out[5, i], out[6, i], out[7, i], out[8, i], out[9, i] = qx, qy, fx, fy, tau_r
+        out[10, i], out[11, i], out[12, i], out[13, i] = r0, r1, rmu1, rmu0
+        out[14, i], out[15, i] = margin, traction * d[20][i]
+
+
+def _kernel():
+    global _KERNEL
+    if _KERNEL is None:
+        import numba  # noqa: PLC0415 - optional, and slow to import
+        from numba import types  # noqa: PLC0415
+
+        def ro(ndim):
+            return types.Array(types.float64, ndim, "A", readonly=True)
+
+        signature = types.void(
+            types.UniTuple(ro(1), len(INPUTS)), ro(2), ro(3), ro(2), ro(2), types.float64,
+            types.Array(types.float64, 2, "C"),
+        )  # fmt: skip
+        _KERNEL = numba.njit(signature, cache=True, nogil=True, error_model="numpy")(_balances)
+    return _KERNEL
+
+
+def _columns(inverse, rows, columns) -> np.ndarray:
+    """``inverse[..., rows, columns]`` flattened row by row: ``(..., len(rows) * len(columns))``."""
+    picked = inverse[..., np.asarray(rows)[:, None], np.asarray(columns)[None, :]]
+    return picked.reshape(picked.shape[:-2] + (len(rows) * len(columns),))
+
+
+def flat_balances(solver: Balances, q) -> dict[str, np.ndarray] | None:
+    """The quantities of :data:`OUTPUTS` (SI: N, m, N·m; arrays of ``q``'s shape) at slave
+    positions ``q`` (m; finite) on a flat sheet with point dipoles (Eq. 1-3, 4-13, 19),
+    compiled; None where the
+    compiled loop does not apply (a bent sheet, another magnetic model, or not
+    :func:`.compiled.use_compiled`), and the NumPy path computes them."""
+    track, p = solver.track, solver.p
+    q = np.asarray(q, dtype=float)
+    if track.is_angle or type(solver.magnets) is not DipoleModel or not use_compiled(q.size):
+        return None
+    shape, n = q.shape, q.size
+    d = track.pose_data
+    phi = np.asarray(d["phi"], dtype=float)
+    weight_s, weight_m = p.slave.mass * p.gravity, p.master.mass * p.gravity
+    values = {
+        "q": q, "x0": d["x0"], "y0": d["y0"], "dx": d["dx"], "dy": d["dy"],
+        "sin_phi": np.sin(phi), "cos_phi": np.cos(phi), "cos_back": np.cos(-phi),
+        "sin_back": np.sin(-phi), "mr": solver.magnets.master_moment,
+        "mf": solver.magnets.slave_moment, "slave_weight": weight_s,
+        "slave_com_x": p.slave.com_x, "slave_com_y": p.slave.com_y,
+        "gx": solver.gx, "gy": solver.gy, "master_weight": weight_m,
+        "master_com_x": p.master.com_x, "master_com_y": p.master.com_y,
+        "wheel_friction": p.master.wheel_friction, "wheel_radius": p.master.wheel_radius,
+    }  # fmt: skip
+    values = {k: np.asarray(v, dtype=float) for k, v in values.items()}
+    if np.broadcast_shapes(shape, *(v.shape for v in values.values())) != shape:
+        return None  # the designs span more than the batch: leave it to NumPy
+    if n <= PACKED_MAX_POINTS:
+        packed = np.empty((len(INPUTS), n))
+        for row, key in enumerate(INPUTS):
+            packed[row] = np.broadcast_to(values[key], shape).ravel()
+        packed.flags.writeable = False
+        data = tuple(packed)
+    else:
+        data = tuple(frozen(np.broadcast_to(values[k], shape).reshape(n)) for k in INPUTS)
+    loads, unknowns = (0, 1, 4), (0, 1, 2, 3, 4)
+
+    def per_point(block):  # one row of numbers per design, as one per point (views if one)
+        return np.broadcast_to(block, shape + block.shape[-1:]).reshape(n, block.shape[-1])
+
+    sign_blocks = [_columns(m, unknowns, loads) for m in solver.slave_sign_inverses]
+    try:
+        slave = per_point(_columns(solver.slave_inv, unknowns, loads))
+        alts = np.broadcast_to(np.stack(sign_blocks, axis=-2), shape + (3, 15)).reshape(n, 3, 15)
+        master = per_point(_columns(solver.master_inv, (0, 1, 2, 3), (0, 1, 3)))
+    except ValueError:  # the designs span more than the batch: leave it to NumPy
+        return None
+    out = np.empty((len(OUTPUTS), n))
+    patterns = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
+    mu0 = float(solver.magnets.mu0)
+    _kernel()(data, frozen(slave), frozen(alts), frozen(master), patterns, mu0, out)
+    return {name: out[row].reshape(shape) for row, name in enumerate(OUTPUTS)}
