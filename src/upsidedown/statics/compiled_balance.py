@@ -132,10 +132,16 @@ def _kernel():
     return _KERNEL
 
 
-def _columns(inverse, rows, columns) -> np.ndarray:
+#: Index arrays of the inverse matrices' entries the loop reads (made once: fancy indexing
+#: with fresh index arrays costs more than a small batch's arithmetic).
+_SLAVE_ENTRIES = (np.arange(5)[:, None], np.array([0, 1, 4])[None, :])
+_MASTER_ENTRIES = (np.arange(4)[:, None], np.array([0, 1, 3])[None, :])
+
+
+def _columns(inverse, entries) -> np.ndarray:
     """``inverse[..., rows, columns]`` flattened row by row: ``(..., len(rows) * len(columns))``."""
-    picked = inverse[..., np.asarray(rows)[:, None], np.asarray(columns)[None, :]]
-    return picked.reshape(picked.shape[:-2] + (len(rows) * len(columns),))
+    picked = inverse[..., entries[0], entries[1]]
+    return picked.reshape(picked.shape[:-2] + (picked.shape[-2] * picked.shape[-1],))
 
 
 def flat_balances(solver: Balances, q) -> dict[str, np.ndarray] | None:
@@ -167,22 +173,22 @@ def flat_balances(solver: Balances, q) -> dict[str, np.ndarray] | None:
         return None  # the designs span more than the batch: leave it to NumPy
     if n <= PACKED_MAX_POINTS:
         packed = np.empty((len(INPUTS), n))
+        rows = packed.reshape((len(INPUTS),) + shape)  # a view: assignment broadcasts
         for row, key in enumerate(INPUTS):
-            packed[row] = np.broadcast_to(values[key], shape).ravel()
+            rows[row] = values[key]
         packed.flags.writeable = False
         data = tuple(packed)
     else:
         data = tuple(frozen(np.broadcast_to(values[k], shape).reshape(n)) for k in INPUTS)
-    loads, unknowns = (0, 1, 4), (0, 1, 2, 3, 4)
 
     def per_point(block):  # one row of numbers per design, as one per point (views if one)
         return np.broadcast_to(block, shape + block.shape[-1:]).reshape(n, block.shape[-1])
 
-    sign_blocks = [_columns(m, unknowns, loads) for m in solver.slave_sign_inverses]
+    sign_blocks = [_columns(m, _SLAVE_ENTRIES) for m in solver.slave_sign_inverses]
     try:
-        slave = per_point(_columns(solver.slave_inv, unknowns, loads))
+        slave = per_point(_columns(solver.slave_inv, _SLAVE_ENTRIES))
         alts = np.broadcast_to(np.stack(sign_blocks, axis=-2), shape + (3, 15)).reshape(n, 3, 15)
-        master = per_point(_columns(solver.master_inv, (0, 1, 2, 3), (0, 1, 3)))
+        master = per_point(_columns(solver.master_inv, _MASTER_ENTRIES))
     except ValueError:  # the designs span more than the batch: leave it to NumPy
         return None
     out = np.empty((len(OUTPUTS), n))
