@@ -1,17 +1,18 @@
-"""The contact forces at the found equilibrium on flat sheets with point dipoles, compiled.
+"""The contact forces at the equilibrium found, with point dipoles, compiled.
 
 After the search (:mod:`.compiled`), a solve computes, at every point's slave position, the
 slave's pose, the dipole interaction (Eq. 1-3), the slave's unknowns under Coulomb friction
-(Eq. 4-10 with ``mu |N|``), the master's (Eq. 11-13), the traction margin (Eq. 19) and the
-wheel torque: in NumPy, a dozen temporary arrays per quantity, most of a big batch's time.
-:func:`flat_balances` does the same arithmetic as one loop over the points, term by term in
+(Eq. 4-10, 15-18 with ``mu |N|``), the master's (Eq. 11-13), the traction margin (Eq. 19) and
+the wheel torque: in NumPy, a dozen temporary arrays per quantity, most of a big batch's time.
+:func:`contact_forces` does the same arithmetic as one loop over the points, term by term in
 the NumPy path's order (:meth:`.balances.Balances.slave_unknowns`,
 :func:`~upsidedown.magnetics.planar_dipole_interaction`,
-:meth:`.balances.Balances.master_unknowns`, :func:`~upsidedown.conditions.traction_margin`),
-so the results are the same to the last bit: it needs only ``+ - * /``, ``sqrt`` and ``abs``;
-the sines and cosines come from NumPy (``tests/consistency/test_compiled_kernel.py``).
-It runs where the compiled search does (:func:`.compiled.use_compiled`; docs/model.md,
-"Numerical method").
+:meth:`.balances.Balances.master_unknowns`, :func:`~upsidedown.conditions.traction_margin`).
+On a flat sheet that needs only ``+ - * /``, ``sqrt`` and ``abs`` (the frame's sine and
+cosine come from NumPy), so the results are the same to the last bit; on a bent sheet the
+pose's sine and cosine are computed per point in the loop, and the results agree with NumPy's
+to 1e-12 (``tests/consistency/test_compiled_kernel.py``). It runs where the compiled search
+does (:func:`.compiled.use_compiled`; docs/model.md, "Numerical method").
 """
 
 from __future__ import annotations
@@ -20,23 +21,27 @@ import numpy as np
 
 from ..magnetics import DipoleModel
 from .balances import SIGN_PATTERNS, Balances
-from .compiled import PACKED_MAX_POINTS, frozen, use_compiled
+from .compiled import CONCAVE, CONVEX, FLAT, PACKED_MAX_POINTS, frozen, use_compiled
 
-__all__ = ["flat_balances", "OUTPUTS"]
+__all__ = ["contact_forces", "OUTPUTS"]
 
 #: The rows of the loop's output, in order.
 OUTPUTS = ("n0", "n1", "fmu0", "fmu1", "f_eps", "qx", "qy", "fx", "fy", "tau_r",
-           "r0", "r1", "rmu1", "rmu0", "margin", "torque")  # fmt: skip
+           "r0", "r1", "rmu1", "rmu0", "margin", "torque", "phi")  # fmt: skip
 
 #: The per-point inputs, in the order the loop reads them.
 INPUTS = ("q", "x0", "y0", "dx", "dy", "sin_phi", "cos_phi", "cos_back", "sin_back", "mr", "mf",
           "slave_weight", "slave_com_x", "slave_com_y", "gx", "gy", "master_weight",
-          "master_com_x", "master_com_y", "wheel_friction", "wheel_radius")  # fmt: skip
+          "master_com_x", "master_com_y", "wheel_friction", "wheel_radius", "phi")  # fmt: skip
+
+#: A bent sheet's inputs in the places of the flat sheet's pose (the axes in both frames,
+#: :func:`~upsidedown.geometry.cylinder_slave_pose`); its angles are computed per point.
+BENT_POSE = {"x0": "mx", "y0": "my", "dx": "fx", "dy": "fy"}
 
 _KERNEL = None
 
 
-def _balances(d, slave, alts, master, patterns, mu0, out):
+def _balances(kind, d, slave, alts, master, patterns, mu0, out):
     """Per point ``i``: the inputs ``d`` (:data:`INPUTS`), the slave's inverse rows times the
     load columns (``slave`` ``(n, 15)``: rows N0, N1, Fmu0, Fmu1, F_eps by columns force x',
     force y', moment; ``alts`` ``(n, 3, 15)`` per sign pattern), the master's (``master``
@@ -46,12 +51,20 @@ def _balances(d, slave, alts, master, patterns, mu0, out):
     y = np.empty(5)
     for i in range(n):
         q = d[0][i]
-        # the pose (planar_slave_pose)
-        qx = d[1][i] + q * d[3][i]
-        qy = d[2][i] - q * d[4][i]
+        if kind == FLAT:  # the pose (planar_slave_pose)
+            qx = d[1][i] + q * d[3][i]
+            qy = d[2][i] - q * d[4][i]
+            sin_phi, cos_phi, c, s, phi = d[5][i], d[6][i], d[7][i], d[8][i], d[21][i]
+        else:  # cylinder_slave_pose: turned by beta about the axes
+            phi = np.pi + (q if kind == CONCAVE else -q)
+            cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+            ox, oy = d[3][i], d[4][i]
+            qx = d[1][i] + (cos_phi * -ox - sin_phi * -oy)
+            qy = d[2][i] + (sin_phi * -ox + cos_phi * -oy)
+            c, s = cos_phi, -sin_phi  # cos(-beta), sin(-beta)
         # the dipoles (planar_dipole_interaction): source (0, -mr), target the slave moment
         sx, sy = 0.0, -d[9][i]
-        tx, ty = -d[10][i] * d[5][i], d[10][i] * d[6][i]
+        tx, ty = -d[10][i] * sin_phi, d[10][i] * cos_phi
         r2 = qx * qx + qy * qy
         dist = np.sqrt(r2)
         ux, uy = qx / dist, qy / dist
@@ -70,7 +83,6 @@ def _balances(d, slave, alts, master, patterns, mu0, out):
         tau_f = tx * bsy - ty * bsx
         tau_r = sx * bty - sy * btx
         # the slave's loads in its own frame (Balances.slave_loads)
-        c, s = d[7][i], d[8][i]
         gx, gy = d[14][i], d[15][i]
         wsx, wsy = d[11][i] * gx, d[11][i] * gy
         wx, wy = c * wsx - s * wsy, s * wsx + c * wsy
@@ -112,7 +124,7 @@ def _balances(d, slave, alts, master, patterns, mu0, out):
             out[r, i] = x[r]
         out[5, i], out[6, i], out[7, i], out[8, i], out[9, i] = qx, qy, fx, fy, tau_r
         out[10, i], out[11, i], out[12, i], out[13, i] = r0, r1, rmu1, rmu0
-        out[14, i], out[15, i] = margin, traction * d[20][i]
+        out[14, i], out[15, i], out[16, i] = margin, traction * d[20][i], phi
 
 
 def _kernel():
@@ -125,8 +137,8 @@ def _kernel():
             return types.Array(types.float64, ndim, "A", readonly=True)
 
         signature = types.void(
-            types.UniTuple(ro(1), len(INPUTS)), ro(2), ro(3), ro(2), ro(2), types.float64,
-            types.Array(types.float64, 2, "C"),
+            types.int64, types.UniTuple(ro(1), len(INPUTS)), ro(2), ro(3), ro(2), ro(2),
+            types.float64, types.Array(types.float64, 2, "C"),
         )  # fmt: skip
         _KERNEL = numba.njit(signature, cache=True, nogil=True, error_model="numpy")(_balances)
     return _KERNEL
@@ -144,22 +156,27 @@ def _columns(inverse, entries) -> np.ndarray:
     return picked.reshape(picked.shape[:-2] + (picked.shape[-2] * picked.shape[-1],))
 
 
-def flat_balances(solver: Balances, q) -> dict[str, np.ndarray] | None:
-    """The quantities of :data:`OUTPUTS` (SI: N, m, N·m; arrays of ``q``'s shape) at slave
-    positions ``q`` (m; finite) on a flat sheet with point dipoles (Eq. 1-3, 4-13, 19),
-    compiled; None where the
-    compiled loop does not apply (a bent sheet, another magnetic model, or not
-    :func:`.compiled.use_compiled`), and the NumPy path computes them."""
+def contact_forces(solver: Balances, q) -> dict[str, np.ndarray] | None:
+    """The quantities of :data:`OUTPUTS` (SI: N, m, N·m, rad; arrays of ``q``'s shape) at
+    slave positions ``q`` (finite; m on a flat sheet, rad on a bent one) with point dipoles
+    (Eq. 1-3, 4-19), compiled; None where the compiled loop does not apply (another magnetic
+    model, or not :func:`.compiled.use_compiled`), and the NumPy path computes them."""
     track, p = solver.track, solver.p
     q = np.asarray(q, dtype=float)
-    if track.is_angle or type(solver.magnets) is not DipoleModel or not use_compiled(q.size):
+    if type(solver.magnets) is not DipoleModel or not use_compiled(q.size):
         return None
     shape, n = q.shape, q.size
     d = track.pose_data
-    phi = np.asarray(d["phi"], dtype=float)
+    if track.is_angle:
+        kind = CONCAVE if d["sign"] else CONVEX
+        pose = {key: d[name] for key, name in BENT_POSE.items()}
+        phi = np.zeros(())  # per point, in the loop
+    else:
+        kind, pose = FLAT, {key: d[key] for key in BENT_POSE}
+        phi = np.asarray(d["phi"], dtype=float)
     weight_s, weight_m = p.slave.mass * p.gravity, p.master.mass * p.gravity
     values = {
-        "q": q, "x0": d["x0"], "y0": d["y0"], "dx": d["dx"], "dy": d["dy"],
+        "q": q, **pose, "phi": phi,
         "sin_phi": np.sin(phi), "cos_phi": np.cos(phi), "cos_back": np.cos(-phi),
         "sin_back": np.sin(-phi), "mr": solver.magnets.master_moment,
         "mf": solver.magnets.slave_moment, "slave_weight": weight_s,
@@ -194,5 +211,5 @@ def flat_balances(solver: Balances, q) -> dict[str, np.ndarray] | None:
     out = np.empty((len(OUTPUTS), n))
     patterns = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
     mu0 = float(solver.magnets.mu0)
-    _kernel()(data, frozen(slave), frozen(alts), frozen(master), patterns, mu0, out)
+    _kernel()(kind, data, frozen(slave), frozen(alts), frozen(master), patterns, mu0, out)
     return {name: out[row].reshape(shape) for row, name in enumerate(OUTPUTS)}

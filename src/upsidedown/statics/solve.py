@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 from ..conditions import Failure, traction_margin
 from .balances import Balances, master_flags
 from .clearance import clearances, geometry_flags, master_sheet_clearance
-from .compiled_balance import OUTPUTS, flat_balances
+from .compiled_balance import OUTPUTS, contact_forces
 from .params import Params
 from .result import Equilibrium, build_equilibrium
 from .roots import find_equilibrium
@@ -43,12 +43,10 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
     flags, and its forces are NaN."""
     p, tr = solver.p, solver.track
     q_eval = np.where(np.isfinite(q), q, tr.aligned)
-    fast = flat_balances(solver, q_eval)  # the same numbers, compiled, where it applies
+    fast = contact_forces(solver, q_eval)  # the same numbers, compiled, where it applies
     if fast is not None:
-        n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r, r0, r1, rmu1, rmu0, margin, torque = (
-            fast[name] for name in OUTPUTS
-        )
-        phi = np.broadcast_to(tr.pose_data["phi"], np.shape(q_eval))
+        n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r = (fast[k] for k in OUTPUTS[:10])
+        r0, r1, rmu1, rmu0, margin, torque, phi = (fast[k] for k in OUTPUTS[10:])
     else:
         (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
         r0, r1, rmu1, rmu0 = solver.master_unknowns(fx, fy, tau_r)
