@@ -25,6 +25,8 @@ from numpy.typing import NDArray
 
 from ..conditions import Failure
 from ..geometry import ramp_sheet_thickness, rectangle_circle_clearance, rectangle_gap
+from .compiled import use_compiled
+from .compiled_geometry import rectangle_gap as compiled_gap
 from .params import Params
 from .tracks import Track
 
@@ -86,7 +88,9 @@ def clearances(p: Params, track: Track, qx, qy, phi) -> Clearances:
     # each slave body's centre in the master frame, from each master body's centre
     rx = pair(qx) + (pair(c) * fx - pair(sn) * fy) - mx
     ry = pair(qy) + (pair(sn) * fx + pair(c) * fy) - my
-    gap = _last(rectangle_gap((mw, ml), (fw, fl), rx, ry, pair(phi)), 2)
+    # a bent sheet turns the slave with its position: the general gap, compiled where it can be
+    gap_of = compiled_gap if track.is_angle and use_compiled(rx.size) else rectangle_gap
+    gap = _last(gap_of((mw, ml), (fw, fl), rx, ry, pair(phi)), 2)
     if track.is_angle:
         concave = bool(sheet["concave"])
 
