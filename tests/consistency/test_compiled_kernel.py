@@ -173,3 +173,29 @@ def test_switched_off_the_compiled_loop_is_not_loaded(monkeypatch):
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
     assert not compiled.prepare()
     assert compiled._KERNEL is None
+
+
+def test_the_compiled_gap_of_turned_rectangles_is_geometry_s_to_the_bit():
+    from upsidedown.geometry import rectangle_gap
+    from upsidedown.statics.compiled_geometry import rectangle_gap as compiled_gap
+
+    rng = np.random.default_rng(11)
+    n = 50_000
+    first = (rng.uniform(0.001, 0.02, n), rng.uniform(0.001, 0.02, n))
+    second = (rng.uniform(0.0, 0.02, (n, 1))[:, 0], 0.005)  # arrays and one value
+    rx, ry = rng.uniform(-0.05, 0.05, n), rng.uniform(-0.05, 0.05, n)
+    phi = rng.uniform(-np.pi, np.pi, n)
+    want = rectangle_gap(first, second, rx, ry, phi)
+    got = compiled_gap(first, second, rx, ry, phi)
+    np.testing.assert_array_equal(got, want)
+    assert (want < 0).any() and (want > 0).any()  # overlapping and separated pairs
+    # broadcasting as the clearances use it: (points, master bodies, slave bodies)
+    shaped = compiled_gap((0.01, 0.01), (0.004, 0.006), rx[:, None, None], ry[:, None, None],
+                          phi[:, None, None])  # fmt: skip
+    assert shaped.shape == (n, 1, 1)
+    np.testing.assert_array_equal(
+        shaped,
+        rectangle_gap(
+            (0.01, 0.01), (0.004, 0.006), rx[:, None, None], ry[:, None, None], phi[:, None, None]
+        ),  # fmt: skip
+    )
