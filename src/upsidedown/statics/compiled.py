@@ -31,6 +31,7 @@ import os
 
 import numpy as np
 
+from ..progress import task
 from .balances import SIGN_PATTERNS
 
 __all__ = [
@@ -273,7 +274,6 @@ def _search(
 def _kernel():
     global _KERNEL
     if _KERNEL is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
         from numba import types  # noqa: PLC0415
 
         # one signature, whatever the arrays' layouts: a single compilation (cached on disk)
@@ -287,8 +287,18 @@ def _kernel():
             types.Array(f8, 1, "C"), types.Array(b1, 1, "C"), types.Array(b1, 1, "C"),
             types.Array(i8, 1, "C"),
         )  # fmt: skip
-        _KERNEL = numba.njit(signature, cache=True, nogil=True, error_model="numpy")(_search)
+        _KERNEL = compile_loop(_search, signature, "equilibrium search")
     return _KERNEL
+
+
+def compile_loop(function, signature, what: str):
+    """``function`` compiled by Numba for ``signature`` (machine code cached on disk), as a
+    step of the progress (:mod:`upsidedown.progress`): read from the cache in a fraction of a
+    second, compiled on a machine's first use (a few seconds)."""
+    import numba  # noqa: PLC0415 - optional, and slow to import
+
+    with task(f"{what}: loading the compiled loop (compiled once per machine, a few seconds)"):
+        return numba.njit(signature, cache=True, nogil=True, error_model="numpy")(function)
 
 
 def frozen(array: np.ndarray) -> np.ndarray:

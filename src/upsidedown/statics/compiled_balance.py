@@ -21,7 +21,7 @@ import numpy as np
 
 from ..magnetics import DipoleModel
 from .balances import SIGN_PATTERNS, Balances
-from .compiled import CONCAVE, CONVEX, FLAT, PACKED_MAX_POINTS, frozen, use_compiled
+from .compiled import CONCAVE, CONVEX, FLAT, PACKED_MAX_POINTS, compile_loop, frozen, use_compiled
 
 __all__ = ["contact_forces", "OUTPUTS"]
 
@@ -130,7 +130,6 @@ def _balances(kind, d, slave, alts, master, patterns, mu0, out):
 def _kernel():
     global _KERNEL
     if _KERNEL is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
         from numba import types  # noqa: PLC0415
 
         def ro(ndim):
@@ -140,7 +139,7 @@ def _kernel():
             types.int64, types.UniTuple(ro(1), len(INPUTS)), ro(2), ro(3), ro(2), ro(2),
             types.float64, types.Array(types.float64, 2, "C"),
         )  # fmt: skip
-        _KERNEL = numba.njit(signature, cache=True, nogil=True, error_model="numpy")(_balances)
+        _KERNEL = compile_loop(_balances, signature, "contact forces")
     return _KERNEL
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .compiled import frozen
+from .compiled import compile_loop, frozen
 
 __all__ = ["rectangle_gap"]
 
@@ -94,12 +94,11 @@ def _gaps(hw_a, hl_a, hw_b, hl_b, rx, ry, c, s, out):
 def _kernel():
     global _KERNEL
     if _KERNEL is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
         from numba import types  # noqa: PLC0415
 
         line = types.Array(types.float64, 1, "A", readonly=True)
         signature = types.void(*[line] * 8, types.Array(types.float64, 1, "C"))
-        _KERNEL = numba.njit(signature, cache=True, nogil=True, error_model="numpy")(_gaps)
+        _KERNEL = compile_loop(_gaps, signature, "magnet gaps")
     return _KERNEL
 
 
@@ -112,7 +111,8 @@ def rectangle_gap(
 ) -> NDArray[np.float64]:
     """:func:`upsidedown.geometry.rectangle_gap`, compiled: the distance (m; ``<= 0`` where
     they touch or overlap) between the rectangle ``first = (half_width, half_length)`` (m) at
-    the origin and ``second`` centred at ``(rx, ry)`` (m), turned by ``phi`` (rad)."""
+    the origin and ``second`` centred at ``(rx, ry)`` (m), turned by ``phi`` (rad)
+    (docs/model.md, "Impossible geometry")."""
     phi = np.asarray(phi, dtype=float)
     arrays = [np.asarray(a, dtype=float) for a in (*first, *second, rx, ry)]
     arrays += [np.cos(phi), np.sin(phi)]
