@@ -17,13 +17,20 @@ time (the best of the two; the first run of the compiled path also loads it):
 
 Baseline: the NumPy path (``UPSIDEDOWN_KERNEL=numpy``) on the same study; target: each study's
 computation under 1 s. The results of both paths are checked to be the same.
+
+3. the whole command ``upsidedown design ...`` (the same example) in a fresh process, wall and
+   CPU time: the computation plus the start-up, which with the compiled path includes
+   importing Numba and reading the compiled loops from the disk cache.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -54,6 +61,28 @@ def robust():
     return (result.successes, result.first_condition)
 
 
+DESIGN_COMMAND = ["design", "--vary", "t=1mm:6mm", "--vary", "master_wheel_friction=0.6:0.95",
+                  "--vary", "magnet_moment=0.5:1.1", "--limit", "master_mass<=0.25",
+                  "--limit", "motor_torque=1.2", "--maxiter", "30"]  # fmt: skip
+
+
+def command(kernel: str) -> tuple[float, float]:
+    """Wall and CPU time of ``upsidedown design ...`` in a fresh process (best of two)."""
+    runs = []
+    for _ in range(2):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start = time.perf_counter()
+        with tempfile.TemporaryDirectory() as folder:
+            subprocess.run([sys.executable, "-m", "upsidedown", *DESIGN_COMMAND], cwd=folder,
+                           env=dict(os.environ, UPSIDEDOWN_KERNEL=kernel), check=True,
+                           capture_output=True)  # fmt: skip
+        wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        runs.append((wall, cpu))
+    return min(runs, key=lambda run: run[1])
+
+
 def cpu(fn):
     start = time.process_time()
     value = fn()
@@ -76,6 +105,13 @@ def main(argv=None) -> int:
             raise SystemExit(f"{label}: the paths disagree: {values}")
         print(f"{label:<56} {got['numpy']:6.2f} s {got['numba']:6.2f} s")
         rows.append(f"| {label} | {got['numpy']:.2f} s | {got['numba']:.2f} s | 1 s |")
+    rows += ["", "| `upsidedown design` (the example), fresh process | NumPy path | compiled |",
+             "|---|---|---|"]  # fmt: skip
+    got = {kernel: command(kernel) for kernel in PATHS}
+    for what, column in (("wall time", 0), ("CPU time", 1)):
+        numpy_path, compiled = got["numpy"][column], got["numba"][column]
+        print(f"fresh process, {what:<9} {numpy_path:6.2f} s {compiled:6.2f} s")
+        rows.append(f"| {what} | {got['numpy'][column]:.2f} s | {got['numba'][column]:.2f} s |")
     load = f"{os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else "?"
     print(f"load average {load}")
     if args.write:
