@@ -29,6 +29,7 @@ __all__ = [
     "dipole_torque",
     "dipole_energy",
     "planar_dipole_interaction",
+    "planar_dipole_terms",
     "MagneticModel",
     "DipoleModel",
 ]
@@ -198,6 +199,15 @@ def planar_dipole_interaction(
     tx, ty = (np.asarray(c, dtype=float) for c in m_target_xy)
     rx = np.asarray(rx, dtype=float)
     ry = np.asarray(ry, dtype=float)
+    return planar_dipole_terms(sx, sy, tx, ty, rx, ry, mu0)
+
+
+def planar_dipole_terms(sx, sy, tx, ty, rx, ry, mu0: float):
+    """:func:`planar_dipole_interaction`'s arithmetic (Eq. 1-3) on plain numbers or arrays:
+    source moment ``(sx, sy)`` and target moment ``(tx, ty)`` (A·m²), target offset
+    ``(rx, ry)`` (m); ``(Fx, Fy, tau_target, tau_source)`` in N and N·m. Nothing but
+    ``+ - * /`` and ``sqrt``, so that a compiled loop (:mod:`upsidedown.statics.compiled_balance`)
+    runs this very function and gets the same bits."""
     r2 = rx * rx + ry * ry
     dist = np.sqrt(r2)
     ux, uy = rx / dist, ry / dist

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..magnetics import DipoleModel
+from ..magnetics.dipole import planar_dipole_terms
 from .balances import SIGN_PATTERNS, Balances
 from .compiled import CONCAVE, CONVEX, FLAT, PACKED_MAX_POINTS, compile_loop, frozen, use_compiled
 
@@ -39,6 +40,7 @@ INPUTS = ("q", "x0", "y0", "dx", "dy", "sin_phi", "cos_phi", "cos_back", "sin_ba
 BENT_POSE = {"x0": "mx", "y0": "my", "dx": "fx", "dy": "fy"}
 
 _KERNEL = None
+_TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before compiling)
 
 
 def _balances(kind, d, slave, alts, master, patterns, mu0, out):
@@ -65,23 +67,7 @@ def _balances(kind, d, slave, alts, master, patterns, mu0, out):
         # the dipoles (planar_dipole_interaction): source (0, -mr), target the slave moment
         sx, sy = 0.0, -d[9][i]
         tx, ty = -d[10][i] * sin_phi, d[10][i] * cos_phi
-        r2 = qx * qx + qy * qy
-        dist = np.sqrt(r2)
-        ux, uy = qx / dist, qy / dist
-        s_u = sx * ux + sy * uy
-        t_u = tx * ux + ty * uy
-        s_t = sx * tx + sy * ty
-        k_force = 3 * mu0 / (4 * np.pi * r2 * r2)
-        radial = s_t - 5 * s_u * t_u
-        fx = k_force * (s_u * tx + t_u * sx + radial * ux)
-        fy = k_force * (s_u * ty + t_u * sy + radial * uy)
-        k_field = mu0 / (4 * np.pi * r2 * dist)
-        bsx = k_field * (3 * ux * s_u - sx)
-        bsy = k_field * (3 * uy * s_u - sy)
-        btx = k_field * (3 * ux * t_u - tx)
-        bty = k_field * (3 * uy * t_u - ty)
-        tau_f = tx * bsy - ty * bsx
-        tau_r = sx * bty - sy * btx
+        fx, fy, tau_f, tau_r = _TERMS(sx, sy, tx, ty, qx, qy, mu0)
         # the slave's loads in its own frame (Balances.slave_loads)
         gx, gy = d[14][i], d[15][i]
         wsx, wsy = d[11][i] * gx, d[11][i] * gy
@@ -128,8 +114,11 @@ def _balances(kind, d, slave, alts, master, patterns, mu0, out):
 
 
 def _kernel():
-    global _KERNEL
+    global _KERNEL, _TERMS
     if _KERNEL is None:
+        import numba  # noqa: PLC0415 - optional, and slow to import
+
+        _TERMS = numba.njit(cache=True, error_model="numpy")(planar_dipole_terms)
         from numba import types  # noqa: PLC0415
 
         def ro(ndim):
