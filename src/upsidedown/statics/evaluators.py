@@ -247,6 +247,15 @@ class PointEvaluator:
         self.v = {key: flatten(value, self.shape) for key, value in pieces.items()}
         self.rows, self.alternatives = slave_blocks(solver, self.shape)
         self.pose_args = [flatten(value, self.shape) for value in tr.pose_args]
+        # on a flat sheet the slave frame does not turn with q: its pose terms, and the cosine
+        # and sine of the turn, once (planar_slave_pose, term by term)
+        self.flat = not tr.is_angle
+        if self.flat:
+            d = tr.pose_data
+            phi = np.broadcast_to(np.asarray(d["phi"], dtype=float), self.shape).ravel()
+            for key in ("x0", "y0", "dx", "dy"):
+                self.v[key] = flatten(d[key], self.shape)
+            self.v["phi"], self.v["c"], self.v["sn"] = phi, np.cos(-phi), np.sin(-phi)
         # the model's per-point parameters flattened once; a call then only indexes them
         self.model = solver.magnets.take(np.arange(self.size), self.shape)
 
@@ -260,10 +269,17 @@ class PointEvaluator:
             idx = np.arange(self.size)
         pick = lambda v: v if isinstance(v, float) else v[idx]  # noqa: E731
         gx, gy, cx, cy = (pick(self.v[k]) for k in ("gx", "gy", "com_x", "com_y"))
-        qx, qy, phi = self.pose_fn(q, *(pick(a) for a in self.pose_args))
+        if self.flat:
+            x0, y0, dx, dy, phi, c, sn = (
+                pick(self.v[k]) for k in ("x0", "y0", "dx", "dy", "phi", "c", "sn")
+            )
+            qx, qy = x0 + q * dx, y0 - q * dy
+        else:
+            qx, qy, phi = self.pose_fn(q, *(pick(a) for a in self.pose_args))
         fx, fy, tau_f, _ = self.model.take(idx, (self.size,)).interaction(qx, qy, phi)
-        # Balances.slave_loads and virtual_force (geometry.rotate by -phi, its cos and sin once)
-        c, sn = np.cos(-phi), np.sin(-phi)
+        if not self.flat:
+            # Balances.slave_loads and virtual_force (geometry.rotate by -phi, cos and sin once)
+            c, sn = np.cos(-phi), np.sin(-phi)
         wx, wy = c * gx - sn * gy, sn * gx + c * gy
         mfx, mfy = c * fx - sn * fy, sn * fx + c * fy
         torque = tau_f + cross(cx, cy, wx, wy)

@@ -9,7 +9,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ..dipole import MU0, planar_dipole_interaction
+from ..dipole import MU0
 from .bodies import MagnetBody, body_gap, magnet_dimensions_error, robot_missing_dimensions
 from .cache import TableCache, shared_cache
 from .direct import slave_side_forces
@@ -97,38 +97,49 @@ class FiniteMagnetModel:
         shape = rx.shape
         rx, ry, phi = rx.ravel(), ry.ravel(), phi.ravel()
         tab, spec, mu0 = self.table, self.table.spec, self.mu0
-        # unit moments here; the moments in use multiply at the end
-        fx, fy, tf, _ = (
-            np.array(a, dtype=float).reshape(-1)
-            for a in planar_dipole_interaction(
-                (0.0, -1.0), (-np.sin(phi), np.cos(phi)), rx, ry, mu0
-            )
-        )
-        dist = np.hypot(rx, ry)
-        psi, w, delta, xi = tab.coordinates_at(dist, rx, ry, phi)
-        finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)
-        covered = finite & (np.abs(psi) <= spec.psi_max_rad) & (np.abs(delta) <= spec.delta_max_rad)
+        # the point dipoles of unit moments, master (0, -1), slave (tx, ty) (Eq. 1-3, as
+        # planar_dipole_interaction); the moments in use multiply at the end
+        r2 = rx * rx + ry * ry
+        dist = np.sqrt(r2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ux, uy = rx / dist, ry / dist
+        tx, ty = -np.sin(phi), np.cos(phi)
+        s_u = -uy
+        t_u = tx * ux + ty * uy
+        radial = -ty - 5 * s_u * t_u
+        k_field = mu0 / (4 * np.pi) / (r2 * dist)  # also the torque's scale T0 of the table
+        k_force = 3 * k_field / dist  # also the force's scale F0 of the table
+        fx = s_u * tx + radial * ux
+        fy = s_u * ty - t_u + radial * uy
+        tf = tx * (3 * uy * s_u + 1) - ty * (3 * ux * s_u)
+        psi, w, delta, xi = tab.coordinates_at(dist, rx, ry, phi, ux, uy)
+        # a NaN pose has a NaN psi or delta, and an infinite one an infinite distance
+        covered = (np.abs(psi) <= spec.psi_max_rad) & (np.abs(delta) <= spec.delta_max_rad)
+        covered &= dist < np.inf
         in_table = covered & (xi <= 1.0)
-        inside = covered & (xi > 1.0)
-        warned = self._state["warned"]
-        if not warned and np.any(finite & ~covered & (xi > _FALLBACK_WARN_XI)):
-            self._state["warned"] = True  # once per model: the statics call this very often
-            log.warning(
-                "finite magnets: poses beyond the force table (|psi| > %.0f deg or tilt > "
-                "%.0f deg) near the master use the point-dipole force",
-                math.degrees(spec.psi_max_rad),
-                math.degrees(spec.delta_max_rad),
-            )
-        if np.any(in_table):
-            r = dist[in_table]
-            c = tab.correction(psi[in_table], w[in_table], delta[in_table])
-            f0 = 3 * mu0 / (4 * np.pi * r**4)
-            t0 = mu0 / (4 * np.pi * r**3)
-            fx[in_table] += f0 * c[:, 0]
-            fy[in_table] += f0 * c[:, 1]
-            tf[in_table] += t0 * c[:, 2]
-        if np.any(inside):
-            idx = np.flatnonzero(inside)
+        if not self._state["warned"] and not covered.all():
+            finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)
+            if np.any(finite & ~covered & (xi > _FALLBACK_WARN_XI)):
+                self._state["warned"] = True  # once per model: the statics call this very often
+                log.warning(
+                    "finite magnets: poses beyond the force table (|psi| > %.0f deg or tilt > "
+                    "%.0f deg) near the master use the point-dipole force",
+                    math.degrees(spec.psi_max_rad),
+                    math.degrees(spec.delta_max_rad),
+                )
+        every = bool(in_table.all())  # the usual case: no indexing
+        pick = slice(None) if every else in_table
+        if every or np.any(in_table):
+            c = tab.correction(psi[pick], w[pick], delta[pick])
+            fx[pick] += c[:, 0]
+            fy[pick] += c[:, 1]
+            tf[pick] += c[:, 2]
+        fx *= k_force
+        fy *= k_force
+        tf *= k_field
+        inside = np.zeros(0, dtype=np.intp) if every else np.flatnonzero(covered & (xi > 1.0))
+        if inside.size:
+            idx = inside
             f_d, t_d = slave_side_forces(
                 self.master_geometry,
                 self.slave_geometry,
@@ -141,7 +152,7 @@ class FiniteMagnetModel:
             )
             fx[idx], fy[idx], tf[idx] = f_d[:, 0], f_d[:, 1], t_d[:, 2]
         # bodies touching or overlapping (possible within the bodies' circumscribed circles)
-        near = np.flatnonzero(finite & (dist < self._touch_radius))
+        near = np.flatnonzero(dist < self._touch_radius)
         if near.size:
             gap = body_gap(self.master_geometry, self.slave_geometry, rx[near], ry[near], phi[near])
             bad = near[gap <= 0]

@@ -19,6 +19,7 @@ from ..dipole import MU0, planar_dipole_interaction
 from .bodies import MagnetBody
 from .direct import DEFAULT_EPS, DEFAULT_MESH, slave_side_forces
 from .requirement import magpylib
+from .spline import UniformCubicSpline
 
 __all__ = ["TableSpec", "ForceTable"]
 
@@ -101,21 +102,16 @@ class ForceTable:
     """
 
     def __init__(self, master: MagnetBody, slave: MagnetBody, spec: TableSpec, values: Array):
-        from scipy.interpolate import NdBSpline, make_interp_spline  # noqa: PLC0415
-
         self.master, self.slave, self.spec = master, slave, spec
         self.values = np.asarray(values, dtype=float)
         expected = (spec.n_psi, spec.n_w, spec.n_delta, 3)
         if self.values.shape != expected:
             raise ValueError(f"table values have shape {self.values.shape}, expected {expected}")
-        # tensor-product cubic interpolating spline (not-a-knot), one axis at a time
-        coef = self.values
-        knots = []
-        for axis, grid in enumerate((spec.psi, spec.w, spec.delta)):
-            spl = make_interp_spline(grid, coef, k=3, axis=axis)
-            coef = np.moveaxis(spl.c, 0, axis)  # BSpline keeps the fitted axis first
-            knots.append(spl.t)
-        self._spline = NdBSpline(tuple(knots), coef, 3)
+        grids = (spec.psi, spec.w, spec.delta)
+        # tensor-product cubic interpolating spline (not-a-knot), on uniform knots
+        self._spline = UniformCubicSpline(
+            [g[0] for g in grids], [g[1] - g[0] for g in grids], self.values
+        )
         ax = (master.width_m + slave.width_m) / 2 + spec.gap_min_m
         ay = (master.length_m + slave.length_m) / 2 + spec.gap_min_m
         grow = 2.0 ** (1.0 / _SUPER)
@@ -124,9 +120,15 @@ class ForceTable:
     # -- coordinates
     def inner_radius(self, psi: ArrayLike) -> Array:
         """Radius ``r_in(psi)`` of the table's inner boundary, m."""
-        a, b = self._semi
         psi = np.asarray(psi, dtype=float)
-        return ((np.sin(psi) / a) ** _SUPER + (np.cos(psi) / b) ** _SUPER) ** (-1.0 / _SUPER)
+        return self._inner_radius(np.sin(psi), np.cos(psi))
+
+    def _inner_radius(self, sin_psi, cos_psi):
+        a, b = self._semi
+        x, y = sin_psi / a, cos_psi / b
+        x, y = x * x, y * y
+        x, y = x * x, y * y
+        return (x * x + y * y) ** (-1.0 / _SUPER)
 
     def pose(self, psi, w, delta):
         """``(rx, ry, phi)`` of table coordinates (``w < 1``)."""
@@ -138,18 +140,35 @@ class ForceTable:
         """``(psi, w, delta, xi)`` of poses; ``xi = r_in / r`` (> 1 inside the boundary)."""
         return self.coordinates_at(np.hypot(rx, ry), rx, ry, phi)
 
-    def coordinates_at(self, r, rx, ry, phi):
-        """:meth:`coordinates` with the distance ``r = hypot(rx, ry)`` (m) already known."""
+    def coordinates_at(self, r, rx, ry, phi, ux=None, uy=None):
+        """:meth:`coordinates` with the distance ``r = hypot(rx, ry)`` (m) already known (and
+        the direction ``(ux, uy) = (rx, ry) / r``, if it is)."""
         psi = np.arctan2(rx, -ry)
         with np.errstate(divide="ignore", invalid="ignore"):
-            xi = self.inner_radius(psi) / r
+            if ux is None:
+                ux, uy = rx / r, ry / r
+            xi = np.where(r > 0, self._inner_radius(ux, -uy) / r, np.inf)
         w = np.log1p(np.clip(1.0 - xi, 0.0, 1.0) * math.expm1(_W_STRETCH)) / _W_STRETCH
         return psi, w, _wrap(np.asarray(phi) - np.pi), xi
 
     def correction(self, psi, w, delta) -> Array:
         """Interpolated normalised corrections at table coordinates, shape (..., 3)."""
+        psi, w, delta = np.broadcast_arrays(psi, w, delta)
+        return self._spline(psi, w, delta).reshape(psi.shape + (3,))
+
+    def reference_correction(self, psi, w, delta) -> Array:
+        """:meth:`correction` computed by SciPy (``make_interp_spline`` along each axis and
+        ``NdBSpline``): the independent evaluation of the same spline the tests compare with."""
+        from scipy.interpolate import NdBSpline, make_interp_spline  # noqa: PLC0415
+
+        coef, knots, spec = self.values, [], self.spec
+        for axis, grid in enumerate((spec.psi, spec.w, spec.delta)):
+            spl = make_interp_spline(grid, coef, k=3, axis=axis)
+            coef = np.moveaxis(spl.c, 0, axis)  # BSpline keeps the fitted axis first
+            knots.append(spl.t)
         pts = np.stack(np.broadcast_arrays(psi, w, delta), axis=-1)
-        return self._spline(pts.reshape(-1, 3)).reshape(pts.shape[:-1] + (3,))
+        spline = NdBSpline(tuple(knots), coef, 3)
+        return spline(pts.reshape(-1, 3)).reshape(pts.shape[:-1] + (3,))
 
     # -- building and caching
     @staticmethod
