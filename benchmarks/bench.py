@@ -18,7 +18,7 @@ Prints, for one run on this machine:
 5. finite magnets (``--magnet-model finite``, a cached spline table): batched equilibria per
    second on a bend and a ramp (1,000 designs x 91 gravity angles), and the finite model's
    poses evaluated per equilibrium (the search evaluates only the points still iterating).
-   The first run builds the table (about a minute), later ones read it from the disk cache.
+   The first run builds the table (seconds), later ones read it from the disk cache.
 
 The machine is shared: numbers are the best of a few repeats. Nothing here asserts a time.
 """

@@ -1,6 +1,6 @@
 """Fixtures shared by the whole suite: the prototype, the command line, finite-magnet tables.
 
-Finite-magnet force tables are built with Magpylib; the full grid takes a minute, so tests
+Finite-magnet force tables are built with Magpylib; the full grid takes seconds, so tests
 use :data:`COARSE_TABLE` (built in well under a second) where the table's accuracy is not what
 they check, in a temporary cache folder, never the user's.
 """

@@ -14,8 +14,10 @@ Layers, from the bottom up, one module each:
 2. :mod:`.direct`: :func:`direct_forces` / :func:`direct_interaction` - Magpylib evaluated at
    given poses (milliseconds per pose): the reference for everything above it.
 3. :mod:`.table`: :class:`ForceTable` - normalised corrections to the dipole force and torque on
-   a grid over the relative pose (:class:`TableSpec`), interpolated with a tensor-product cubic
-   B-spline (continuous first and second derivatives, which the equilibrium search relies on).
+   a grid over the relative pose (:class:`TableSpec`), computed from Magpylib's fields with
+   fewer evaluations (:mod:`.inplane`, the same sum as ``getFT``'s) and interpolated with a
+   tensor-product cubic B-spline (:mod:`.spline`; continuous first and second derivatives,
+   which the equilibrium search relies on).
 4. :mod:`.cache`: :class:`TableCache` - the tables in memory and on disk (the only module with
    file I/O and environment variables).
 5. :mod:`.model`: :class:`FiniteMagnetModel` - the

@@ -1,8 +1,8 @@
 """Where force tables are kept: in memory and in a folder on disk.
 
 The only module of :mod:`upsidedown.magnetics.finite` that reads or writes files or looks at
-environment variables. A table is built once per magnet pair, grid and mesh (a minute of
-Magpylib calls for the default grid), written atomically to the cache folder and kept in
+environment variables. A table is built once per magnet pair, grid and mesh (seconds of
+Magpylib field evaluations for the default grid), written atomically to the cache folder and kept in
 memory for the rest of the process. A cached file that cannot be read (truncated, not a NumPy
 archive, wrong shape) is rebuilt, with a warning naming it.
 """

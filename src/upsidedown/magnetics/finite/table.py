@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..dipole import MU0, planar_dipole_interaction
+from . import inplane
 from .bodies import MagnetBody
 from .direct import DEFAULT_EPS, DEFAULT_MESH, slave_side_forces
 from .requirement import magpylib
@@ -190,7 +191,8 @@ class ForceTable:
 
     @classmethod
     def build(cls, master: MagnetBody, slave: MagnetBody, spec: TableSpec) -> ForceTable:
-        """Compute the table with Magpylib (``n_psi * (n_w - 1) * n_delta / 2`` poses).
+        """Compute the table with Magpylib (``n_psi * (n_w - 1) * n_delta / 2`` poses; the
+        forces through :mod:`.inplane` for cylinder and block masters, ``getFT`` otherwise).
 
         Uses the mirror symmetry of the pair (a half turn about the master's axis maps
         ``(psi, delta)`` to ``(-psi, -delta)``, ``Fx`` and the torque change sign) to compute
@@ -206,14 +208,19 @@ class ForceTable:
         P, W, D = np.meshgrid(psi, w, spec.delta, indexing="ij")
         rx, ry, phi = tmp.pose(P, W, D)
         flat = [a.ravel() for a in (rx, ry, phi)]
-        f, t = slave_side_forces(m_r, m_f, *flat, spec.mesh_level, spec.eps_m, MU0)
+        args = (m_r, m_f, *flat, spec.mesh_level, spec.eps_m, MU0)
+        if inplane.supports(m_r):  # the same forces, from 3 or 5 field evaluations a cell
+            fx, fy, tf = inplane.inplane_slave_forces(*args)
+        else:
+            f, t = slave_side_forces(*args)
+            fx, fy, tf = f[:, 0], f[:, 1], t[:, 2]
         fx_d, fy_d, tf_d, _ = planar_dipole_interaction(
             (0.0, -unit), (-unit * np.sin(flat[2]), unit * np.cos(flat[2])), flat[0], flat[1], MU0
         )
         r = np.hypot(flat[0], flat[1])
         f0 = 3 * MU0 * unit * unit / (4 * np.pi * r**4)
         t0 = MU0 * unit * unit / (4 * np.pi * r**3)
-        corr = np.stack([(f[:, 0] - fx_d) / f0, (f[:, 1] - fy_d) / f0, (t[:, 2] - tf_d) / t0], -1)
+        corr = np.stack([(fx - fx_d) / f0, (fy - fy_d) / f0, (tf - tf_d) / t0], -1)
         values[half:, :-1] = corr.reshape(P.shape + (3,))
         # mirror: (psi, delta) -> (-psi, -delta); Fx, tau odd, Fy even
         mirrored = values[half + 1 :][::-1, :, ::-1] * np.array([-1.0, 1.0, -1.0])
