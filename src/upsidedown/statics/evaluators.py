@@ -252,7 +252,7 @@ class PointEvaluator:
         self.flat = not tr.is_angle
         if self.flat:
             d = tr.pose_data
-            phi = np.broadcast_to(np.asarray(d["phi"], dtype=float), self.shape).ravel()
+            phi = flatten(d["phi"], self.shape)  # one turn for all stays one value
             for key in ("x0", "y0", "dx", "dy"):
                 self.v[key] = flatten(d[key], self.shape)
             self.v["phi"], self.v["c"], self.v["sn"] = phi, np.cos(-phi), np.sin(-phi)

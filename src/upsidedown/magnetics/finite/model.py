@@ -25,6 +25,9 @@ Array = NDArray[np.float64]
 #: (the correction is then above ~1 %).
 _FALLBACK_WARN_XI = 0.1
 
+#: Poses evaluated at once: larger batches go in blocks of this size.
+_BLOCK = 16_384
+
 
 class FiniteMagnetModel:
     """Finite magnets: the :class:`~upsidedown.magnetics.MagneticModel` of Magpylib's physics.
@@ -93,9 +96,27 @@ class FiniteMagnetModel:
 
         Arrays of any broadcastable shapes (moments included); N and N·m.
         """
-        rx, ry, phi = (np.asarray(a, dtype=float) for a in np.broadcast_arrays(rx, ry, phi))
-        shape = rx.shape
-        rx, ry, phi = rx.ravel(), ry.ravel(), phi.ravel()
+        rx, ry, phi = (np.asarray(a, dtype=float) for a in (rx, ry, phi))
+        shape = np.broadcast_shapes(rx.shape, ry.shape, phi.shape)
+        rx, ry = (np.broadcast_to(a, shape).ravel() for a in (rx, ry))
+        # one turn for all poses (a flat sheet's usual case): its sine and cosine once
+        phi = phi.reshape(()) if phi.size == 1 else np.broadcast_to(phi, shape).ravel()
+        if rx.size <= _BLOCK:
+            unit = self._unit_interaction(rx, ry, phi)
+        else:  # in blocks whose temporaries stay in the processor's cache
+            unit = tuple(np.empty(rx.size) for _ in range(4))
+            for start in range(0, rx.size, _BLOCK):
+                part = slice(start, start + _BLOCK)
+                turn = phi if phi.ndim == 0 else phi[part]
+                block = self._unit_interaction(rx[part], ry[part], turn)
+                for out, value in zip(unit, block, strict=True):
+                    out[part] = value
+        scale = self.master_moment * self.slave_moment
+        return tuple(a.reshape(shape) * scale for a in unit)
+
+    def _unit_interaction(self, rx, ry, phi):
+        """:meth:`interaction` of unit moments at flat pose arrays (``phi``: one, or one a
+        pose)."""
         tab, spec, mu0 = self.table, self.table.spec, self.mu0
         # the point dipoles of unit moments, master (0, -1), slave (tx, ty) (Eq. 1-3, as
         # planar_dipole_interaction); the moments in use multiply at the end
@@ -118,7 +139,7 @@ class FiniteMagnetModel:
         covered &= dist < np.inf
         in_table = covered & (xi <= 1.0)
         if not self._state["warned"] and not covered.all():
-            finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)
+            finite = np.isfinite(rx) & np.isfinite(ry) & np.isfinite(phi)  # covered: a pose
             if np.any(finite & ~covered & (xi > _FALLBACK_WARN_XI)):
                 self._state["warned"] = True  # once per model: the statics call this very often
                 log.warning(
@@ -130,7 +151,7 @@ class FiniteMagnetModel:
         every = bool(in_table.all())  # the usual case: no indexing
         pick = slice(None) if every else in_table
         if every or np.any(in_table):
-            c = tab.correction(psi[pick], w[pick], delta[pick])
+            c = tab.correction(psi[pick], w[pick], delta if delta.ndim == 0 else delta[pick])
             fx[pick] += c[:, 0]
             fy[pick] += c[:, 1]
             tf[pick] += c[:, 2]
@@ -138,6 +159,7 @@ class FiniteMagnetModel:
         fy *= k_force
         tf *= k_field
         inside = np.zeros(0, dtype=np.intp) if every else np.flatnonzero(covered & (xi > 1.0))
+        poses_phi = np.broadcast_to(phi, rx.shape)
         if inside.size:
             idx = inside
             f_d, t_d = slave_side_forces(
@@ -145,7 +167,7 @@ class FiniteMagnetModel:
                 self.slave_geometry,
                 rx[idx],
                 ry[idx],
-                phi[idx],
+                poses_phi[idx],
                 spec.mesh_level,
                 spec.eps_m,
                 mu0,
@@ -154,13 +176,12 @@ class FiniteMagnetModel:
         # bodies touching or overlapping (possible within the bodies' circumscribed circles)
         near = np.flatnonzero(dist < self._touch_radius)
         if near.size:
-            gap = body_gap(self.master_geometry, self.slave_geometry, rx[near], ry[near], phi[near])
+            master, slave = self.master_geometry, self.slave_geometry
+            gap = body_gap(master, slave, rx[near], ry[near], poses_phi[near])
             bad = near[gap <= 0]
             fx[bad] = fy[bad] = tf[bad] = np.nan
         # angular momentum balance: tau_r + tau_f + r x F = 0
-        tr = -tf - (rx * fy - ry * fx)
-        scale = self.master_moment * self.slave_moment
-        return tuple(a.reshape(shape) * scale for a in (fx, fy, tf, tr))
+        return fx, fy, tf, -tf - (rx * fy - ry * fx)
 
 
 def finite_model(

@@ -163,6 +163,6 @@ class UniformCubicSpline:
                     + c[2] * planes.take(at + 2 * cells, axis=0)
                 ) + c[3] * planes.take(at + 3 * cells, axis=0)
             m0, m1 = _monomials(u0), _monomials(u1)
-            terms = (m0[:, :, None] * m1[:, None, :]).reshape(-1, 16)
+            terms = np.einsum("pa,pb->pab", m0, m1).reshape(-1, 16)  # u0^a u1^b
             out[part] = np.einsum("pkj,pj->pk", coef, terms)
         return out

@@ -154,7 +154,10 @@ class ForceTable:
 
     def correction(self, psi, w, delta) -> Array:
         """Interpolated normalised corrections at table coordinates, shape (..., 3)."""
-        psi, w, delta = np.broadcast_arrays(psi, w, delta)
+        psi, w = np.broadcast_arrays(psi, w)
+        delta = np.asarray(delta, dtype=float)
+        if delta.size != 1:  # one tilt for all stays one (the spline sums it once)
+            psi, w, delta = np.broadcast_arrays(psi, w, delta)
         return self._spline(psi, w, delta).reshape(psi.shape + (3,))
 
     def reference_correction(self, psi, w, delta) -> Array:
