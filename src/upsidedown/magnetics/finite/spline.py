@@ -72,12 +72,8 @@ _POWERS = (
 
 def _monomials(u):
     """``(points, 4)``: ``1, u, u^2, u^3``."""
-    out = np.empty((u.size, 4))
-    out[:, 0] = 1.0
-    out[:, 1] = u
-    out[:, 2] = u * u
-    out[:, 3] = out[:, 2] * u
-    return out
+    u2 = u * u
+    return np.stack([np.ones_like(u), u, u2, u2 * u], axis=-1)
 
 
 class UniformCubicSpline:
@@ -106,8 +102,9 @@ class UniformCubicSpline:
         self._windows: Array | None = None
 
     def _cell(self, axis: int, x):
+        """The cell of ``x`` on ``axis`` and the position in it, in ``[0, 1]``."""
         s = (x - self.starts[axis]) / self.steps[axis]
-        j = np.clip(np.floor(s), 0, self.nodes[axis] - 2)
+        j = np.minimum(np.maximum(np.floor(s), 0.0), self.nodes[axis] - 2.0)
         return j.astype(np.intp), s - j
 
     def _window(self, coef: Array) -> Array:
@@ -147,22 +144,22 @@ class UniformCubicSpline:
                 if len(self._kept) >= _KEPT:
                     self._kept.pop(next(iter(self._kept)))
                 self._kept[value] = plane
+        (i0, u0), (i1, u1) = self._cell(0, x0), self._cell(1, x1)
+        cell = i0 * (self.nodes[1] - 1) + i1
+        terms = np.einsum("pa,pb->pab", _monomials(u0), _monomials(u1)).reshape(-1, 16)
+        if plane is None:
+            i2, u2 = self._cell(2, x2)
+            cells = (self.nodes[0] - 1) * (self.nodes[1] - 1)
+            at, c2 = i2 * cells + cell, _weights(u2[:, None, None])
         for start in range(0, x0.size, _CHUNK):
             part = slice(start, start + _CHUNK)
-            (i0, u0), (i1, u1) = self._cell(0, x0[part]), self._cell(1, x1[part])
-            cell = i0 * (self.nodes[1] - 1) + i1
             if plane is not None:
-                coef = plane.take(cell, axis=0)  # (p, m, 16)
+                coef = plane.take(cell[part], axis=0)  # (p, m, 16)
             else:
-                i2, u2 = self._cell(2, x2[part])
-                c = _weights(u2[:, None, None])
-                planes, cells = self._planes(), (self.nodes[0] - 1) * (self.nodes[1] - 1)
-                at = i2 * cells + cell
+                planes, i, c = self._planes(), at[part], [w[part] for w in c2]
                 coef = (
-                    (c[0] * planes.take(at, axis=0) + c[1] * planes.take(at + cells, axis=0))
-                    + c[2] * planes.take(at + 2 * cells, axis=0)
-                ) + c[3] * planes.take(at + 3 * cells, axis=0)
-            m0, m1 = _monomials(u0), _monomials(u1)
-            terms = np.einsum("pa,pb->pab", m0, m1).reshape(-1, 16)  # u0^a u1^b
-            out[part] = np.einsum("pkj,pj->pk", coef, terms)
+                    (c[0] * planes.take(i, axis=0) + c[1] * planes.take(i + cells, axis=0))
+                    + c[2] * planes.take(i + 2 * cells, axis=0)
+                ) + c[3] * planes.take(i + 3 * cells, axis=0)
+            out[part] = np.einsum("pkj,pj->pk", coef, terms[part])  # u0^a u1^b at 4 a + b
         return out

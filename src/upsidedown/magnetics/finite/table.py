@@ -113,6 +113,7 @@ class ForceTable:
         self._spline = UniformCubicSpline(
             [g[0] for g in grids], [g[1] - g[0] for g in grids], self.values
         )
+        self._reference = None
         ax = (master.width_m + slave.width_m) / 2 + spec.gap_min_m
         ay = (master.length_m + slave.length_m) / 2 + spec.gap_min_m
         grow = 2.0 ** (1.0 / _SUPER)
@@ -165,14 +166,15 @@ class ForceTable:
         ``NdBSpline``): the independent evaluation of the same spline the tests compare with."""
         from scipy.interpolate import NdBSpline, make_interp_spline  # noqa: PLC0415
 
-        coef, knots, spec = self.values, [], self.spec
-        for axis, grid in enumerate((spec.psi, spec.w, spec.delta)):
-            spl = make_interp_spline(grid, coef, k=3, axis=axis)
-            coef = np.moveaxis(spl.c, 0, axis)  # BSpline keeps the fitted axis first
-            knots.append(spl.t)
+        if self._reference is None:  # made on first use, then kept
+            coef, knots, spec = self.values, [], self.spec
+            for axis, grid in enumerate((spec.psi, spec.w, spec.delta)):
+                spl = make_interp_spline(grid, coef, k=3, axis=axis)
+                coef = np.moveaxis(spl.c, 0, axis)  # BSpline keeps the fitted axis first
+                knots.append(spl.t)
+            self._reference = NdBSpline(tuple(knots), coef, 3)
         pts = np.stack(np.broadcast_arrays(psi, w, delta), axis=-1)
-        spline = NdBSpline(tuple(knots), coef, 3)
-        return spline(pts.reshape(-1, 3)).reshape(pts.shape[:-1] + (3,))
+        return self._reference(pts.reshape(-1, 3)).reshape(pts.shape[:-1] + (3,))
 
     # -- building and caching
     @staticmethod
