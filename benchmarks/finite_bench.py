@@ -42,6 +42,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from bench import best_cpu_of, write_results  # noqa: E402
+from kernel_bench import with_kernel  # noqa: E402
 
 import upsidedown as ud  # noqa: E402
 from upsidedown.analysis import make_params  # noqa: E402
@@ -53,7 +54,6 @@ from upsidedown.magnetics.finite import (  # noqa: E402
     TableSpec,
     table_accuracy,
 )
-from upsidedown.statics.compiled import KERNEL_VARIABLE  # noqa: E402
 
 #: The commit before the finite-magnet speed work (the baseline's code).
 BASELINE = "2b2e19310bce67a98f38632b5e77994300b1d894"
@@ -174,18 +174,6 @@ def table_build(rows: list[str], src: Path | None, folder: Path) -> Path:
                 f"statics poses: largest / median (stated: below 1e-2) "
                 f"| {err_max:.1e} / {err_med:.1e} |")  # fmt: skip
     return cache
-
-
-def with_kernel(kernel: str, fn):
-    old = os.environ.get(KERNEL_VARIABLE)
-    os.environ[KERNEL_VARIABLE] = kernel
-    try:
-        return fn()
-    finally:
-        if old is None:
-            del os.environ[KERNEL_VARIABLE]
-        else:
-            os.environ[KERNEL_VARIABLE] = old
 
 
 def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> None:

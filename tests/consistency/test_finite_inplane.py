@@ -66,6 +66,6 @@ def test_mirror_cells_weigh_the_whole_mesh():
 def test_table_equals_the_table_built_through_getft(monkeypatch):
     spec = TableSpec(n_psi=9, n_w=6, n_delta=5, mesh_level=2)
     fast = ForceTable.build(CYLINDER.with_moment(1.0), CYLINDER.with_moment(1.0), spec)
-    monkeypatch.setattr(inplane, "supports", lambda master: False)
+    monkeypatch.setattr(inplane, "SOURCE_SHAPES", ())
     slow = ForceTable.build(CYLINDER.with_moment(1.0), CYLINDER.with_moment(1.0), spec)
     np.testing.assert_allclose(fast.values, slow.values, rtol=0, atol=1e-7)

@@ -31,7 +31,7 @@ from ...progress import task
 from .bodies import MagnetBody, body_gap
 from .requirement import magpylib
 
-__all__ = ["inplane_slave_forces", "slave_cells", "supports"]
+__all__ = ["SOURCE_SHAPES", "inplane_slave_forces", "slave_cells"]
 
 Array = NDArray[np.float64]
 
@@ -39,15 +39,14 @@ Array = NDArray[np.float64]
 _CHUNK_CELLS = 150_000
 
 
-def supports(master: MagnetBody) -> bool:
-    """Whether :func:`inplane_slave_forces` applies: a cylinder or block master."""
-    return master.shape in ("cylinder", "block")
+#: The masters' shapes :func:`inplane_slave_forces` computes (``MagnetBody.shape``).
+SOURCE_SHAPES = ("cylinder", "block")
 
 
 def slave_cells(slave: MagnetBody, mesh_level: int) -> tuple[Array, Array, Array]:
-    """The cells ``getFT`` cuts the slave into, in the slave magnet's own frame (its axis
-    along local ``z``, local ``y`` across the plane of motion): centres ``(n, 3)``, m,
-    moments ``(n, 3)``, A·m², and weights ``(n,)``.
+    """The cells ``getFT`` cuts the slave into (docs/model.md, "Finite magnets"), in the slave
+    magnet's own frame (its axis along local ``z``, local ``y`` across the plane of motion):
+    centres ``(n, 3)``, m, moments ``(n, 3)``, A·m², and weights ``(n,)``, dimensionless.
 
     The master's field is mirror-symmetric about the plane of motion, and so is the slave's
     mesh (local ``y -> -y``): a cell and its mirror image add the same in-plane force and
@@ -152,7 +151,8 @@ def _cell_gradients(magpy, master, x, y, z, eps, across: bool):
 
 def inplane_slave_forces(master, slave, rx, ry, phi, mesh_level, eps, mu0):
     """Force on the slave (N) and its torque about ``Q_f`` (N·m) with the master as the source,
-    as :func:`.direct.slave_side_forces` computes them (in the plane): flat pose
+    as :func:`.direct.slave_side_forces` computes them (in the plane; docs/model.md, "Finite
+    magnets"): flat pose
     arrays ``(p,)`` ``rx, ry`` (m), ``phi`` (rad). Returns ``(Fx, Fy, tau)``, three ``(p,)``
     arrays; the progress is reported by chunks of poses (:func:`upsidedown.progress.task`)."""
     magpy = magpylib()

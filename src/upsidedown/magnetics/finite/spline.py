@@ -77,7 +77,8 @@ def _monomials(u):
 
 
 class UniformCubicSpline:
-    """The not-a-knot tensor-product cubic interpolant of ``values`` on a regular grid.
+    """The not-a-knot tensor-product cubic interpolant of ``values`` on a regular grid (the
+    force table's, docs/model.md, "Finite magnets"; in the units of its values).
 
     Parameters
     ----------

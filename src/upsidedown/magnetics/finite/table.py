@@ -214,7 +214,7 @@ class ForceTable:
         rx, ry, phi = tmp.pose(P, W, D)
         flat = [a.ravel() for a in (rx, ry, phi)]
         args = (m_r, m_f, *flat, spec.mesh_level, spec.eps_m, MU0)
-        if inplane.supports(m_r):  # the same forces, from 3 or 5 field evaluations a cell
+        if m_r.shape in inplane.SOURCE_SHAPES:  # the same forces, 3 or 5 field evaluations a cell
             fx, fy, tf = inplane.inplane_slave_forces(*args)
         else:
             f, t = slave_side_forces(*args)
