@@ -56,6 +56,9 @@ def section() -> str:
         if line.startswith("| plain Python loop")
     )
     design = "design search (the how-to's example, 30 generations)"
+    table = "today: Magpylib's field, 3 evaluations a cell (cylinder master)"
+    table_before = "before: `magpylib.getFT`, 7 field evaluations a cell"
+    sweep, sweep_before = "today: point dipoles, NumPy path", "before: point dipoles, NumPy path"
     lines = [
         START,
         "## Performance",
@@ -82,6 +85,11 @@ def section() -> str:
         f"time ({cell('studies', design, 1)} on the NumPy path), a Monte Carlo study of 2,000 "
         f"samples {cell('studies', 'Monte Carlo, 2,000 samples', 2)} "
         f"({cell('studies', 'Monte Carlo, 2,000 samples', 1)}).",
+        f"- **Finite magnets**: a new magnet pair's force table (the prototype's cylinders) "
+        f"is built in {cell('finite', table, 1)} of CPU time (before: "
+        f"{cell('finite', table_before, 1)} through `magpylib.getFT`); a flat sweep of "
+        f"100,000 points with finite magnets takes {cell('finite', sweep, 3)} times as long as "
+        f"with point dipoles on the NumPy path (before: {cell('finite', sweep_before, 3)}).",
         f"- **Commands**: `upsidedown point` starts in {cell('startup', '`upsidedown point`', 3)}"
         ' the CPU time of `python -c "import numpy"`; `upsidedown run` takes '
         f"{cell('run', '`upsidedown run` (fresh process, default workers)', 1)} wall, "

@@ -85,7 +85,8 @@ class TableSpec:
 #: Stretch ``k`` of the radial table coordinate ``w`` (node density near contact / far: e^k).
 _W_STRETCH = 3.0
 
-#: Exponent of the super-ellipse of the table's inner boundary (even: analytic in psi).
+#: Exponent of the super-ellipse of the table's inner boundary (even: analytic in psi; the
+#: powers and the root are taken by squaring and square roots, see ``_inner_radius``).
 _SUPER = 8
 
 
@@ -130,7 +131,8 @@ class ForceTable:
         x, y = sin_psi / a, cos_psi / b
         x, y = x * x, y * y
         x, y = x * x, y * y
-        return (x * x + y * y) ** (-1.0 / _SUPER)
+        # the 8th powers by squaring, the 8th root as three square roots (_SUPER = 8)
+        return 1.0 / np.sqrt(np.sqrt(np.sqrt(x * x + y * y)))
 
     def pose(self, psi, w, delta):
         """``(rx, ry, phi)`` of table coordinates (``w < 1``)."""
