@@ -106,14 +106,14 @@ BENT_KEYS = ("mr", "mx", "my", "fx", "fy", "mf", "gx", "gy", "com_x", "com_y", "
 
 
 def _search(
-    kind, d, rows, alts, aligned, half, length_per_q,
+    kind, d, rows, alts, design, aligned, half, length_per_q,
     mu0, patterns, offsets, order, xtol_m, maxiter,
     position, found, converged, iterations,
 ):  # fmt: skip
     """Per point ``i``: the search of :func:`.roots.find_equilibrium` on a track of ``kind``
     (the arrays broadcast to the batch, 1-D: ``d`` the 12 per-point inputs of
-    :data:`FLAT_KEYS` or :data:`BENT_KEYS`; ``rows`` ``(n, 9)``, ``alts`` ``(n, 3, 9)``);
-    writes the outputs."""
+    :data:`FLAT_KEYS` or :data:`BENT_KEYS`; ``rows`` ``(designs, 9)`` and ``alts``
+    ``(designs, 3, 9)``, point ``i``'s design ``design[i]``); writes the outputs."""
     n = position.shape[0]
     grid = offsets.shape[0]
     values = np.empty(grid)
@@ -125,6 +125,7 @@ def _search(
     def virtual(q, i):
         # F_eps_f at q for point i (DipoleKernel.__call__, coulomb_points), term by term
         mr = d[0][i]
+        r = design[i]
         if kind == FLAT:
             rx = d[1][i] + q * d[3][i]
             ry = d[2][i] - q * d[4][i]
@@ -157,14 +158,14 @@ def _search(
         mfy = sn * fx + c * fy
         bx = mfx + wx
         by = mfy + wy
-        f = -(rows[i, 6] * bx + rows[i, 7] * by + rows[i, 8] * torque)
-        n0 = -(rows[i, 0] * bx + rows[i, 1] * by + rows[i, 2] * torque)
-        n1 = -(rows[i, 3] * bx + rows[i, 4] * by + rows[i, 5] * torque)
+        f = -(rows[r, 6] * bx + rows[r, 7] * by + rows[r, 8] * torque)
+        n0 = -(rows[r, 0] * bx + rows[r, 1] * by + rows[r, 2] * torque)
+        n1 = -(rows[r, 3] * bx + rows[r, 4] * by + rows[r, 5] * torque)
         if n0 < 0 or n1 < 0:
             for k in range(patterns.shape[0]):
-                m0 = -(alts[i, k, 0] * bx + alts[i, k, 1] * by + alts[i, k, 2] * torque)
-                m1 = -(alts[i, k, 3] * bx + alts[i, k, 4] * by + alts[i, k, 5] * torque)
-                fk = -(alts[i, k, 6] * bx + alts[i, k, 7] * by + alts[i, k, 8] * torque)
+                m0 = -(alts[r, k, 0] * bx + alts[r, k, 1] * by + alts[r, k, 2] * torque)
+                m1 = -(alts[r, k, 3] * bx + alts[r, k, 4] * by + alts[r, k, 5] * torque)
+                fk = -(alts[r, k, 6] * bx + alts[r, k, 7] * by + alts[r, k, 8] * torque)
                 if patterns[k, 0] * m0 >= 0 and patterns[k, 1] * m1 >= 0:
                     return fk
         return f
@@ -282,7 +283,7 @@ def _kernel():
 
         f8, i8, b1 = types.float64, types.int64, types.boolean
         signature = types.void(
-            i8, types.UniTuple(ro(f8, 1), len(FLAT_KEYS)), ro(f8, 2), ro(f8, 3),
+            i8, types.UniTuple(ro(f8, 1), len(FLAT_KEYS)), ro(f8, 2), ro(f8, 3), ro(i8, 1),
             *[ro(f8, 1)] * 3, f8, ro(f8, 2), ro(f8, 1), ro(i8, 1), f8, i8,
             types.Array(f8, 1, "C"), types.Array(b1, 1, "C"), types.Array(b1, 1, "C"),
             types.Array(i8, 1, "C"),
@@ -299,6 +300,24 @@ def compile_loop(function, signature, what: str):
 
     with task(f"{what}: loading the compiled loop (compiled once per machine, a few seconds)"):
         return numba.njit(signature, cache=True, nogil=True, error_model="numpy")(function)
+
+
+def by_design(shape: tuple[int, ...], *blocks: tuple[np.ndarray, int]):
+    """Per-design blocks as tables: each ``(block, k)`` an array ``(..., *tail)`` with ``k``
+    trailing axes over the batch's designs ``...`` (which broadcast to the batch ``shape``).
+    Returns ``(design, tables)``: each point's design number, 1-D over the batch's points
+    (int64), and each block as one row (or matrix) a design, read-only, so that a loop reads
+    ``table[design[i]]`` instead of a copy of the block per point."""
+    designs = np.broadcast_shapes(*(b.shape[: b.ndim - k] for b, k in blocks))
+    count = int(np.prod(designs))
+    number = np.arange(count, dtype=np.int64).reshape(designs)
+    design = frozen(np.broadcast_to(number, shape).reshape(int(np.prod(shape))))
+    tables = []
+    for block, k in blocks:
+        tail = block.shape[block.ndim - k :]
+        table = np.broadcast_to(block, designs + tail).reshape((count,) + tail)
+        tables.append(frozen(np.ascontiguousarray(table, dtype=np.float64)))
+    return design, tables
 
 
 def frozen(array: np.ndarray) -> np.ndarray:
@@ -352,15 +371,14 @@ def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int
     else:
         data = tuple(line(k) for k in keys)
         aligned, half, length_per_q = (line(k) for k in ("aligned", "half", "length_per_q"))
-    rows = np.broadcast_to(np.asarray(ev.rows, dtype=np.float64), (n, 9))
-    alts = np.broadcast_to(np.asarray(ev.alternatives, dtype=np.float64), (n, 3, 9))
+    design, (rows, alts) = by_design(ev.shape, (ev.design_rows, 1), (ev.design_alternatives, 2))
     offsets, order = _grid(grid_points)
     position = np.empty(n)
     found = np.empty(n, dtype=bool)
     converged = np.empty(n, dtype=bool)
     iterations = np.empty(n, dtype=np.int64)
     _kernel()(
-        kind, data, rows, alts, aligned, half, length_per_q, float(ev.mu0), _PATTERNS,
+        kind, data, rows, alts, design, aligned, half, length_per_q, float(ev.mu0), _PATTERNS,
         offsets, order, float(xtol_m), int(maxiter), position, found, converged, iterations,
     )  # fmt: skip
     return position, found, converged, iterations

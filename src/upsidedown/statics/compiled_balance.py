@@ -22,7 +22,16 @@ import numpy as np
 from ..magnetics import DipoleModel
 from ..magnetics.dipole import planar_dipole_terms
 from .balances import SIGN_PATTERNS, Balances
-from .compiled import CONCAVE, CONVEX, FLAT, PACKED_MAX_POINTS, compile_loop, frozen, use_compiled
+from .compiled import (
+    CONCAVE,
+    CONVEX,
+    FLAT,
+    PACKED_MAX_POINTS,
+    by_design,
+    compile_loop,
+    frozen,
+    use_compiled,
+)
 
 __all__ = ["contact_forces", "OUTPUTS"]
 
@@ -43,16 +52,18 @@ _KERNEL = None
 _TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before compiling)
 
 
-def _balances(kind, d, slave, alts, master, patterns, mu0, out):
+def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
     """Per point ``i``: the inputs ``d`` (:data:`INPUTS`), the slave's inverse rows times the
-    load columns (``slave`` ``(n, 15)``: rows N0, N1, Fmu0, Fmu1, F_eps by columns force x',
-    force y', moment; ``alts`` ``(n, 3, 15)`` per sign pattern), the master's (``master``
-    ``(n, 12)``: rows N0, N1, Fmu1, R_mu0 by columns x, y, moment); writes ``out`` (16, n)."""
+    load columns (``slave`` ``(designs, 15)``: rows N0, N1, Fmu0, Fmu1, F_eps by columns force x',
+    force y', moment; ``alts`` ``(designs, 3, 15)`` per sign pattern), the master's
+    (``master`` ``(designs, 12)``: rows N0, N1, Fmu1, R_mu0 by columns x, y, moment), point
+    ``i``'s design ``design[i]``; writes ``out`` ``(17, n)``."""
     n = out.shape[1]
     x = np.empty(5)
     y = np.empty(5)
     for i in range(n):
         q = d[0][i]
+        g = design[i]
         if kind == FLAT:  # the pose (planar_slave_pose)
             qx = d[1][i] + q * d[3][i]
             qy = d[2][i] - q * d[4][i]
@@ -77,12 +88,12 @@ def _balances(kind, d, slave, alts, master, patterns, mu0, out):
         bx, by = mfx + wx, mfy + wy
         # the slave's unknowns, pressed, then the first consistent sign pattern (coulomb)
         for r in range(5):
-            x[r] = -(slave[i, 3 * r] * bx + slave[i, 3 * r + 1] * by + slave[i, 3 * r + 2] * torque)
+            x[r] = -(slave[g, 3 * r] * bx + slave[g, 3 * r + 1] * by + slave[g, 3 * r + 2] * torque)
         if x[0] < 0 or x[1] < 0:
             for k in range(patterns.shape[0]):
                 for r in range(5):
-                    y[r] = -(alts[i, k, 3 * r] * bx + alts[i, k, 3 * r + 1] * by
-                             + alts[i, k, 3 * r + 2] * torque)  # fmt: skip
+                    y[r] = -(alts[g, k, 3 * r] * bx + alts[g, k, 3 * r + 1] * by
+                             + alts[g, k, 3 * r + 2] * torque)  # fmt: skip
                 if patterns[k, 0] * y[0] >= 0 and patterns[k, 1] * y[1] >= 0:
                     x[:] = y
                     break
@@ -91,10 +102,10 @@ def _balances(kind, d, slave, alts, master, patterns, mu0, out):
         b0 = -(wmx - fx)
         b1 = -(wmy - fy)
         b3 = -(d[17][i] * wmy - d[18][i] * wmx) - tau_r
-        r0 = master[i, 0] * b0 + master[i, 1] * b1 + master[i, 2] * b3
-        r1 = master[i, 3] * b0 + master[i, 4] * b1 + master[i, 5] * b3
-        rmu1 = master[i, 6] * b0 + master[i, 7] * b1 + master[i, 8] * b3
-        rmu0 = master[i, 9] * b0 + master[i, 10] * b1 + master[i, 11] * b3
+        r0 = master[g, 0] * b0 + master[g, 1] * b1 + master[g, 2] * b3
+        r1 = master[g, 3] * b0 + master[g, 4] * b1 + master[g, 5] * b3
+        rmu1 = master[g, 6] * b0 + master[g, 7] * b1 + master[g, 8] * b3
+        rmu0 = master[g, 9] * b0 + master[g, 10] * b1 + master[g, 11] * b3
         # the traction margin (traction_margin) and the wheel torque
         traction = abs(rmu0)
         capacity = d[19][i] * r0
@@ -125,8 +136,9 @@ def _kernel():
             return types.Array(types.float64, ndim, "A", readonly=True)
 
         signature = types.void(
-            types.int64, types.UniTuple(ro(1), len(INPUTS)), ro(2), ro(3), ro(2), ro(2),
-            types.float64, types.Array(types.float64, 2, "C"),
+            types.int64, types.UniTuple(ro(1), len(INPUTS)), ro(2), ro(3), ro(2),
+            types.Array(types.int64, 1, "A", readonly=True), ro(2), types.float64,
+            types.Array(types.float64, 2, "C"),
         )  # fmt: skip
         _KERNEL = compile_loop(_balances, signature, "contact forces")
     return _KERNEL
@@ -186,18 +198,16 @@ def contact_forces(solver: Balances, q) -> dict[str, np.ndarray] | None:
     else:
         data = tuple(frozen(np.broadcast_to(values[k], shape).reshape(n)) for k in INPUTS)
 
-    def per_point(block):  # one row of numbers per design, as one per point (views if one)
-        return np.broadcast_to(block, shape + block.shape[-1:]).reshape(n, block.shape[-1])
-
-    sign_blocks = [_columns(m, _SLAVE_ENTRIES) for m in solver.slave_sign_inverses]
-    try:
-        slave = per_point(_columns(solver.slave_inv, _SLAVE_ENTRIES))
-        alts = np.broadcast_to(np.stack(sign_blocks, axis=-2), shape + (3, 15)).reshape(n, 3, 15)
-        master = per_point(_columns(solver.master_inv, _MASTER_ENTRIES))
+    sign_blocks = np.stack([_columns(m, _SLAVE_ENTRIES) for m in solver.slave_sign_inverses], -2)
+    try:  # one table row a design: the loop reads its point's design
+        design, (slave, alts, master) = by_design(
+            shape, (_columns(solver.slave_inv, _SLAVE_ENTRIES), 1), (sign_blocks, 2),
+            (_columns(solver.master_inv, _MASTER_ENTRIES), 1),
+        )  # fmt: skip
     except ValueError:  # the designs span more than the batch: leave it to NumPy
         return None
     out = np.empty((len(OUTPUTS), n))
     patterns = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
     mu0 = float(solver.magnets.mu0)
-    _kernel()(kind, data, frozen(slave), frozen(alts), frozen(master), patterns, mu0, out)
+    _kernel()(kind, data, slave, alts, master, design, patterns, mu0, out)
     return {name: out[row].reshape(shape) for row, name in enumerate(OUTPUTS)}

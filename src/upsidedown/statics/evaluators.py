@@ -8,13 +8,21 @@ serves magnetic models that can be restricted to a subset (``take``, finite magn
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import NDArray
 
 from ..magnetics import DipoleModel
 from .balances import SIGN_PATTERNS, Balances, cross
 
-__all__ = ["DipoleKernel", "PointEvaluator", "FullEvaluator", "evaluator_for", "flatten"]
+__all__ = [
+    "DipoleKernel",
+    "PointEvaluator",
+    "FullEvaluator",
+    "evaluator_for",
+    "flatten",
+]
 
 Array = NDArray[np.float64]
 
@@ -23,18 +31,23 @@ _LOADS = (0, 1, 4)  # the rows of B_f that carry loads (force x', force y', mome
 _LOAD_ROWS, _LOAD_COLUMNS = (np.array(_LOADS)[:, None], np.array(_LOADS)[None, :])
 
 
-def slave_blocks(solver: Balances, shape: tuple[int, ...]) -> tuple[Array, Array]:
-    """The entries of the slave's inverse matrices the kernels need, one block a point: the
+def design_blocks(solver: Balances) -> tuple[Array, Array]:
+    """The entries of the slave's inverse matrices the kernels need, one block a design: the
     rows of ``N0``, ``N1`` and ``F_eps`` times the load columns (force x', force y', moment),
-    9 numbers, of the pressed matrix (``(9,)`` or ``(points, 9)``) and of each sign pattern of
-    :data:`~.balances.SIGN_PATTERNS` (Eq. 9 with |N|: ``(3, 9)`` or ``(points, 3, 9)``). One
-    design gives one block for all points."""
+    9 numbers, of the pressed matrix (``(..., 9)``) and of each sign pattern of
+    :data:`~.balances.SIGN_PATTERNS` (Eq. 9 with |N|: ``(..., 3, 9)``), ``...`` the shape of
+    the batch's designs."""
 
     def block(inv: Array) -> Array:
         return inv[..., _LOAD_ROWS, _LOAD_COLUMNS].reshape(inv.shape[:-2] + (9,))
 
     pressed = block(solver.slave_inv)
-    alternatives = np.stack([block(m) for m in solver.slave_sign_inverses], axis=-2)
+    return pressed, np.stack([block(m) for m in solver.slave_sign_inverses], axis=-2)
+
+
+def per_point_blocks(pressed: Array, alternatives: Array, shape: tuple[int, ...]):
+    """:func:`design_blocks` as one block a point of a batch of ``shape`` (``(points, 9)``,
+    ``(points, 3, 9)``); one design gives one block for all points (``(9,)``, ``(3, 9)``)."""
     if int(np.prod(pressed.shape[:-1])) != 1:  # several designs (or none: an empty batch)
         size = int(np.prod(shape))
         pressed = np.broadcast_to(pressed, shape + (9,)).reshape(size, 9)
@@ -42,6 +55,11 @@ def slave_blocks(solver: Balances, shape: tuple[int, ...]) -> tuple[Array, Array
     else:
         pressed, alternatives = pressed.reshape(9), alternatives.reshape(3, 9)
     return np.ascontiguousarray(pressed), np.ascontiguousarray(alternatives)
+
+
+def slave_blocks(solver: Balances, shape: tuple[int, ...]) -> tuple[Array, Array]:
+    """:func:`design_blocks` one block a point (:func:`per_point_blocks`)."""
+    return per_point_blocks(*design_blocks(solver), shape)
 
 
 def pressed_rows(pressed: Array, idx) -> Array:
@@ -138,7 +156,8 @@ class DipoleKernel:
             solver.slave_inv.shape[:-2], *(np.shape(v) for v in pieces.values())
         )
         self.size = int(np.prod(self.shape))
-        self.rows, self.alternatives = slave_blocks(solver, self.shape)
+        #: the slave's blocks, one per design (:func:`design_blocks`); per point on demand
+        self.design_rows, self.design_alternatives = design_blocks(solver)
         self.v = {}
         for key, value in pieces.items():
             value = np.asarray(value, dtype=float)
@@ -146,6 +165,20 @@ class DipoleKernel:
                 self.v[key] = float(value.reshape(()))
             else:
                 self.v[key] = np.broadcast_to(value, self.shape).ravel()
+
+    @functools.cached_property
+    def _blocks(self) -> tuple[Array, Array]:
+        return per_point_blocks(self.design_rows, self.design_alternatives, self.shape)
+
+    @property
+    def rows(self) -> Array:
+        """The pressed matrix's blocks, one a point (``(points, 9)``; ``(9,)``: one design)."""
+        return self._blocks[0]
+
+    @property
+    def alternatives(self) -> Array:
+        """The sign patterns' blocks, one a point (``(points, 3, 9)``; ``(3, 9)``)."""
+        return self._blocks[1]
 
     def full(self, key: str) -> Array:
         """A per-point array (or scalar) expanded to all points, 1-D."""
