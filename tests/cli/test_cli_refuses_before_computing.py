@@ -79,11 +79,20 @@ def test_finite_magnets_without_dimensions_name_the_field(capsys, bare, tmp_path
         (["dipole-error", "--points", "100000"], "must be at most 201 per axis"),
         (
             ["sweep", "--over", "t=1mm:6mm:1000000000", "--out", "s.nc"],
-            "--over t: COUNT 1,000,000,000 is more than a sweep's limit of 20,000,000 points",
+            "--over t: COUNT 1,000,000,000 is more than an axis's limit of 20,000,000 values",
         ),
         (
-            ["sweep", "--over", "t=1mm:6mm:10000", "--over", "theta=-90:90:10000", "--out", "s.nc"],
-            "100,000,000 points (t 10,000 x theta 10,000), more than the limit of 20,000,000",
+            [
+                "sweep",
+                "--over",
+                "t=1mm:6mm:100000",
+                "--over",
+                "theta=-90:90:100000",
+                "--out",
+                "s.nc",
+            ],
+            "10,000,000,000 points (t 100,000 x theta 100,000), more than the limit of "
+            "2,000,000,000",
         ),
     ],
     ids=lambda a: " ".join(a) if isinstance(a, list) else None,
@@ -109,12 +118,12 @@ def test_counts_and_seeds_are_checked_before_computing(
 
 def test_a_huge_sweep_says_how_to_split_it(capsys, tmp_path):
     status, _, err = run(
-        capsys, "sweep", "--over", "t=1mm:6mm:5000", "--over", "theta=-90:90:5000", "--out",
+        capsys, "sweep", "--over", "t=1mm:6mm:50000", "--over", "theta=-90:90:50000", "--out",
         str(tmp_path / "s.nc"),
     )  # fmt: skip
     assert status == 2
     assert "split it into several sweeps over parts of a range" in err
-    assert "GB of memory" in err
+    assert "about 372 GB of its file" in err  # 2.5e9 points, 149 bytes each (18 quantities)
 
 
 # ---------------------------------------------------------------- bends and options
@@ -282,11 +291,11 @@ def test_console_script_starts_from_the_interrupt_safe_entry():
 
 
 def test_sweep_help_states_the_limit(capsys):
-    from upsidedown.studies.sweep import MAX_POINTS
+    from upsidedown.studies.sweep import MAX_STREAMED_POINTS
 
     status, out, _ = run(capsys, "sweep", "--help")
     assert status == 0
-    assert f"at most {MAX_POINTS:,} points" in words(out)
+    assert f"at most {MAX_STREAMED_POINTS:,} points" in words(out)
 
 
 @pytest.mark.parametrize(

@@ -115,10 +115,10 @@ def parse_over(text: str) -> tuple[str, np.ndarray]:
         raise UserError(f"--over {name}: COUNT {parts[2]!r} is not a whole number") from None
     if count < 1:
         raise UserError(f"--over {name}: COUNT must be at least 1, got {count}")
-    if count > sweep_mod.MAX_POINTS:
+    if count > sweep_mod.MAX_POINTS:  # the coordinates are held in memory
         raise UserError(
-            f"--over {name}: COUNT {count:,} is more than a sweep's limit of "
-            f"{sweep_mod.MAX_POINTS:,} points; use fewer, or split the range into several sweeps"
+            f"--over {name}: COUNT {count:,} is more than an axis's limit of "
+            f"{sweep_mod.MAX_POINTS:,} values; use fewer, or split the range into several sweeps"
         )
     if count == 1 and start != stop:
         raise UserError(f"--over {name}: COUNT 1 needs START == STOP (or use --fixed {name}=VALUE)")
@@ -144,21 +144,20 @@ def _check_writable(out: Path, force: bool) -> None:
         raise UserError(f"--out {out}: unknown output type {out.suffix!r}; use .nc or .csv")
 
 
-def _summary(ds, out: Path, elapsed: float) -> None:
-    size = int(ds["ok"].size)
-    ok = float(ds["ok"].mean()) if size else 0.0
-    dims = " x ".join(f"{d} {ds.sizes[d]}" for d in ds["ok"].dims)
+def _summary(summary, out: Path, elapsed: float) -> None:
+    dims = " x ".join(f"{d} {n}" for d, n in summary.dims.items())
     text = console()
-    text.print(f"swept {size} points ({dims}) on a {ds.attrs['surface']} sheet in {elapsed:.2f} s")
-    text.print(f"operating conditions hold at {ok:.1%} of the points")
-    if "traction_margin" in ds:
-        margin = ds["traction_margin"].values
-        finite = margin[np.isfinite(margin)]
-        if finite.size:
-            text.print(f"traction margin: min {finite.min():.4g}, max {finite.max():.4g}")
+    text.print(
+        f"swept {summary.points} points ({dims}) on a {summary.surface} sheet in {elapsed:.2f} s"
+    )
+    text.print(f"operating conditions hold at {summary.ok_fraction:.1%} of the points")
+    if "traction_margin" in summary.quantities:
+        if summary.traction_margin_range is not None:
+            low, high = summary.traction_margin_range
+            text.print(f"traction margin: min {low:.4g}, max {high:.4g}")
         else:
             text.print("traction margin: undefined everywhere (see failures)")
-    failed = int(np.bitwise_or.reduce(ds["failures"].values.ravel())) if size else 0
+    failed = summary.failures
     if failed:
         from ..conditions import failure_names
 
@@ -187,9 +186,14 @@ def sweep_command(
     design: Path = DesignOption,
     magnet_model: str = MagnetModelOption,
     dask: str = typer.Option(
-        None, "--dask", help="run the chunks on Dask: 'local' or a scheduler tcp://host:8786"
+        None,
+        "--dask",
+        help="run the chunks on Dask: 'local' (threads), 'local:N' (N worker processes) "
+        "or a scheduler tcp://host:8786",
     ),
-    chunk_size: int = typer.Option(200_000, "--chunk-size", help="points solved at once"),
+    chunk_size: int = typer.Option(
+        200_000, "--chunk-size", help="points solved and written at once"
+    ),
     force: bool = ForceOption,
 ) -> None:
     """Sweep parameters over a grid and write the results (NetCDF or CSV).
@@ -200,12 +204,12 @@ def sweep_command(
 
     The file is SI: its theta and gamma coordinates are in radians (typed in degrees here).
 
-    A sweep has at most 20,000,000 points (the results are gathered in memory, with --dask
-    too); split a larger study into several sweeps over parts of a range.
+    The results go to the file chunk by chunk as they are solved (with --dask too), so
+    memory holds a few chunks whatever the grid; a sweep has at most 2,000,000,000 points.
     """
     import time
 
-    from ..studies.sweep import QUANTITIES, save, sweep
+    from ..studies.sweep import QUANTITIES, stream_sweep
 
     parse_surface(surface)
     parse_face(face)
@@ -214,9 +218,12 @@ def sweep_command(
     if chunk_size < 1:
         raise UserError(f"--chunk-size: must be at least 1, got {chunk_size}")
     if dask is not None and dask != "local" and "://" not in dask:
-        raise UserError(
-            f"--dask: expected 'local' or an address like tcp://host:8786, got {dask!r}"
-        )
+        count = dask.removeprefix("local:")
+        if not (dask.startswith("local:") and count.isdigit() and int(count) >= 1):
+            raise UserError(
+                "--dask: expected 'local', 'local:N' (N >= 1 worker processes) or an address "
+                f"like tcp://host:8786, got {dask!r}"
+            )
     grid: dict[str, np.ndarray] = {}
     for text in over:
         name, values = parse_over(text)
@@ -242,7 +249,7 @@ def sweep_command(
     from ..studies import sweep as sweep_mod
 
     too_many = sweep_mod.too_many_points(
-        {name: len(v) for name, v in grid.items()}, sweep_mod.MAX_POINTS
+        {name: len(v) for name, v in grid.items()}, sweep_mod.MAX_STREAMED_POINTS, streamed=True
     )
     if too_many:
         raise UserError(f"--over: {too_many}")
@@ -262,9 +269,10 @@ def sweep_command(
     with output(out, "file", force=force) as claim:  # refused here, before computing
         started = time.perf_counter()
         try:
-            ds = sweep(
+            summary = stream_sweep(
                 robot,
                 grid,
+                claim.temp,
                 surface=surface,
                 quantities=list(quantity) if quantity else None,
                 fixed=values,
@@ -272,9 +280,9 @@ def sweep_command(
                 table_spec=settings(ctx).table_spec,
                 chunk_size=chunk_size,
                 dask=dask,
+                atomic=False,  # claim.temp is the temporary, moved into place at the end
             )
         except ValueError as err:  # SweepError, or a design the magnet model cannot use
             raise UserError(str(err)) from None
         elapsed = time.perf_counter() - started
-        save(ds, claim.temp)
-    _summary(ds, out, elapsed)
+    _summary(summary, out, elapsed)

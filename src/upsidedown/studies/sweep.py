@@ -19,7 +19,11 @@ converts the degrees and "3mm" a person types.
 
 from __future__ import annotations
 
+import math
+import os
 from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -33,6 +37,7 @@ from ..analysis import (
 from ..conditions import Failure
 from ..design import Robot
 from ..errors import SweepError
+from ..io import atomic_path
 from ..progress import ProgressCallback, task, using
 from ..quantities import (
     OVERRIDE,
@@ -56,6 +61,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "MAX_POINTS",
+    "MAX_STREAMED_POINTS",
+    "CHUNK_SIZE",
+    "SweepSummary",
+    "stream_sweep",
     "PARAMETERS",
     "QUANTITIES",
     "ALIASES",
@@ -68,13 +77,16 @@ __all__ = [
 ]
 
 
-#: Largest grid one :func:`sweep` solves. Every result is gathered in memory (about 130 bytes
-#: a point with the default quantities, whether the chunks run here or on Dask), so this
-#: bounds memory to a few GB and the run to a minute or so; a larger study is several sweeps
-#: over parts of a range. Raise it (``upsidedown.studies.sweep.MAX_POINTS = ...``) on a machine
-#: with the memory for it.
+#: Largest grid one :func:`sweep` solves. Every result is gathered in memory (149 bytes a
+#: point with the default quantities of a flat sweep, :func:`~.sweep_spec.point_bytes`,
+#: whether the chunks run here or on Dask; the Dataset's ``ok`` and NetCDF's image in
+#: :func:`save` come on top), so this bounds memory to a few GB. A larger grid goes to a file
+#: as it runs (:func:`stream_sweep`, up to :data:`MAX_STREAMED_POINTS`). Raise it
+#: (``upsidedown.studies.sweep.MAX_POINTS = ...``) on a machine with the memory for it.
 MAX_POINTS = 20_000_000
 
+#: Points solved and handed on at once (a chunk: a Dask task, a write to the file).
+CHUNK_SIZE = 200_000
 
 #: Points handed to the core at once inside a chunk: small enough that the solver's
 #: temporaries stay in the processor's cache (measured: 1.7x the rate of 200,000 at once).
@@ -133,59 +145,101 @@ def _chunks_task(bounds):
     return task(f"sweep ({len(bounds)} chunks of {size:,} points)", total=len(bounds))
 
 
-def _run_local(spec: SweepSpec, bounds, outputs) -> None:
+def _run(spec: SweepSpec, bounds, sink, dask: str | None) -> None:
+    """Solve the chunks ``bounds`` here or on Dask; hand each to ``sink(start, stop, chunk)``
+    in order, advancing the progress by one chunk each time."""
     with _chunks_task(bounds) as advance:
-        for start, stop in bounds:
-            _store(outputs, start, stop, _solve_chunk(spec, start, stop))
-            advance()
-
-
-def _run_dask(spec: SweepSpec, bounds, outputs, address: str) -> None:
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError as err:  # pragma: no cover - dask is an optional extra
-        raise SweepError("dask sweeps need the 'dask' extra: pip install upsidedown[dask]") from err
-    cluster = None
-    if address == "local":
-        # threads in this process: the chunks are NumPy work that releases the GIL
-        cluster = LocalCluster(
-            n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
-        )
-        client = Client(cluster, set_as_default=False)
-    else:
-        import dask.config
-
-        # how long to wait for the scheduler: Dask's own setting (30 s unless configured)
-        timeout = dask.config.get("distributed.comm.timeouts.connect")
-        try:
-            # not the default client: a client that fails to connect would otherwise leave
-            # Dask's global scheduler set to it, for every later computation in the process
-            client = Client(address, timeout=timeout, set_as_default=False)
-        except (OSError, TimeoutError) as err:
-            raise SweepError(f"cannot reach the Dask scheduler at {address}: {err}") from err
-        except ValueError as err:  # an address Dask cannot read: an unknown scheme
-            raise SweepError(f"not a Dask scheduler address: {address!r} ({err})") from err
-    try:
-        [remote_spec] = client.scatter([spec], broadcast=True)
-        futures = {
-            client.submit(_solve_chunk, remote_spec, start, stop, pure=False): (start, stop)
-            for start, stop in bounds
-        }
-        with _chunks_task(bounds) as advance:
-            for future in as_completed(futures, loop=client.loop):
-                start, stop = futures[future]
-                _store(outputs, start, stop, future.result())
-                future.release()
+        if dask is None:
+            for start, stop in bounds:
+                sink(start, stop, _solve_chunk(spec, start, stop))
                 advance()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        else:
+            from .sweep_dask import run_on_dask  # noqa: PLC0415  (dask is an optional extra)
+
+            run_on_dask(_solve_chunk, spec, bounds, sink, advance, dask)
 
 
-def _store(outputs: dict[str, np.ndarray], start: int, stop: int, chunk) -> None:
-    for key, value in chunk.items():
-        outputs[key][start:stop] = value
+def _check_run_options(chunk_size, dask) -> None:
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
+        raise SweepError(f"chunk_size must be an integer, got {chunk_size!r}")
+    if chunk_size < 1:
+        raise SweepError(f"chunk_size must be at least 1, got {chunk_size}")
+    from .sweep_spec import check_dask_address  # noqa: PLC0415
+
+    check_dask_address(dask)
+
+
+def _bounds(size: int, chunk_size: int) -> list[tuple[int, int]]:
+    return [(a, min(a + chunk_size, size)) for a in range(0, size, chunk_size)]
+
+
+def _dataset(spec: SweepSpec, variables: Mapping[str, np.ndarray]):
+    """The sweep's Dataset: coordinates, attributes and the flat arrays ``variables`` (every
+    quantity, ``failures`` and ``ok``) shaped as the grid."""
+    import xarray as xr
+
+    dims = spec.names
+    shape = spec.shape
+    surface = spec.surface
+    coords = {
+        name: (
+            name,
+            spec.coords[i],
+            {"units": cf_unit(PARAMETERS[name].unit), "long_name": PARAMETERS[name].long_name},
+        )
+        for i, name in enumerate(dims)
+    }
+    data = {}
+    for q in spec.quantities:
+        units, long_name = QUANTITIES[q]
+        if q == "slave_position":
+            units = "rad" if surface == "cylinder" else "m"
+        attrs = {"units": units, "long_name": long_name}
+        if spec.parking and q in SLAVE_CONTACT_KEYS:
+            attrs["comment"] = PARKED_CONTACT_NOTE  # negative values: the slot presses it
+        data[q] = (dims, variables[q].reshape(shape), attrs)
+    data["failures"] = (
+        dims,
+        variables["failures"].reshape(shape),
+        {
+            "long_name": "failed operating conditions (bit flags)",
+            "flag_masks": [int(f) for f in Failure],
+            "flag_meanings": " ".join(f.name.lower() for f in Failure),
+        },
+    )
+    data["ok"] = (
+        dims,
+        variables["ok"].reshape(shape),
+        {"long_name": "every operating condition holds"},
+    )
+    robot = spec.robot
+    attrs: dict[str, Any] = {
+        "title": "upsidedown sweep",
+        "surface": surface,
+        "mode": "parking" if spec.parking else "driving",
+        "model": "three-dimensional" if spec.spatial else "planar",
+        "design": robot.name,
+        "magnet_model": spec.magnet_model,
+        "design_json": robot.model_dump_json(),
+    }
+    if spec.spatial:  # the choices the three-dimensional model's results rest on
+        from ..spatial import SIDE_SPLIT_MODEL, SLAVE_MODEL  # noqa: PLC0415
+
+        attrs.update(side_split=SIDE_SPLIT_MODEL, slave_model=SLAVE_MODEL)
+    if surface == "cylinder":
+        attrs["face"] = "concave" if spec.concave else "convex"
+    for name, value in spec.fixed:
+        attrs[f"fixed_{name}"] = value
+        attrs[f"fixed_{name}_units"] = cf_unit(PARAMETERS[name].unit)
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _dtypes(spec: SweepSpec) -> dict[str, np.dtype]:
+    """The dtype of each data variable of a sweep, in the Dataset's order."""
+    out = {q: np.dtype(np.int64 if q == "iterations" else float) for q in spec.quantities}
+    out["failures"] = np.dtype(np.int32)
+    out["ok"] = np.dtype(bool)
+    return out
 
 
 def sweep(
@@ -196,7 +250,7 @@ def sweep(
     fixed: Mapping[str, float] | None = None,
     magnet_model: str = "dipole",
     table_spec: TableSpec | None = None,
-    chunk_size: int = 200_000,
+    chunk_size: int = CHUNK_SIZE,
     progress: ProgressCallback | None = None,
     dask: str | None = None,
 ):
@@ -230,6 +284,7 @@ def sweep(
         default: the callback installed with :func:`upsidedown.progress.reporting`, if any).
     dask : str, optional
         ``"local"`` runs the chunks on a local Dask cluster (one worker, two threads);
+        ``"local:N"`` on one of ``N`` worker processes (one thread each); the same results;
         ``"tcp://host:8786"`` submits them to that scheduler (its workers need upsidedown).
 
     Returns
@@ -246,78 +301,147 @@ def sweep(
     SweepError
         Unknown names, values out of range, inputs that do not apply to the surface.
     """
-    import xarray as xr
-
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
-        raise SweepError(f"chunk_size must be an integer, got {chunk_size!r}")
-    if chunk_size < 1:
-        raise SweepError(f"chunk_size must be at least 1, got {chunk_size}")
-    if dask is not None and dask != "local" and "://" not in dask:
-        raise SweepError(
-            f"dask must be 'local' or a scheduler address like tcp://host:8786, got {dask!r}"
-        )
+    _check_run_options(chunk_size, dask)
     spec = prepare_sweep(
         robot, over, surface, quantities, fixed, magnet_model, table_spec, MAX_POINTS
     )
-
     size = spec.size
-    bounds = [(a, min(a + chunk_size, size)) for a in range(0, size, chunk_size)]
-    outputs = {q: np.empty(size) for q in spec.quantities}
-    if "iterations" in outputs:
-        outputs["iterations"] = np.empty(size, dtype=np.int64)
-    outputs["failures"] = np.empty(size, dtype=np.int32)
-    with using(progress):
-        if dask is None:
-            _run_local(spec, bounds, outputs)
-        else:
-            _run_dask(spec, bounds, outputs, dask)
+    outputs = {name: np.empty(size, dtype=dtype) for name, dtype in _dtypes(spec).items()}
 
-    dims = spec.names
-    shape = spec.shape
-    coords = {
-        name: (
-            name,
-            spec.coords[i],
-            {"units": cf_unit(PARAMETERS[name].unit), "long_name": PARAMETERS[name].long_name},
-        )
-        for i, name in enumerate(dims)
-    }
-    data = {}
-    for q in spec.quantities:
-        units, long_name = QUANTITIES[q]
-        if q == "slave_position":
-            units = "rad" if surface == "cylinder" else "m"
-        attrs = {"units": units, "long_name": long_name}
-        if spec.parking and q in SLAVE_CONTACT_KEYS:
-            attrs["comment"] = PARKED_CONTACT_NOTE  # negative values: the slot presses it
-        data[q] = (dims, outputs[q].reshape(shape), attrs)
-    flags = outputs["failures"].reshape(shape)
-    data["failures"] = (
-        dims,
-        flags,
+    def store(start: int, stop: int, chunk) -> None:
+        for key, value in chunk.items():
+            outputs[key][start:stop] = value
+
+    with using(progress):
+        _run(spec, _bounds(size, chunk_size), store, dask)
+    np.equal(outputs["failures"], 0, out=outputs["ok"])
+    return _dataset(spec, outputs)
+
+
+#: Largest grid one :func:`stream_sweep` solves: its results go to a file as it runs, so
+#: memory is a few chunks whatever the grid; this only bounds the file (about 150 bytes a
+#: point in NetCDF: 300 GB) and the run (hours at a few million points a second).
+MAX_STREAMED_POINTS = 2_000_000_000
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What :func:`stream_sweep` wrote, summed up chunk by chunk as it went.
+
+    Attributes
+    ----------
+    path : Path — the file written.
+    dims : dict name -> points — the grid's dimensions, in order.
+    surface : str — ``"flat"`` or ``"cylinder"``.
+    quantities : tuple of str — the quantities recorded (``failures`` and ``ok`` besides).
+    points : int — grid points solved.
+    ok_points : int — points where every operating condition holds.
+    failures : int — the :class:`~upsidedown.conditions.Failure` bits seen anywhere (OR).
+    traction_margin_range : (min, max) or None — over the points where it is defined; None
+        when it was not recorded or is undefined everywhere.
+    """
+
+    path: Path
+    dims: dict[str, int]
+    surface: str
+    quantities: tuple[str, ...]
+    points: int
+    ok_points: int
+    failures: int
+    traction_margin_range: tuple[float, float] | None
+
+    @property
+    def ok_fraction(self) -> float:
+        """The share of the points where every operating condition holds."""
+        return self.ok_points / self.points if self.points else 0.0
+
+
+def stream_sweep(
+    robot: Robot,
+    over: Mapping[str, ArrayLike],
+    out: str | os.PathLike,
+    surface: Literal["flat", "cylinder"] = "flat",
+    quantities: list[str] | None = None,
+    fixed: Mapping[str, float] | None = None,
+    magnet_model: str = "dipole",
+    table_spec: TableSpec | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    progress: ProgressCallback | None = None,
+    dask: str | None = None,
+    atomic: bool = True,
+) -> SweepSummary:
+    """:func:`sweep`, written to the file ``out`` (``.nc`` or ``.csv``) chunk by chunk.
+
+    Memory holds a few chunks (``chunk_size`` points each), not the grid, so the grid may
+    have up to :data:`MAX_STREAMED_POINTS` points. The file is the one :func:`save` writes
+    from :func:`sweep`'s Dataset (:func:`load` reads it back). The arguments are
+    :func:`sweep`'s; with ``atomic`` (the default) the file is written to a temporary beside
+    ``out`` and moved into place at the end (an error or Ctrl-C leaves ``out`` as it was);
+    ``atomic=False`` writes into ``out`` itself, a temporary the caller owns.
+
+    Returns
+    -------
+    SweepSummary
+        The path and the grid, with the share of points where every condition holds, the
+        failures seen and the traction margin's range, gathered as the chunks were written.
+    """
+    from .sweep_files import streamed  # noqa: PLC0415
+
+    _check_run_options(chunk_size, dask)
+    path = Path(out)
+    if path.suffix.lower() not in (".nc", ".csv"):
+        raise SweepError(f"{path}: unknown output type {path.suffix!r}; use .nc or .csv")
+    spec = prepare_sweep(
+        robot,
+        over,
+        surface,
+        quantities,
+        fixed,
+        magnet_model,
+        table_spec,
+        MAX_STREAMED_POINTS,
+        streamed=True,
+    )
+    template = _dataset(
+        spec,
         {
-            "long_name": "failed operating conditions (bit flags)",
-            "flag_masks": [int(f) for f in Failure],
-            "flag_meanings": " ".join(f.name.lower() for f in Failure),
+            name: np.broadcast_to(np.zeros((), dtype=dtype), (spec.size,))  # no memory
+            for name, dtype in _dtypes(spec).items()
         },
     )
-    data["ok"] = (dims, flags == 0, {"long_name": "every operating condition holds"})
-    attrs: dict[str, Any] = {
-        "title": "upsidedown sweep",
-        "surface": surface,
-        "mode": "parking" if spec.parking else "driving",
-        "model": "three-dimensional" if spec.spatial else "planar",
-        "design": robot.name,
-        "magnet_model": magnet_model,
-        "design_json": robot.model_dump_json(),
-    }
-    if spec.spatial:  # the choices the three-dimensional model's results rest on
-        from ..spatial import SIDE_SPLIT_MODEL, SLAVE_MODEL  # noqa: PLC0415
+    seen = {"ok": 0, "failures": 0, "low": math.inf, "high": -math.inf}
 
-        attrs.update(side_split=SIDE_SPLIT_MODEL, slave_model=SLAVE_MODEL)
-    if surface == "cylinder":
-        attrs["face"] = "concave" if spec.concave else "convex"
-    for name, value in spec.fixed:
-        attrs[f"fixed_{name}"] = value
-        attrs[f"fixed_{name}_units"] = cf_unit(PARAMETERS[name].unit)
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    def write_into(target) -> None:
+        with streamed(template, target) as write:
+
+            def sink(start: int, stop: int, chunk) -> None:
+                chunk["ok"] = chunk["failures"] == 0
+                write(start, stop, chunk)
+                seen["ok"] += int(np.count_nonzero(chunk["ok"]))
+                seen["failures"] |= int(np.bitwise_or.reduce(chunk["failures"]))
+                if "traction_margin" in chunk:
+                    margin = chunk["traction_margin"]
+                    finite = margin[np.isfinite(margin)]
+                    if finite.size:
+                        seen["low"] = min(seen["low"], float(finite.min()))
+                        seen["high"] = max(seen["high"], float(finite.max()))
+
+            with using(progress):
+                _run(spec, _bounds(spec.size, chunk_size), sink, dask)
+
+    if atomic:
+        with atomic_path(path) as tmp:
+            write_into(tmp)
+    else:
+        write_into(path)
+    margin = (seen["low"], seen["high"]) if seen["low"] <= seen["high"] else None
+    return SweepSummary(
+        path=path,
+        dims=dict(zip(spec.names, spec.shape, strict=True)),
+        surface=surface,
+        quantities=spec.quantities,
+        points=spec.size,
+        ok_points=seen["ok"],
+        failures=seen["failures"],
+        traction_margin_range=margin,
+    )

@@ -38,20 +38,55 @@ __all__ = [
     "check_value",
     "prepare_sweep",
     "too_many_points",
+    "check_dask_address",
+    "POINT_BYTES",
 ]
 
 
-def too_many_points(sizes: dict[str, int], limit: int) -> str | None:
+def check_dask_address(dask: str | None) -> None:
+    """Refuse (:class:`~upsidedown.errors.SweepError`) a ``dask`` value that is neither
+    None, ``"local"``, ``"local:N"`` (N >= 1 worker processes) nor a scheduler address."""
+    if dask is None or dask == "local" or "://" in dask:
+        return
+    if dask.startswith("local:"):
+        count = dask.removeprefix("local:")
+        if count.isdigit() and int(count) >= 1:
+            return
+        raise SweepError(f"dask 'local:N' needs a whole number N >= 1 of workers, got {dask!r}")
+    raise SweepError(
+        f"dask must be 'local', 'local:N' (N worker processes) or a scheduler address like "
+        f"tcp://host:8786, got {dask!r}"
+    )
+
+
+def point_bytes(n_quantities: int) -> int:
+    """Bytes a grid point's results take in memory: 8 per quantity (float64, or int64 for
+    ``iterations``), 4 for ``failures`` (int32) and 1 for ``ok``."""
+    return 8 * n_quantities + 4 + 1
+
+
+#: A point's results in memory with the default quantities of a flat sweep (18): 149 bytes.
+POINT_BYTES = point_bytes(18)
+
+
+def too_many_points(
+    sizes: dict[str, int],
+    limit: int,
+    bytes_per_point: int | None = None,
+    streamed: bool = False,
+) -> str | None:
     """Why a grid of these axis sizes (``{name: points}``) is refused, or None when it has no
-    more than ``limit`` points."""
+    more than ``limit`` points (``bytes_per_point``: its results, default
+    :data:`POINT_BYTES`; ``streamed``: a sweep written to a file as it runs)."""
     total = math.prod(sizes.values())
     if total <= limit:
         return None
     grid = " x ".join(f"{name} {n:,}" for name, n in sizes.items())
-    gigabytes = total * 130 / 1e9
+    gigabytes = total * (bytes_per_point or POINT_BYTES) / 1e9
+    where = "its file" if streamed else "memory"
     return (
         f"the sweep has {total:,} points ({grid}), more than the limit of {limit:,} "
-        f"(the results alone would take about {gigabytes:,.0f} GB of memory); use fewer "
+        f"(the results alone would take about {gigabytes:,.0f} GB of {where}); use fewer "
         "points, or split it into several sweeps over parts of a range"
     )
 
@@ -124,10 +159,11 @@ def _default_quantities(surface: str, spatial: bool = False) -> list[str]:
 
 
 def prepare_sweep(
-    robot, over, surface, quantities, fixed, magnet_model, table_spec, max_points
+    robot, over, surface, quantities, fixed, magnet_model, table_spec, max_points, streamed=False
 ) -> SweepSpec:
     """The checked specification of a :func:`~upsidedown.studies.sweep.sweep` (its arguments,
-    SI and radians; at most ``max_points`` grid points); bad input raises
+    SI and radians; at most ``max_points`` grid points; ``streamed``: written to a file as
+    it runs, :func:`~upsidedown.studies.sweep.stream_sweep`); bad input raises
     :class:`~upsidedown.errors.SweepError` naming the name and the value."""
     if surface not in ("flat", "cylinder"):
         raise SweepError(f"surface must be 'flat' or 'cylinder', got {surface!r}")
@@ -181,7 +217,12 @@ def prepare_sweep(
         if arr.ndim != 1 or arr.size < 1:
             raise SweepError(f"{name}: expected a 1-D array of at least one value")
         arrays[name] = arr
-    too_many = too_many_points({n: a.size for n, a in arrays.items()}, max_points)
+    n_quantities = (
+        len(quantities) if quantities is not None else len(_default_quantities(surface, spatial))
+    )
+    too_many = too_many_points(
+        {n: a.size for n, a in arrays.items()}, max_points, point_bytes(n_quantities), streamed
+    )
     if too_many:
         raise SweepError(too_many)
     coords = []
