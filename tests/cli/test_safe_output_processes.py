@@ -114,6 +114,32 @@ def test_a_signal_while_writing_leaves_nothing(tmp_path, env, command, signum, c
         assert (out / ("index.html" if command == "run" else "route.json")).is_file()
 
 
+@pytest.mark.parametrize("suffix", [".nc", ".csv"])
+def test_a_signal_while_a_sweep_streams_leaves_nothing(tmp_path, env, suffix):
+    """A sweep writes its file chunk by chunk: SIGTERM once some chunks are in the temporary
+    leaves no file, whole or half (the NetCDF one through HDF5, which must not crash)."""
+    out = tmp_path / f"s{suffix}"
+    proc = start(
+        env, "sweep", "--over", "t=1mm:6mm:1000", "--over", "theta=-90:90:2000",
+        "--chunk-size", "20000", "--out", out,
+    )  # fmt: skip
+
+    def streaming() -> bool:  # the temporary (its name keeps the suffix) has grown
+        try:
+            return any(
+                p.stat().st_size > 100_000 for p in temporaries(tmp_path) if "-tmp" in p.name
+            )
+        except FileNotFoundError:
+            return False
+
+    wait_for(streaming)
+    proc.send_signal(signal.SIGTERM)
+    status, _, err = finish(proc)
+    assert status == 143, err
+    assert "terminated (SIGTERM): nothing half-written was left behind" in err
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_killed_writer_leaves_a_temporary_the_next_one_removes_when_stale(tmp_path, env):
     proc = start(env, "run", "--out", tmp_path / "report")
     wait_for(lambda: any(p.is_dir() for p in temporaries(tmp_path)))

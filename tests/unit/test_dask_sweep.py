@@ -54,3 +54,22 @@ def test_a_dask_sweep_leaves_dasks_global_scheduler_as_it_was(address):
             assert address != "local"
     assert dask.config.get("scheduler", None) == before
     assert bool(sweep(ROBOT, {"t": np.array([0.003])})["ok"].size)  # and the next one runs
+
+
+def test_local_worker_processes_match_in_memory_and_stream_in_order(tmp_path):
+    """``local:2``: two worker processes of one thread; chunks finish out of order, the file
+    gets them in order (a CSV must), the results are the in-memory sweep's."""
+    from upsidedown.studies.sweep import load, stream_sweep
+
+    over = {"t": np.linspace(0.001, 0.006, 5), "theta": np.radians(np.linspace(-90.0, 90.0, 9))}
+    direct = sweep(ROBOT, over, chunk_size=4)
+    remote = sweep(ROBOT, over, chunk_size=4, dask="local:2")
+    xr.testing.assert_identical(remote, direct)
+    summary = stream_sweep(ROBOT, over, tmp_path / "s.csv", chunk_size=4, dask="local:2")
+    xr.testing.assert_identical(load(summary.path), direct)
+
+
+@pytest.mark.parametrize("address", ["local:0", "local:two", "local:", "locally"])
+def test_a_bad_local_cluster_is_a_named_error(address):
+    with pytest.raises(SweepError, match=f"dask .*{address!r}"):
+        sweep(ROBOT, {"t": np.array([0.003])}, dask=address)
