@@ -7,19 +7,20 @@ Run by hand, not in the test suite::
     python benchmarks/scale_bench.py --big --write benchmarks/results/scale.md
 
 Every measurement runs in a fresh subprocess (this script with ``--one``), so that its peak
-memory is its own: ``resource.getrusage`` ``ru_maxrss`` of that process (and of its largest
-child, a Dask worker). A flat sweep of the prototype over ``t`` (1 to 6 mm) x ``theta``
-(-90 to 90 degrees) with the default 18 quantities; the subprocess first solves a small
-sweep (imports, the compiled search loaded from its cache), then times the sweep itself:
-wall time, and CPU time of the process and of its children (the Dask workers, counted once
-they have ended). The machine is shared: the load average at the start of each run is
+memory is its own: ``resource.getrusage`` ``ru_maxrss`` of that process. A flat sweep of
+the prototype over ``t`` (1 to 6 mm) x ``theta`` (-90 to 90 degrees) with the default 18
+quantities; the subprocess first streams a small sweep to a file (the imports, the writer's
+too, and the compiled search loaded from its cache), then times the sweep itself: wall time
+and CPU time of the process. The machine is shared: the load average at the start of each run is
 printed beside it; CPU time shows the work, wall time the waiting for a core too.
 
 1. ``sweep`` (results in memory, no file) and ``stream_sweep`` (NetCDF written chunk by
    chunk) on 1e4, 1e5, 1e6 and 1e7 points;
 2. with ``--big``: ``stream_sweep`` on 1e8 points (a 15 GB file, removed afterwards);
 3. the same 1e7-point streamed sweep in this process (the baseline) and on a local Dask
-   cluster of 1, 2 and 4 worker processes (``dask="local:N"``);
+   cluster of 1, 2 and 4 worker processes of one thread (what ``dask="local:N"`` starts),
+   started and warmed up before the clock starts; the workers' CPU time and peak memory
+   are their own (``getrusage`` run on each worker);
 4. the block size (points handed to the core at once inside a chunk) on 1e6 points, in one
    process, CPU time.
 """
@@ -60,15 +61,39 @@ def grid(points: int) -> dict[str, np.ndarray]:
     }
 
 
-def one(mode: str, points: int, dask: str | None, folder: str) -> dict:
-    """One measurement, in this (fresh) process: ``mode`` is "memory" or "stream"."""
+def _worker_usage() -> tuple[float, int]:
+    """CPU time (s) and peak RSS (bytes) of this process (run on a Dask worker)."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024
+
+
+def one(mode: str, points: int, workers: int, folder: str) -> dict:
+    """One measurement, in this (fresh) process: ``mode`` is "memory" or "stream";
+    ``workers`` > 0: on a local Dask cluster of that many worker processes."""
     import upsidedown as ud
     from upsidedown.studies.sweep import stream_sweep, sweep
 
     robot = ud.prototype()
-    sweep(robot, grid(10**5))  # imports, the compiled search's machine code from its cache
-    load = os.getloadavg()[0]
     out = Path(folder) / "sweep.nc"
+    # imports (the writer's too), the compiled search's machine code from its cache
+    stream_sweep(robot, grid(10**5), out)
+    out.unlink()
+    client = cluster = None
+    dask = None
+    started = 0.0
+    if workers:
+        from distributed import Client
+
+        from upsidedown.studies.sweep_dask import local_cluster
+
+        started = time.perf_counter()
+        cluster = local_cluster(workers)  # what dask="local:N" starts
+        client = Client(cluster, set_as_default=False)
+        dask = cluster.scheduler_address
+        started = time.perf_counter() - started
+        sweep(robot, grid(10**5), dask=dask)  # the workers' imports and machine code
+        before = client.run(_worker_usage)
+    load = os.getloadavg()[0]
     wall, cpu = time.perf_counter(), time.process_time()
     if mode == "memory":
         ds = sweep(robot, grid(points), dask=dask)
@@ -80,29 +105,34 @@ def one(mode: str, points: int, dask: str | None, folder: str) -> dict:
         size = out.stat().st_size
         out.unlink()
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    workers_cpu, worker_rss = 0.0, 0
+    if client is not None:
+        after = client.run(_worker_usage)
+        workers_cpu = sum(after[w][0] - before[w][0] for w in after)
+        worker_rss = max(rss for _, rss in after.values())
+        client.close()
+        cluster.close()
     return {
         "wall": wall,
         "cpu": cpu,
-        "children_cpu": children.ru_utime + children.ru_stime,
+        "workers_cpu": workers_cpu,
         "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
-        "child_rss": children.ru_maxrss * 1024,
+        "worker_rss": worker_rss,
+        "cluster_start": started,
         "file": size,
         "load": load,
     }
 
 
-def measure(mode: str, points: int, dask: str | None = None) -> dict:
+def measure(mode: str, points: int, workers: int = 0) -> dict:
     """:func:`one` in a fresh subprocess."""
     with tempfile.TemporaryDirectory(prefix="scale-bench-") as folder:
-        command = [sys.executable, __file__, "--one", mode, str(points), folder]
-        if dask:
-            command.append(dask)
+        command = [sys.executable, __file__, "--one", mode, str(points), str(workers), folder]
         done = subprocess.run(command, capture_output=True, text=True, check=False)
         if done.returncode:
             raise SystemExit(f"{' '.join(command)} failed:\n{done.stderr}")
         result = json.loads(done.stdout.strip().splitlines()[-1])
-    print(f"  {mode} {points:.0e} {dask or ''}: {result}", flush=True)
+    print(f"  {mode} {points:.0e} {workers} workers: {result}", flush=True)
     return result
 
 
@@ -154,26 +184,30 @@ def dask_table(rows: list[str]) -> None:
     rows += [
         "",
         f"The same {DASK_POINTS:.0e}-point streamed sweep in this process (the baseline) and on "
-        'a local Dask cluster of worker processes (`dask="local:N"`, one thread each); '
+        "a local Dask cluster of N worker processes of one thread each (what `local:N` "
+        "starts; started and warmed up before the clock starts, the start timed apart); "
         "CPU time of the coordinator and of the workers:",
         "",
-        "| where | wall s | wall vs 1 worker | coordinator CPU s | workers CPU s "
-        "| M points/s (wall) | peak RSS MB: coordinator / a worker | load avg |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| where | wall s | speed-up vs 1 worker | coordinator CPU s | workers CPU s "
+        "| M points/s (wall) | peak RSS MB: coordinator / largest worker | cluster start s "
+        "| load avg |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     base = measure("stream", DASK_POINTS)
     rows.append(
-        f"| this process | {base['wall']:.1f} | | {base['cpu']:.1f} | | "
-        f"{rate(DASK_POINTS, base['wall'])} | {mb(base['rss'])} / | {base['load']:.1f} |"
+        f"| this process (baseline) | {base['wall']:.1f} | | {base['cpu']:.1f} | "
+        f"| {rate(DASK_POINTS, base['wall'])} | {mb(base['rss'])} | | {base['load']:.1f} |"
     )
+    print(rows[-1], flush=True)
     first = None
     for workers in WORKERS:
-        r = measure("stream", DASK_POINTS, f"local:{workers}")
+        r = measure("stream", DASK_POINTS, workers)
         first = first or r["wall"]
         rows.append(
             f"| local:{workers} | {r['wall']:.1f} | {first / r['wall']:.2f}x | {r['cpu']:.1f} "
-            f"| {r['children_cpu']:.1f} | {rate(DASK_POINTS, r['wall'])} "
-            f"| {mb(r['rss'])} / {mb(r['child_rss'])} | {r['load']:.1f} |"
+            f"| {r['workers_cpu']:.1f} | {rate(DASK_POINTS, r['wall'])} "
+            f"| {mb(r['rss'])} / {mb(r['worker_rss'])} | {r['cluster_start']:.1f} "
+            f"| {r['load']:.1f} |"
         )
         print(rows[-1], flush=True)
 
@@ -213,8 +247,8 @@ def blocks_table(rows: list[str]) -> None:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "--one":
-        mode, points, folder, *dask = argv[1:]
-        print(json.dumps(one(mode, int(points), dask[0] if dask else None, folder)))
+        mode, points, workers, folder = argv[1:]
+        print(json.dumps(one(mode, int(points), int(workers), folder)))
         return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", type=Path, help="also write the tables (Markdown) here")

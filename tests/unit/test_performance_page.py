@@ -15,6 +15,7 @@ RESULTS = {
     "startup.md": "startup_bench.py",
     "kernel.md": "kernel_bench.py",
     "run.md": "run_bench.py",
+    "scale.md": "scale_bench.py",
 }
 
 

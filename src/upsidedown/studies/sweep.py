@@ -2,15 +2,18 @@
 
 :func:`sweep` solves every point of the outer product of the 1-D coordinates in ``over``
 (named inputs in SI units and radians, listed in :data:`PARAMETERS`) with the batched statics, in
-chunks of ``chunk_size`` points so that memory stays bounded whatever the grid's size, either
-in this process or as tasks on a Dask cluster (``dask="local"`` or a scheduler address). The
-result is the same :class:`xarray.Dataset` either way: one dimension per swept name, in the
-order given, coordinates with ``units`` and ``long_name``, the requested quantities, the
-failure bit flags (:class:`~upsidedown.conditions.Failure`) and ``ok``.
+chunks of ``chunk_size`` points, either in this process or as tasks on a Dask cluster
+(``dask="local"``, ``"local:N"`` worker processes, or a scheduler address), and gathers the
+results in memory (at most :data:`MAX_POINTS`). The result is the same :class:`xarray.Dataset`
+either way: one dimension per swept name, in the order given, coordinates with ``units`` and
+``long_name``, the requested quantities, the failure bit flags
+(:class:`~upsidedown.conditions.Failure`) and ``ok``.
 
 :func:`~.sweep_files.save` writes it to NetCDF (``.nc``) or to a long-format CSV (``.csv``,
 one row per point, with the metadata as ``#`` comment lines), atomically;
 :func:`~.sweep_files.load` reads either back (both are importable from here too).
+:func:`stream_sweep` writes the same file chunk by chunk as it solves, so that memory holds a
+few chunks whatever the grid's size (at most :data:`MAX_STREAMED_POINTS`).
 
 Units: SI throughout. Coordinates and ``fixed`` values are in the units of :data:`PARAMETERS`
 (metres, radians, kilograms, A·m²), and so are the coordinates of the result; the command line
@@ -278,7 +281,10 @@ def sweep(
     table_spec : TableSpec, optional
         The finite magnets' force-table grid (default: the full grid).
     chunk_size : int
-        Points solved at once; memory use grows with it (about 2 kB a point in the solver).
+        Points solved and handed on at once (a Dask task; a write to the file in
+        :func:`stream_sweep`). The core solves blocks of at most 25,000 points inside a chunk
+        (about 2 kB a point of temporaries, measured: about 50 MB); a chunk's results take
+        149 bytes a point with the default quantities.
     progress : callable, optional
         Receives the sweep's progress, one unit per chunk (:mod:`upsidedown.progress`;
         default: the callback installed with :func:`upsidedown.progress.reporting`, if any).

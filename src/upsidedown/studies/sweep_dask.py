@@ -14,11 +14,28 @@ from collections.abc import Callable
 
 from ..errors import SweepError
 
-__all__ = ["run_on_dask", "IN_FLIGHT_PER_THREAD"]
+__all__ = ["run_on_dask", "local_cluster", "IN_FLIGHT_PER_THREAD"]
 
 #: Chunks submitted per worker thread ahead of the next one handed on: enough that no
 #: worker waits for the coordinator, few enough that memory stays a few chunks.
 IN_FLIGHT_PER_THREAD = 2
+
+
+def local_cluster(workers: int):
+    """The cluster ``"local:N"`` starts: ``workers`` processes of one thread each (the
+    compiled search holds Python's lock, so threads of one process would take turns).
+
+    The workers keep the C library's own memory trimming: Dask's default for its workers
+    (``MALLOC_TRIM_THRESHOLD_=65536``) turns every large temporary of the solver into fresh
+    pages from the system, measured at 1.6x the CPU time of a sweep.
+    """
+    import dask.config
+    from distributed import LocalCluster
+
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        return LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
 
 
 def _client(address: str):
@@ -34,13 +51,7 @@ def _client(address: str):
         )
         return Client(cluster, set_as_default=False), cluster
     if address.startswith("local:"):
-        # worker processes of one thread: the compiled search holds the GIL
-        cluster = LocalCluster(
-            n_workers=int(address.removeprefix("local:")),
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-        )
+        cluster = local_cluster(int(address.removeprefix("local:")))
         return Client(cluster, set_as_default=False), cluster
     import dask.config
 
