@@ -82,11 +82,13 @@ class UniformCubicSpline:
 
     Parameters
     ----------
-    starts, steps : three floats each - the grid's first node and spacing on each axis.
-    values : array ``(n0, n1, n2, m)`` - ``m`` values at each node (every ``n`` >= 4).
+    starts, steps : tuple of three floats
+        The grid's first node and its spacing on each axis.
+    values : array of shape (n0, n1, n2, m)
+        ``m`` values at each node (at least 4 nodes on each axis).
 
-    A call ``spline(x0, x1, x2)`` (1-D arrays of one length, inside the grid) returns the
-    interpolated values, ``(points, m)``.
+    Calling the spline on three 1-D arrays of one length (positions inside the grid) returns
+    the interpolated values, an array of shape (points, m).
     """
 
     def __init__(self, starts, steps, values: Array):
