@@ -223,16 +223,17 @@ def blocks_table(rows: list[str]) -> None:
         "",
         f"Block size (points handed to the core at once inside a chunk), {points:.0e} points "
         "in memory, chunks of max(200,000, block), CPU time of one run in this process "
-        "(blocks under 20,000 points take the NumPy search, `COMPILED_MIN_POINTS`):",
+        "(the block size of the path in use: the compiled core's where Numba is installed):",
         "",
         "| block | M points/s (CPU) | load avg |",
         "|---:|---:|---:|",
     ]
-    default = sweep_mod._BLOCK
+    default = sweep_mod._block_size()
+    saved = sweep_mod._BLOCK, sweep_mod._COMPILED_BLOCK
     sweep_mod.sweep(robot, grid(10**5))
     try:
         for block in BLOCKS:
-            sweep_mod._BLOCK = block
+            sweep_mod._BLOCK = sweep_mod._COMPILED_BLOCK = block
             load = os.getloadavg()[0]
             cpu = time.process_time()
             sweep_mod.sweep(robot, over, chunk_size=max(200_000, block))
@@ -241,7 +242,7 @@ def blocks_table(rows: list[str]) -> None:
             rows.append(f"| {block:,}{mark} | {rate(points, cpu)} | {load:.1f} |")
             print(rows[-1], flush=True)
     finally:
-        sweep_mod._BLOCK = default
+        sweep_mod._BLOCK, sweep_mod._COMPILED_BLOCK = saved
 
 
 def main(argv=None) -> int:

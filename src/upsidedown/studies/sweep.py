@@ -48,6 +48,7 @@ from ..quantities import (
     cf_unit,
 )
 from ..statics import solve_cylinder, solve_flat, solve_parked
+from ..statics.compiled import use_compiled
 from .sweep_files import load, save
 from .sweep_spec import (
     ALIASES,
@@ -91,16 +92,26 @@ MAX_POINTS = 20_000_000
 #: Points solved and handed on at once (a chunk: a Dask task, a write to the file).
 CHUNK_SIZE = 200_000
 
-#: Points handed to the core at once inside a chunk: small enough that the solver's
+#: Points handed to the NumPy core at once inside a chunk: small enough that the solver's
 #: temporaries stay in the processor's cache (measured: 1.7x the rate of 200,000 at once).
 _BLOCK = 25_000
+
+#: ... and to the compiled core (:mod:`upsidedown.statics.compiled`), whose loops keep few
+#: temporaries: bigger blocks spread the per-call work (measured on 1e6 points: 1.01 M/s at
+#: 25,000, 1.31 M/s at 200,000).
+_COMPILED_BLOCK = 200_000
+
+
+def _block_size() -> int:
+    return _COMPILED_BLOCK if use_compiled(_COMPILED_BLOCK) else _BLOCK
 
 
 def _solve_chunk(spec: SweepSpec, start: int, stop: int) -> dict[str, np.ndarray]:
     """Solve the grid points ``start:stop`` (flat C-order indices), block by block."""
     out: dict[str, np.ndarray] = {}
-    for a in range(start, stop, _BLOCK):
-        b = min(a + _BLOCK, stop)
+    block = _block_size()
+    for a in range(start, stop, block):
+        b = min(a + block, stop)
         for key, value in _solve_block(spec, a, b).items():
             if key not in out:
                 out[key] = np.empty(stop - start, dtype=value.dtype)
@@ -282,9 +293,9 @@ def sweep(
         The finite magnets' force-table grid (default: the full grid).
     chunk_size : int
         Points solved and handed on at once (a Dask task; a write to the file in
-        :func:`stream_sweep`). The core solves blocks of at most 25,000 points inside a chunk
-        (about 2 kB a point of temporaries, measured: about 50 MB); a chunk's results take
-        149 bytes a point with the default quantities.
+        :func:`stream_sweep`). The core solves blocks of at most 200,000 points (compiled) or
+        25,000 (NumPy) inside a chunk, at a peak of about 430 bytes a point of the block; a
+        chunk's results take 149 bytes a point with the default quantities.
     progress : callable, optional
         Receives the sweep's progress, one unit per chunk (:mod:`upsidedown.progress`;
         default: the callback installed with :func:`upsidedown.progress.reporting`, if any).
