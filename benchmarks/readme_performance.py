@@ -90,6 +90,12 @@ def section() -> str:
         f"{cell('finite', table_before, 1)} through `magpylib.getFT`); a flat sweep of "
         f"100,000 points with finite magnets takes {cell('finite', sweep, 3)} times as long as "
         f"with point dipoles on the NumPy path (before: {cell('finite', sweep_before, 3)}).",
+        f"- **Large sweeps**: 100 million points streamed to one NetCDF file in "
+        f"{cell('scale', '1e+08', 2)} s of CPU time at a peak of {cell('scale', '1e+08', 5)} MB "
+        f"(a {cell('scale', '1e+08', 6)} MB file, {cell('scale', '1e+08', 7)} bytes a point, "
+        "which a sweep in memory would have to hold). On this machine's 2 cores local Dask "
+        f"workers do not speed a sweep up ({cell('scale', 'local:2', 2)} with two workers): "
+        "see the performance page.",
         f"- **Commands**: `upsidedown point` starts in {cell('startup', '`upsidedown point`', 3)}"
         ' the CPU time of `python -c "import numpy"`; `upsidedown run` takes '
         f"{cell('run', '`upsidedown run` (fresh process, default workers)', 1)} wall, "
