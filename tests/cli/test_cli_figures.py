@@ -85,6 +85,12 @@ def test_run_writes_the_html_report_with_the_figures(tmp_path, monkeypatch):
     assert 'href="summary.json"' in page and 'href="phases.csv"' in page
     assert "Verdict by phase" in page and "Experiment 2" in page
     assert "index.html" in result.output
+    assert not list((out / "figures").glob("*.svg"))  # SVG only when asked for
+    svg_out = tmp_path / "with-svg"
+    result = runner.invoke(app, ["run", "--out", str(svg_out), "--points", "6", "--svg"])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (svg_out / "figures").glob("*.svg")) == ["fig16.svg", "fig5.svg"]
+    assert 'href="figures/fig5.svg"' in (svg_out / "index.html").read_text(encoding="utf-8")
 
 
 def test_a_long_output_path_is_printed_whole(tmp_path, monkeypatch):

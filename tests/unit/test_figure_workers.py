@@ -66,3 +66,20 @@ def test_default_workers():
     assert figure_workers(12, progress=True) == 1  # the bars would interleave
     assert figure_workers(12, magnet_model="finite") == 1  # each worker would need the table
     assert 1 <= figure_workers(12) <= 12
+
+
+def test_started_figures_not_waited_for_write_nothing(robot, tmp_path):
+    with figures.figures_started(robot, tmp_path, only=SOME, points=POINTS, workers=2) as finish:
+        assert callable(finish)  # the block leaves without calling it: the workers stop
+    assert not list(tmp_path.iterdir())
+
+
+def test_png_only_writes_no_svg_and_the_same_png(robot, tmp_path):
+    both = make_figures(robot, tmp_path / "both", only=["fig5"], points=POINTS, workers=1)
+    png = make_figures(
+        robot, tmp_path / "png", only=["fig5"], points=POINTS, workers=1, formats=["png"]
+    )
+    assert set(png[0].files) == {"png", "nc", "csv"}
+    assert png[0].files["png"].read_bytes() == both[0].files["png"].read_bytes()
+    with pytest.raises(ValueError, match="png"):
+        make_figures(robot, tmp_path / "bad", only=["fig5"], formats=["svg"])

@@ -58,9 +58,27 @@ def test_report_links_resolve_and_show_every_figure(built):
             continue
         assert not re.match(r"^[a-z]+:", ref), f"absolute link {ref}"
         assert (out / ref).is_file() and (out / ref).stat().st_size > 0, ref
-    for kind in ("svg", "nc", "csv"):
+    for kind in ("nc", "csv"):
         for n in FIGS:
             assert f"figures/{n}.{kind}" in links.hrefs
+    # SVG only when asked for: the page shows the PNG and says how to get the SVG
+    assert not list((out / "figures").glob("*.svg"))
+    assert not any(ref.endswith(".svg") for ref in links.hrefs)
+    assert "upsidedown run --svg" in page.read_text(encoding="utf-8")
+
+
+def test_report_with_svg_links_every_figures_svg(tmp_path):
+    robot = prototype()
+    analyses = report.compute_analyses(robot)
+    page = report.build_report(
+        robot, tmp_path, analyses=analyses, figures=FIGS[:2], points=6, svg=True
+    )
+    links = _parse(page)
+    assert links.imgs == [f"figures/{n}.png" for n in FIGS[:2]]
+    for n in FIGS[:2]:
+        assert "<svg" in (tmp_path / "figures" / f"{n}.svg").read_text(encoding="utf-8")[:2000]
+        assert links.hrefs.count(f"figures/{n}.svg") == 2  # under the figure, in the data table
+    assert "<th>SVG</th>" in page.read_text(encoding="utf-8")
 
 
 def test_report_design_table_has_units_and_flags_assumptions(built):

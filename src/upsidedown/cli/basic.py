@@ -240,6 +240,9 @@ def run(
         "the model against them",
         dir_okay=False,
     ),
+    svg: bool = typer.Option(
+        False, "--svg", help="also write every figure as SVG (for editing) beside its PNG"
+    ),
 ) -> None:
     """The main job: analyse the design over every phase and write the report
     (index.html with the design, verdicts, every figure of the paper and the data files;
@@ -260,9 +263,12 @@ def run(
 
         route = load_route_arg(route)  # a bad route file is refused before the analyses
         check_route_model(route, magnet_model)
-    with output(out, "folder", force=force) as claim:  # refused here, before computing
+    with (
+        output(out, "folder", force=force) as claim,  # refused here, before computing
+        _report_started(robot, claim.temp, magnet_model, points, table_spec, svg) as finish,
+    ):  # the figures are made in worker processes while this one computes the analyses
         tmp = claim.temp
-        from ..report import DEFAULT_SECTIONS, build_report, with_section
+        from ..report import DEFAULT_SECTIONS, with_section
 
         data = run_analyses(robot, magnet_model, table_spec)
         extras = {}
@@ -281,16 +287,7 @@ def run(
             sections = with_section(sections, "validation", checked["section"], after="experiments")
         write_json({"design": robot, **data}, tmp / "summary.json")
         _write_phase_csv(data["phases"], tmp / "phases.csv")
-        build_report(
-            robot,
-            tmp,
-            magnet_model,
-            analyses=data,
-            points=points,
-            extras=extras,
-            table_spec=table_spec,
-            sections=sections,
-        )
+        finish(data, extras=extras, sections=sections)
     if json_out:
         emit_json(data)
         return
@@ -308,6 +305,14 @@ def run(
         if d["magnet_model"] == magnet_model:
             out_console.print(validation_line(d))
     out_console.print(f"report written to {shown(out / 'index.html')} (data and figures beside it)")
+
+
+def _report_started(robot, folder: Path, magnet_model: str, points, table_spec, svg: bool):
+    from ..report import report_started
+
+    return report_started(
+        robot, folder, magnet_model, points=points, table_spec=table_spec, svg=svg
+    )
 
 
 def _write_phase_csv(phases: list[dict], path: Path) -> None:

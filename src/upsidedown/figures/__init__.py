@@ -4,7 +4,8 @@ Each figure is a pair of library functions, python-control style: ``compute(robo
 returns an :class:`xarray.Dataset` (SI units in ``attrs``), and ``plot(ds, ax=None)`` draws
 it (on new axes, or the ones given) and returns the axes. :data:`FIGURES` registers them by
 name (``"fig3"`` ... ``"fig17"``); :func:`make_figures` runs any subset and writes, per
-figure, ``NAME.png`` and ``NAME.svg`` with its data beside them (``NAME.nc``, ``NAME.csv``).
+figure, ``NAME.png`` and (unless told PNG only) ``NAME.svg`` with its data beside them
+(``NAME.nc``, ``NAME.csv``), in worker processes when the machine has several cores.
 
 Every figure shows the model (point dipoles unless ``magnet_model="finite"``) and says so in
 its title; none shows measured points (the paper publishes them only as plots).
@@ -32,7 +33,7 @@ import multiprocessing as mp
 import os
 import signal
 import threading
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -49,6 +50,7 @@ __all__ = [
     "FigureOutput",
     "FIGURES",
     "make_figures",
+    "figures_started",
     "figure_workers",
     "figure_names",
     "draw",
@@ -66,6 +68,9 @@ class FigureSpec:
     caption: str
     compute: Callable
     plot: Callable
+    #: Roughly how long it takes to make, relative to the others (workers start the heaviest
+    #: first, so that no long one is left for the end).
+    weight: float = 1.0
 
 
 @dataclass
@@ -98,6 +103,7 @@ FIGURES: dict[str, FigureSpec] = {
             "The dashed line is the slave magnet's track at the design thickness.",
             magnetic.dipole_force_map,
             magnetic.plot_dipole_force_map,
+            2.0,
         ),
         FigureSpec(
             "fig5",
@@ -134,6 +140,7 @@ FIGURES: dict[str, FigureSpec] = {
             + _SURFACE_NOTE,
             surfaces.curved_thickness_surface,
             surfaces.plot_response_surface,
+            3.0,
         ),
         FigureSpec(
             "fig12",
@@ -141,6 +148,7 @@ FIGURES: dict[str, FigureSpec] = {
             "The bend radius's effect at the design's thickness. " + _SURFACE_NOTE,
             surfaces.curved_radius_surface,
             surfaces.plot_response_surface,
+            3.0,
         ),
         FigureSpec(
             "fig13",
@@ -148,6 +156,7 @@ FIGURES: dict[str, FigureSpec] = {
             "Upside down under a flat horizontal sheet (ϑ = +90°). " + _SURFACE_NOTE,
             surfaces.ceiling_mass_surface,
             surfaces.plot_response_surface,
+            3.0,
         ),
         FigureSpec(
             "fig14a",
@@ -220,6 +229,7 @@ def make_figures(
     points: int | None = None,
     table_spec: TableSpec | None = None,
     workers: int | None = None,
+    formats: Iterable[str] = ("png", "svg"),
 ) -> list[FigureOutput]:
     """Compute, draw and save the figures ``only`` (default: all of :data:`FIGURES`).
 
@@ -239,11 +249,44 @@ def make_figures(
     workers : int or None — processes that compute, draw and render the figures at once
         (None: :func:`figure_workers`; 1: all in this process). Every file is written by
         this process, in registry order, and is the same whatever the number of workers.
+    formats : the figure's formats, ``"png"`` and optionally ``"svg"``
+        (:data:`~upsidedown.figures.style.FIGURE_FORMATS`; the SVG costs about as much again).
 
     Returns one :class:`FigureOutput` per figure, in registry order.
     """
-    from .style import write_rendered  # noqa: PLC0415
+    with figures_started(
+        robot, out_dir, only, magnet_model, progress, points, table_spec, workers, formats
+    ) as finish:
+        return finish()
 
+
+@contextlib.contextmanager
+def figures_started(
+    robot: Robot,
+    out_dir: str | os.PathLike,
+    only: Iterable[str] | None = None,
+    magnet_model: str = "dipole",
+    progress: ProgressCallback | None = None,
+    points: int | None = None,
+    table_spec: TableSpec | None = None,
+    workers: int | None = None,
+    formats: Iterable[str] = ("png", "svg"),
+) -> Iterator[Callable[[], list[FigureOutput]]]:
+    """:func:`make_figures` in two steps: the worker processes start on the figures when the
+    block is entered, and the block runs meanwhile (e.g. the report's analyses, in this
+    process); calling the function it receives waits for the figures, writes them and returns
+    what :func:`make_figures` returns. With one worker everything is done in that call.
+
+    The parameters are those of :func:`make_figures`. Leaving the block without the call (an
+    error, Ctrl-C) stops the workers; no figure file is written before the call::
+
+        with figures_started(robot, "figs") as finish:
+            other_work()
+            outputs = finish()
+    """
+    from .style import check_formats  # noqa: PLC0415
+
+    formats = check_formats(formats)
     names = figure_names() if only is None else list(dict.fromkeys(only))
     unknown = [n for n in names if n not in FIGURES]
     if unknown:
@@ -252,25 +295,42 @@ def make_figures(
         )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    results = []
     chosen = [name for name in FIGURES if name in names]
     job = functools.partial(
-        _render_one, robot=robot, points=points, magnet_model=magnet_model, table_spec=table_spec
+        _render_one,
+        robot=robot,
+        points=points,
+        magnet_model=magnet_model,
+        table_spec=table_spec,
+        formats=formats,
     )
     if workers is None:
         workers = figure_workers(len(chosen), magnet_model, progress is not None)
-    with (
-        using(progress),
-        task("figures", total=len(chosen)) as advance,
-        _pool(min(workers, len(chosen))) as pool,
-    ):
-        rendered = pool.imap(job, chosen) if pool is not None else map(job, chosen)
-        for name, (data, files) in zip(chosen, rendered, strict=True):
-            spec = FIGURES[name]
-            paths = write_rendered(files, out / name)
-            results.append(FigureOutput(name, spec.title, spec.caption, data, paths))
-            advance(description=f"figures: {name}")
-    return results
+    with using(progress), _pool(min(workers, len(chosen))) as pool:
+        pending = {}
+        if pool is not None:  # the heaviest first: none long is left for the end
+            for name in sorted(chosen, key=lambda n: -FIGURES[n].weight):
+                pending[name] = pool.apply_async(job, (name,))
+
+        finished = []
+
+        def finish() -> list[FigureOutput]:
+            from .style import write_rendered  # noqa: PLC0415
+
+            finished.append(True)
+            results = []
+            with task("figures", total=len(chosen)) as advance:
+                for name in chosen:
+                    data, files = pending[name].get() if pool is not None else job(name)
+                    spec = FIGURES[name]
+                    paths = write_rendered(files, out / name)
+                    results.append(FigureOutput(name, spec.title, spec.caption, data, paths))
+                    advance(description=f"figures: {name}")
+            return results
+
+        yield finish
+        if pool is not None and not finished:  # not wanted after all: stop the workers
+            pool.terminate()
 
 
 def figure_workers(figures: int, magnet_model: str = "dipole", progress: bool = False) -> int:
@@ -290,15 +350,15 @@ def figure_workers(figures: int, magnet_model: str = "dipole", progress: bool = 
     return max(1, min(cores, figures))
 
 
-def _render_one(name: str, **options):
-    """Compute figure ``name`` and render it and its data in memory (in a worker process or
-    here): ``(data, {format: bytes or text})``."""
+def _render_one(name: str, *, robot: Robot, formats: tuple[str, ...], **options):
+    """Compute figure ``name`` and render it (in ``formats``) and its data in memory (in a
+    worker process or here): ``(data, {format: bytes or text})``."""
     from .style import render_data, render_figure  # noqa: PLC0415
 
     spec = FIGURES[name]
     log.info("computing %s", name)
-    data = spec.compute(options.pop("robot"), **options)
-    files = render_figure(draw(spec, data))
+    data = spec.compute(robot, **options)
+    files = render_figure(draw(spec, data), formats)
     files.update(render_data(data, name))
     return data, files
 
@@ -315,6 +375,24 @@ def _quiet_worker() -> None:
     _WORKER_PROGRESS.enter_context(reporting(None))
 
 
+def _preload() -> None:
+    """Import and warm up what every worker needs (the model's solvers and sweeps, xarray and
+    its NetCDF writer, Matplotlib with its fonts and contouring) once, here, before forking:
+    the workers share it instead of each importing it again (about 2.5 s of CPU time each)."""
+    import scipy.optimize  # noqa: F401, PLC0415 - the parking profile's root finder
+    import xarray as xr  # noqa: PLC0415
+
+    from .. import spatial  # noqa: F401, PLC0415 - the heading map
+    from ..studies import sweep  # noqa: F401, PLC0415 - the response surfaces
+    from .style import new_figure, render_data, render_figure  # noqa: PLC0415
+
+    render_data(xr.Dataset({"x": ("i", [0.0])}, attrs={"title": "warm-up"}), "warm-up")
+    fig, ax = new_figure(width=1.0, height=1.0)
+    fig.colorbar(ax.contourf([[0.0, 1.0], [1.0, 2.0]], hatches=["//"]), ax=ax)
+    ax.set_title("warm-up")
+    render_figure(fig, ("png",))
+
+
 #: Keeps a worker's ``reporting(None)`` open for the worker's life.
 _WORKER_PROGRESS = contextlib.ExitStack()
 
@@ -327,6 +405,7 @@ def _pool(workers: int):
     if workers <= 1:
         yield None
         return
+    _preload()
     pool = mp.get_context("fork").Pool(workers, initializer=_quiet_worker)
     try:
         yield pool

@@ -34,6 +34,8 @@ __all__ = [
     "new_figure",
     "styled",
     "surface_panel",
+    "FIGURE_FORMATS",
+    "check_formats",
     "save_figure",
     "save_data",
     "render_figure",
@@ -277,12 +279,30 @@ def surface_panel(
     return handles
 
 
-def render_figure(fig) -> dict[str, bytes]:
-    """``fig`` rendered as PNG (150 dpi) and SVG, in memory (``{"png": ..., "svg": ...}``);
-    closes it."""
+#: The formats a figure can be rendered in: PNG (150 dpi; what the report shows) and SVG (text
+#: kept as text, for editing). Rendering SVG costs about as much again as the PNG.
+FIGURE_FORMATS = ("png", "svg")
+
+
+def check_formats(formats) -> tuple[str, ...]:
+    """``formats`` as a tuple in :data:`FIGURE_FORMATS` order; ``ValueError`` naming an unknown
+    or missing one (PNG is always rendered: the report shows it)."""
+    chosen = tuple(formats)
+    unknown = [f for f in chosen if f not in FIGURE_FORMATS]
+    if unknown or "png" not in chosen:
+        raise ValueError(
+            f"figure formats must include png and be among {', '.join(FIGURE_FORMATS)}, "
+            f"got {', '.join(chosen) or 'none'}"
+        )
+    return tuple(f for f in FIGURE_FORMATS if f in chosen)
+
+
+def render_figure(fig, formats=FIGURE_FORMATS) -> dict[str, bytes]:
+    """``fig`` rendered in each of ``formats`` (default PNG at 150 dpi and SVG, see
+    :data:`FIGURE_FORMATS`), in memory (``{"png": ..., "svg": ...}``); closes it."""
     plt = _pyplot()
     out = {}
-    for fmt in ("png", "svg"):
+    for fmt in check_formats(formats):
         buffer = io.BytesIO()
         with plt.rc_context(_RC):
             fig.savefig(buffer, format=fmt, dpi=150)
@@ -303,9 +323,10 @@ def write_rendered(rendered: dict[str, bytes | str], base: Path) -> dict[str, Pa
     return out
 
 
-def save_figure(fig, base: Path) -> dict[str, Path]:
-    """Save ``fig`` as ``base.png`` (150 dpi) and ``base.svg``, atomically; closes it."""
-    return write_rendered(render_figure(fig), base)
+def save_figure(fig, base: Path, formats=FIGURE_FORMATS) -> dict[str, Path]:
+    """Save ``fig`` as ``base.png`` (150 dpi) and, in the default ``formats``, ``base.svg``,
+    atomically; closes it."""
+    return write_rendered(render_figure(fig, formats), base)
 
 
 def _netcdf_ready(ds):

@@ -2,8 +2,9 @@
 
 ``index.html`` holds the design table (every parameter with its unit, assumed dimensions
 flagged), a verdict per phase, every figure of the paper (PNG files in ``figures/`` beside the
-page, linked relatively, with their SVG and data), the model side of the two experiments as
-tables, and links to every data file. No script, no external resource: it opens from disk.
+page, linked relatively, with their data and, if asked for, their SVG), the model side of the
+two experiments as tables, and links to every data file. No script, no external resource: it
+opens from disk.
 
 The page is a sequence of sections passed to :func:`build_report` (default
 :data:`DEFAULT_SECTIONS`), each a function ``builder(ctx) -> str`` (an HTML fragment, or ``""``
@@ -27,7 +28,7 @@ Modules: :mod:`.context` (the context and HTML helpers), :mod:`.analyses`, :mod:
 
 from .analyses import compares_magnet_models, compute_analyses
 from .context import FIGURES_DIR, ReportContext, SectionBuilder
-from .page import DEFAULT_SECTIONS, Section, build_report, with_section
+from .page import DEFAULT_SECTIONS, Section, build_report, report_started, with_section
 from .sections import design_rows
 
 __all__ = [
@@ -37,6 +38,7 @@ __all__ = [
     "DEFAULT_SECTIONS",
     "with_section",
     "build_report",
+    "report_started",
     "compute_analyses",
     "compares_magnet_models",
     "design_rows",

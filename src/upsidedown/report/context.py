@@ -42,6 +42,7 @@ class ReportContext:
     data_files: list[tuple[str, str]] = field(default_factory=list)  # (label, relative path)
     extras: dict[str, Any] = field(default_factory=dict)
     table_spec: TableSpec | None = None  # the finite magnets' force-table grid
+    figure_formats: tuple[str, ...] = ("png",)  # the formats figures are written in
 
     def add_data_file(self, path: str | os.PathLike, label: str) -> None:
         """List a file written under ``out_dir`` in the data section (relative link)."""

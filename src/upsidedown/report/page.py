@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -26,7 +27,7 @@ from .sections import (
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
 
-__all__ = ["Section", "DEFAULT_SECTIONS", "with_section", "build_report"]
+__all__ = ["Section", "DEFAULT_SECTIONS", "with_section", "build_report", "report_started"]
 
 #: A section of the page: its name (the HTML ``id``) and its builder.
 Section = tuple[str, SectionBuilder]
@@ -123,6 +124,7 @@ def build_report(
     extras: dict[str, Any] | None = None,
     table_spec: TableSpec | None = None,
     sections: Sequence[Section] = DEFAULT_SECTIONS,
+    svg: bool = False,
 ) -> Path:
     """Write ``out_dir/index.html`` and the figures (``out_dir/figures/``); returns the page.
 
@@ -132,7 +134,8 @@ def build_report(
     out_dir : path — the report folder (created if needed).
     magnet_model : ``"dipole"`` or ``"finite"``.
     analyses : dict — what ``run`` computed (``phases``, ``experiment_park``,
-        ``experiment_slip``, ...); computed with :func:`compute_analyses` when None.
+        ``experiment_slip``, ...); computed with :func:`compute_analyses` when None (while the
+        figures are made in worker processes).
     figures : figure names (default: every figure of :data:`upsidedown.figures.FIGURES`);
         an empty list makes a report without figures.
     points : int — grid points per axis of the figures (None: their defaults).
@@ -142,17 +145,53 @@ def build_report(
     table_spec : TableSpec — the finite magnets' force-table grid (default: the full grid).
     sections : the page's sections in order (default :data:`DEFAULT_SECTIONS`; add one with
         :func:`with_section`).
+    svg : bool — also write every figure as SVG (for editing) beside its PNG, which the page
+        shows (the SVG costs about as much again).
     """
-    from ..figures import make_figures  # noqa: PLC0415
+    with report_started(
+        robot,
+        out_dir,
+        magnet_model,
+        figures=figures,
+        points=points,
+        progress=progress,
+        table_spec=table_spec,
+        svg=svg,
+    ) as finish:
+        if analyses is None:
+            analyses = compute_analyses(robot, magnet_model, table_spec)
+        return finish(analyses, extras=extras, sections=sections)
+
+
+@contextlib.contextmanager
+def report_started(
+    robot: Robot,
+    out_dir: str | os.PathLike,
+    magnet_model: str = "dipole",
+    *,
+    figures: Iterable[str] | None = None,
+    points: int | None = None,
+    progress: ProgressCallback | None = None,
+    table_spec: TableSpec | None = None,
+    svg: bool = False,
+) -> Iterator[Callable[..., Path]]:
+    """:func:`build_report` in two steps: the figures start (in worker processes, see
+    :func:`upsidedown.figures.figures_started`) when the block is entered, the block computes
+    the analyses meanwhile, and the function it receives, ``finish(analyses, extras=None,
+    sections=DEFAULT_SECTIONS)``, waits for the figures and writes the page (returns its
+    path). The parameters are those of :func:`build_report`::
+
+        with report_started(robot, "report") as finish:
+            page = finish(compute_analyses(robot))
+    """
+    from ..figures import figures_started  # noqa: PLC0415
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    if analyses is None:
-        analyses = compute_analyses(robot, magnet_model, table_spec)
     names = None if figures is None else list(figures)
-    outputs = []
-    if names is None or names:
-        outputs = make_figures(
+    formats = ("png", "svg") if svg else ("png",)
+    starting = (
+        figures_started(
             robot,
             out / FIGURES_DIR,
             only=names,
@@ -160,16 +199,36 @@ def build_report(
             progress=progress,
             points=points,
             table_spec=table_spec,
+            formats=formats,
         )
-    ctx = ReportContext(
-        robot=robot,
-        out_dir=out,
-        magnet_model=magnet_model,
-        analyses=analyses,
-        figures=outputs,
-        extras={"points": points, **(extras or {})},
-        table_spec=table_spec,
+        if names is None or names
+        else contextlib.nullcontext(list)  # no figures: finish() makes none
     )
+    with starting as made:
+
+        def finish(
+            analyses: dict,
+            *,
+            extras: dict[str, Any] | None = None,
+            sections: Sequence[Section] = DEFAULT_SECTIONS,
+        ) -> Path:
+            outputs = made()
+            ctx = ReportContext(
+                robot=robot,
+                out_dir=out,
+                magnet_model=magnet_model,
+                analyses=analyses,
+                figures=outputs,
+                extras={"points": points, **(extras or {})},
+                table_spec=table_spec,
+                figure_formats=formats,
+            )
+            return _write_page(ctx, sections)
+
+        yield finish
+
+
+def _write_page(ctx: ReportContext, sections: Sequence[Section]) -> Path:
     bodies = [(name, builder(ctx) or "") for name, builder in sections]
     header = next((b for n, b in bodies if n == "header"), "")
     rest = "\n".join(
@@ -179,12 +238,12 @@ def build_report(
         "<!DOCTYPE html>\n"
         '<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
-        f"<title>upsidedown report: {e(robot.name)}</title>"
+        f"<title>upsidedown report: {e(ctx.robot.name)}</title>"
         f"<style>{_CSS}</style></head><body>"
         f"<header>{header}{_nav(ctx, bodies)}</header>\n{rest}\n"
         "</body></html>\n"
     )
-    path = out / "index.html"
+    path = ctx.out_dir / "index.html"
     with atomic_write(path, "w") as fh:
         fh.write(page)
     return path

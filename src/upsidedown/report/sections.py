@@ -177,7 +177,7 @@ def phases_section(ctx: ReportContext) -> str:
 
 
 def figures_section(ctx: ReportContext) -> str:
-    """The report's figures, each with links to its SVG, PNG and data files."""
+    """The report's figures, each with links to its PNG, data files and (if written) SVG."""
     if not ctx.figures:
         return ""
     toc = " · ".join(f'<a href="#{f.name}">{e(f.name)}</a>' for f in ctx.figures)
@@ -300,7 +300,9 @@ def magnet_models_section(ctx: ReportContext) -> str:
             ctx.robot, points=max(5, min(int(points), 31)), table_spec=ctx.table_spec
         )
         axes = plot_dipole_error_map(ds)
-        files = save_figure(axes[0].figure, ctx.out_dir / FIGURES_DIR / "dipole_error")
+        files = save_figure(
+            axes[0].figure, ctx.out_dir / FIGURES_DIR / "dipole_error", ctx.figure_formats
+        )
         rel = Path(os.path.relpath(files["png"], ctx.out_dir)).as_posix()
         figure = (
             f'<figure id="dipole_error"><a href="{e(rel)}"><img src="{e(rel)}" '
@@ -346,9 +348,10 @@ def data_section(ctx: ReportContext) -> str:
     ]
     items = standard + list(ctx.data_files)
     rows = []
+    kinds = ["nc", "csv", "png"] + (["svg"] if any("svg" in f.files for f in ctx.figures) else [])
     for f in ctx.figures:
         cells = [f'<a href="#{e(f.name)}">{e(f.name)}</a>', e(f.title.split(" - ", 1)[-1])]
-        for kind in ("nc", "csv", "png", "svg"):
+        for kind in kinds:
             if kind in f.files:
                 rel = Path(os.path.relpath(f.files[kind], ctx.out_dir)).as_posix()
                 cells.append(f'<a href="{e(rel)}">{e(rel)}</a>')
@@ -360,10 +363,16 @@ def data_section(ctx: ReportContext) -> str:
     lis = "\n".join(
         f'<li><a href="{e(rel)}">{e(rel)}</a> — {e(label)}</li>' for label, rel in items
     )
+    editing = (
+        "SVG for editing."
+        if "svg" in kinds
+        else "SVG for editing: <code>upsidedown run --svg</code> or <code>upsidedown figures"
+        "</code>."
+    )
+    headers = ["figure", "shows", "NetCDF", "CSV", "PNG", "SVG"][: 2 + len(kinds)]
     table = (
         "<p>Data behind each figure: NetCDF (with units and attributes) and CSV (one row per "
-        "point), SI units; SVG for editing.</p>"
-        + html_table(["figure", "shows", "NetCDF", "CSV", "PNG", "SVG"], rows, "files")
+        f"point), SI units; {editing}</p>" + html_table(headers, rows, "files")
         if rows
         else ""
     )
