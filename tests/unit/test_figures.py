@@ -72,6 +72,16 @@ def test_netcdf_round_trip(made):
     np.testing.assert_array_equal(ds.traction_margin.values, results["fig11"].data.traction_margin)
 
 
+def test_netcdf_files_are_what_xarray_writes(made):
+    # the files are written through xarray's scipy store directly: the same bytes as to_netcdf
+    from upsidedown.figures.style import _netcdf_ready
+
+    out, results = made
+    for name in ("fig3", "fig9", "fig13", "heading"):
+        want = bytes(_netcdf_ready(results[name].data).to_netcdf(engine="scipy"))
+        assert (out / f"{name}.nc").read_bytes() == want, name
+
+
 def test_surfaces_come_from_the_sweep_engine(made):
     _, results = made
     for name in ("fig11", "fig12", "fig13", "fig14a", "fig14b"):

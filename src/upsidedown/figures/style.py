@@ -369,10 +369,22 @@ def render_data(ds, title: str) -> dict[str, bytes | str]:
     text = io.StringIO()
     text.write(f"# {ds.attrs.get('title', title)}; units in column names / NetCDF attrs\n")
     frame.to_csv(text)
-    return {
-        "nc": bytes(_netcdf_ready(ds).to_netcdf(engine="scipy")),
-        "csv": text.getvalue(),
-    }
+    return {"nc": _netcdf3_bytes(_netcdf_ready(ds)), "csv": text.getvalue()}
+
+
+def _netcdf3_bytes(ds) -> bytes:
+    """``ds.to_netcdf(engine="scipy")``, the same bytes, without its look for a dask scheduler
+    (with Dask installed it imports ``dask.distributed``: about 0.4 s per process)."""
+    from xarray.backends import ScipyDataStore  # noqa: PLC0415
+
+    buffer = io.BytesIO()
+    store = ScipyDataStore(buffer, mode="w")
+    try:
+        ds.dump_to_store(store)
+        store.sync()
+        return buffer.getvalue()
+    finally:
+        store.close()
 
 
 def save_data(ds, base: Path) -> dict[str, Path]:
