@@ -19,12 +19,20 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, ExitStack, contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
 from typing import Literal
 
-__all__ = ["ProgressEvent", "ProgressCallback", "reporting", "task", "using"]
+__all__ = [
+    "ProgressEvent",
+    "ProgressCallback",
+    "reporting",
+    "task",
+    "using",
+    "paused_while_forking",
+    "forking",
+]
 
 
 @dataclass(frozen=True)
@@ -52,6 +60,9 @@ ProgressCallback = Callable[[ProgressEvent], None]
 
 _CALLBACK: ContextVar[ProgressCallback | None] = ContextVar("upsidedown_progress", default=None)
 _KEYS = itertools.count(1)
+_PAUSES: ContextVar[tuple[Callable[[], AbstractContextManager], ...]] = ContextVar(
+    "upsidedown_pauses", default=()
+)
 
 
 @contextmanager
@@ -103,3 +114,26 @@ def task(description: str, total: float | None = None) -> Iterator[Callable[...,
         yield advance
     finally:
         callback(ProgressEvent("finish", key, state["description"], state["done"], total))
+
+
+@contextmanager
+def paused_while_forking(pause: Callable[[], AbstractContextManager]) -> Iterator[None]:
+    """Inside the block, the library enters ``pause()`` while it forks worker processes
+    (:func:`forking`): a caller running a thread of its own (the command line's progress bars
+    refresh from one) stops it there, since forking a process that runs other threads can
+    deadlock the copy. The library forks only when no other thread runs."""
+    token = _PAUSES.set((*_PAUSES.get(), pause))
+    try:
+        yield
+    finally:
+        _PAUSES.reset(token)
+
+
+@contextmanager
+def forking() -> Iterator[None]:
+    """Around forking worker processes: every pause installed with
+    :func:`paused_while_forking` is entered, and left after the block."""
+    with ExitStack() as stack:
+        for pause in _PAUSES.get():
+            stack.enter_context(pause())
+        yield

@@ -4,13 +4,17 @@ magnets). Nothing here is timed (``benchmarks/run_bench.py`` shows the times).""
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
+import threading
 
 import pytest
 
 import upsidedown.figures as figures
 from upsidedown import prototype
 from upsidedown.figures import FIGURES, FigureSpec, figure_workers, make_figures
+from upsidedown.progress import paused_while_forking
 
 POINTS = 8
 SOME = ["fig5", "fig9", "fig11", "fig16"]
@@ -83,3 +87,51 @@ def test_png_only_writes_no_svg_and_the_same_png(robot, tmp_path):
     assert png[0].files["png"].read_bytes() == both[0].files["png"].read_bytes()
     with pytest.raises(ValueError, match="png"):
         make_figures(robot, tmp_path / "bad", only=["fig5"], formats=["svg"])
+
+
+def pid_compute(robot, **options):
+    import xarray as xr
+
+    return xr.Dataset({"x": ("i", [0.0, 1.0])}, attrs={"title": "pid", "pid": os.getpid()})
+
+
+def pid_plot(ds, ax=None):
+    from upsidedown.figures.style import new_figure
+
+    if ax is None:
+        _, ax = new_figure(width=2.0, height=2.0)
+    ax.plot(ds.x.values)
+    return ax
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="one core: no workers")
+def test_workers_are_forked_only_once_another_thread_is_paused(robot, tmp_path, monkeypatch):
+    for name in ("pid1", "pid2"):
+        monkeypatch.setitem(
+            figures.FIGURES, name, FigureSpec(name, name, "", pid_compute, pid_plot)
+        )
+    state = {"stop": threading.Event(), "pauses": 0}
+
+    def start():
+        state["stop"].clear()
+        state["thread"] = threading.Thread(target=state["stop"].wait, daemon=True)
+        state["thread"].start()
+
+    @contextlib.contextmanager
+    def stopped():
+        state["pauses"] += 1
+        state["stop"].set()
+        state["thread"].join()
+        yield
+        start()
+
+    start()
+    try:
+        made = make_figures(robot, tmp_path / "a", only=["pid1", "pid2"])  # a thread runs
+        assert {r.data.attrs["pid"] for r in made} == {os.getpid()}
+        with paused_while_forking(stopped):
+            made = make_figures(robot, tmp_path / "b", only=["pid1", "pid2"])
+        assert os.getpid() not in {r.data.attrs["pid"] for r in made}  # made in workers
+        assert state["pauses"] == 1 and state["thread"].is_alive()  # stopped, then restarted
+    finally:
+        state["stop"].set()

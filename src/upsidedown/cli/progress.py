@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
+import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
-from ..progress import ProgressEvent, reporting
+from ..progress import ProgressEvent, paused_while_forking, reporting
 
 __all__ = ["SHOW_AFTER_S", "NO_PROGRESS_VARIABLE", "SHOW_AFTER_VARIABLE", "wanted", "progress_bars"]
 
@@ -100,5 +102,20 @@ def progress_bars(enabled: bool, file=None) -> Iterator[None]:
         elif event.key in tasks:
             bars.remove_task(tasks.pop(event.key))
 
-    with bars, reporting(show):
+    threads = threading.active_count()
+
+    @contextmanager
+    def stopped() -> Iterator[None]:
+        # the bars refresh from a thread of their own: stop it (wait until it has ended) while
+        # the figures' worker processes are forked, so that they can be
+        bars.stop()
+        deadline = time.monotonic() + 1.0
+        while threading.active_count() > threads and time.monotonic() < deadline:
+            time.sleep(0.001)
+        try:
+            yield
+        finally:
+            bars.start()
+
+    with bars, reporting(show), paused_while_forking(stopped):
         yield

@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..design import Robot
-from ..progress import ProgressCallback, reporting, task, using
+from ..progress import ProgressCallback, forking, reporting, task, using
 from . import experiments, heading, magnetic, slave, surfaces
 
 if TYPE_CHECKING:
@@ -304,9 +304,10 @@ def figures_started(
         table_spec=table_spec,
         formats=formats,
     )
-    if workers is None:
-        workers = figure_workers(len(chosen), magnet_model, progress is not None)
-    with using(progress), _pool(min(workers, len(chosen))) as pool:
+    default = workers is None
+    if default:
+        workers = _workers_wanted(len(chosen), magnet_model, progress is not None)
+    with using(progress), _pool(min(workers, len(chosen)), default) as pool:
         pending = {}
         if pool is not None:  # the heaviest first: none long is left for the end
             for name in sorted(chosen, key=lambda n: -FIGURES[n].weight):
@@ -338,8 +339,18 @@ def figure_workers(figures: int, magnet_model: str = "dipole", progress: bool = 
     run on (at most one per figure), where processes can be forked; 1 (this process) when the
     caller passes a ``progress`` callback (the sweeps report only from this process), for the
     finite-magnet model (each process would read or build its force table) and when this
-    process runs other threads (forking them can deadlock)."""
-    if progress or magnet_model != "dipole" or threading.active_count() > 1:
+    process runs other threads (forking them can deadlock; :func:`make_figures` checks again
+    when it forks, after stopping the threads paused with
+    :func:`upsidedown.progress.paused_while_forking`, e.g. the command line's progress bars)."""
+    if threading.active_count() > 1:
+        return 1
+    return _workers_wanted(figures, magnet_model, progress)
+
+
+def _workers_wanted(figures: int, magnet_model: str, progress: bool) -> int:
+    # figure_workers() but for the threads: checked when forking (a caller's thread may stop
+    # while the workers are forked, see progress.paused_while_forking)
+    if progress or magnet_model != "dipole":
         return 1
     if "fork" not in mp.get_all_start_methods():  # pragma: no cover - not Linux/macOS
         return 1
@@ -398,15 +409,23 @@ _WORKER_PROGRESS = contextlib.ExitStack()
 
 
 @contextlib.contextmanager
-def _pool(workers: int):
+def _pool(workers: int, unless_threads: bool = True):
     """A pool of ``workers`` forked processes (they share what this process has imported and
-    the registry as it is now), or None for one worker. Leaving the block (an error, Ctrl-C)
-    stops them; they write no files."""
+    the registry as it is now), or None for one worker (or, with ``unless_threads``, when this
+    process runs other threads while forking: forking them can deadlock). Leaving the block
+    (an error, Ctrl-C) stops them; they write no files."""
     if workers <= 1:
         yield None
         return
     _preload()
-    pool = mp.get_context("fork").Pool(workers, initializer=_quiet_worker)
+    with forking():  # a caller's thread (progress bars) stops meanwhile
+        if unless_threads and threading.active_count() > 1:
+            pool = None
+        else:
+            pool = mp.get_context("fork").Pool(workers, initializer=_quiet_worker)
+    if pool is None:
+        yield None
+        return
     try:
         yield pool
     except BaseException:
