@@ -1,25 +1,30 @@
-"""``upsidedown run`` and its figure set, the figures made in one process and in workers.
+"""``upsidedown run`` and its figure set: the old settings (baseline) and today's, side by side.
 
 Run by hand, not in the test suite::
 
     python benchmarks/run_bench.py
     python benchmarks/run_bench.py --write benchmarks/results/run.md
 
-Prints, for one run on this machine:
+Prints, for one run on this machine, each as wall time and CPU time (this process plus every
+process it waited for: the figures' workers, the command's process and its workers):
 
-1. the figure set (``figures.make_figures``: compute, draw, render PNG + SVG, NetCDF, CSV)
-   with ``workers=1`` (everything in this process: the baseline) and with the default
-   (``figures.figure_workers``: one forked process per core), each as wall time and as CPU
-   time (this process plus its workers);
-2. the whole ``upsidedown run`` (a fresh process, the default workers), wall and CPU time.
+1. the figure set (``figures.make_figures``: compute, draw, render, NetCDF, CSV of the 12
+   figures) with the old ``run``'s settings (PNG + SVG, everything in one process: the
+   baseline), PNG only in one process, and PNG only in workers (``figures.figure_workers``:
+   one forked process per core; what ``run`` does);
+2. the whole ``upsidedown run`` in a fresh process: with the old settings (``--svg``, the
+   figures made in that one process after the analyses: the baseline) and as it runs by
+   default (PNG only, the figures made in worker processes while the analyses run).
 
-On a shared machine the wall times depend on the other jobs (the load average is printed);
-the CPU times show the work. Workers cut the wall time, never the CPU time.
+Each line is the best of ``--repeats`` runs (on a shared machine the other jobs only add time;
+the load average is printed). Workers cut the wall time, not the CPU time: forked workers
+each warm their own caches and send their results back, so they add some.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import resource
 import subprocess
@@ -35,6 +40,12 @@ from bench import write_results  # noqa: E402
 import upsidedown as ud  # noqa: E402
 from upsidedown.figures import figure_workers, make_figures  # noqa: E402
 
+#: The old ``run``: its figures made in its own process (the workers' count forced to 1).
+SERIAL_RUN = (
+    "import sys, upsidedown.figures as f; f._workers_wanted = lambda *a: 1; "
+    "from upsidedown.cli import main; sys.exit(main(sys.argv[1:]))"
+)
+
 
 def children_cpu() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -48,36 +59,84 @@ def timed(fn) -> tuple[float, float]:
     return time.perf_counter() - wall, time.process_time() - cpu + children_cpu() - kids
 
 
+def best(fn, repeats: int) -> tuple[float, float]:
+    """The smallest wall and the smallest CPU time of ``repeats`` calls of ``fn``."""
+    walls, cpus = zip(*(timed(fn) for _ in range(repeats)), strict=True)
+    return min(walls), min(cpus)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", type=Path, help="also write the table (Markdown) here")
+    parser.add_argument("--repeats", type=int, default=3, help="runs per line (default 3)")
     args = parser.parse_args(argv)
     robot = ud.prototype()
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    workers = figure_workers(12)
     print(f"upsidedown run benchmark; load average {load:.1f}, {os.cpu_count()} cores")
-    rows = ["| workload | wall time | CPU time |", "|---|---|---|"]
+    rows = [
+        "| workload | baseline: wall | CPU | today: wall | CPU |",
+        "|---|---|---|---|---|",
+    ]
     with tempfile.TemporaryDirectory() as tmp:
         make_figures(robot, Path(tmp) / "warm", only=["fig5"], workers=1)  # imports
-        workers = figure_workers(12)
         print("\n1. the figure set (12 figures)")
-        for label, count in (("1 process (baseline)", 1), (f"{workers} workers (default)", None)):
-            wall, cpu = timed(lambda count=count, label=label: make_figures(
-                robot, Path(tmp) / label.split()[0], workers=count))  # fmt: skip
-            print(f"   {label:<22}: wall {wall:6.2f} s   CPU {cpu:6.2f} s")
-            rows.append(f"| figure set, {label} | {wall:.2f} s | {cpu:.2f} s |")
+        figure_cases = {
+            "baseline": ("1 process, PNG + SVG", 1, ("png", "svg")),
+            "png": ("1 process, PNG", 1, ("png",)),
+            "today": (f"{workers} workers, PNG", None, ("png",)),
+        }
+        times = {}
+        for key, (label, count, formats) in figure_cases.items():
+
+            def figure_set(count=count, formats=formats):
+                make_figures(robot, Path(tmp) / "figs", workers=count, formats=formats)
+
+            times[key] = best(figure_set, args.repeats)
+            print(f"   {label:<22}: wall {times[key][0]:6.2f} s   CPU {times[key][1]:6.2f} s")
+        rows.append(_row("figure set, 1 process, PNG + SVG → 1 process, PNG", times, "png"))
+        rows.append(_row(f"figure set, 1 process, PNG + SVG → {workers} workers, PNG", times))
+
         print("\n2. upsidedown run (a fresh process)")
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        argv = [sys.executable, "-m", "upsidedown", "run", "--out", str(Path(tmp) / "report")]
-        wall, cpu = timed(lambda: subprocess.run(argv, env=env, check=True,
-                                                 stdout=subprocess.DEVNULL))  # fmt: skip
-        print(f"   {'run':<22}: wall {wall:6.2f} s   CPU {cpu:6.2f} s   (target: under 4 s)")
+        env["UPSIDEDOWN_NO_PROGRESS"] = "1"
+        out = ["--out", str(Path(tmp) / "report"), "--force"]
+        commands = {
+            "baseline": ("run --svg, 1 process", ["-c", SERIAL_RUN, "run", "--svg"]),
+            "today": ("run (default)", ["-m", "upsidedown", "run"]),
+        }
+        runs = {}
+        for key, (label, argv_) in commands.items():
+
+            def command(argv_=argv_):
+                run = [sys.executable, *argv_, *out]
+                subprocess.run(run, env=env, check=True, stdout=subprocess.DEVNULL)
+
+            runs[key] = best(command, args.repeats)
+            print(f"   {label:<22}: wall {runs[key][0]:6.2f} s   CPU {runs[key][1]:6.2f} s")
+        print("   (target: under 4 s wall on an idle 2-core machine)")
         rows.append(
-            f"| `upsidedown run` (fresh process, default workers) | {wall:.2f} s | {cpu:.2f} s |"
+            _row(
+                "`upsidedown run`: `--svg` with the figures in its one process → the default",
+                runs,
+            )
         )
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    print(f"\nload average at the end: {load:.1f}")
     if args.write:
-        write_results(args.write, "run_bench.py", "python benchmarks/run_bench.py",
-                      "wall and CPU time", rows)  # fmt: skip
+        write_results(
+            args.write,
+            "run_bench.py",
+            "python benchmarks/run_bench.py",
+            f"wall and CPU time, each the best of {args.repeats} runs",
+            rows,
+        )
     return 0
+
+
+def _row(label: str, times: dict, after: str = "today") -> str:
+    (bw, bc), (aw, ac) = times["baseline"], times[after]
+    return f"| {label} | {bw:.2f} s | {bc:.2f} s | {aw:.2f} s | {ac:.2f} s |"
 
 
 if __name__ == "__main__":

@@ -49,6 +49,7 @@ def test_report_gets_a_validation_section(capsys, folder):
     assert "Calibrated values of this design" in html and "<td>polarization</td>" in html
     for name in ("fig16-measured.png", "fig17-measured.png", "example_pull-measured.png"):
         assert (folder / "rep" / "figures" / name).stat().st_size > 10_000
+    assert not list((folder / "rep" / "figures").glob("*.svg"))  # SVG only with --svg
     summary = json.loads((folder / "rep" / "validation.json").read_text())
     assert {d["file"] for d in summary["datasets"]} == set(FILES)
     assert summary["fitted"][0]["name"] == "polarization"

@@ -281,7 +281,7 @@ def run(
             from ..report.validation import validation_for_run
 
             checked = validation_for_run(
-                robot, datasets, tmp, magnet_model, table_spec, design_path=design
+                robot, datasets, tmp, magnet_model, table_spec, design_path=design, svg=svg
             )
             data["validation"] = checked["summary"]
             sections = with_section(sections, "validation", checked["section"], after="experiments")

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .style import model_label, new_figure, save_figure, styled
+from .style import FIGURE_FORMATS, model_label, new_figure, save_figure, styled
 
 __all__ = ["plot_measurements", "plot_parity", "save_measurement_figure"]
 
@@ -131,8 +131,10 @@ def plot_parity(series: Sequence, ax=None, labels: Sequence[str] | None = None):
 
 
 @styled
-def save_measurement_figure(base: Path, before, after=None, labels=None) -> dict[str, Path]:
-    """Both panels for one file, saved as ``base.png`` and ``base.svg``.
+def save_measurement_figure(
+    base: Path, before, after=None, labels=None, formats=FIGURE_FORMATS
+) -> dict[str, Path]:
+    """Both panels for one file, saved as ``base.png`` and ``base.svg`` (the ``formats``).
 
     ``labels`` name ``before`` and ``after`` (default "before fit", "after fit"; two magnet
     models: their names)."""
@@ -142,4 +144,4 @@ def save_measurement_figure(base: Path, before, after=None, labels=None) -> dict
         plot_parity([before], ax=right)
     else:
         plot_parity([before, after], ax=right, labels=list(labels or ("before fit", "after fit")))
-    return save_figure(fig, base)
+    return save_figure(fig, base, formats)

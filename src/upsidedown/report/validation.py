@@ -36,7 +36,7 @@ VALIDATION_FILES = {"summary": "validation.json", "points": "validation_points.c
 _PAPER_MASSES_KG = (0.2, 0.4, 0.6, 1.2)
 
 
-def _fig16(robot, errors, magnet_model, table_spec, folder: Path) -> Path | None:
+def _fig16(robot, errors, magnet_model, table_spec, folder: Path, formats) -> Path | None:
     from ..figures.experiments import experiment1, plot_experiment1  # noqa: PLC0415
     from ..figures.style import new_figure, save_figure  # noqa: PLC0415
 
@@ -51,10 +51,10 @@ def _fig16(robot, errors, magnet_model, table_spec, folder: Path) -> Path | None
     ]
     fig, ax = new_figure(width=7.0, height=5.0)
     plot_experiment1(ds, ax=ax, measured=measured)
-    return save_figure(fig, folder / "fig16-measured")["png"]
+    return save_figure(fig, folder / "fig16-measured", formats)["png"]
 
 
-def _fig17(robot, errors, magnet_model, table_spec, folder: Path) -> Path | None:
+def _fig17(robot, errors, magnet_model, table_spec, folder: Path, formats) -> Path | None:
     from ..figures.experiments import experiment2, plot_experiment2  # noqa: PLC0415
     from ..figures.style import new_figure, save_figure  # noqa: PLC0415
 
@@ -82,7 +82,7 @@ def _fig17(robot, errors, magnet_model, table_spec, folder: Path) -> Path | None
         )
     fig, ax = new_figure(width=7.0, height=5.2)
     plot_experiment2(ds, ax=ax, measured=measured)
-    return save_figure(fig, folder / "fig17-measured")["png"]
+    return save_figure(fig, folder / "fig17-measured", formats)["png"]
 
 
 def _mass(errors) -> np.ndarray:
@@ -115,12 +115,14 @@ def validation_for_run(
     magnet_model: str = "dipole",
     table_spec=None,
     design_path: str | os.PathLike | None = None,
+    svg: bool = False,
 ) -> dict:
     """For ``upsidedown run --measurements``: validate the measurement files ``datasets``
-    (:func:`upsidedown.calibration.read_measurements`), write the figures and data files into
-    ``out_dir``, and return the JSON-ready ``summary`` and the report's ``section`` builder
-    (for :func:`upsidedown.report.with_section`).
+    (:func:`upsidedown.calibration.read_measurements`), write the figures (PNG; with ``svg``,
+    SVG too) and data files into ``out_dir``, and return the JSON-ready ``summary`` and the
+    report's ``section`` builder (for :func:`upsidedown.report.with_section`).
     """
+    formats = ("png", "svg") if svg else ("png",)
     from ..calibration import validate  # noqa: PLC0415
     from ..calibration.design_file import read_fitted  # noqa: PLC0415
     from ..figures.measured import save_measurement_figure  # noqa: PLC0415
@@ -138,7 +140,7 @@ def validation_for_run(
         (_fig16, "Fig. 16 (Experiment 1) with the measured break-free gaps"),
         (_fig17, "Fig. 17 (Experiment 2) with the measured slip angles"),
     ):
-        path = make(robot, main, magnet_model, table_spec, folder)
+        path = make(robot, main, magnet_model, table_spec, folder, formats)
         if path is not None:
             figures.append((path, caption))
     taken: set[str] = set()
@@ -148,7 +150,9 @@ def validation_for_run(
         taken.add(name)
         compared = [x for x in result.datasets if x.data is errors.data][:2]
         labels = [model_label(x.magnet_model) for x in compared] if len(compared) == 2 else None
-        path = save_measurement_figure(folder / f"{name}-measured", *compared, labels=labels)
+        path = save_measurement_figure(
+            folder / f"{name}-measured", *compared, labels=labels, formats=formats
+        )
         path = path["png"]
         figures.append((path, f"{errors.data.file}: measured against the model"))
     fitted = read_fitted(design_path) if design_path is not None else []
