@@ -126,15 +126,21 @@ def test_point_uses_the_design_file(tmp_path):
 def test_run_writes_its_data(tmp_path, monkeypatch):
     """``run``'s own data files. The HTML report and its figures (slow to draw, tested with
     the report) are replaced by a stub that records what ``run`` hands it."""
+    import contextlib
+
     import upsidedown.report
 
     handed = {}
 
-    def fake_report(robot, folder, magnet_model, analyses=None, **kwargs):
-        handed.update(robot=robot, analyses=analyses, folder=Path(folder))
-        (Path(folder) / "index.html").write_text("stub")
+    @contextlib.contextmanager
+    def fake_report(robot, folder, magnet_model, **kwargs):
+        def finish(analyses, **options):
+            handed.update(robot=robot, analyses=analyses, folder=Path(folder))
+            (Path(folder) / "index.html").write_text("stub")
 
-    monkeypatch.setattr(upsidedown.report, "build_report", fake_report)
+        yield finish
+
+    monkeypatch.setattr(upsidedown.report, "report_started", fake_report)
     out = tmp_path / "report"
     result = runner.invoke(app, ["run", "--out", str(out)])
     assert result.exit_code == 0, result.output

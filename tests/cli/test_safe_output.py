@@ -227,7 +227,10 @@ def test_a_dangling_link_writes_where_it_points(run_main, tmp_path):
 
 def test_a_symlinked_report_folder_is_written_through(run_main, tmp_path, monkeypatch):
     monkeypatch.setattr(upsidedown.cli.basic, "run_analyses", lambda *a: {"phases": []})
-    monkeypatch.setattr("upsidedown.report.build_report", lambda *a, **k: None)
+    monkeypatch.setattr(
+        "upsidedown.report.report_started",
+        lambda *a, **k: contextlib.nullcontext(lambda *a, **k: None),
+    )
     real = tmp_path / "reports" / "r1"
     real.parent.mkdir()
     link = tmp_path / "latest"

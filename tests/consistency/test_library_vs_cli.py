@@ -17,6 +17,7 @@ SI with angles in degrees, as typed on the command line) and the failures it pro
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -203,7 +204,7 @@ def test_library_and_command_line_agree(
     seen.update(name for p in phases for name in p["failures"])
 
     # upsidedown run: summary.json (the figures of the report are not what is compared)
-    monkeypatch.setattr("upsidedown.report.build_report", _index_only)
+    monkeypatch.setattr("upsidedown.report.report_started", _index_only)
     out = tmp_path / "report"
     result = cli("run", "--design", path, *model, "--out", out, "--points", "6")
     assert result.exit_code == 0, result.output
@@ -259,10 +260,15 @@ def _same_configurations(case: Case, checked: dict, routed: dict, points: dict) 
         assert set(climb["first_failure"]["failures"]) <= set(bend["failures"])
 
 
+@contextlib.contextmanager
 def _index_only(robot, out_dir, *args, **kwargs):
-    """A stand-in for the report's page: ``run`` writes summary.json before it."""
-    (out_dir / "index.html").write_text("<html></html>")
-    return out_dir / "index.html"
+    """A stand-in for the report (no figures): ``run`` writes summary.json before its page."""
+
+    def finish(analyses, **options):
+        (out_dir / "index.html").write_text("<html></html>")
+        return out_dir / "index.html"
+
+    yield finish
 
 
 def test_the_table_provokes_every_condition():

@@ -389,7 +389,7 @@ def _quiet_worker() -> None:
 def _preload() -> None:
     """Import and warm up what every worker needs (the model's solvers and sweeps, xarray and
     its NetCDF writer, Matplotlib with its fonts and contouring) once, here, before forking:
-    the workers share it instead of each importing it again (about 2.5 s of CPU time each)."""
+    the workers share it instead of each importing it again (about 2 s of CPU time each)."""
     import scipy.optimize  # noqa: F401, PLC0415 - the parking profile's root finder
     import xarray as xr  # noqa: PLC0415
 
