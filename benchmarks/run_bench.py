@@ -47,6 +47,10 @@ SERIAL_RUN = (
 )
 
 
+#: The label of the table's row for the whole command (the README reads it).
+RUN_ROW = "`upsidedown run` (fresh process)"
+
+
 def children_cpu() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
@@ -75,7 +79,7 @@ def main(argv=None) -> int:
     workers = figure_workers(12)
     print(f"upsidedown run benchmark; load average {load:.1f}, {os.cpu_count()} cores")
     rows = [
-        "| workload | baseline: wall | CPU | today: wall | CPU |",
+        "| workload | baseline wall | baseline CPU | today wall | today CPU |",
         "|---|---|---|---|---|",
     ]
     with tempfile.TemporaryDirectory() as tmp:
@@ -94,8 +98,8 @@ def main(argv=None) -> int:
 
             times[key] = best(figure_set, args.repeats)
             print(f"   {label:<22}: wall {times[key][0]:6.2f} s   CPU {times[key][1]:6.2f} s")
-        rows.append(_row("figure set, 1 process, PNG + SVG → 1 process, PNG", times, "png"))
-        rows.append(_row(f"figure set, 1 process, PNG + SVG → {workers} workers, PNG", times))
+        rows.append(_row("figure set, PNG only, one process", times, "png"))
+        rows.append(_row(f"figure set, PNG only, {workers} workers", times))
 
         print("\n2. upsidedown run (a fresh process)")
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
@@ -115,12 +119,7 @@ def main(argv=None) -> int:
             runs[key] = best(command, args.repeats)
             print(f"   {label:<22}: wall {runs[key][0]:6.2f} s   CPU {runs[key][1]:6.2f} s")
         print("   (target: under 4 s wall on an idle 2-core machine)")
-        rows.append(
-            _row(
-                "`upsidedown run`: `--svg` with the figures in its one process → the default",
-                runs,
-            )
-        )
+        rows.append(_row(RUN_ROW, runs))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     print(f"\nload average at the end: {load:.1f}")
     if args.write:
