@@ -59,6 +59,7 @@ def section() -> str:
     table = "today: Magpylib's field, 3 evaluations a cell (cylinder master)"
     table_before = "before: `magpylib.getFT`, 7 field evaluations a cell"
     sweep, sweep_before = "today: point dipoles, NumPy path", "before: point dipoles, NumPy path"
+    run = "`upsidedown run` (fresh process)"  # benchmarks/run_bench.py's RUN_ROW
     lines = [
         START,
         "## Performance",
@@ -98,8 +99,9 @@ def section() -> str:
         "see the performance page.",
         f"- **Commands**: `upsidedown point` starts in {cell('startup', '`upsidedown point`', 3)}"
         ' the CPU time of `python -c "import numpy"`; `upsidedown run` takes '
-        f"{cell('run', '`upsidedown run` (fresh process, default workers)', 1)} wall, "
-        f"{cell('run', '`upsidedown run` (fresh process, default workers)', 2)} CPU.",
+        f"{cell('run', run, 3)} wall, {cell('run', run, 4)} of CPU time (the figures as PNG, "
+        "made in worker processes while the analyses run; with the old settings, SVG too and "
+        f"every figure in its one process: {cell('run', run, 1)} wall, {cell('run', run, 2)}).",
         END,
     ]
     wrapped = []
