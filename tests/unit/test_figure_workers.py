@@ -4,17 +4,16 @@ magnets). Nothing here is timed (``benchmarks/run_bench.py`` shows the times).""
 
 from __future__ import annotations
 
-import contextlib
 import os
 import re
-import threading
+import subprocess
+import sys
 
 import pytest
 
 import upsidedown.figures as figures
 from upsidedown import prototype
 from upsidedown.figures import FIGURES, FigureSpec, figure_workers, make_figures
-from upsidedown.progress import paused_while_forking
 
 POINTS = 8
 SOME = ["fig5", "fig9", "fig11", "fig16"]
@@ -89,49 +88,62 @@ def test_png_only_writes_no_svg_and_the_same_png(robot, tmp_path):
         make_figures(robot, tmp_path / "bad", only=["fig5"], formats=["svg"])
 
 
-def pid_compute(robot, **options):
-    import xarray as xr
+PAUSED_THREAD = """
+import contextlib, os, sys, threading
+import xarray as xr
+import upsidedown.figures as figures
+from upsidedown import prototype
+from upsidedown.figures import FigureSpec, make_figures
+from upsidedown.figures.style import new_figure
+from upsidedown.progress import paused_while_forking
 
+def compute(robot, **options):
     return xr.Dataset({"x": ("i", [0.0, 1.0])}, attrs={"title": "pid", "pid": os.getpid()})
 
-
-def pid_plot(ds, ax=None):
-    from upsidedown.figures.style import new_figure
-
-    if ax is None:
-        _, ax = new_figure(width=2.0, height=2.0)
+def plot(ds, ax=None):
+    _, ax = new_figure(width=2.0, height=2.0)
     ax.plot(ds.x.values)
     return ax
 
+for name in ("pid1", "pid2"):
+    figures.FIGURES[name] = FigureSpec(name, name, "", compute, plot)
+state = {"stop": threading.Event(), "pauses": 0}
+
+def start():
+    state["stop"].clear()
+    state["thread"] = threading.Thread(target=state["stop"].wait, daemon=True)
+    state["thread"].start()
+
+@contextlib.contextmanager
+def stopped():
+    state["pauses"] += 1
+    state["stop"].set()
+    state["thread"].join()
+    yield
+    start()
+
+start()
+out = sys.argv[1]
+made = make_figures(prototype(), out + "/a", only=["pid1", "pid2"])  # a thread runs
+here = [r.data.attrs["pid"] == os.getpid() for r in made]
+with paused_while_forking(stopped):
+    made = make_figures(prototype(), out + "/b", only=["pid1", "pid2"])
+print(here, [r.data.attrs["pid"] == os.getpid() for r in made], state["pauses"],
+      state["thread"].is_alive())
+state["stop"].set()
+"""
+
 
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="one core: no workers")
-def test_workers_are_forked_only_once_another_thread_is_paused(robot, tmp_path, monkeypatch):
-    for name in ("pid1", "pid2"):
-        monkeypatch.setitem(
-            figures.FIGURES, name, FigureSpec(name, name, "", pid_compute, pid_plot)
-        )
-    state = {"stop": threading.Event(), "pauses": 0}
-
-    def start():
-        state["stop"].clear()
-        state["thread"] = threading.Thread(target=state["stop"].wait, daemon=True)
-        state["thread"].start()
-
-    @contextlib.contextmanager
-    def stopped():
-        state["pauses"] += 1
-        state["stop"].set()
-        state["thread"].join()
-        yield
-        start()
-
-    start()
-    try:
-        made = make_figures(robot, tmp_path / "a", only=["pid1", "pid2"])  # a thread runs
-        assert {r.data.attrs["pid"] for r in made} == {os.getpid()}
-        with paused_while_forking(stopped):
-            made = make_figures(robot, tmp_path / "b", only=["pid1", "pid2"])
-        assert os.getpid() not in {r.data.attrs["pid"] for r in made}  # made in workers
-        assert state["pauses"] == 1 and state["thread"].is_alive()  # stopped, then restarted
-    finally:
-        state["stop"].set()
+def test_workers_are_forked_only_once_another_thread_is_paused(tmp_path):
+    # in a fresh interpreter: here, other tests may have left threads of their own running
+    done = subprocess.run(
+        [sys.executable, "-c", PAUSED_THREAD, str(tmp_path)],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
+    )
+    # a thread runs: both figures made in this process; paused (once, then restarted): in
+    # the workers
+    assert done.stdout.split("\n")[0] == "[True, True] [False, False] 1 True", done.stderr
