@@ -52,7 +52,9 @@ from __future__ import annotations
 import errno
 import os
 import shutil
+import signal
 import stat
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
@@ -115,6 +117,41 @@ def check_output(
 
 
 # ---------------------------------------------------------------------------- temporaries
+
+
+#: The signals that end a command (:mod:`upsidedown.cli.exits` turns each into an exception).
+_ENDING_SIGNALS = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
+
+
+@contextmanager
+def signals_deferred() -> Iterator[None]:
+    """Hold Ctrl-C, SIGTERM and SIGHUP for the block: a signal that arrives meanwhile is
+    handled when it ends, by the handler that was in place. For the steps that must not be
+    cut in two by one: making a temporary and noting it for the clean-up, moving the output
+    into place and forgetting the temporary, the clean-up itself (a signal between a ``mkdir``
+    and the assignment of its name would leave the folder behind).
+
+    The Python-level handlers are swapped for one that notes the signal (blocking the signal
+    in this thread would not do: the system delivers it to any other thread, NumPy's
+    included). Off the main thread, where handlers cannot be set, a plain block."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted: list[int] = []
+    held: dict[int, Any] = {}
+    for signum in _ENDING_SIGNALS:
+        current = signal.getsignal(signum)
+        if current is not None:  # None: a handler not set from Python; leave it alone
+            held[signum] = signal.signal(signum, lambda number, frame: noted.append(number))
+    try:
+        yield
+    finally:
+        for signum, handler in held.items():
+            signal.signal(signum, handler)
+        for signum in dict.fromkeys(noted):  # each once, in the order they came
+            signal.raise_signal(signum)
 
 
 def _create_temp_file(target: Path, binary: bool = True, keep_suffix: bool = False):
@@ -258,7 +295,9 @@ def claim_output(
     try:
         for folder in missing:
             try:
-                folder.mkdir()
+                with signals_deferred():  # made and noted, or neither
+                    folder.mkdir()
+                    made.append(folder)
             except FileExistsError:
                 continue
             except OSError as err:
@@ -266,28 +305,30 @@ def claim_output(
                     f"{target.shown}: cannot make the folder {folder} ({err.strerror or err})",
                     str(target.given),
                 ) from None
-            made.append(folder)
         lock.acquire()
         check_target(target, kind, force)  # again: a writer before us may just have finished
         remove_stale(target.path.parent, lock.path)
-        if kind == "folder":
-            tmp = _make_temp_folder(target.path, "tmp")
-        else:
-            fd, tmp = _create_temp_file(target.path, keep_suffix=True)
-            os.close(fd)
+        with signals_deferred():  # the temporary made and noted for the clean-up, or neither
+            if kind == "folder":
+                tmp = _make_temp_folder(target.path, "tmp")
+            else:
+                fd, tmp = _create_temp_file(target.path, keep_suffix=True)
+                os.close(fd)
         claim = Claim(target.path, tmp, kind)
         yield claim
         if claim.keep:
-            (_commit_folder if kind == "folder" else _commit_file)(tmp, target, force)
-            tmp = None
-            made = []
+            with signals_deferred():  # moved into place and forgotten, or neither
+                (_commit_folder if kind == "folder" else _commit_file)(tmp, target, force)
+                tmp = None
+                made = []
     finally:
-        if tmp is not None:
-            _remove(tmp)
-        lock.release()
-        for folder in reversed(made):
-            with suppress(OSError):
-                folder.rmdir()  # only if still empty
+        with signals_deferred():  # a second signal does not cut the clean-up short
+            if tmp is not None:
+                _remove(tmp)
+            lock.release()
+            for folder in reversed(made):
+                with suppress(OSError):
+                    folder.rmdir()  # only if still empty
 
 
 @contextmanager
@@ -318,14 +359,19 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     at ``path`` is refused (:class:`~upsidedown.errors.OutputRefusedError`).
     """
     target = _libraryresolve_target(path)
-    fd, tmp = _create_temp_file(target, keep_suffix=True)
-    os.close(fd)
+    tmp: Path | None = None
     try:
+        with signals_deferred():  # made and noted for the clean-up, or neither
+            fd, tmp = _create_temp_file(target, keep_suffix=True)
+            os.close(fd)
         yield tmp
-        _replace(tmp, target)
+        with signals_deferred():
+            _replace(tmp, target)
+            tmp = None
     except BaseException:
-        with suppress(FileNotFoundError):
-            os.unlink(tmp)
+        with signals_deferred(), suppress(FileNotFoundError):
+            if tmp is not None:
+                os.unlink(tmp)
         raise
 
 
@@ -341,13 +387,18 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[Any]:
         raise ValueError(f"atomic_write mode must be 'w' or 'wb', got {mode!r}")
     target = _libraryresolve_target(path)
     binary = "b" in mode
-    fd, tmp = _create_temp_file(target, binary)
+    tmp: Path | None = None
     try:
+        with signals_deferred():  # made and noted for the clean-up, or neither
+            fd, tmp = _create_temp_file(target, binary)
         encoding = None if binary else "utf-8"  # design files are UTF-8 whatever the locale
         with os.fdopen(fd, mode, encoding=encoding) as handle:
             yield handle
-        _replace(tmp, target)
+        with signals_deferred():
+            _replace(tmp, target)
+            tmp = None
     except BaseException:
-        with suppress(FileNotFoundError):
-            os.unlink(tmp)
+        with signals_deferred(), suppress(FileNotFoundError):
+            if tmp is not None:
+                os.unlink(tmp)
         raise
