@@ -10,16 +10,18 @@ bit, and the results agree to 1e-12 (``tests/consistency/test_compiled_kernel.py
 both on random batches, failures included). The loop stops the grid at the first bracket it
 meets, where the NumPy path evaluates a whole group of grid positions: the same bracket, one
 evaluation fewer when the slave rides near the aligned pose. The contact forces at the
-equilibrium found are compiled too, on flat sheets (:mod:`.compiled_balance`).
+equilibrium found are compiled too (:mod:`.compiled_balance`), and so is the gap between
+turned magnet bodies on a bend (:mod:`.compiled_geometry`).
 
 Numba is optional (the ``fast`` extra). :func:`use_compiled` decides: the compiled loop runs
 for a batch of at least :data:`COMPILED_MIN_POINTS` points where Numba is installed, and for
 every batch once it is loaded in the process (by such a batch, or by :func:`prepare`, which the
-studies that solve many small batches call first: design search, Monte Carlo, routes). A
-single small solve never imports Numba: the import alone (about 0.3 s) takes longer than the
-solve. The machine code is cached on disk, so only the first use on a machine compiles (a few
-seconds). The environment variable :data:`KERNEL_VARIABLE` overrides the choice: ``numpy``
-never, ``numba`` always.
+studies that solve many small batches call first: the design search and the Monte Carlo
+study). A single small solve never imports Numba: the import alone (about 0.3 s) takes longer
+than the solve. The machine code is cached on disk, so only the first use on a machine
+compiles (about 10 s for the three loops; reading them from the cache takes about 0.5 s).
+The environment variable :data:`KERNEL_VARIABLE` overrides the choice: ``numpy`` never,
+``numba`` always.
 """
 
 from __future__ import annotations
@@ -80,11 +82,11 @@ def use_compiled(size: int) -> bool:
 
 
 def prepare() -> bool:
-    """Load the compiled loop now, where Numba is installed and :data:`KERNEL_VARIABLE` does
-    not say ``numpy``, so that every later batch of this process takes it; whether it did.
+    """Load the compiled loops now, where Numba is installed and :data:`KERNEL_VARIABLE` does
+    not say ``numpy``, so that every later batch of this process takes them; whether it did.
     For work that solves many small batches (a design search: hundreds of calls of a few
-    thousand points), where the import (about 0.3 s; a first compilation on a new machine, a
-    few seconds) pays for itself after a few calls (docs/model.md, "Numerical method")."""
+    thousand points), where loading them (about 0.5 s; a first compilation on a new machine,
+    about 10 s) pays for itself after a few calls (docs/model.md, "Numerical method")."""
     choice = _choice()
     if choice == "numpy" or not (choice == "numba" or numba_available()):
         return False
@@ -295,10 +297,10 @@ def _kernel():
 def compile_loop(function, signature, what: str):
     """``function`` compiled by Numba for ``signature`` (machine code cached on disk), as a
     step of the progress (:mod:`upsidedown.progress`): read from the cache in a fraction of a
-    second, compiled on a machine's first use (a few seconds)."""
+    second, compiled on a machine's first use (seconds: about 10 s for the three loops)."""
     import numba  # noqa: PLC0415 - optional, and slow to import
 
-    with task(f"{what}: loading the compiled loop (compiled once per machine, a few seconds)"):
+    with task(f"{what}: loading the compiled loop (compiled once per machine, seconds)"):
         return numba.njit(signature, cache=True, nogil=True, error_model="numpy")(function)
 
 
