@@ -346,33 +346,37 @@ PACKED_MAX_POINTS = 4096
 _PATTERNS = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
 
 
+def point_lines(values, keys, shape: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+    """``values[key]`` for each of ``keys`` (numbers or arrays that broadcast to the batch
+    ``shape``) as read-only 1-D lines over the batch's points, C order, for a compiled loop:
+    copied into one block up to :data:`PACKED_MAX_POINTS` points, else a view each (one
+    value: a stride-0 line)."""
+    n = int(np.prod(shape))
+    if n <= PACKED_MAX_POINTS:
+        packed = np.empty((len(keys), n))
+        rows = packed.reshape((len(keys),) + shape)  # a view: assignment broadcasts
+        for row, key in enumerate(keys):
+            rows[row] = values[key]
+        packed.flags.writeable = False
+        return tuple(packed)
+    return tuple(
+        frozen(np.broadcast_to(np.asarray(values[k], dtype=np.float64), shape).reshape(n))
+        for k in keys
+    )
+
+
 def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int = 100):
     """:func:`.roots.find_equilibrium` for a :class:`.evaluators.DipoleKernel` ``ev`` (flat or
     bent sheet), compiled: ``(position, found, converged, iterations)``, 1-D over the batch's
     points (position in m on a flat sheet, rad on a cylinder; docs/model.md, "Numerical
     method")."""
     n = ev.size
-
-    def line(key):
-        value = ev.v[key]
-        if isinstance(value, float):  # one value for the batch: a read-only stride-0 line
-            return np.broadcast_to(np.float64(value), (n,))
-        return frozen(np.asarray(value, dtype=np.float64))
-
     if ev.flat:
         kind, keys = FLAT, FLAT_KEYS
     else:
         kind, keys = (CONCAVE if ev.concave else CONVEX), BENT_KEYS
-    if n <= PACKED_MAX_POINTS:  # one small block of rows: cheaper than a view per input
-        packed = np.empty((len(keys) + 3, n))
-        for row, key in enumerate(keys + ("aligned", "half", "length_per_q")):
-            packed[row] = ev.v[key]
-        packed.flags.writeable = False
-        lines = tuple(packed)
-        data, (aligned, half, length_per_q) = lines[: len(keys)], lines[len(keys) :]
-    else:
-        data = tuple(line(k) for k in keys)
-        aligned, half, length_per_q = (line(k) for k in ("aligned", "half", "length_per_q"))
+    lines = point_lines(ev.v, keys + ("aligned", "half", "length_per_q"), (n,))
+    data, (aligned, half, length_per_q) = lines[: len(keys)], lines[len(keys) :]
     design, (rows, alts) = by_design(ev.shape, (ev.design_rows, 1), (ev.design_alternatives, 2))
     offsets, order = _grid(grid_points)
     position = np.empty(n)

@@ -26,10 +26,10 @@ from .compiled import (
     CONCAVE,
     CONVEX,
     FLAT,
-    PACKED_MAX_POINTS,
     by_design,
     compile_loop,
     frozen,
+    point_lines,
     use_compiled,
 )
 
@@ -188,15 +188,7 @@ def contact_forces(solver: Balances, q) -> dict[str, np.ndarray] | None:
     values = {k: np.asarray(v, dtype=float) for k, v in values.items()}
     if np.broadcast_shapes(shape, *(v.shape for v in values.values())) != shape:
         return None  # the designs span more than the batch: leave it to NumPy
-    if n <= PACKED_MAX_POINTS:
-        packed = np.empty((len(INPUTS), n))
-        rows = packed.reshape((len(INPUTS),) + shape)  # a view: assignment broadcasts
-        for row, key in enumerate(INPUTS):
-            rows[row] = values[key]
-        packed.flags.writeable = False
-        data = tuple(packed)
-    else:
-        data = tuple(frozen(np.broadcast_to(values[k], shape).reshape(n)) for k in INPUTS)
+    data = point_lines(values, INPUTS, shape)
 
     sign_blocks = np.stack([_columns(m, _SLAVE_ENTRIES) for m in solver.slave_sign_inverses], -2)
     try:  # one table row a design: the loop reads its point's design
