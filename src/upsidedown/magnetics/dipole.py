@@ -30,6 +30,7 @@ __all__ = [
     "dipole_energy",
     "planar_dipole_interaction",
     "planar_dipole_terms",
+    "normal_source_terms",
     "MagneticModel",
     "DipoleModel",
 ]
@@ -228,6 +229,28 @@ def planar_dipole_terms(sx, sy, tx, ty, rx, ry, mu0: float):
     tau_target = tx * bsy - ty * bsx
     tau_source = sx * bty - sy * btx
     return fx, fy, tau_target, tau_source
+
+
+def normal_source_terms(mr, tx, ty, rx, ry, force_constant: float, field_constant: float):
+    """:func:`planar_dipole_terms` for a source moment ``(0, -mr)`` normal to its cart
+    (the master's, A·m²), its zero x-component dropped, without the source's torque: force
+    ``(Fx, Fy)`` (N) on the target moment ``(tx, ty)`` (A·m²) at ``(rx, ry)`` (m) and the
+    torque on it (N·m), Eq. 1-3. ``force_constant`` is ``3 mu0 / (4 pi)``, ``field_constant``
+    ``mu0 / (4 pi)`` (made once by the caller). Plain numbers or arrays: the slave's virtual
+    force runs it in NumPy (:class:`upsidedown.statics.evaluators.DipoleKernel`) and compiled
+    (:mod:`upsidedown.statics.compiled`), with the same bits."""
+    r2 = rx * rx + ry * ry
+    dist = np.sqrt(r2)
+    ux, uy = rx / dist, ry / dist
+    s_u = -mr * uy
+    t_u = tx * ux + ty * uy
+    k_force = force_constant / (r2 * r2)
+    radial = -mr * ty - 5 * s_u * t_u
+    fx = k_force * (s_u * tx + radial * ux)
+    fy = k_force * (s_u * ty - t_u * mr + radial * uy)
+    k_field = field_constant / (r2 * dist)
+    tau = k_field * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
+    return fx, fy, tau
 
 
 class MagneticModel(Protocol):

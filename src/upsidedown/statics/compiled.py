@@ -33,6 +33,7 @@ import os
 
 import numpy as np
 
+from ..magnetics.dipole import normal_source_terms
 from ..progress import task
 from .balances import SIGN_PATTERNS
 
@@ -52,6 +53,7 @@ COMPILED_MIN_POINTS = 20_000
 KERNEL_VARIABLE = "UPSIDEDOWN_KERNEL"
 
 _KERNEL = None  # the compiled function, made on first use
+_TERMS = None  # normal_source_terms, compiled: the loop calls it (set before compiling)
 
 
 def numba_available() -> bool:
@@ -144,17 +146,7 @@ def _search(
             wx = c * d[6][i] - sn * d[7][i]
             wy = sn * d[6][i] + c * d[7][i]
             tg = d[8][i] * wy - d[9][i] * wx
-        r2 = rx * rx + ry * ry
-        dist = np.sqrt(r2)
-        ux, uy = rx / dist, ry / dist
-        s_u = -mr * uy
-        t_u = tx * ux + ty * uy
-        k_force = k_force0 / (r2 * r2)
-        radial = -mr * ty - 5 * s_u * t_u
-        fx = k_force * (s_u * tx + radial * ux)
-        fy = k_force * (s_u * ty - t_u * mr + radial * uy)
-        k_field = k_field0 / (r2 * dist)
-        tau = k_field * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
+        fx, fy, tau = _TERMS(mr, tx, ty, rx, ry, k_force0, k_field0)
         torque = tau + tg
         mfx = c * fx - sn * fy
         mfy = sn * fx + c * fy
@@ -275,9 +267,12 @@ def _search(
 
 
 def _kernel():
-    global _KERNEL
+    global _KERNEL, _TERMS
     if _KERNEL is None:
+        import numba  # noqa: PLC0415 - optional, and slow to import
         from numba import types  # noqa: PLC0415
+
+        _TERMS = numba.njit(cache=True, error_model="numpy")(normal_source_terms)
 
         # one signature, whatever the arrays' layouts: a single compilation (cached on disk)
         def ro(dtype, ndim):

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..magnetics import DipoleModel
+from ..magnetics.dipole import normal_source_terms
 from .balances import SIGN_PATTERNS, Balances, cross
 
 __all__ = [
@@ -192,21 +193,11 @@ class DipoleKernel:
         return out
 
     def _dipole(self, mr, tx, ty, rx, ry):
-        """:func:`~upsidedown.magnetics.planar_dipole_interaction` for the master moment
-        ``(0, -mr)`` (its zero x-component dropped) and without the master's torque:
+        """:func:`~upsidedown.magnetics.dipole.normal_source_terms` with this batch's ``mu0``:
         force ``(fx, fy)`` on the slave moment ``(tx, ty)`` at ``(rx, ry)``, torque on it."""
-        r2 = rx * rx + ry * ry
-        dist = np.sqrt(r2)
-        ux, uy = rx / dist, ry / dist
-        s_u = -mr * uy
-        t_u = tx * ux + ty * uy
-        k_force = 3 * self.mu0 / (4 * np.pi) / (r2 * r2)
-        radial = -mr * ty - 5 * s_u * t_u
-        fx = k_force * (s_u * tx + radial * ux)
-        fy = k_force * (s_u * ty - t_u * mr + radial * uy)
-        k_field = self.mu0 / (4 * np.pi) / (r2 * dist)
-        tau = k_field * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
-        return fx, fy, tau
+        return normal_source_terms(
+            mr, tx, ty, rx, ry, 3 * self.mu0 / (4 * np.pi), self.mu0 / (4 * np.pi)
+        )
 
     def __call__(self, q: Array, idx: NDArray[np.intp] | None = None) -> Array:
         """``F_eps_f`` (N) at positions ``q`` (1-D) of the points ``idx`` (all if None)."""
