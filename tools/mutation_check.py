@@ -88,10 +88,11 @@ MUTATIONS = (
     ),
     Mutation(
         "dipole-prefactor-1.001-kernel",
-        "statics/evaluators.py",
-        "k_force = 3 * self.mu0 / (4 * np.pi) / (r2 * r2)",
-        "k_force = 1.001 * 3 * self.mu0 / (4 * np.pi) / (r2 * r2)",
-        "the same prefactor in the root finder's flattened dipole kernel",
+        "magnetics/dipole.py",
+        "k_force = force_constant / (r2 * r2)",
+        "k_force = 1.001 * force_constant / (r2 * r2)",
+        "the same prefactor in the root finder's flattened dipole kernel (normal_source_terms,"
+        " which the NumPy kernel and the compiled search both run)",
     ),
     Mutation(
         "slave-wheel-friction-0.5",
