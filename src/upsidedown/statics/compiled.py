@@ -27,9 +27,11 @@ The environment variable :data:`KERNEL_VARIABLE` overrides the choice: ``numpy``
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib.util
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 
@@ -54,6 +56,7 @@ KERNEL_VARIABLE = "UPSIDEDOWN_KERNEL"
 
 _KERNEL = None  # the compiled function, made on first use
 _TERMS = None  # normal_source_terms, compiled: the loop calls it (set before compiling)
+_POINT = None  # search_point, compiled (set before compiling the loops that call it)
 
 
 def numba_available() -> bool:
@@ -109,170 +112,182 @@ FLAT_KEYS = ("mr", "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "t
 BENT_KEYS = ("mr", "mx", "my", "fx", "fy", "mf", "gx", "gy", "com_x", "com_y", "mr", "mr")
 
 
-def _search(
-    kind, d, rows, alts, design, aligned, half, length_per_q,
-    mu0, patterns, offsets, order, xtol_m, maxiter,
-    position, found, converged, iterations,
+def search_point(
+    kind, p, rows, alts, centre_q, window, length_per_q, k_force0, k_field0,
+    patterns, offsets, order, xtol_m, maxiter, values, have,
 ):  # fmt: skip
-    """Per point ``i``: the search of :func:`.roots.find_equilibrium` on a track of ``kind``
-    (the arrays broadcast to the batch, 1-D: ``d`` the 12 per-point inputs of
-    :data:`FLAT_KEYS` or :data:`BENT_KEYS`; ``rows`` ``(designs, 9)`` and ``alts``
-    ``(designs, 3, 9)``, point ``i``'s design ``design[i]``); writes the outputs."""
-    n = position.shape[0]
+    """One point's search of :func:`.roots.find_equilibrium` on a track of ``kind``: ``p`` the
+    12 inputs of :data:`FLAT_KEYS` or :data:`BENT_KEYS` (a tuple of numbers), ``rows`` (9) and
+    ``alts`` (3, 9) its design's slave blocks, the search window ``centre_q +- window`` (units
+    of q); ``values`` and ``have`` scratch of the grid's length. Returns ``(position, found,
+    converged, iterations)``; every loop that searches calls it (:func:`_search`, and the whole
+    flat solve of :mod:`.compiled_flat`)."""
     grid = offsets.shape[0]
-    values = np.empty(grid)
-    have = np.zeros(grid, dtype=np.bool_)
-    k_force0 = 3 * mu0 / (4 * np.pi)
-    k_field0 = mu0 / (4 * np.pi)
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
 
-    def virtual(q, i):
-        # F_eps_f at q for point i (DipoleKernel.__call__, coulomb_points), term by term
-        mr = d[0][i]
-        r = design[i]
+    def virtual(q):
+        # F_eps_f at q (DipoleKernel.__call__, coulomb_points), term by term
+        mr = p[0]
         if kind == FLAT:
-            rx = d[1][i] + q * d[3][i]
-            ry = d[2][i] - q * d[4][i]
-            tx, ty, c, sn = d[5][i], d[6][i], d[7][i], d[8][i]
-            wx, wy, tg = d[9][i], d[10][i], d[11][i]
+            rx = p[1] + q * p[3]
+            ry = p[2] - q * p[4]
+            tx, ty, c, sn = p[5], p[6], p[7], p[8]
+            wx, wy, tg = p[9], p[10], p[11]
         else:
             beta = np.pi + (q if kind == CONCAVE else -q)
             cb, sb = np.cos(beta), np.sin(beta)
-            ox, oy = d[3][i], d[4][i]
-            rx = d[1][i] + (cb * -ox - sb * -oy)
-            ry = d[2][i] + (sb * -ox + cb * -oy)
-            tx, ty = -d[5][i] * sb, d[5][i] * cb
+            ox, oy = p[3], p[4]
+            rx = p[1] + (cb * -ox - sb * -oy)
+            ry = p[2] + (sb * -ox + cb * -oy)
+            tx, ty = -p[5] * sb, p[5] * cb
             c, sn = cb, -sb
-            wx = c * d[6][i] - sn * d[7][i]
-            wy = sn * d[6][i] + c * d[7][i]
-            tg = d[8][i] * wy - d[9][i] * wx
+            wx = c * p[6] - sn * p[7]
+            wy = sn * p[6] + c * p[7]
+            tg = p[8] * wy - p[9] * wx
         fx, fy, tau = _TERMS(mr, tx, ty, rx, ry, k_force0, k_field0)
         torque = tau + tg
         mfx = c * fx - sn * fy
         mfy = sn * fx + c * fy
         bx = mfx + wx
         by = mfy + wy
-        f = -(rows[r, 6] * bx + rows[r, 7] * by + rows[r, 8] * torque)
-        n0 = -(rows[r, 0] * bx + rows[r, 1] * by + rows[r, 2] * torque)
-        n1 = -(rows[r, 3] * bx + rows[r, 4] * by + rows[r, 5] * torque)
+        f = -(rows[6] * bx + rows[7] * by + rows[8] * torque)
+        n0 = -(rows[0] * bx + rows[1] * by + rows[2] * torque)
+        n1 = -(rows[3] * bx + rows[4] * by + rows[5] * torque)
         if n0 < 0 or n1 < 0:
             for k in range(patterns.shape[0]):
-                m0 = -(alts[r, k, 0] * bx + alts[r, k, 1] * by + alts[r, k, 2] * torque)
-                m1 = -(alts[r, k, 3] * bx + alts[r, k, 4] * by + alts[r, k, 5] * torque)
-                fk = -(alts[r, k, 6] * bx + alts[r, k, 7] * by + alts[r, k, 8] * torque)
+                m0 = -(alts[k, 0] * bx + alts[k, 1] * by + alts[k, 2] * torque)
+                m1 = -(alts[k, 3] * bx + alts[k, 4] * by + alts[k, 5] * torque)
+                fk = -(alts[k, 6] * bx + alts[k, 7] * by + alts[k, 8] * torque)
                 if patterns[k, 0] * m0 >= 0 and patterns[k, 1] * m1 >= 0:
                     return fk
         return f
 
-    for i in range(n):
-        centre_q, window = aligned[i], half[i]
-        # ---- the grid, visited outwards from the aligned pose
-        have[:] = False
-        bracket = -1
-        for g in range(order.shape[0]):
-            # the intervals of one distance from the centre come in ascending order and the
-            # lower one wins a tie, so the first bracket met is the one the NumPy path picks;
-            # the grid positions past it are not needed (same result, one evaluation fewer)
-            j = order[g]
-            for jj in (j, j + 1):
-                if not have[jj]:
-                    values[jj] = virtual(centre_q + window * offsets[jj], i)
-                    have[jj] = True
-            if values[j] > 0 and values[j + 1] <= 0:
-                bracket = j
+    # ---- the grid, visited outwards from the aligned pose
+    have[:] = False
+    bracket = -1
+    for g in range(order.shape[0]):
+        # the intervals of one distance from the centre come in ascending order and the
+        # lower one wins a tie, so the first bracket met is the one the NumPy path picks;
+        # the grid positions past it are not needed (same result, one evaluation fewer)
+        j = order[g]
+        for jj in (j, j + 1):
+            if not have[jj]:
+                values[jj] = virtual(centre_q + window * offsets[jj])
+                have[jj] = True
+        if values[j] > 0 and values[j + 1] <= 0:
+            bracket = j
+            break
+    is_found = bracket >= 0
+    kk = bracket if is_found else 0
+    lo = centre_q + window * offsets[kk]
+    hi = centre_q + window * offsets[min(kk + 1, grid - 1)] if is_found else lo
+    f_lo = values[kk] if is_found else 0.0
+    f_hi = values[kk + 1] if is_found else 0.0
+    # ---- a hump of F_eps_f above zero between grid positions (hump_brackets)
+    if not is_found:
+        top_k = 1  # np.argmax over the inner positions: the first maximum, or NaN
+        for j in range(1, grid - 1):
+            if values[j] != values[j]:
+                top_k = j
                 break
-        is_found = bracket >= 0
-        kk = bracket if is_found else 0
-        lo = centre_q + window * offsets[kk]
-        hi = centre_q + window * offsets[min(kk + 1, grid - 1)] if is_found else lo
-        f_lo = values[kk] if is_found else 0.0
-        f_hi = values[kk + 1] if is_found else 0.0
-        # ---- a hump of F_eps_f above zero between grid positions (hump_brackets)
-        if not is_found:
-            top_k = 1  # np.argmax over the inner positions: the first maximum, or NaN
-            for j in range(1, grid - 1):
-                if values[j] != values[j]:
-                    top_k = j
+            if values[j] > values[top_k]:
+                top_k = j
+        top = values[top_k]
+        if top <= 0 and top >= values[top_k - 1] and top >= values[top_k + 1]:
+            a = centre_q + window * offsets[top_k - 1]
+            b = centre_q + window * offsets[top_k + 1]
+            f_right = values[top_k + 1]
+            x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
+            f1, f2 = virtual(x1), virtual(x2)
+            best_x = x1 if f1 > f2 else x2
+            best_f = np.nan if (f1 != f1 or f2 != f2) else max(f1, f2)
+            tol = 1e-9 / length_per_q
+            active = best_f <= 0 and b - a > tol
+            for _ in range(60):
+                if not active:
                     break
-                if values[j] > values[top_k]:
-                    top_k = j
-            top = values[top_k]
-            if top <= 0 and top >= values[top_k - 1] and top >= values[top_k + 1]:
-                a = centre_q + window * offsets[top_k - 1]
-                b = centre_q + window * offsets[top_k + 1]
-                f_right = values[top_k + 1]
-                x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
-                f1, f2 = virtual(x1, i), virtual(x2, i)
-                best_x = x1 if f1 > f2 else x2
-                best_f = np.nan if (f1 != f1 or f2 != f2) else max(f1, f2)
-                tol = 1e-9 / length_per_q[i]
-                active = best_f <= 0 and b - a > tol
-                for _ in range(60):
-                    if not active:
-                        break
-                    left_wins = f1 > f2
-                    na = a if left_wins else x1
-                    nb = x2 if left_wins else b
-                    keep_x = x1 if left_wins else x2
-                    keep_f = f1 if left_wins else f2
-                    new_x = nb - ratio * (nb - na) if left_wins else na + ratio * (nb - na)
-                    new_f = virtual(new_x, i)
-                    a, b = na, nb
-                    x1 = new_x if left_wins else keep_x
-                    f1 = new_f if left_wins else keep_f
-                    x2 = keep_x if left_wins else new_x
-                    f2 = keep_f if left_wins else new_f
-                    if new_f > best_f:
-                        best_x, best_f = new_x, new_f
-                    active = best_f <= 0 and nb - na > tol
-                if best_f > 0:
-                    lo, f_lo = best_x, best_f
-                    hi, f_hi = centre_q + window * offsets[top_k + 1], f_right
-                    is_found = True
-        # ---- Illinois (roots.illinois, one point)
-        xtol = xtol_m / length_per_q[i]
-        a, b, fa, fb = lo, hi, f_lo, f_hi
-        ta, tb = fa, fb
-        steps = 0
-        done = abs(b - a) <= xtol or fb == 0 or not np.isfinite(fa) or not np.isfinite(fb)
-        side = 0
-        if not done:
-            for _ in range(maxiter):
-                cc = (a * fb - b * fa) / (fb - fa)
-                if not np.isfinite(cc) or cc <= min(a, b) or cc >= max(a, b):
-                    cc = 0.5 * (a + b)
-                fc = virtual(cc, i)
-                steps += 1
-                same_as_a = np.sign(fc) == np.sign(fa)
-                if same_as_a:
-                    fa = fc
-                    fb = fb * 0.5 if side == -1 else fb
-                    ta = fc
-                    a = cc
-                    side = -1
-                else:
-                    fa = fa * 0.5 if side == 1 else fa
-                    fb = fc
-                    tb = fc
-                    b = cc
-                    side = 1
-                if abs(b - a) <= xtol or fc == 0:
-                    done = True
-                    break
-        root = a if abs(ta) < abs(tb) else b
-        position[i] = root if is_found else np.nan
-        found[i] = is_found
-        converged[i] = done and is_found
-        iterations[i] = steps
+                left_wins = f1 > f2
+                na = a if left_wins else x1
+                nb = x2 if left_wins else b
+                keep_x = x1 if left_wins else x2
+                keep_f = f1 if left_wins else f2
+                new_x = nb - ratio * (nb - na) if left_wins else na + ratio * (nb - na)
+                new_f = virtual(new_x)
+                a, b = na, nb
+                x1 = new_x if left_wins else keep_x
+                f1 = new_f if left_wins else keep_f
+                x2 = keep_x if left_wins else new_x
+                f2 = keep_f if left_wins else new_f
+                if new_f > best_f:
+                    best_x, best_f = new_x, new_f
+                active = best_f <= 0 and nb - na > tol
+            if best_f > 0:
+                lo, f_lo = best_x, best_f
+                hi, f_hi = centre_q + window * offsets[top_k + 1], f_right
+                is_found = True
+    # ---- Illinois (roots.illinois, one point)
+    xtol = xtol_m / length_per_q
+    a, b, fa, fb = lo, hi, f_lo, f_hi
+    ta, tb = fa, fb
+    steps = 0
+    done = abs(b - a) <= xtol or fb == 0 or not np.isfinite(fa) or not np.isfinite(fb)
+    side = 0
+    if not done:
+        for _ in range(maxiter):
+            cc = (a * fb - b * fa) / (fb - fa)
+            if not np.isfinite(cc) or cc <= min(a, b) or cc >= max(a, b):
+                cc = 0.5 * (a + b)
+            fc = virtual(cc)
+            steps += 1
+            same_as_a = np.sign(fc) == np.sign(fa)
+            if same_as_a:
+                fa = fc
+                fb = fb * 0.5 if side == -1 else fb
+                ta = fc
+                a = cc
+                side = -1
+            else:
+                fa = fa * 0.5 if side == 1 else fa
+                fb = fc
+                tb = fc
+                b = cc
+                side = 1
+            if abs(b - a) <= xtol or fc == 0:
+                done = True
+                break
+    root = a if abs(ta) < abs(tb) else b
+    return (root if is_found else np.nan), is_found, done and is_found, steps
+
+
+def _search(
+    kind, d, rows, alts, design, aligned, half, length_per_q,
+    mu0, patterns, offsets, order, xtol_m, maxiter,
+    position, found, converged, iterations,
+):  # fmt: skip
+    """Per point ``i``: :func:`search_point` (the arrays broadcast to the batch, 1-D: ``d``
+    the 12 per-point inputs of :data:`FLAT_KEYS` or :data:`BENT_KEYS`; ``rows``
+    ``(designs, 9)`` and ``alts`` ``(designs, 3, 9)``, point ``i``'s design ``design[i]``);
+    writes the outputs."""
+    values = np.empty(offsets.shape[0])
+    have = np.zeros(offsets.shape[0], dtype=np.bool_)
+    k_force0 = 3 * mu0 / (4 * np.pi)
+    k_field0 = mu0 / (4 * np.pi)
+    for i in range(position.shape[0]):
+        p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i],
+             d[6][i], d[7][i], d[8][i], d[9][i], d[10][i], d[11][i])  # fmt: skip
+        r = design[i]
+        position[i], found[i], converged[i], iterations[i] = _POINT(
+            kind, p, rows[r], alts[r], aligned[i], half[i], length_per_q[i], k_force0,
+            k_field0, patterns, offsets, order, xtol_m, maxiter, values, have,
+        )  # fmt: skip
 
 
 def _kernel():
-    global _KERNEL, _TERMS
+    global _KERNEL
     if _KERNEL is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
-        from numba import types  # noqa: PLC0415
+        from numba import types  # noqa: PLC0415 - optional, and slow to import
 
-        _TERMS = numba.njit(cache=True, error_model="numpy")(normal_source_terms)
+        point_functions()
 
         # one signature, whatever the arrays' layouts: a single compilation (cached on disk)
         def ro(dtype, ndim):
@@ -289,12 +304,38 @@ def _kernel():
     return _KERNEL
 
 
+def point_functions():
+    """Compile (once a process) the per-point functions the loops call, not cached on their
+    own: a loop compiled anew compiles them with it, and a loop read from the cache does not
+    need them (:func:`compile_loop`)."""
+    global _TERMS, _POINT
+    if _POINT is None:
+        import numba  # noqa: PLC0415 - optional, and slow to import
+
+        _TERMS = numba.njit(error_model="numpy")(normal_source_terms)
+        _POINT = numba.njit(error_model="numpy")(search_point)
+
+
+@functools.cache
+def sources_hash() -> str:
+    """A hash of the source files of every compiled loop and the functions they call (the
+    ``compiled*`` modules here and :mod:`upsidedown.magnetics.dipole`)."""
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in [*sorted(here.glob("compiled*.py")), here.parent / "magnetics" / "dipole.py"]:
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def compile_loop(function, signature, what: str):
     """``function`` compiled by Numba for ``signature`` (machine code cached on disk), as a
     step of the progress (:mod:`upsidedown.progress`): read from the cache in a fraction of a
     second, compiled on a machine's first use (seconds: about 10 s for the three loops)."""
     import numba  # noqa: PLC0415 - optional, and slow to import
 
+    # Numba's cache checks only the stamp of the loop's own file, not of the functions it
+    # calls from other files: a name carrying a hash of all of them keeps a stale loop unread
+    function.__qualname__ = f"{function.__name__}_{sources_hash()}"
     with task(f"{what}: loading the compiled loop (compiled once per machine, seconds)"):
         return numba.njit(signature, cache=True, nogil=True, error_model="numpy")(function)
 

@@ -50,87 +50,108 @@ BENT_POSE = {"x0": "mx", "y0": "my", "dx": "fx", "dy": "fy"}
 
 _KERNEL = None
 _TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before compiling)
+_POINT = None  # balance_point, compiled (set before compiling the loops that call it)
+
+
+def balance_point(kind, p, slave, alts, master, patterns, mu0, x, y):
+    """One point's contact forces: ``p`` the inputs of :data:`INPUTS` (a tuple of numbers),
+    ``slave`` (15), ``alts`` (3, 15) and ``master`` (12) its design's blocks (the slave's
+    inverse rows N0, N1, Fmu0, Fmu1, F_eps by the load columns force x', force y', moment, per
+    sign pattern; the master's rows N0, N1, Fmu1, R_mu0 by columns x, y, moment); ``x`` and
+    ``y`` scratch of 5. Returns the 17 numbers of :data:`OUTPUTS`; every loop that needs the
+    contact forces calls it (:func:`_balances`, and :mod:`.compiled_flat`)."""
+    q = p[0]
+    if kind == FLAT:  # the pose (planar_slave_pose)
+        qx = p[1] + q * p[3]
+        qy = p[2] - q * p[4]
+        sin_phi, cos_phi, c, s, phi = p[5], p[6], p[7], p[8], p[21]
+    else:  # cylinder_slave_pose: turned by beta about the axes
+        phi = np.pi + (q if kind == CONCAVE else -q)
+        cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+        ox, oy = p[3], p[4]
+        qx = p[1] + (cos_phi * -ox - sin_phi * -oy)
+        qy = p[2] + (sin_phi * -ox + cos_phi * -oy)
+        c, s = cos_phi, -sin_phi  # cos(-beta), sin(-beta)
+    # the dipoles (planar_dipole_interaction): source (0, -mr), target the slave moment
+    sx, sy = 0.0, -p[9]
+    tx, ty = -p[10] * sin_phi, p[10] * cos_phi
+    fx, fy, tau_f, tau_r = _TERMS(sx, sy, tx, ty, qx, qy, mu0)
+    # the slave's loads in its own frame (Balances.slave_loads)
+    gx, gy = p[14], p[15]
+    wsx, wsy = p[11] * gx, p[11] * gy
+    wx, wy = c * wsx - s * wsy, s * wsx + c * wsy
+    mfx, mfy = c * fx - s * fy, s * fx + c * fy
+    torque = tau_f + (p[12] * wy - p[13] * wx)
+    bx, by = mfx + wx, mfy + wy
+    # the slave's unknowns, pressed, then the first consistent sign pattern (coulomb)
+    for r in range(5):
+        x[r] = -(slave[3 * r] * bx + slave[3 * r + 1] * by + slave[3 * r + 2] * torque)
+    if x[0] < 0 or x[1] < 0:
+        for k in range(patterns.shape[0]):
+            for r in range(5):
+                y[r] = -(alts[k, 3 * r] * bx + alts[k, 3 * r + 1] * by
+                         + alts[k, 3 * r + 2] * torque)  # fmt: skip
+            if patterns[k, 0] * y[0] >= 0 and patterns[k, 1] * y[1] >= 0:
+                x[:] = y
+                break
+    # the master (Balances.master_unknowns)
+    wmx, wmy = p[16] * gx, p[16] * gy
+    b0 = -(wmx - fx)
+    b1 = -(wmy - fy)
+    b3 = -(p[17] * wmy - p[18] * wmx) - tau_r
+    r0 = master[0] * b0 + master[1] * b1 + master[2] * b3
+    r1 = master[3] * b0 + master[4] * b1 + master[5] * b3
+    rmu1 = master[6] * b0 + master[7] * b1 + master[8] * b3
+    rmu0 = master[9] * b0 + master[10] * b1 + master[11] * b3
+    # the traction margin (traction_margin) and the wheel torque
+    traction = abs(rmu0)
+    capacity = p[19] * r0
+    if capacity > 0:
+        margin = 1.0 - traction / capacity
+    elif traction == 0:
+        margin = 1.0
+    else:
+        margin = np.nan
+    if not r0 > 0:
+        margin = np.nan
+    return (x[0], x[1], x[2], x[3], x[4], qx, qy, fx, fy, tau_r,
+            r0, r1, rmu1, rmu0, margin, traction * p[20], phi)  # fmt: skip
 
 
 def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
-    """Per point ``i``: the inputs ``d`` (:data:`INPUTS`), the slave's inverse rows times the
-    load columns (``slave`` ``(designs, 15)``: rows N0, N1, Fmu0, Fmu1, F_eps by columns force x',
-    force y', moment; ``alts`` ``(designs, 3, 15)`` per sign pattern), the master's
-    (``master`` ``(designs, 12)``: rows N0, N1, Fmu1, R_mu0 by columns x, y, moment), point
-    ``i``'s design ``design[i]``; writes ``out`` ``(17, n)``."""
-    n = out.shape[1]
+    """Per point ``i``: :func:`balance_point` on the inputs ``d`` (:data:`INPUTS`, 1-D lines
+    over the batch) and point ``i``'s design's blocks ``slave[design[i]]`` (``(designs, 15)``),
+    ``alts`` (``(designs, 3, 15)``), ``master`` (``(designs, 12)``); writes ``out``
+    ``(17, n)``."""
     x = np.empty(5)
     y = np.empty(5)
-    for i in range(n):
-        q = d[0][i]
+    for i in range(out.shape[1]):
+        p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i], d[6][i], d[7][i],
+             d[8][i], d[9][i], d[10][i], d[11][i], d[12][i], d[13][i], d[14][i], d[15][i],
+             d[16][i], d[17][i], d[18][i], d[19][i], d[20][i], d[21][i])  # fmt: skip
         g = design[i]
-        if kind == FLAT:  # the pose (planar_slave_pose)
-            qx = d[1][i] + q * d[3][i]
-            qy = d[2][i] - q * d[4][i]
-            sin_phi, cos_phi, c, s, phi = d[5][i], d[6][i], d[7][i], d[8][i], d[21][i]
-        else:  # cylinder_slave_pose: turned by beta about the axes
-            phi = np.pi + (q if kind == CONCAVE else -q)
-            cos_phi, sin_phi = np.cos(phi), np.sin(phi)
-            ox, oy = d[3][i], d[4][i]
-            qx = d[1][i] + (cos_phi * -ox - sin_phi * -oy)
-            qy = d[2][i] + (sin_phi * -ox + cos_phi * -oy)
-            c, s = cos_phi, -sin_phi  # cos(-beta), sin(-beta)
-        # the dipoles (planar_dipole_interaction): source (0, -mr), target the slave moment
-        sx, sy = 0.0, -d[9][i]
-        tx, ty = -d[10][i] * sin_phi, d[10][i] * cos_phi
-        fx, fy, tau_f, tau_r = _TERMS(sx, sy, tx, ty, qx, qy, mu0)
-        # the slave's loads in its own frame (Balances.slave_loads)
-        gx, gy = d[14][i], d[15][i]
-        wsx, wsy = d[11][i] * gx, d[11][i] * gy
-        wx, wy = c * wsx - s * wsy, s * wsx + c * wsy
-        mfx, mfy = c * fx - s * fy, s * fx + c * fy
-        torque = tau_f + (d[12][i] * wy - d[13][i] * wx)
-        bx, by = mfx + wx, mfy + wy
-        # the slave's unknowns, pressed, then the first consistent sign pattern (coulomb)
-        for r in range(5):
-            x[r] = -(slave[g, 3 * r] * bx + slave[g, 3 * r + 1] * by + slave[g, 3 * r + 2] * torque)
-        if x[0] < 0 or x[1] < 0:
-            for k in range(patterns.shape[0]):
-                for r in range(5):
-                    y[r] = -(alts[g, k, 3 * r] * bx + alts[g, k, 3 * r + 1] * by
-                             + alts[g, k, 3 * r + 2] * torque)  # fmt: skip
-                if patterns[k, 0] * y[0] >= 0 and patterns[k, 1] * y[1] >= 0:
-                    x[:] = y
-                    break
-        # the master (Balances.master_unknowns)
-        wmx, wmy = d[16][i] * gx, d[16][i] * gy
-        b0 = -(wmx - fx)
-        b1 = -(wmy - fy)
-        b3 = -(d[17][i] * wmy - d[18][i] * wmx) - tau_r
-        r0 = master[g, 0] * b0 + master[g, 1] * b1 + master[g, 2] * b3
-        r1 = master[g, 3] * b0 + master[g, 4] * b1 + master[g, 5] * b3
-        rmu1 = master[g, 6] * b0 + master[g, 7] * b1 + master[g, 8] * b3
-        rmu0 = master[g, 9] * b0 + master[g, 10] * b1 + master[g, 11] * b3
-        # the traction margin (traction_margin) and the wheel torque
-        traction = abs(rmu0)
-        capacity = d[19][i] * r0
-        if capacity > 0:
-            margin = 1.0 - traction / capacity
-        elif traction == 0:
-            margin = 1.0
-        else:
-            margin = np.nan
-        if not r0 > 0:
-            margin = np.nan
-        for r in range(5):
-            out[r, i] = x[r]
-        out[5, i], out[6, i], out[7, i], out[8, i], out[9, i] = qx, qy, fx, fy, tau_r
-        out[10, i], out[11, i], out[12, i], out[13, i] = r0, r1, rmu1, rmu0
-        out[14, i], out[15, i], out[16, i] = margin, traction * d[20][i], phi
+        values = _POINT(kind, p, slave[g], alts[g], master[g], patterns, mu0, x, y)
+        for r in range(17):
+            out[r, i] = values[r]
+
+
+def point_functions():
+    """Compile (once a process) the per-point functions the loops call (not cached on their
+    own: :func:`.compiled.point_functions`)."""
+    global _TERMS, _POINT
+    if _POINT is None:
+        import numba  # noqa: PLC0415 - optional, and slow to import
+
+        _TERMS = numba.njit(error_model="numpy")(planar_dipole_terms)
+        _POINT = numba.njit(error_model="numpy")(balance_point)
 
 
 def _kernel():
-    global _KERNEL, _TERMS
+    global _KERNEL
     if _KERNEL is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
+        from numba import types  # noqa: PLC0415 - optional, and slow to import
 
-        _TERMS = numba.njit(cache=True, error_model="numpy")(planar_dipole_terms)
-        from numba import types  # noqa: PLC0415
+        point_functions()
 
         def ro(ndim):
             return types.Array(types.float64, ndim, "A", readonly=True)

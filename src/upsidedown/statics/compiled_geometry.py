@@ -18,10 +18,23 @@ from .compiled import compile_loop, frozen
 __all__ = ["rectangle_gap"]
 
 _KERNEL = None
+_POINT = None  # gap_point, compiled (set before compiling the loops that call it)
 
 
-def _gaps(hw_a, hl_a, hw_b, hl_b, rx, ry, c, s, out):
-    """Per point: the gap of :func:`upsidedown.geometry.rectangle_gap` (m), written to ``out``."""
+def point_functions():
+    """Compile (once a process) the per-point function the loops call (not cached on its
+    own: :func:`.compiled.point_functions`)."""
+    global _POINT
+    if _POINT is None:
+        import numba  # noqa: PLC0415 - optional, and slow to import
+
+        _POINT = numba.njit(error_model="numpy")(gap_point)
+
+
+def gap_point(wa, la, wb, lb, xi, yi, ci, si):
+    """One point's gap of :func:`upsidedown.geometry.rectangle_gap` (m): the rectangle of half
+    sizes ``(wa, la)`` at the origin, the other ``(wb, lb)`` centred at ``(xi, yi)`` and turned
+    by the angle of cosine ``ci`` and sine ``si``."""
 
     def lowest(v0, v1, v2, v3):  # np.minimum's reduction: NaN wins
         low = v0
@@ -53,42 +66,45 @@ def _gaps(hw_a, hl_a, hw_b, hl_b, rx, ry, c, s, out):
         oy = bigger(abs(y) - hl, 0.0)
         return ox * ox + oy * oy
 
+    # the second's corners in the first's frame (_corner_list)
+    bx0, by0 = xi + ci * -wb - si * -lb, yi + si * -wb + ci * -lb
+    bx1, by1 = xi + ci * wb - si * -lb, yi + si * wb + ci * -lb
+    bx2, by2 = xi + ci * wb - si * lb, yi + si * wb + ci * lb
+    bx3, by3 = xi + ci * -wb - si * lb, yi + si * -wb + ci * lb
+    # the first's corners (centred, unturned), then in the second's frame
+    corners = (
+        (0.0 + 1.0 * -wa - 0.0 * -la, 0.0 + 0.0 * -wa + 1.0 * -la),
+        (0.0 + 1.0 * wa - 0.0 * -la, 0.0 + 0.0 * wa + 1.0 * -la),
+        (0.0 + 1.0 * wa - 0.0 * la, 0.0 + 0.0 * wa + 1.0 * la),
+        (0.0 + 1.0 * -wa - 0.0 * la, 0.0 + 0.0 * -wa + 1.0 * la),
+    )
+    ax0 = ci * (corners[0][0] - xi) + si * (corners[0][1] - yi)
+    ay0 = ci * (corners[0][1] - yi) - si * (corners[0][0] - xi)
+    ax1 = ci * (corners[1][0] - xi) + si * (corners[1][1] - yi)
+    ay1 = ci * (corners[1][1] - yi) - si * (corners[1][0] - xi)
+    ax2 = ci * (corners[2][0] - xi) + si * (corners[2][1] - yi)
+    ay2 = ci * (corners[2][1] - yi) - si * (corners[2][0] - xi)
+    ax3 = ci * (corners[3][0] - xi) + si * (corners[3][1] - yi)
+    ay3 = ci * (corners[3][1] - yi) - si * (corners[3][0] - xi)
+    separation = bigger(
+        bigger(
+            bigger(apart(bx0, bx1, bx2, bx3, wa), apart(by0, by1, by2, by3, la)),
+            apart(ax0, ax1, ax2, ax3, wb),
+        ),
+        apart(ay0, ay1, ay2, ay3, lb),
+    )
+    to_a = lowest(square_to_box(bx0, by0, wa, la), square_to_box(bx1, by1, wa, la),
+                  square_to_box(bx2, by2, wa, la), square_to_box(bx3, by3, wa, la))  # fmt: skip
+    to_b = lowest(square_to_box(ax0, ay0, wb, lb), square_to_box(ax1, ay1, wb, lb),
+                  square_to_box(ax2, ay2, wb, lb), square_to_box(ax3, ay3, wb, lb))  # fmt: skip
+    dist = np.sqrt(smaller(to_a, to_b))
+    return dist if separation > 0 else separation
+
+
+def _gaps(hw_a, hl_a, hw_b, hl_b, rx, ry, c, s, out):
+    """Per point: :func:`gap_point`, written to ``out``."""
     for i in range(out.shape[0]):
-        ci, si, xi, yi = c[i], s[i], rx[i], ry[i]
-        wb, lb, wa, la = hw_b[i], hl_b[i], hw_a[i], hl_a[i]
-        # the second's corners in the first's frame (_corner_list)
-        bx0, by0 = xi + ci * -wb - si * -lb, yi + si * -wb + ci * -lb
-        bx1, by1 = xi + ci * wb - si * -lb, yi + si * wb + ci * -lb
-        bx2, by2 = xi + ci * wb - si * lb, yi + si * wb + ci * lb
-        bx3, by3 = xi + ci * -wb - si * lb, yi + si * -wb + ci * lb
-        # the first's corners (centred, unturned), then in the second's frame
-        corners = (
-            (0.0 + 1.0 * -wa - 0.0 * -la, 0.0 + 0.0 * -wa + 1.0 * -la),
-            (0.0 + 1.0 * wa - 0.0 * -la, 0.0 + 0.0 * wa + 1.0 * -la),
-            (0.0 + 1.0 * wa - 0.0 * la, 0.0 + 0.0 * wa + 1.0 * la),
-            (0.0 + 1.0 * -wa - 0.0 * la, 0.0 + 0.0 * -wa + 1.0 * la),
-        )
-        ax0 = ci * (corners[0][0] - xi) + si * (corners[0][1] - yi)
-        ay0 = ci * (corners[0][1] - yi) - si * (corners[0][0] - xi)
-        ax1 = ci * (corners[1][0] - xi) + si * (corners[1][1] - yi)
-        ay1 = ci * (corners[1][1] - yi) - si * (corners[1][0] - xi)
-        ax2 = ci * (corners[2][0] - xi) + si * (corners[2][1] - yi)
-        ay2 = ci * (corners[2][1] - yi) - si * (corners[2][0] - xi)
-        ax3 = ci * (corners[3][0] - xi) + si * (corners[3][1] - yi)
-        ay3 = ci * (corners[3][1] - yi) - si * (corners[3][0] - xi)
-        separation = bigger(
-            bigger(
-                bigger(apart(bx0, bx1, bx2, bx3, wa), apart(by0, by1, by2, by3, la)),
-                apart(ax0, ax1, ax2, ax3, wb),
-            ),
-            apart(ay0, ay1, ay2, ay3, lb),
-        )
-        to_a = lowest(square_to_box(bx0, by0, wa, la), square_to_box(bx1, by1, wa, la),
-                      square_to_box(bx2, by2, wa, la), square_to_box(bx3, by3, wa, la))  # fmt: skip
-        to_b = lowest(square_to_box(ax0, ay0, wb, lb), square_to_box(ax1, ay1, wb, lb),
-                      square_to_box(ax2, ay2, wb, lb), square_to_box(ax3, ay3, wb, lb))  # fmt: skip
-        dist = np.sqrt(smaller(to_a, to_b))
-        out[i] = dist if separation > 0 else separation
+        out[i] = _POINT(hw_a[i], hl_a[i], hw_b[i], hl_b[i], rx[i], ry[i], c[i], s[i])
 
 
 def _kernel():
@@ -96,6 +112,7 @@ def _kernel():
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415
 
+        point_functions()
         line = types.Array(types.float64, 1, "A", readonly=True)
         signature = types.void(*[line] * 8, types.Array(types.float64, 1, "C"))
         _KERNEL = compile_loop(_gaps, signature, "magnet gaps")
