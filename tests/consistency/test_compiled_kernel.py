@@ -143,7 +143,7 @@ def test_bent_sheets_agree_to_1e_12(monkeypatch, concave):
 
 def test_when_the_compiled_loop_runs(monkeypatch):
     monkeypatch.delenv(compiled.KERNEL_VARIABLE, raising=False)
-    monkeypatch.setattr(compiled, "_KERNEL", None)  # not loaded in this process yet
+    monkeypatch.setattr(compiled, "_LOADED", False)  # not loaded in this process yet
     assert not compiled.use_compiled(compiled.COMPILED_MIN_POINTS - 1)  # small: NumPy
     assert compiled.use_compiled(compiled.COMPILED_MIN_POINTS)
     assert compiled.prepare()  # loaded: every batch takes it from now on
@@ -159,7 +159,7 @@ def test_when_the_compiled_loop_runs(monkeypatch):
 
 def test_without_numba_the_numpy_path_runs(monkeypatch):
     monkeypatch.setattr(compiled, "numba_available", lambda: False)
-    monkeypatch.setattr(compiled, "_KERNEL", None)
+    monkeypatch.setattr(compiled, "_LOADED", False)
     monkeypatch.delenv(compiled.KERNEL_VARIABLE, raising=False)
     assert not compiled.use_compiled(10**9)
     assert not compiled.prepare()
@@ -169,10 +169,10 @@ def test_without_numba_the_numpy_path_runs(monkeypatch):
 
 
 def test_switched_off_the_compiled_loop_is_not_loaded(monkeypatch):
-    monkeypatch.setattr(compiled, "_KERNEL", None)
+    monkeypatch.setattr(compiled, "_LOADED", False)
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
     assert not compiled.prepare()
-    assert compiled._KERNEL is None
+    assert not compiled._LOADED
 
 
 def test_the_compiled_gap_of_turned_rectangles_is_geometry_s_to_the_bit():

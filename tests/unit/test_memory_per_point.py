@@ -11,8 +11,8 @@ import upsidedown as ud
 from upsidedown.statics import compiled
 
 
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
-def test_a_solve_peaks_at_about_430_bytes_a_point(monkeypatch, kernel):
+@pytest.mark.parametrize(("kernel", "low", "high"), [("numpy", 330, 530), ("numba", 180, 260)])
+def test_a_solve_peaks_at_a_stated_size_a_point(monkeypatch, kernel, low, high):
     if kernel == "numba":
         pytest.importorskip("numba")
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, kernel)
@@ -28,6 +28,8 @@ def test_a_solve_peaks_at_about_430_bytes_a_point(monkeypatch, kernel):
     finally:
         tracemalloc.stop()
     assert np.asarray(result.traction_margin).shape == (n,)
-    # "about 430 bytes a point of the block, its results included" (measured 420-440)
-    assert 330 < peak / n < 530, peak / n
+    # the NumPy path: "about 430 bytes a point, its results included" (measured 420-440);
+    # the compiled flat solve writes the results and little else: about 210 (the results'
+    # 22 floats and 3 counters are 201 bytes)
+    assert low < peak / n < high, peak / n
     assert kept / n < peak / n

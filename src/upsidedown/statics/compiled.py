@@ -11,7 +11,8 @@ both on random batches, failures included). The loop stops the grid at the first
 meets, where the NumPy path evaluates a whole group of grid positions: the same bracket, one
 evaluation fewer when the slave rides near the aligned pose. The contact forces at the
 equilibrium found are compiled too (:mod:`.compiled_balance`), and so is the gap between
-turned magnet bodies on a bend (:mod:`.compiled_geometry`).
+turned magnet bodies on a bend (:mod:`.compiled_geometry`); on a flat sheet the whole solve is
+one loop (:mod:`.compiled_flat`) that calls the same per-point functions.
 
 Numba is optional (the ``fast`` extra). :func:`use_compiled` decides: the compiled loop runs
 for a batch of at least :data:`COMPILED_MIN_POINTS` points where Numba is installed, and for
@@ -19,7 +20,7 @@ every batch once it is loaded in the process (by such a batch, or by :func:`prep
 studies that solve many small batches call first: the design search and the Monte Carlo
 study). A single small solve never imports Numba: the import alone (about 0.3 s) takes longer
 than the solve. The machine code is cached on disk, so only the first use on a machine
-compiles (about 10 s for the three loops; reading them from the cache takes about 0.5 s).
+compiles (about 15 s for the four loops; reading them from the cache takes about 0.5 s).
 The environment variable :data:`KERNEL_VARIABLE` overrides the choice: ``numpy`` never,
 ``numba`` always.
 """
@@ -55,6 +56,7 @@ COMPILED_MIN_POINTS = 20_000
 KERNEL_VARIABLE = "UPSIDEDOWN_KERNEL"
 
 _KERNEL = None  # the compiled function, made on first use
+_LOADED = False  # whether a compiled loop is loaded in this process (compile_loop)
 _TERMS = None  # normal_source_terms, compiled: the loop calls it (set before compiling)
 _POINT = None  # search_point, compiled (set before compiling the loops that call it)
 
@@ -80,7 +82,7 @@ def use_compiled(size: int) -> bool:
     choice = _choice()
     if choice:
         return choice == "numba"
-    if _KERNEL is not None:  # loaded in this process: every batch
+    if _LOADED:  # loaded in this process: every batch
         return True
     # a small batch takes NumPy without a search of sys.path for Numba (about 30 us)
     return size >= COMPILED_MIN_POINTS and numba_available()
@@ -91,14 +93,19 @@ def prepare() -> bool:
     not say ``numpy``, so that every later batch of this process takes them; whether it did.
     For work that solves many small batches (a design search: hundreds of calls of a few
     thousand points), where loading them (about 0.5 s; a first compilation on a new machine,
-    about 10 s) pays for itself after a few calls (docs/model.md, "Numerical method")."""
+    about 15 s) pays for itself after a few calls (docs/model.md, "Numerical method")."""
+    global _LOADED
     choice = _choice()
     if choice == "numpy" or not (choice == "numba" or numba_available()):
         return False
-    from . import compiled_balance  # noqa: PLC0415 - it imports this module
+    # they import this module
+    from . import compiled_balance, compiled_flat, compiled_geometry  # noqa: PLC0415
 
-    _kernel()
-    compiled_balance._kernel()  # the contact forces' loop too: one import, one cache read
+    _kernel()  # and the other loops: one import of Numba, a cache read each
+    compiled_balance._kernel()
+    compiled_geometry._kernel()
+    compiled_flat._kernel()
+    _LOADED = True
     return True
 
 
@@ -261,15 +268,13 @@ def search_point(
 
 def _search(
     kind, d, rows, alts, design, aligned, half, length_per_q,
-    mu0, patterns, offsets, order, xtol_m, maxiter,
+    mu0, patterns, offsets, order, xtol_m, maxiter, values, have,
     position, found, converged, iterations,
 ):  # fmt: skip
     """Per point ``i``: :func:`search_point` (the arrays broadcast to the batch, 1-D: ``d``
     the 12 per-point inputs of :data:`FLAT_KEYS` or :data:`BENT_KEYS`; ``rows``
     ``(designs, 9)`` and ``alts`` ``(designs, 3, 9)``, point ``i``'s design ``design[i]``);
-    writes the outputs."""
-    values = np.empty(offsets.shape[0])
-    have = np.zeros(offsets.shape[0], dtype=np.bool_)
+    ``values`` and ``have`` scratch of the grid's length; writes the outputs."""
     k_force0 = 3 * mu0 / (4 * np.pi)
     k_field0 = mu0 / (4 * np.pi)
     for i in range(position.shape[0]):
@@ -290,13 +295,15 @@ def _kernel():
         point_functions()
 
         # one signature, whatever the arrays' layouts: a single compilation (cached on disk)
-        def ro(dtype, ndim):
-            return types.Array(dtype, ndim, "A", readonly=True)
+        def ro(dtype, ndim, layout="A"):
+            return types.Array(dtype, ndim, layout, readonly=True)
 
         f8, i8, b1 = types.float64, types.int64, types.boolean
         signature = types.void(
-            i8, types.UniTuple(ro(f8, 1), len(FLAT_KEYS)), ro(f8, 2), ro(f8, 3), ro(i8, 1),
+            i8, types.UniTuple(ro(f8, 1), len(FLAT_KEYS)), ro(f8, 2, "C"), ro(f8, 3, "C"),
+            ro(i8, 1),
             *[ro(f8, 1)] * 3, f8, ro(f8, 2), ro(f8, 1), ro(i8, 1), f8, i8,
+            types.Array(f8, 1, "C"), types.Array(b1, 1, "C"),
             types.Array(f8, 1, "C"), types.Array(b1, 1, "C"), types.Array(b1, 1, "C"),
             types.Array(i8, 1, "C"),
         )  # fmt: skip
@@ -310,10 +317,8 @@ def point_functions():
     need them (:func:`compile_loop`)."""
     global _TERMS, _POINT
     if _POINT is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
-
-        _TERMS = numba.njit(error_model="numpy")(normal_source_terms)
-        _POINT = numba.njit(error_model="numpy")(search_point)
+        _TERMS = point_function(normal_source_terms)
+        _POINT = point_function(search_point)
 
 
 @functools.cache
@@ -327,17 +332,35 @@ def sources_hash() -> str:
     return digest.hexdigest()[:16]
 
 
+#: Numba's options for the loops and their per-point functions: NumPy's rules for a division
+#: by zero (inf or NaN, as the NumPy path), and no reference counting (``_nrt``): the loops
+#: allocate nothing (their scratch arrays come from the caller), and counting the references
+#: of every array view a point takes cost three times the arithmetic of the contact forces.
+_OPTIONS = {"error_model": "numpy", "_nrt": False}
+
+
+def point_function(function):
+    """``function`` compiled by Numba, for the loops to call (not cached on its own: a loop
+    compiled anew compiles it with it, and a loop read from the cache does not need it)."""
+    import numba  # noqa: PLC0415 - optional, and slow to import
+
+    return numba.njit(**_OPTIONS)(function)
+
+
 def compile_loop(function, signature, what: str):
     """``function`` compiled by Numba for ``signature`` (machine code cached on disk), as a
     step of the progress (:mod:`upsidedown.progress`): read from the cache in a fraction of a
-    second, compiled on a machine's first use (seconds: about 10 s for the three loops)."""
+    second, compiled on a machine's first use (seconds: about 15 s for the four loops)."""
+    global _LOADED
     import numba  # noqa: PLC0415 - optional, and slow to import
 
     # Numba's cache checks only the stamp of the loop's own file, not of the functions it
     # calls from other files: a name carrying a hash of all of them keeps a stale loop unread
     function.__qualname__ = f"{function.__name__}_{sources_hash()}"
     with task(f"{what}: loading the compiled loop (compiled once per machine, seconds)"):
-        return numba.njit(signature, cache=True, nogil=True, error_model="numpy")(function)
+        loop = numba.njit(signature, cache=True, nogil=True, **_OPTIONS)(function)
+    _LOADED = True
+    return loop
 
 
 def by_design(shape: tuple[int, ...], *blocks: tuple[np.ndarray, int]):
@@ -421,6 +444,7 @@ def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int
     iterations = np.empty(n, dtype=np.int64)
     _kernel()(
         kind, data, rows, alts, design, aligned, half, length_per_q, float(ev.mu0), _PATTERNS,
-        offsets, order, float(xtol_m), int(maxiter), position, found, converged, iterations,
+        offsets, order, float(xtol_m), int(maxiter), np.empty(grid_points),
+        np.zeros(grid_points, dtype=bool), position, found, converged, iterations,
     )  # fmt: skip
     return position, found, converged, iterations

@@ -29,6 +29,7 @@ from .compiled import (
     by_design,
     compile_loop,
     frozen,
+    point_function,
     point_lines,
     use_compiled,
 )
@@ -53,13 +54,13 @@ _TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before co
 _POINT = None  # balance_point, compiled (set before compiling the loops that call it)
 
 
-def balance_point(kind, p, slave, alts, master, patterns, mu0, x, y):
+def balance_point(kind, p, slave, alts, master, patterns, mu0):
     """One point's contact forces: ``p`` the inputs of :data:`INPUTS` (a tuple of numbers),
     ``slave`` (15), ``alts`` (3, 15) and ``master`` (12) its design's blocks (the slave's
     inverse rows N0, N1, Fmu0, Fmu1, F_eps by the load columns force x', force y', moment, per
-    sign pattern; the master's rows N0, N1, Fmu1, R_mu0 by columns x, y, moment); ``x`` and
-    ``y`` scratch of 5. Returns the 17 numbers of :data:`OUTPUTS`; every loop that needs the
-    contact forces calls it (:func:`_balances`, and :mod:`.compiled_flat`)."""
+    sign pattern; the master's rows N0, N1, Fmu1, R_mu0 by columns x, y, moment). Returns the
+    17 numbers of :data:`OUTPUTS`; every loop that needs the contact forces calls it
+    (:func:`_balances`, and :mod:`.compiled_flat`)."""
     q = p[0]
     if kind == FLAT:  # the pose (planar_slave_pose)
         qx = p[1] + q * p[3]
@@ -83,16 +84,23 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0, x, y):
     mfx, mfy = c * fx - s * fy, s * fx + c * fy
     torque = tau_f + (p[12] * wy - p[13] * wx)
     bx, by = mfx + wx, mfy + wy
-    # the slave's unknowns, pressed, then the first consistent sign pattern (coulomb)
-    for r in range(5):
-        x[r] = -(slave[3 * r] * bx + slave[3 * r + 1] * by + slave[3 * r + 2] * torque)
-    if x[0] < 0 or x[1] < 0:
+    # the slave's unknowns, pressed, then the first consistent sign pattern (coulomb); as
+    # numbers, not a scratch array, which the compiler could not keep in registers
+    x0 = -(slave[0] * bx + slave[1] * by + slave[2] * torque)
+    x1 = -(slave[3] * bx + slave[4] * by + slave[5] * torque)
+    x2 = -(slave[6] * bx + slave[7] * by + slave[8] * torque)
+    x3 = -(slave[9] * bx + slave[10] * by + slave[11] * torque)
+    x4 = -(slave[12] * bx + slave[13] * by + slave[14] * torque)
+    if x0 < 0 or x1 < 0:
         for k in range(patterns.shape[0]):
-            for r in range(5):
-                y[r] = -(alts[k, 3 * r] * bx + alts[k, 3 * r + 1] * by
-                         + alts[k, 3 * r + 2] * torque)  # fmt: skip
-            if patterns[k, 0] * y[0] >= 0 and patterns[k, 1] * y[1] >= 0:
-                x[:] = y
+            a = alts[k]
+            y0 = -(a[0] * bx + a[1] * by + a[2] * torque)
+            y1 = -(a[3] * bx + a[4] * by + a[5] * torque)
+            if patterns[k, 0] * y0 >= 0 and patterns[k, 1] * y1 >= 0:
+                x0, x1 = y0, y1
+                x2 = -(a[6] * bx + a[7] * by + a[8] * torque)
+                x3 = -(a[9] * bx + a[10] * by + a[11] * torque)
+                x4 = -(a[12] * bx + a[13] * by + a[14] * torque)
                 break
     # the master (Balances.master_unknowns)
     wmx, wmy = p[16] * gx, p[16] * gy
@@ -114,7 +122,7 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0, x, y):
         margin = np.nan
     if not r0 > 0:
         margin = np.nan
-    return (x[0], x[1], x[2], x[3], x[4], qx, qy, fx, fy, tau_r,
+    return (x0, x1, x2, x3, x4, qx, qy, fx, fy, tau_r,
             r0, r1, rmu1, rmu0, margin, traction * p[20], phi)  # fmt: skip
 
 
@@ -123,16 +131,32 @@ def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
     over the batch) and point ``i``'s design's blocks ``slave[design[i]]`` (``(designs, 15)``),
     ``alts`` (``(designs, 3, 15)``), ``master`` (``(designs, 12)``); writes ``out``
     ``(17, n)``."""
-    x = np.empty(5)
-    y = np.empty(5)
     for i in range(out.shape[1]):
         p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i], d[6][i], d[7][i],
              d[8][i], d[9][i], d[10][i], d[11][i], d[12][i], d[13][i], d[14][i], d[15][i],
              d[16][i], d[17][i], d[18][i], d[19][i], d[20][i], d[21][i])  # fmt: skip
         g = design[i]
-        values = _POINT(kind, p, slave[g], alts[g], master[g], patterns, mu0, x, y)
-        for r in range(17):
-            out[r, i] = values[r]
+        (
+            out[0, i],
+            out[1, i],
+            out[2, i],
+            out[3, i],
+            out[4, i],
+            out[5, i],
+            out[6, i],
+            out[7, i],
+            out[8, i],
+            out[9, i],
+            out[10, i],
+            out[11, i],
+            out[12, i],
+            out[13, i],
+            out[14, i],
+            out[15, i],
+            out[16, i],
+        ) = _POINT(
+            kind, p, slave[g], alts[g], master[g], patterns, mu0
+        )  # fmt: skip (a tuple indexed by a variable costs more than the arithmetic)
 
 
 def point_functions():
@@ -140,10 +164,8 @@ def point_functions():
     own: :func:`.compiled.point_functions`)."""
     global _TERMS, _POINT
     if _POINT is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
-
-        _TERMS = numba.njit(error_model="numpy")(planar_dipole_terms)
-        _POINT = numba.njit(error_model="numpy")(balance_point)
+        _TERMS = point_function(planar_dipole_terms)
+        _POINT = point_function(balance_point)
 
 
 def _kernel():

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .compiled import compile_loop, frozen
+from .compiled import compile_loop, frozen, point_function
 
 __all__ = ["rectangle_gap"]
 
@@ -26,9 +26,7 @@ def point_functions():
     own: :func:`.compiled.point_functions`)."""
     global _POINT
     if _POINT is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
-
-        _POINT = numba.njit(error_model="numpy")(gap_point)
+        _POINT = point_function(gap_point)
 
 
 def gap_point(wa, la, wb, lb, xi, yi, ci, si):

@@ -26,6 +26,7 @@ __all__ = [
     "cart_bodies",
     "MagnetBodies",
     "Params",
+    "frozen_values",
 ]
 
 Array = NDArray[np.float64]
@@ -61,6 +62,15 @@ class CartBodies:
     half_length: Array
 
 
+def frozen_values(value: ArrayLike) -> Array:
+    """``value`` (SI, in its own unit) as a float array of its own that cannot be written to:
+    a design's numbers stay what they were when it was built, as the solvers keep what they
+    derive from them (docs/model.md, "Numerical method")."""
+    array = np.array(value, dtype=float)
+    array.flags.writeable = False
+    return array
+
+
 def cart_bodies(cart, mu0: float, moment) -> CartBodies:
     """The bodies of ``cart``'s magnets (a :class:`~upsidedown.design.Cart`; docs/model.md,
     "Impossible geometry"): one at the origin,
@@ -73,13 +83,14 @@ def cart_bodies(cart, mu0: float, moment) -> CartBodies:
         sizes = [magnet_half_size_m(m, mu0) for m in array]
         values = ([m.x_m for m in array], [m.height_m - h for m in array],
                   [w for w, _ in sizes], [a for _, a in sizes])  # fmt: skip
-        return CartBodies(*(np.asarray(v, dtype=float) for v in values))
+        return CartBodies(*(frozen_values(v) for v in values))
     width, length = magnet_half_size_m(cart.magnet, mu0, moment)
     row = getattr(cart, "magnet_row", None)
     count = 1 if row is None or row.axis != "x" else row.count
     along = (np.arange(count) - (count - 1) / 2) * (0.0 if count == 1 else row.pitch_m)
     zero = np.zeros(count)
-    return CartBodies(along, zero, width[..., None] + zero, length[..., None] + zero)
+    return CartBodies(*(frozen_values(v) for v in (along, zero, width[..., None] + zero,
+                                                    length[..., None] + zero)))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -94,7 +105,9 @@ class MagnetBodies:
 class Params:
     """Design parameters as broadcastable arrays (SI); what the batched core consumes.
 
-    Build it with :meth:`from_robot`, overriding any of :data:`OVERRIDES` with arrays.
+    Build it with :meth:`from_robot`, overriding any of :data:`OVERRIDES` with arrays (copied:
+    its arrays are its own and read-only, so that what a solve derives from a design and keeps
+    stays true; for another design, build another).
     """
 
     master: CartParams
@@ -123,7 +136,7 @@ class Params:
                 for path in paths:
                     if path.startswith(prefix + "."):
                         values[key_of[path.removeprefix(prefix + ".")]] = overrides[name]
-            return CartParams(**{k: np.asarray(v, dtype=float) for k, v in values.items()})
+            return CartParams(**{k: frozen_values(v) for k, v in values.items()})
 
         master, slave = cart(robot.master, "master"), cart(robot.slave, "slave")
         bodies = MagnetBodies(
@@ -134,7 +147,7 @@ class Params:
             master=master,
             slave=slave,
             magnet_bodies=bodies,
-            gravity=np.asarray(overrides.get("gravity", robot.gravity_m_s2), dtype=float),
+            gravity=frozen_values(overrides.get("gravity", robot.gravity_m_s2)),
             mu0=robot.mu0,
             motor_torque_limit=robot.motor_torque_limit_Nm,
         )

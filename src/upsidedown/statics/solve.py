@@ -14,6 +14,7 @@ from ..conditions import Failure, traction_margin
 from .balances import Balances, master_flags
 from .clearance import clearances, geometry_flags, master_sheet_clearance
 from .compiled_balance import OUTPUTS, contact_forces
+from .compiled_flat import solve_flat_compiled
 from .params import Params
 from .result import Equilibrium, build_equilibrium
 from .roots import find_equilibrium
@@ -160,6 +161,9 @@ def solve_flat(
         is flat again at ``t + ramp_length tan(gamma)`` (default: a ramp without end). It only
         decides whether the sheet's faces meet under the robot (``SHEETS_MEET``).
     """
+    solved = solve_flat_compiled(params, thickness, theta, travel, ramp_angle, ramp_length)
+    if solved is not None:  # the same numbers, in one compiled loop
+        return solved
     track = flat_track(params, thickness, travel, ramp_angle, ramp_length)
     return ride(params, track, theta)
 

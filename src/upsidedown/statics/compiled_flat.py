@@ -1,0 +1,466 @@
+"""A whole flat solve with point dipoles, compiled: one loop from the inputs to the result.
+
+:func:`~.solve.solve_flat` poses the slave (:func:`.tracks.flat_track`), finds its
+equilibrium (:mod:`.roots`), the contact forces, the operating conditions and the clearances
+(:mod:`.clearance`), each a pass of NumPy over the batch: on a small batch some thousand
+small NumPy calls, most of its time, and on a big one a dozen temporary arrays per quantity.
+:func:`solve_flat_compiled` does all of it in one compiled loop over the points. Each point
+runs the same per-point functions as the other compiled loops (:func:`.compiled.search_point`,
+:func:`.compiled_balance.balance_point`, :func:`.compiled_geometry.gap_point`), and the track,
+the flags and the clearances term by term in the NumPy path's order; the sines and cosines
+come from NumPy, so the results are the same to the last bit
+(``tests/consistency/test_compiled_flat.py``; docs/model.md, "Numerical method").
+
+What does not depend on the sheet or the gravity (the balance matrices' inverses, the magnet
+bodies, the contacts) is computed once a design with NumPy, the same code as the NumPy path,
+and kept for small designs (:func:`design_plan`). The loop reads every input through its own
+strides over the batch, so no input is copied to the batch's size.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import weakref
+
+import numpy as np
+
+from ..conditions import Failure
+from .balances import SIGN_PATTERNS, Balances
+from .clearance import master_sheet_clearance
+from .compiled import FLAT, _grid, compile_loop, frozen, point_functions, use_compiled
+from .compiled_balance import _MASTER_ENTRIES, _SLAVE_ENTRIES, _columns
+from .compiled_balance import point_functions as balance_functions
+from .compiled_geometry import point_functions as gap_functions
+from .evaluators import design_blocks
+from .params import Params
+from .result import FLOAT_FIELDS, Equilibrium
+from .tracks import flat_track
+
+__all__ = ["solve_flat_compiled", "design_plan", "DesignPlan"]
+
+_KERNEL = None
+
+#: The design's numbers a point reads, in the order of :class:`DesignPlan`'s ``numbers``.
+DESIGN_KEYS = ("master_height", "slave_height", "master_moment", "slave_moment",
+               "slave_weight", "master_weight", "slave_com_x", "slave_com_y", "master_com_x",
+               "master_com_y", "wheel_friction", "wheel_radius", "sheet_clearance",
+               "slave_wheel_x", "slave_wheel_y", "slave_skid_x", "slave_skid_y",
+               "master_wheel_x", "master_skid_x")  # fmt: skip
+#: Where the blocks start in ``numbers``: the search's 9 slave entries, the contact forces'
+#: 15 slave and 12 master entries, then the bodies (x, y, half width, half length of each
+#: of the master's magnets, then of the slave's).
+SEARCH_ROWS = len(DESIGN_KEYS)
+SLAVE_ROWS = SEARCH_ROWS + 9
+MASTER_ROWS = SLAVE_ROWS + 15
+BODIES = MASTER_ROWS + 12
+
+#: The failure flags the loop sets, in the order of its ``codes`` argument.
+CODES = (Failure.NO_SLAVE_EQUILIBRIUM, Failure.NOT_CONVERGED, Failure.SLAVE_WHEEL_LIFTED,
+         Failure.SLAVE_SKID_LIFTED, Failure.MASTER_WHEEL_LIFTED, Failure.MASTER_SKID_LIFTED,
+         Failure.WHEEL_SLIP, Failure.MOTOR_TORQUE, Failure.MAGNETS_TOUCH,
+         Failure.MAGNET_IN_SHEET, Failure.SHEETS_MEET)  # fmt: skip
+_CODES = frozen(np.array([int(c) for c in CODES], dtype=np.int64))
+_PATTERNS = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
+_FIELDS = {name: row for row, name in enumerate(FLOAT_FIELDS)}
+
+
+def _solve(
+    sources, search_alts, slave_alts, strides, shape, masters, slaves, mu0, torque_limit,
+    ramp, parallel, patterns, offsets, order, xtol_m, maxiter, codes, counter, at, values,
+    have, out, flags, converged, iterations,
+):  # fmt: skip
+    """Per point: the flat track (Eq. 4-7), the search, the contact forces (Eq. 4-13, 19),
+    the flags (Eq. 20) and the clearances, in the NumPy path's order. ``sources``: the
+    design's numbers (``(designs, K)``), the thickness, gravity ``(-cos, sin)`` of theta, the
+    travel, the ramp angle's group ``(gamma, cos, sin, tan, phi, sin phi, cos phi, cos -phi,
+    sin -phi)`` and the ramp length, each read at the point through its row ``strides``
+    (``(6, ndim)``, rows a batch step; 0 where it broadcasts) over the batch ``shape``;
+    ``counter`` (ndim, at least 1), ``at`` (6), ``values`` and ``have`` (the grid) scratch,
+    zeroed."""
+
+    def _nan_min(a, b):  # np.minimum: NaN wins
+        if a != a or b != b:
+            return a + b
+        return a if a <= b else b
+
+    def _nan_max(a, b):  # np.maximum: NaN wins
+        if a != a or b != b:
+            return a + b
+        return a if a >= b else b
+
+    n = out.shape[1]
+    nd = shape.shape[0]
+    k_force0 = 3 * mu0 / (4 * np.pi)
+    k_field0 = mu0 / (4 * np.pi)
+    for i in range(n):
+        dn = sources[0][at[0]]
+        t = sources[1][at[1], 0]
+        gx, gy = sources[2][at[2], 0], sources[2][at[2], 1]
+        travel = sources[3][at[3], 0]
+        g = sources[4][at[4]]
+        cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
+            g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
+        ramp_length = sources[5][at[5], 0]
+        hr, hs, mr, mf, w_slave, w_master = dn[0], dn[1], dn[2], dn[3], dn[4], dn[5]
+        # the track (flat_track, planar_slave_pose)
+        gap = t + travel * tg
+        distance = hr + gap + hs / cg
+        x0 = -travel
+        y0 = -(hr + t + hs / cg)
+        aligned = travel / cg
+        half = 1.5 * distance
+        # the virtual force's per-point terms (DipoleKernel)
+        c, sn = cos_back, sin_back
+        wx = c * (w_slave * gx) - sn * (w_slave * gy)
+        wy = sn * (w_slave * gx) + c * (w_slave * gy)
+        torque_g = dn[6] * wy - dn[7] * wx
+        p = (mr, x0, y0, cg, sg, -mf * sin_phi, mf * cos_phi, c, sn, wx, wy, torque_g)
+        q, found, done, steps = _SEARCH(
+            FLAT, p, dn[SEARCH_ROWS:SLAVE_ROWS], search_alts[at[0]], aligned, half, 1.0,
+            k_force0, k_field0, patterns, offsets, order, xtol_m, maxiter, values, have,
+        )  # fmt: skip
+        q_eval = q if np.isfinite(q) else aligned
+        p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
+             dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
+        (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
+         r0, r1, rmu1, rmu0, margin, torque, phi) = _BALANCE(
+            FLAT, p, dn[SLAVE_ROWS:MASTER_ROWS], slave_alts[at[0]], dn[MASTER_ROWS:BODIES],
+            patterns, mu0,
+        )  # fmt: skip
+        # the flags (assemble, master_flags)
+        flag = 0
+        if not found:
+            flag |= codes[0]
+        else:
+            if not done:
+                flag |= codes[1]
+            if n0 <= 0:
+                flag |= codes[2]
+            if n1 <= 0:
+                flag |= codes[3]
+            if r0 <= 0:
+                flag |= codes[4]
+            if r1 <= 0:
+                flag |= codes[5]
+            if r0 > 0 and not margin > 0:
+                flag |= codes[6]
+            if torque > torque_limit:  # NaN: no limit
+                flag |= codes[7]
+        # the clearances (clearance.clearances) at the pose, over both carts' magnets
+        gap_m = 0.0
+        for a in range(masters):
+            mx, my = dn[BODIES + a], dn[BODIES + masters + a]
+            mw, ml = dn[BODIES + 2 * masters + a], dn[BODIES + 3 * masters + a]
+            row = 0.0
+            for b in range(slaves):
+                base = BODIES + 4 * masters
+                fxb, fyb = dn[base + b], dn[base + slaves + b]
+                fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
+                rx = qx + (cos_phi * fxb - sin_phi * fyb) - mx
+                ry = qy + (sin_phi * fxb + cos_phi * fyb) - my
+                if parallel:  # rectangle_gap's two aligned boxes
+                    out_x = abs(rx) - (mw + fw)
+                    out_y = abs(ry) - (ml + fl)
+                    apart = math.hypot(_nan_max(out_x, 0.0), _nan_max(out_y, 0.0))
+                    separation = _nan_max(out_x, out_y)
+                    one = apart if separation > 0 else separation
+                else:
+                    one = _GAP(mw, ml, fw, fl, rx, ry, cos_phi, sin_phi)
+                row = one if b == 0 else _nan_min(row, one)
+            gap_m = row if a == 0 else _nan_min(gap_m, row)
+        sheet = dn[12] + 0.0
+        if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
+            low = dn[17]
+            high = dn[17]
+            for x in (dn[17], dn[18]):
+                low, high = _nan_min(low, x), _nan_max(high, x)
+            for a in range(masters):
+                mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
+                for x in (mx - mw, mx + mw):
+                    low, high = _nan_min(low, x), _nan_max(high, x)
+            base = BODIES + 4 * masters
+            for b in range(slaves):
+                fxb, fyb = dn[base + b], dn[base + slaves + b]
+                fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
+                for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
+                               (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
+                    x = qx + cos_phi * cx - sin_phi * cy
+                    low, high = _nan_min(low, x), _nan_max(high, x)
+            for wx_, wy_ in ((dn[13], dn[14]), (dn[15], dn[16])):
+                x = qx + cos_phi * wx_ - sin_phi * wy_
+                low, high = _nan_min(low, x), _nan_max(high, x)
+            thick = (
+                _nan_min(
+                    t + _nan_min(_nan_max(low + travel, 0.0), ramp_length) * tg,
+                    t + _nan_min(_nan_max(high + travel, 0.0), ramp_length) * tg,
+                )
+                + 0.0
+            )
+        else:
+            thick = t + 0.0
+        impossible = 0
+        if gap_m <= 0:
+            impossible |= codes[8]
+        if sheet <= 0:
+            impossible |= codes[9]
+        if thick <= 0:
+            impossible |= codes[10]
+        if impossible != 0:
+            flag = impossible
+        defined = found and impossible == 0
+        nan = np.nan
+        # the fields of Equilibrium, in the order of FLOAT_FIELDS
+        out[0, i] = q
+        out[1, i] = (q - aligned) * 1.0
+        out[2, i] = nan
+        out[3, i] = qx if found else nan
+        out[4, i] = qy if found else nan
+        forces = (n0, n1, fmu0, fmu1, f_eps, -fx, -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque)
+        for k in range(14):
+            out[5 + k, i] = forces[k] if defined else nan
+        out[19, i], out[20, i], out[21, i] = gap_m, sheet, thick
+        flags[i] = flag
+        converged[i] = done
+        iterations[i] = steps
+        # the next point, in C order
+        d = nd - 1
+        while d >= 0:
+            counter[d] += 1
+            for s in range(6):
+                at[s] += strides[s, d]
+            if counter[d] < shape[d]:
+                break
+            for s in range(6):
+                at[s] -= strides[s, d] * shape[d]
+            counter[d] = 0
+            d -= 1
+
+
+_SEARCH = None
+_BALANCE = None
+_GAP = None
+
+
+def _kernel():
+    global _KERNEL, _SEARCH, _BALANCE, _GAP
+    if _KERNEL is None:
+        from numba import types  # noqa: PLC0415 - optional, and slow to import
+
+        from . import compiled, compiled_balance, compiled_geometry  # noqa: PLC0415
+
+        point_functions()
+        balance_functions()
+        gap_functions()
+        _SEARCH, _BALANCE, _GAP = compiled._POINT, compiled_balance._POINT, compiled_geometry._POINT
+        f8, i8, b1 = types.float64, types.int64, types.boolean
+
+        def ro(ndim, dtype=f8):
+            return types.Array(dtype, ndim, "C", readonly=True)
+
+        signature = types.void(
+            types.UniTuple(ro(2), 6), ro(3), ro(3), ro(2, i8), ro(1, i8), i8, i8, f8, f8,
+            b1, b1, ro(2), ro(1), ro(1, i8), f8, i8, ro(1, i8), types.Array(i8, 1, "C"),
+            types.Array(i8, 1, "C"), types.Array(f8, 1, "C"), types.Array(b1, 1, "C"),
+            types.Array(f8, 2, "C"), types.Array(i8, 1, "C"), types.Array(b1, 1, "C"),
+            types.Array(i8, 1, "C"),
+        )  # fmt: skip
+        _KERNEL = compile_loop(_solve, signature, "flat solve")
+    return _KERNEL
+
+
+class DesignPlan:
+    """What a flat solve needs of a design and does not depend on the sheet or the gravity:
+    ``numbers`` ``(designs, K)`` (:data:`DESIGN_KEYS`, then the slave's and the master's
+    inverse blocks and the magnet bodies), the sign patterns' slave blocks for the search
+    ``(designs, 3, 9)`` and the contact forces ``(designs, 3, 15)``, the designs' ``shape``,
+    the magnets' counts; and the motor's torque limit (N·m, NaN: none)."""
+
+    def __init__(self, p: Params):
+        track = flat_track(p, 1.0, 0.0, 0.0)  # the contacts of a flat sheet: any sheet
+        solver = Balances(p, track, 0.0)
+        magnets = solver.magnets
+        mb, sb = p.magnet_bodies.master, p.magnet_bodies.slave
+        sc, mc = track.slave_contacts, track.master_contacts
+        slave_surface = np.asarray(p.slave.height)[..., None] + sb.y - sb.half_length
+        slave_surface = slave_surface[..., 0] if slave_surface.shape[-1] == 1 else (
+            slave_surface.min(axis=-1))  # fmt: skip
+        numbers = [p.master.height, p.slave.height, magnets.master_moment,
+                   magnets.slave_moment, p.slave.mass * p.gravity, p.master.mass * p.gravity,
+                   p.slave.com_x, p.slave.com_y, p.master.com_x, p.master.com_y,
+                   p.master.wheel_friction, p.master.wheel_radius,
+                   np.minimum(master_sheet_clearance(p), slave_surface),
+                   *sc.wheel, *sc.skid, mc.wheel[0], mc.skid[0]]  # fmt: skip
+        search_rows, search_alts = design_blocks(solver)
+        blocks = [
+            search_rows,
+            _columns(solver.slave_inv, _SLAVE_ENTRIES),
+            _columns(solver.master_inv, _MASTER_ENTRIES),
+            mb.x, mb.y, mb.half_width, mb.half_length, sb.x, sb.y, sb.half_width,
+            sb.half_length,
+        ]  # fmt: skip
+        slave_alts = np.stack([_columns(m, _SLAVE_ENTRIES) for m in solver.slave_sign_inverses], -2)
+        arrays = [np.asarray(a, dtype=float) for a in numbers]
+        self.shape = np.broadcast_shapes(
+            *(a.shape for a in arrays), *(b.shape[:-1] for b in blocks),
+            search_alts.shape[:-2], slave_alts.shape[:-2],
+        )  # fmt: skip
+        self.masters, self.slaves = mb.x.shape[-1], sb.x.shape[-1]
+        columns = [np.broadcast_to(a, self.shape)[..., None] for a in arrays]
+        columns += [np.broadcast_to(b, self.shape + b.shape[-1:]) for b in blocks]
+        count = int(np.prod(self.shape))
+        self.numbers = frozen(
+            np.ascontiguousarray(np.concatenate(columns, axis=-1).reshape(count, -1))
+        )
+        self.search_alts = frozen(
+            np.ascontiguousarray(np.broadcast_to(search_alts, self.shape + (3, 9))).reshape(
+                count, 3, 9))  # fmt: skip
+        self.slave_alts = frozen(
+            np.ascontiguousarray(np.broadcast_to(slave_alts, self.shape + (3, 15))).reshape(
+                count, 3, 15))  # fmt: skip
+        limit = p.motor_torque_limit
+        self.torque_limit = math.nan if limit is None else float(limit)
+        self.mu0 = float(magnets.mu0)
+
+
+#: Designs of at most this many numbers per quantity keep their plan (by value) for the
+#: next solve: the plan of a single design costs more than its solve.
+PLANNED_MAX_SIZE = 16
+
+
+def _arrays(p: Params) -> list[np.ndarray]:
+    """Every array of the design ``p``."""
+    carts = (p.master, p.slave, p.magnet_bodies.master, p.magnet_bodies.slave)
+    return [*(getattr(c, f) for c in carts for f in c.__dataclass_fields__), p.gravity]
+
+
+def _key(arrays: list[np.ndarray], p: Params):
+    """The design's value as a hashable key (None: too big to keep)."""
+    if any(a.size > PLANNED_MAX_SIZE for a in arrays):
+        return None
+    return (p.mu0, p.motor_torque_limit, "".join(a.dtype.char for a in arrays),
+            tuple(a.shape for a in arrays), b"".join(a.tobytes() for a in arrays))  # fmt: skip
+
+
+_BY_VALUE: dict = {}  # small designs' plans, by value
+_BY_OBJECT: dict = {}  # plans of designs whose arrays cannot change, by the object's id
+
+
+def design_plan(p: Params) -> DesignPlan:
+    """The :class:`DesignPlan` of ``p`` (the inverses of Eq. 11 and Eq. 16, the contacts and
+    the magnet bodies, SI), kept while ``p`` lives where its arrays are read-only (as
+    :meth:`.params.Params.from_robot` makes them), and by value for other small designs; a
+    design whose arrays were changed in place is planned anew."""
+    kept = _BY_OBJECT.get(id(p))
+    if kept is not None and kept[0]() is p:
+        return kept[1]
+    arrays = _arrays(p)
+    if not any(a.flags.writeable for a in arrays):
+        plan = DesignPlan(p)
+        number = id(p)
+        _BY_OBJECT[number] = (weakref.ref(p, lambda _: _BY_OBJECT.pop(number, None)), plan)
+        return plan
+    key = _key(arrays, p)
+    if key is None:
+        return DesignPlan(p)
+    plan = _BY_VALUE.get(key)
+    if plan is None:
+        if len(_BY_VALUE) >= 64:  # the oldest goes
+            _BY_VALUE.pop(next(iter(_BY_VALUE)))
+        plan = _BY_VALUE[key] = DesignPlan(p)
+    return plan
+
+
+def _rows_strides(lead: tuple[int, ...], shape: tuple[int, ...]) -> list[int]:
+    """The row steps of an array of rows over axes ``lead`` (C order), which broadcast to
+    ``shape``, per axis of ``shape``: 0 where it broadcasts."""
+    strides = [0] * len(shape)
+    step = 1
+    for axis in range(len(lead) - 1, -1, -1):
+        if lead[axis] != 1:
+            strides[len(shape) - len(lead) + axis] = step
+        step *= lead[axis]
+    return strides
+
+
+def _gamma_group(gamma: np.ndarray) -> tuple[np.ndarray, bool, bool]:
+    """``(gamma, cos, sin, tan, phi, sin phi, cos phi, cos -phi, sin -phi)``, ``phi = pi -
+    gamma``, one row per value of ``gamma`` (NumPy's functions, as the NumPy path's); whether
+    any point is on a ramp, and whether every slave frame is turned by exactly ``pi`` (the
+    clearances' aligned boxes, :func:`~upsidedown.geometry.rectangle_gap`)."""
+    phi = np.pi - gamma
+    columns = (gamma, np.cos(gamma), np.sin(gamma), np.tan(gamma), phi, np.sin(phi),
+               np.cos(phi), np.cos(-phi), np.sin(-phi))  # fmt: skip
+    group = frozen(np.stack(columns, axis=-1).reshape(-1, 9))
+    return group, bool(gamma.any()), bool((phi == np.pi).all())
+
+
+@functools.lru_cache(maxsize=16)
+def _scalar_gamma_group(gamma: float) -> tuple[np.ndarray, bool, bool]:
+    return _gamma_group(np.asarray(gamma, dtype=float))
+
+
+def _gravity(theta: np.ndarray) -> np.ndarray:
+    """``(-cos theta, sin theta)`` (:func:`~upsidedown.geometry.gravity_direction`), rows."""
+    gravity = np.empty(theta.shape + (2,))
+    gravity[..., 0] = -np.cos(theta)
+    gravity[..., 1] = np.sin(theta)
+    return frozen(gravity.reshape(-1, 2))
+
+
+@functools.lru_cache(maxsize=256)
+def _scalar_gravity(theta: float) -> np.ndarray:
+    return _gravity(np.asarray(theta, dtype=float))
+
+
+@functools.lru_cache(maxsize=256)
+def _layout(leading: tuple[tuple[int, ...], ...]):
+    """The batch's shape for sources of ``leading`` shapes, their row strides over it
+    (``(6, ndim)``, read-only) and the shape as an array."""
+    first = leading[0]
+    shape = first if all(s == first for s in leading) else np.broadcast_shapes(*leading)
+    strides = np.array([_rows_strides(lead, shape) for lead in leading], dtype=np.int64)
+    return shape, frozen(strides.reshape(6, len(shape))), frozen(np.array(shape, dtype=np.int64))
+
+
+def _column(a: np.ndarray) -> np.ndarray:
+    return frozen(np.ascontiguousarray(a).reshape(-1, 1))
+
+
+def solve_flat_compiled(
+    params: Params, thickness, theta, travel, ramp_angle, ramp_length
+) -> Equilibrium | None:
+    """:func:`~.solve.solve_flat` (Eq. 4-13, 19-20) in one compiled loop, the same numbers to
+    the last bit (SI: thickness, travel and ramp length in m, angles in rad; the
+    :class:`~.result.Equilibrium` in N, m, N·m); None where it does not apply (another
+    magnetic model than point dipoles, or not :func:`.compiled.use_compiled`), and the NumPy
+    path solves."""
+    if params.magnetic_model is not None:  # another model, or dipoles of other moments
+        return None
+    t, th, travel, gamma, length = (np.asarray(a, dtype=float) for a in (
+        thickness, theta, travel, ramp_angle, ramp_length))  # fmt: skip
+    plan = design_plan(params)
+    shape, strides, shape_array = _layout(
+        (plan.shape, t.shape, th.shape, travel.shape, gamma.shape, length.shape)
+    )
+    n = math.prod(shape)
+    if not use_compiled(n):
+        return None
+    group, ramp, parallel = (
+        _scalar_gamma_group(float(gamma)) if gamma.ndim == 0 else _gamma_group(gamma))  # fmt: skip
+    gravity = _scalar_gravity(float(th)) if th.ndim == 0 else _gravity(th)
+    sources = (plan.numbers, _column(t), gravity, _column(travel), group, _column(length))
+    out = np.empty((len(FLOAT_FIELDS),) + shape)
+    flags = np.empty(shape, dtype=np.int64)
+    converged = np.empty(shape, dtype=bool)
+    iterations = np.empty(shape, dtype=np.int64)
+    offsets, order = _grid(25)
+    _kernel()(
+        sources, plan.search_alts, plan.slave_alts, strides, shape_array, plan.masters,
+        plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, _PATTERNS, offsets, order,
+        1e-12, 100, _CODES, np.zeros(max(len(shape), 1), dtype=np.int64),
+        np.zeros(6, dtype=np.int64), np.empty(len(offsets)), np.zeros(len(offsets), dtype=bool),
+        out.reshape(len(FLOAT_FIELDS), n), flags.reshape(n), converged.reshape(n),
+        iterations.reshape(n),
+    )  # fmt: skip
+    return Equilibrium(*out, failures=flags, converged=converged, iterations=iterations)
