@@ -13,7 +13,8 @@ docs/explanation/performance.md includes):
 
 1. full flat equilibria (``solve_flat``: search, master balance, conditions, clearances) per
    second: the 201 x 1001 grid of benchmarks/bench.py and random batches of 1e4 and 1e5
-   points (random designs and ramps);
+   points (random designs and ramps), the grid on a bend, and the flat grid through the
+   separate compiled loops (the search and the contact forces, the rest in NumPy);
 2. one ``solve_flat`` call on n = 1, 48 and 1000 points, microseconds;
 3. the compiled loop's start-up in a fresh process: ``import numba`` and the first call,
    cold (an empty cache folder: it compiles) and warm (the machine code read from the cache);
@@ -73,7 +74,7 @@ def random_batch(n: int, seed: int = 0):
 
 def rates(rows: list[str]) -> None:
     print("\n1. full flat equilibria per second of CPU time")
-    rows.append("| workload | NumPy path (baseline) | compiled search | ratio |")
+    rows.append("| workload | NumPy path (baseline) | compiled | ratio |")
     rows.append("|---|---|---|---|")
     prototype = ud.Params.from_robot(ud.prototype())
     grid = (np.linspace(0.001, 0.006, 201)[:, None], np.radians(np.linspace(-90, 90, 1001)))
@@ -92,12 +93,23 @@ def rates(rows: list[str]) -> None:
         ratio = got["numba"] / got["numpy"]
         print(f"   {label:<36} {got['numpy']:>12,.0f} /s {got['numba']:>12,.0f} /s {ratio:5.1f}x")
         rows.append(f"| {label} | {got['numpy']:,.0f} /s | {got['numba']:,.0f} /s | {ratio:.1f}x |")
+    # the flat grid through the separate compiled loops (search, then contact forces, with the
+    # track, the flags and the clearances in NumPy), as before the whole-solve loop
+    from upsidedown.statics.solve import ride  # noqa: PLC0415
+    from upsidedown.statics.tracks import flat_track  # noqa: PLC0415
+
+    apart = lambda: ride(prototype, flat_track(prototype, grid[0], 0.0, 0.0), grid[1])  # noqa: E731
+    with_kernel("numba", apart)
+    rate = 201 * 1001 / with_kernel("numba", lambda: best_cpu_of(apart, 3))
+    print(f"   201 x 1001 grid, the compiled loops apart: {rate:,.0f} /s")
+    rows.append(f"| 201 x 1001 grid, the compiled search and contact-force loops apart, the rest "
+                f"NumPy (`ride`) | | {rate:,.0f} /s | |")  # fmt: skip
 
 
 def small_batches(rows: list[str]) -> None:
     print("\n2. one solve_flat call, CPU time (target: n = 48 <= 100 us, n = 1 <= 30 us)")
     rows.append("")
-    rows.append("| one `solve_flat` call | NumPy path (baseline) | compiled search | target |")
+    rows.append("| one `solve_flat` call | NumPy path (baseline) | compiled | target |")
     rows.append("|---|---|---|---|")
     targets = {1: "30 µs", 48: "100 µs", 1000: ""}
     for n in (1, 48, 1000):
@@ -133,7 +145,10 @@ START = textwrap.dedent(
     t2 = time.process_time()
     ud.solve_flat(p, 0.003, 0.3)
     t3 = time.process_time()
-    print(t1 - t0, t3 - t2)
+    from upsidedown.statics import compiled
+    compiled.prepare()
+    t4 = time.process_time()
+    print(t1 - t0, t3 - t2, t4 - t3)
     """
 )
 
@@ -141,17 +156,21 @@ START = textwrap.dedent(
 def start_up(rows: list[str]) -> None:
     print("\n3. the compiled loop in a fresh process (CPU time)")
     rows.append("")
-    rows.append("| compiled loop, fresh process | `import numba` | first call |")
-    rows.append("|---|---|---|")
+    rows.append(
+        "| compiled loops, fresh process | `import numba` | first call (the flat solve's "
+        "loop) | then `compiled.prepare()` (the other three loops) |"
+    )
+    rows.append("|---|---|---|---|")
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache, **{KERNEL_VARIABLE: "numba"})
         for label in ("cold (empty cache: compiles)", "warm (read from the cache)"):
             out = subprocess.run(
                 [sys.executable, "-c", START], env=env, capture_output=True, text=True, check=True
             )
-            imp, first = (float(x) for x in out.stdout.split())
-            print(f"   {label:<30} import numba {imp:5.2f} s, first call {first:5.2f} s")
-            rows.append(f"| {label} | {imp:.2f} s | {first:.2f} s |")
+            imp, first, rest = (float(x) for x in out.stdout.split())
+            print(f"   {label:<30} import numba {imp:5.2f} s, first call {first:5.2f} s, "
+                  f"prepare {rest:5.2f} s")  # fmt: skip
+            rows.append(f"| {label} | {imp:.2f} s | {first:.2f} s | {rest:.2f} s |")
 
 
 def baselines(rows: list[str], n_ref: int) -> None:

@@ -69,10 +69,11 @@ def section() -> str:
         "load: [performance](docs/explanation/performance.md).",
         "",
         f"- **Big grids**: {rate('kernel', grid, 2)} full flat equilibria per second (slave "
-        "search, master balance, conditions, clearances) on a 201 x 1001 grid with the "
-        f"compiled search (`pip install 'upsidedown[fast]'`), {rate('kernel', grid, 1)} on "
-        f"the NumPy path (the baseline); on a 0.3 m bend {rate('kernel', bend, 2)} "
-        f"({rate('kernel', bend, 1)}).",
+        "search, master balance, conditions, clearances) on a 201 x 1001 grid compiled "
+        "(`pip install 'upsidedown[fast]'`: the whole flat solve is one compiled loop), "
+        f"{rate('kernel', grid, 1)} on the NumPy path (the baseline); on a 0.3 m bend, where "
+        "the search and the contact forces are compiled loops and the rest is NumPy, "
+        f"{rate('kernel', bend, 2)} ({rate('kernel', bend, 1)}).",
         f"- **Against a plain loop**: the slave's equilibrium search alone runs at "
         f"{rate('kernel', 'compiled loop', 1)} points per second compiled, "
         f"{cell('kernel', plain, 2)} the rate of the same search written as a plain Python "
@@ -81,7 +82,7 @@ def section() -> str:
         f"- **Small batches**: one `solve_flat` call takes {cell('kernel', 'n = 48', 2)} on 48 "
         f"points (NumPy path {cell('kernel', 'n = 48', 1)}; target "
         f"{cell('kernel', 'n = 48', 3)}) and {cell('kernel', 'n = 1', 2)} on one point "
-        f"(target {cell('kernel', 'n = 1', 3)}): the NumPy layers around the search dominate.",
+        f"(target {cell('kernel', 'n = 1', 3)}), once the compiled loops are loaded.",
         f"- **Studies**: the how-to's design search takes {cell('studies', design, 2)} of CPU "
         f"time ({cell('studies', design, 1)} on the NumPy path), a Monte Carlo study of 2,000 "
         f"samples {cell('studies', 'Monte Carlo, 2,000 samples', 2)} "
