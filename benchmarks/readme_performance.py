@@ -72,8 +72,8 @@ def section() -> str:
         "search, master balance, conditions, clearances) on a 201 x 1001 grid compiled "
         "(`pip install 'upsidedown[fast]'`: the whole flat solve is one compiled loop), "
         f"{rate('kernel', grid, 1)} on the NumPy path (the baseline); on a 0.3 m bend, where "
-        "the search and the contact forces are compiled loops and the rest is NumPy, "
-        f"{rate('kernel', bend, 2)} ({rate('kernel', bend, 1)}).",
+        "NumPy computes the track and the balance matrices per thickness and a compiled loop "
+        f"the rest, {rate('kernel', bend, 2)} ({rate('kernel', bend, 1)}).",
         f"- **Against a plain loop**: the slave's equilibrium search alone runs at "
         f"{rate('kernel', 'compiled loop', 1)} points per second compiled, "
         f"{cell('kernel', plain, 2)} the rate of the same search written as a plain Python "

@@ -17,6 +17,7 @@ import upsidedown as ud
 from upsidedown.conditions import Failure
 from upsidedown.design import MagnetRow
 from upsidedown.statics import compiled
+from upsidedown.statics.compiled_bent import solve_cylinder_compiled
 from upsidedown.statics.compiled_flat import solve_flat_compiled
 
 pytest.importorskip("numba")
@@ -151,3 +152,53 @@ def test_other_magnetic_models_are_left_to_the_numpy_path(monkeypatch):
     )
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
     assert solve_flat_compiled(params, 0.003, 0.0, 0.0, 0.0, np.inf) is None
+
+
+def assert_close(want, got):
+    """The same flags, counters and NaNs; every number within 1e-12 (relative)."""
+    for field in dataclasses.fields(want):
+        a = np.asarray(getattr(want, field.name))
+        b = np.asarray(getattr(got, field.name))
+        assert b.dtype == a.dtype and b.shape == a.shape, field.name
+        if a.dtype.kind == "f":
+            np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-300, err_msg=field.name)
+        else:
+            np.testing.assert_array_equal(b, a, err_msg=field.name)
+
+
+def bent_both(monkeypatch, params, thickness, theta, radius, concave):
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
+    want = ud.solve_cylinder(params, thickness, theta, radius, concave)
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
+    got = solve_cylinder_compiled(params, thickness, theta, radius, concave)
+    assert got is not None  # the compiled loop ran
+    assert_close(want, got)
+    assert_close(want, ud.solve_cylinder(params, thickness, theta, radius, concave))
+    return want
+
+
+@pytest.mark.parametrize("concave", [True, False])
+def test_bent_solves_of_every_shape_agree_to_1e_12(monkeypatch, concave):
+    params = ud.Params.from_robot(ud.prototype())
+    theta = np.linspace(-np.pi, np.pi, 37)
+    bent_both(monkeypatch, params, 0.003, 0.2, 0.3, concave)  # one point
+    bent_both(monkeypatch, params, np.zeros(0), 0.0, 0.3, concave)  # no point
+    grid = bent_both(monkeypatch, params, np.linspace(0.0005, 0.01, 6)[:, None], theta,
+                     np.linspace(0.05, 1.0, 5)[:, None, None], concave)  # fmt: skip
+    failures = np.asarray(grid.failures)
+    assert (failures == 0).any() and (failures != 0).any()
+    designs = ud.Params.from_robot(
+        ud.prototype(), magnet_moment=np.linspace(0.4, 1.4, 3)[:, None], slave_mass=[0.05, 0.2]
+    )
+    bent_both(monkeypatch, designs, 0.004, theta[:, None, None], 0.2, concave)
+
+
+def test_magnet_rows_on_a_bend_agree_to_1e_12(monkeypatch):
+    base = ud.prototype()
+    robot = base.model_copy(update={
+        "master": base.master.model_copy(update={"magnet_row": MagnetRow(count=3, pitch_m=0.012)}),
+    })  # fmt: skip
+    params = ud.Params.from_robot(robot)
+    theta = np.linspace(-np.pi, np.pi, 41)
+    for concave in (True, False):
+        bent_both(monkeypatch, params, np.linspace(0.001, 0.01, 7)[:, None], theta, 0.15, concave)

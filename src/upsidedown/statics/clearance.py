@@ -34,6 +34,7 @@ __all__ = [
     "Clearances",
     "clearances",
     "master_sheet_clearance",
+    "bent_sheet_clearance",
     "geometry_flags",
 ]
 
@@ -73,6 +74,25 @@ def master_sheet_clearance(p: Params) -> Array:
     return _last(_above_surface(p.master.height, p.magnet_bodies.master))
 
 
+def bent_sheet_clearance(p: Params, track: Track) -> Array:
+    """On a bent sheet (a :func:`~.tracks.cylinder_track`), the smaller clearance (m) of a
+    magnet's body from its own cart's face of the sheet, the body against the face's circle
+    (docs/model.md, "Impossible geometry"); it does not change with the slave's position."""
+    mb, sb = p.magnet_bodies.master, p.magnet_bodies.slave
+    sheet, concave = track.sheet, bool(track.sheet["concave"])
+
+    def on_circle(bodies, axis, radius, inside):
+        ox, oy = (np.asarray(a, dtype=float)[..., None] for a in axis)
+        return _last(rectangle_circle_clearance(
+            bodies.half_width, bodies.half_length, (ox - bodies.x, oy - bodies.y),
+            np.asarray(radius)[..., None], inside=inside,
+        ))  # fmt: skip
+
+    master = on_circle(mb, track.master_contacts.axis, sheet["radius"], concave)
+    slave = on_circle(sb, track.slave_contacts.axis, sheet["slave_radius"], not concave)
+    return np.minimum(master, slave)
+
+
 def clearances(p: Params, track: Track, qx, qy, phi) -> Clearances:
     """The clearances (m; docs/model.md, "Impossible geometry") with the slave's reference
     point at ``(qx, qy)`` and its frame turned
@@ -92,19 +112,8 @@ def clearances(p: Params, track: Track, qx, qy, phi) -> Clearances:
     gap_of = compiled_gap if track.is_angle and use_compiled(rx.size) else rectangle_gap
     gap = _last(gap_of((mw, ml), (fw, fl), rx, ry, pair(phi)), 2)
     if track.is_angle:
-        concave = bool(sheet["concave"])
-
-        def on_circle(bodies, axis, radius, inside):
-            ox, oy = (np.asarray(a, dtype=float)[..., None] for a in axis)
-            return _last(rectangle_circle_clearance(
-                bodies.half_width, bodies.half_length, (ox - bodies.x, oy - bodies.y),
-                np.asarray(radius)[..., None], inside=inside,
-            ))  # fmt: skip
-
-        master = on_circle(mb, track.master_contacts.axis, sheet["radius"], concave)
-        slave = on_circle(sb, track.slave_contacts.axis, sheet["slave_radius"], not concave)
         thickness = sheet["thickness"] + np.zeros_like(gap)
-        return Clearances(gap, np.minimum(master, slave) + np.zeros_like(gap), thickness)
+        return Clearances(gap, bent_sheet_clearance(p, track) + np.zeros_like(gap), thickness)
     master = master_sheet_clearance(p)
     slave = _last(_above_surface(p.slave.height, sb))
     args = (sheet["thickness"], sheet["travel"], sheet["gamma"], sheet["ramp_length"])

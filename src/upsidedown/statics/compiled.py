@@ -11,8 +11,9 @@ both on random batches, failures included). The loop stops the grid at the first
 meets, where the NumPy path evaluates a whole group of grid positions: the same bracket, one
 evaluation fewer when the slave rides near the aligned pose. The contact forces at the
 equilibrium found are compiled too (:mod:`.compiled_balance`), and so is the gap between
-turned magnet bodies on a bend (:mod:`.compiled_geometry`); on a flat sheet the whole solve is
-one loop (:mod:`.compiled_flat`) that calls the same per-point functions.
+turned magnet bodies on a bend (:mod:`.compiled_geometry`). The solvers mostly run the whole
+solve as one loop (:mod:`.compiled_flat`, :mod:`.compiled_bent`) that calls the same per-point
+functions; these loops serve parking and other dipole models attached to a design.
 
 Numba is optional (the ``fast`` extra). :func:`use_compiled` decides: the compiled loop runs
 for a batch of at least :data:`COMPILED_MIN_POINTS` points where Numba is installed, and for
@@ -20,9 +21,9 @@ every batch once it is loaded in the process (by such a batch, or by :func:`prep
 studies that solve many small batches call first: the design search and the Monte Carlo
 study). A single small solve never imports Numba: the import alone (about 0.3 s) takes longer
 than the solve. The machine code is cached on disk, so only the first use on a machine
-compiles (about 15 s for the four loops; reading them from the cache takes about 0.5 s).
-The environment variable :data:`KERNEL_VARIABLE` overrides the choice: ``numpy`` never,
-``numba`` always.
+compiles (about 15 s for the three loops :func:`prepare` loads; reading them from the cache
+takes about 0.5 s). The environment variable :data:`KERNEL_VARIABLE` overrides the choice:
+``numpy`` never, ``numba`` always.
 """
 
 from __future__ import annotations
@@ -99,12 +100,14 @@ def prepare() -> bool:
     if choice == "numpy" or not (choice == "numba" or numba_available()):
         return False
     # they import this module
-    from . import compiled_balance, compiled_flat, compiled_geometry  # noqa: PLC0415
+    from . import compiled_balance, compiled_bent, compiled_flat  # noqa: PLC0415
 
-    _kernel()  # and the other loops: one import of Numba, a cache read each
-    compiled_balance._kernel()
-    compiled_geometry._kernel()
+    # the whole solves on flat and bent sheets, and the contact forces a parked slave takes:
+    # one import of Numba, a cache read each; the search and gap loops (another dipole model
+    # attached, :func:`.solve.ride`) load when first used
     compiled_flat._kernel()
+    compiled_bent._kernel()
+    compiled_balance._kernel()
     _LOADED = True
     return True
 
@@ -350,7 +353,8 @@ def point_function(function):
 def compile_loop(function, signature, what: str):
     """``function`` compiled by Numba for ``signature`` (machine code cached on disk), as a
     step of the progress (:mod:`upsidedown.progress`): read from the cache in a fraction of a
-    second, compiled on a machine's first use (seconds: about 15 s for the four loops)."""
+    second, compiled on a machine's first use (seconds: about 15 s for those :func:`prepare`
+    loads)."""
     global _LOADED
     import numba  # noqa: PLC0415 - optional, and slow to import
 

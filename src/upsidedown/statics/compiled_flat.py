@@ -25,19 +25,18 @@ import weakref
 
 import numpy as np
 
-from ..conditions import Failure
-from .balances import SIGN_PATTERNS, Balances
+from . import compiled_points as points
+from .balances import Balances
 from .clearance import master_sheet_clearance
-from .compiled import FLAT, _grid, compile_loop, frozen, point_functions, use_compiled
+from .compiled import FLAT, _grid, compile_loop, frozen, use_compiled
 from .compiled_balance import _MASTER_ENTRIES, _SLAVE_ENTRIES, _columns
-from .compiled_balance import point_functions as balance_functions
-from .compiled_geometry import point_functions as gap_functions
+from .compiled_points import FAILURE_CODES, PATTERNS
 from .evaluators import design_blocks
 from .params import Params
 from .result import FLOAT_FIELDS, Equilibrium
 from .tracks import flat_track
 
-__all__ = ["solve_flat_compiled", "design_plan", "DesignPlan"]
+__all__ = ["solve_flat_compiled", "design_plan", "DesignPlan", "Tables", "layout", "gravity_rows"]
 
 _KERNEL = None
 
@@ -55,15 +54,6 @@ SLAVE_ROWS = SEARCH_ROWS + 9
 MASTER_ROWS = SLAVE_ROWS + 15
 BODIES = MASTER_ROWS + 12
 
-#: The failure flags the loop sets, in the order of its ``codes`` argument.
-CODES = (Failure.NO_SLAVE_EQUILIBRIUM, Failure.NOT_CONVERGED, Failure.SLAVE_WHEEL_LIFTED,
-         Failure.SLAVE_SKID_LIFTED, Failure.MASTER_WHEEL_LIFTED, Failure.MASTER_SKID_LIFTED,
-         Failure.WHEEL_SLIP, Failure.MOTOR_TORQUE, Failure.MAGNETS_TOUCH,
-         Failure.MAGNET_IN_SHEET, Failure.SHEETS_MEET)  # fmt: skip
-_CODES = frozen(np.array([int(c) for c in CODES], dtype=np.int64))
-_PATTERNS = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
-_FIELDS = {name: row for row, name in enumerate(FLOAT_FIELDS)}
-
 
 def _solve(
     sources, search_alts, slave_alts, strides, shape, masters, slaves, mu0, torque_limit,
@@ -78,19 +68,7 @@ def _solve(
     (``(6, ndim)``, rows a batch step; 0 where it broadcasts) over the batch ``shape``;
     ``counter`` (ndim, at least 1), ``at`` (6), ``values`` and ``have`` (the grid) scratch,
     zeroed."""
-
-    def _nan_min(a, b):  # np.minimum: NaN wins
-        if a != a or b != b:
-            return a + b
-        return a if a <= b else b
-
-    def _nan_max(a, b):  # np.maximum: NaN wins
-        if a != a or b != b:
-            return a + b
-        return a if a >= b else b
-
     n = out.shape[1]
-    nd = shape.shape[0]
     k_force0 = 3 * mu0 / (4 * np.pi)
     k_field0 = mu0 / (4 * np.pi)
     for i in range(n):
@@ -128,57 +106,19 @@ def _solve(
             FLAT, p, dn[SLAVE_ROWS:MASTER_ROWS], slave_alts[at[0]], dn[MASTER_ROWS:BODIES],
             patterns, mu0,
         )  # fmt: skip
-        # the flags (assemble, master_flags)
-        flag = 0
-        if not found:
-            flag |= codes[0]
-        else:
-            if not done:
-                flag |= codes[1]
-            if n0 <= 0:
-                flag |= codes[2]
-            if n1 <= 0:
-                flag |= codes[3]
-            if r0 <= 0:
-                flag |= codes[4]
-            if r1 <= 0:
-                flag |= codes[5]
-            if r0 > 0 and not margin > 0:
-                flag |= codes[6]
-            if torque > torque_limit:  # NaN: no limit
-                flag |= codes[7]
+        flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
         # the clearances (clearance.clearances) at the pose, over both carts' magnets
-        gap_m = 0.0
-        for a in range(masters):
-            mx, my = dn[BODIES + a], dn[BODIES + masters + a]
-            mw, ml = dn[BODIES + 2 * masters + a], dn[BODIES + 3 * masters + a]
-            row = 0.0
-            for b in range(slaves):
-                base = BODIES + 4 * masters
-                fxb, fyb = dn[base + b], dn[base + slaves + b]
-                fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
-                rx = qx + (cos_phi * fxb - sin_phi * fyb) - mx
-                ry = qy + (sin_phi * fxb + cos_phi * fyb) - my
-                if parallel:  # rectangle_gap's two aligned boxes
-                    out_x = abs(rx) - (mw + fw)
-                    out_y = abs(ry) - (ml + fl)
-                    apart = math.hypot(_nan_max(out_x, 0.0), _nan_max(out_y, 0.0))
-                    separation = _nan_max(out_x, out_y)
-                    one = apart if separation > 0 else separation
-                else:
-                    one = _GAP(mw, ml, fw, fl, rx, ry, cos_phi, sin_phi)
-                row = one if b == 0 else _nan_min(row, one)
-            gap_m = row if a == 0 else _nan_min(gap_m, row)
+        gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
         sheet = dn[12] + 0.0
         if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
             low = dn[17]
             high = dn[17]
             for x in (dn[17], dn[18]):
-                low, high = _nan_min(low, x), _nan_max(high, x)
+                low, high = _MIN(low, x), _MAX(high, x)
             for a in range(masters):
                 mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
                 for x in (mx - mw, mx + mw):
-                    low, high = _nan_min(low, x), _nan_max(high, x)
+                    low, high = _MIN(low, x), _MAX(high, x)
             base = BODIES + 4 * masters
             for b in range(slaves):
                 fxb, fyb = dn[base + b], dn[base + slaves + b]
@@ -186,73 +126,41 @@ def _solve(
                 for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
                                (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
                     x = qx + cos_phi * cx - sin_phi * cy
-                    low, high = _nan_min(low, x), _nan_max(high, x)
+                    low, high = _MIN(low, x), _MAX(high, x)
             for wx_, wy_ in ((dn[13], dn[14]), (dn[15], dn[16])):
                 x = qx + cos_phi * wx_ - sin_phi * wy_
-                low, high = _nan_min(low, x), _nan_max(high, x)
+                low, high = _MIN(low, x), _MAX(high, x)
             thick = (
-                _nan_min(
-                    t + _nan_min(_nan_max(low + travel, 0.0), ramp_length) * tg,
-                    t + _nan_min(_nan_max(high + travel, 0.0), ramp_length) * tg,
+                _MIN(
+                    t + _MIN(_MAX(low + travel, 0.0), ramp_length) * tg,
+                    t + _MIN(_MAX(high + travel, 0.0), ramp_length) * tg,
                 )
                 + 0.0
             )
         else:
             thick = t + 0.0
-        impossible = 0
-        if gap_m <= 0:
-            impossible |= codes[8]
-        if sheet <= 0:
-            impossible |= codes[9]
-        if thick <= 0:
-            impossible |= codes[10]
-        if impossible != 0:
-            flag = impossible
-        defined = found and impossible == 0
-        nan = np.nan
-        # the fields of Equilibrium, in the order of FLOAT_FIELDS
-        out[0, i] = q
-        out[1, i] = (q - aligned) * 1.0
-        out[2, i] = nan
-        out[3, i] = qx if found else nan
-        out[4, i] = qy if found else nan
-        forces = (n0, n1, fmu0, fmu1, f_eps, -fx, -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque)
-        for k in range(14):
-            out[5 + k, i] = forces[k] if defined else nan
-        out[19, i], out[20, i], out[21, i] = gap_m, sheet, thick
-        flags[i] = flag
-        converged[i] = done
-        iterations[i] = steps
-        # the next point, in C order
-        d = nd - 1
-        while d >= 0:
-            counter[d] += 1
-            for s in range(6):
-                at[s] += strides[s, d]
-            if counter[d] < shape[d]:
-                break
-            for s in range(6):
-                at[s] -= strides[s, d] * shape[d]
-            counter[d] = 0
-            d -= 1
+        _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
+               found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
+               -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
+        _ADVANCE(counter, at, strides, shape)
 
 
-_SEARCH = None
-_BALANCE = None
-_GAP = None
+_SEARCH = _BALANCE = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
 
 
 def _kernel():
-    global _KERNEL, _SEARCH, _BALANCE, _GAP
+    global _KERNEL, _SEARCH, _BALANCE, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
-        from . import compiled, compiled_balance, compiled_geometry  # noqa: PLC0415
-
-        point_functions()
-        balance_functions()
-        gap_functions()
-        _SEARCH, _BALANCE, _GAP = compiled._POINT, compiled_balance._POINT, compiled_geometry._POINT
+        points.point_functions()  # the loop calls them: globals when it compiles
+        _SEARCH, _BALANCE, _MIN, _MAX = points._SEARCH, points._BALANCE, points._MIN, points._MAX
+        _FLAGS, _GAPS, _STORE, _ADVANCE = (
+            points._FLAGS,
+            points._GAPS,
+            points._STORE,
+            points._ADVANCE,
+        )
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
         def ro(ndim, dtype=f8):
@@ -269,28 +177,16 @@ def _kernel():
     return _KERNEL
 
 
-class DesignPlan:
-    """What a flat solve needs of a design and does not depend on the sheet or the gravity:
-    ``numbers`` ``(designs, K)`` (:data:`DESIGN_KEYS`, then the slave's and the master's
-    inverse blocks and the magnet bodies), the sign patterns' slave blocks for the search
-    ``(designs, 3, 9)`` and the contact forces ``(designs, 3, 15)``, the designs' ``shape``,
-    the magnets' counts; and the motor's torque limit (N·m, NaN: none)."""
+class Tables:
+    """A solve's per-design numbers as tables a loop reads by row: ``numbers`` ``(rows, K)``
+    (the given numbers, then the search's 9 slave entries, the contact forces' 15 slave and 12
+    master entries, then the magnet bodies: x, y, half width, half length of each master
+    magnet, then of each slave magnet; SI), the sign patterns' slave blocks for the search
+    ``(rows, 3, 9)`` and the contact forces ``(rows, 3, 15)``; the rows over ``shape``, the
+    magnets' counts, the motor's torque limit (N·m, NaN: none) and ``mu0``."""
 
-    def __init__(self, p: Params):
-        track = flat_track(p, 1.0, 0.0, 0.0)  # the contacts of a flat sheet: any sheet
-        solver = Balances(p, track, 0.0)
-        magnets = solver.magnets
+    def __init__(self, p: Params, solver: Balances, numbers: list):
         mb, sb = p.magnet_bodies.master, p.magnet_bodies.slave
-        sc, mc = track.slave_contacts, track.master_contacts
-        slave_surface = np.asarray(p.slave.height)[..., None] + sb.y - sb.half_length
-        slave_surface = slave_surface[..., 0] if slave_surface.shape[-1] == 1 else (
-            slave_surface.min(axis=-1))  # fmt: skip
-        numbers = [p.master.height, p.slave.height, magnets.master_moment,
-                   magnets.slave_moment, p.slave.mass * p.gravity, p.master.mass * p.gravity,
-                   p.slave.com_x, p.slave.com_y, p.master.com_x, p.master.com_y,
-                   p.master.wheel_friction, p.master.wheel_radius,
-                   np.minimum(master_sheet_clearance(p), slave_surface),
-                   *sc.wheel, *sc.skid, mc.wheel[0], mc.skid[0]]  # fmt: skip
         search_rows, search_alts = design_blocks(solver)
         blocks = [
             search_rows,
@@ -309,9 +205,8 @@ class DesignPlan:
         columns = [np.broadcast_to(a, self.shape)[..., None] for a in arrays]
         columns += [np.broadcast_to(b, self.shape + b.shape[-1:]) for b in blocks]
         count = int(np.prod(self.shape))
-        self.numbers = frozen(
-            np.ascontiguousarray(np.concatenate(columns, axis=-1).reshape(count, -1))
-        )
+        numbers = np.concatenate(columns, axis=-1)
+        self.numbers = frozen(np.ascontiguousarray(numbers.reshape(count, numbers.shape[-1])))
         self.search_alts = frozen(
             np.ascontiguousarray(np.broadcast_to(search_alts, self.shape + (3, 9))).reshape(
                 count, 3, 9))  # fmt: skip
@@ -320,7 +215,29 @@ class DesignPlan:
                 count, 3, 15))  # fmt: skip
         limit = p.motor_torque_limit
         self.torque_limit = math.nan if limit is None else float(limit)
-        self.mu0 = float(magnets.mu0)
+        self.mu0 = float(solver.magnets.mu0)
+
+
+class DesignPlan(Tables):
+    """What a flat solve needs of a design and does not depend on the sheet or the gravity
+    (:class:`Tables` over the designs, SI, the numbers of :data:`DESIGN_KEYS` first)."""
+
+    def __init__(self, p: Params):
+        track = flat_track(p, 1.0, 0.0, 0.0)  # the contacts of a flat sheet: any sheet
+        solver = Balances(p, track, 0.0)
+        magnets = solver.magnets
+        sb = p.magnet_bodies.slave
+        sc, mc = track.slave_contacts, track.master_contacts
+        slave_surface = np.asarray(p.slave.height)[..., None] + sb.y - sb.half_length
+        slave_surface = slave_surface[..., 0] if slave_surface.shape[-1] == 1 else (
+            slave_surface.min(axis=-1))  # fmt: skip
+        numbers = [p.master.height, p.slave.height, magnets.master_moment,
+                   magnets.slave_moment, p.slave.mass * p.gravity, p.master.mass * p.gravity,
+                   p.slave.com_x, p.slave.com_y, p.master.com_x, p.master.com_y,
+                   p.master.wheel_friction, p.master.wheel_radius,
+                   np.minimum(master_sheet_clearance(p), slave_surface),
+                   *sc.wheel, *sc.skid, mc.wheel[0], mc.skid[0]]  # fmt: skip
+        super().__init__(p, solver, numbers)
 
 
 #: Designs of at most this many numbers per quantity keep their plan (by value) for the
@@ -414,13 +331,22 @@ def _scalar_gravity(theta: float) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=256)
-def _layout(leading: tuple[tuple[int, ...], ...]):
-    """The batch's shape for sources of ``leading`` shapes, their row strides over it
-    (``(6, ndim)``, read-only) and the shape as an array."""
+def layout(leading: tuple[tuple[int, ...], ...]):
+    """The batch's shape for sources of ``leading`` shapes (rows over those axes), their row
+    strides over it (``(sources, ndim)``, read-only; a count, no unit) and the shape as an
+    array, for a loop that reads each source through its strides."""
     first = leading[0]
     shape = first if all(s == first for s in leading) else np.broadcast_shapes(*leading)
     strides = np.array([_rows_strides(lead, shape) for lead in leading], dtype=np.int64)
-    return shape, frozen(strides.reshape(6, len(shape))), frozen(np.array(shape, dtype=np.int64))
+    strides = strides.reshape(len(leading), len(shape))
+    return shape, frozen(strides), frozen(np.array(shape, dtype=np.int64))
+
+
+def gravity_rows(theta: np.ndarray) -> np.ndarray:
+    """Gravity's direction ``(-cos theta, sin theta)`` in the master frame (theta in rad;
+    :func:`~upsidedown.geometry.gravity_direction`; docs/model.md, "Frames and signs"), one
+    row per value, read-only."""
+    return _scalar_gravity(float(theta)) if theta.ndim == 0 else _gravity(theta)
 
 
 def _column(a: np.ndarray) -> np.ndarray:
@@ -440,7 +366,7 @@ def solve_flat_compiled(
     t, th, travel, gamma, length = (np.asarray(a, dtype=float) for a in (
         thickness, theta, travel, ramp_angle, ramp_length))  # fmt: skip
     plan = design_plan(params)
-    shape, strides, shape_array = _layout(
+    shape, strides, shape_array = layout(
         (plan.shape, t.shape, th.shape, travel.shape, gamma.shape, length.shape)
     )
     n = math.prod(shape)
@@ -448,7 +374,7 @@ def solve_flat_compiled(
         return None
     group, ramp, parallel = (
         _scalar_gamma_group(float(gamma)) if gamma.ndim == 0 else _gamma_group(gamma))  # fmt: skip
-    gravity = _scalar_gravity(float(th)) if th.ndim == 0 else _gravity(th)
+    gravity = gravity_rows(th)
     sources = (plan.numbers, _column(t), gravity, _column(travel), group, _column(length))
     out = np.empty((len(FLOAT_FIELDS),) + shape)
     flags = np.empty(shape, dtype=np.int64)
@@ -457,8 +383,8 @@ def solve_flat_compiled(
     offsets, order = _grid(25)
     _kernel()(
         sources, plan.search_alts, plan.slave_alts, strides, shape_array, plan.masters,
-        plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, _PATTERNS, offsets, order,
-        1e-12, 100, _CODES, np.zeros(max(len(shape), 1), dtype=np.int64),
+        plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, PATTERNS, offsets, order,
+        1e-12, 100, FAILURE_CODES, np.zeros(max(len(shape), 1), dtype=np.int64),
         np.zeros(6, dtype=np.int64), np.empty(len(offsets)), np.zeros(len(offsets), dtype=bool),
         out.reshape(len(FLOAT_FIELDS), n), flags.reshape(n), converged.reshape(n),
         iterations.reshape(n),

@@ -14,6 +14,7 @@ from ..conditions import Failure, traction_margin
 from .balances import Balances, master_flags
 from .clearance import clearances, geometry_flags, master_sheet_clearance
 from .compiled_balance import OUTPUTS, contact_forces
+from .compiled_bent import solve_cylinder_compiled
 from .compiled_flat import solve_flat_compiled
 from .params import Params
 from .result import Equilibrium, build_equilibrium
@@ -180,6 +181,9 @@ def solve_cylinder(
     ``radius`` is the radius of the master's face (m); the slave rides on the other face at
     ``rho + t`` (master on the concave face) or ``rho - t`` (convex).
     """
+    solved = solve_cylinder_compiled(params, thickness, theta, radius, concave)
+    if solved is not None:  # the same numbers within 1e-12, in one compiled loop
+        return solved
     return ride(params, cylinder_track(params, thickness, radius, concave), theta)
 
 

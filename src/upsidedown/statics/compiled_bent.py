@@ -1,0 +1,152 @@
+"""A whole solve on a bent sheet with point dipoles, compiled: one loop from the inputs on.
+
+The bent twin of :mod:`.compiled_flat`. On a cylinder the balance matrices change with the
+sheet's radius and thickness (the contacts sit on its circles), so the track and the matrices'
+inverses are computed by NumPy, the NumPy path's own code (:func:`.tracks.cylinder_track`,
+:class:`.balances.Balances`), once per design, thickness and radius, not per point; the loop
+then does, per point, the search, the contact forces, the flags and the magnet gap with the
+same per-point functions as the other loops, and writes the result's arrays. The pose's sine
+and cosine are computed in the loop, so the results agree with the NumPy path's to 1e-12,
+as the bent loops' always have (``tests/consistency/test_compiled_kernel.py``; docs/model.md,
+"Numerical method").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import compiled_flat as flat
+from . import compiled_points as points
+from .balances import Balances
+from .clearance import bent_sheet_clearance
+from .compiled import CONCAVE, CONVEX, _grid, compile_loop, use_compiled
+from .compiled_points import FAILURE_CODES, PATTERNS
+from .params import Params
+from .result import FLOAT_FIELDS, Equilibrium
+from .tracks import cylinder_track
+
+__all__ = ["solve_cylinder_compiled", "BENT_KEYS"]
+
+_KERNEL = None
+
+#: The numbers a point reads first in its row of the tables (:class:`.compiled_flat.Tables`).
+BENT_KEYS = ("master_moment", "slave_moment", "slave_weight", "master_weight", "slave_com_x",
+             "slave_com_y", "master_com_x", "master_com_y", "wheel_friction", "wheel_radius",
+             "master_axis_x", "master_axis_y", "slave_axis_x", "slave_axis_y", "aligned",
+             "half_window", "length_per_q", "sheet_clearance", "thickness")  # fmt: skip
+_SEARCH_ROWS = len(BENT_KEYS)
+_SLAVE_ROWS = _SEARCH_ROWS + 9
+_MASTER_ROWS = _SLAVE_ROWS + 15
+_BODIES = _MASTER_ROWS + 12
+
+
+def _solve(
+    sources, search_alts, slave_alts, strides, shape, masters, slaves, kind, mu0, torque_limit,
+    patterns, offsets, order, xtol_m, maxiter, codes, counter, at, values, have,
+    out, flags, converged, iterations,
+):  # fmt: skip
+    """Per point: the search on the bend (Eq. 14-18), the contact forces (Eq. 11-13, 19),
+    the flags (Eq. 20) and the clearances. ``sources``: the tables' numbers (``(rows, K)``,
+    :data:`BENT_KEYS` first) and gravity ``(-cos, sin)`` of theta, each read at the point
+    through its row ``strides`` (``(2, ndim)``) over the batch ``shape``; ``counter``, ``at``,
+    ``values``, ``have`` scratch, zeroed."""
+    k_force0 = 3 * mu0 / (4 * np.pi)
+    k_field0 = mu0 / (4 * np.pi)
+    for i in range(out.shape[1]):
+        dn = sources[0][at[0]]
+        gx, gy = sources[1][at[1], 0], sources[1][at[1], 1]
+        mr, mf, w_slave, aligned, arm = dn[0], dn[1], dn[2], dn[14], dn[16]
+        # the virtual force's per-point terms (DipoleKernel on a bent sheet)
+        p = (mr, dn[10], dn[11], dn[12], dn[13], mf, w_slave * gx, w_slave * gy, dn[4], dn[5],
+             mr, mr)  # fmt: skip
+        q, found, done, steps = _SEARCH(
+            kind, p, dn[_SEARCH_ROWS:_SLAVE_ROWS], search_alts[at[0]], aligned, dn[15], arm,
+            k_force0, k_field0, patterns, offsets, order, xtol_m, maxiter, values, have,
+        )  # fmt: skip
+        q_eval = q if np.isfinite(q) else aligned
+        # the contact forces' inputs (compiled_balance.contact_forces on a bent sheet)
+        p = (q_eval, dn[10], dn[11], dn[12], dn[13], 0.0, 1.0, 1.0, -0.0, mr, mf, w_slave,
+             dn[4], dn[5], gx, gy, dn[3], dn[6], dn[7], dn[8], dn[9], 0.0)  # fmt: skip
+        (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
+         r0, r1, rmu1, rmu0, margin, torque, phi) = _BALANCE(
+            kind, p, dn[_SLAVE_ROWS:_MASTER_ROWS], slave_alts[at[0]],
+            dn[_MASTER_ROWS:_BODIES], patterns, mu0,
+        )  # fmt: skip
+        flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
+        gap = _GAPS(dn, _BODIES, masters, slaves, qx, qy, np.cos(phi), np.sin(phi), False)
+        _STORE(out, flags, converged, iterations, i, q, (q - aligned) * arm, q, qx, qy, found,
+               done, steps, flag, gap, dn[17] + 0.0, dn[18] + 0.0, (n0, n1, fmu0, fmu1, f_eps,
+               -fx, -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
+        _ADVANCE(counter, at, strides, shape)
+
+
+_SEARCH = _BALANCE = _FLAGS = _GAPS = _STORE = _ADVANCE = None
+
+
+def _kernel():
+    global _KERNEL, _SEARCH, _BALANCE, _FLAGS, _GAPS, _STORE, _ADVANCE
+    if _KERNEL is None:
+        from numba import types  # noqa: PLC0415 - optional, and slow to import
+
+        points.point_functions()  # the loop calls them: globals when it compiles
+        _SEARCH, _BALANCE, _FLAGS = points._SEARCH, points._BALANCE, points._FLAGS
+        _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
+        f8, i8, b1 = types.float64, types.int64, types.boolean
+
+        def ro(ndim, dtype=f8):
+            return types.Array(dtype, ndim, "C", readonly=True)
+
+        signature = types.void(
+            types.UniTuple(ro(2), 2), ro(3), ro(3), ro(2, i8), ro(1, i8), i8, i8, i8, f8, f8,
+            ro(2), ro(1), ro(1, i8), f8, i8, ro(1, i8), types.Array(i8, 1, "C"),
+            types.Array(i8, 1, "C"), types.Array(f8, 1, "C"), types.Array(b1, 1, "C"),
+            types.Array(f8, 2, "C"), types.Array(i8, 1, "C"), types.Array(b1, 1, "C"),
+            types.Array(i8, 1, "C"),
+        )  # fmt: skip
+        _KERNEL = compile_loop(_solve, signature, "bent solve")
+    return _KERNEL
+
+
+def solve_cylinder_compiled(
+    params: Params, thickness, theta, radius, concave: bool
+) -> Equilibrium | None:
+    """:func:`~.solve.solve_cylinder` (Eq. 14-18, 11-13, 19-20) with the search, the contact
+    forces, the flags and the magnet gap in one compiled loop, within 1e-12 of the NumPy path
+    (SI: thickness and radius in m, theta in rad; the :class:`~.result.Equilibrium` in N, m,
+    N·m, rad); None where it does not apply (another magnetic model than point dipoles, or not
+    :func:`.compiled.use_compiled`), and the NumPy path solves."""
+    if params.magnetic_model is not None:
+        return None
+    t, th, rho = (np.asarray(a, dtype=float) for a in (thickness, theta, radius))
+    designs = flat.design_plan(params).shape
+    if not use_compiled(math.prod(np.broadcast_shapes(designs, t.shape, th.shape, rho.shape))):
+        return None
+    track = cylinder_track(params, t, rho, concave)
+    solver = Balances(params, track, 0.0)  # the matrices do not depend on the gravity
+    s, m = params.slave, params.master
+    tables = flat.Tables(params, solver, [
+        solver.magnets.master_moment, solver.magnets.slave_moment, s.mass * params.gravity,
+        m.mass * params.gravity, s.com_x, s.com_y, m.com_x, m.com_y, m.wheel_friction,
+        m.wheel_radius, *track.master_contacts.axis, *track.slave_contacts.axis, track.aligned,
+        track.half_window, track.length_per_q, bent_sheet_clearance(params, track), t,
+    ])  # fmt: skip
+    shape, strides, shape_array = flat.layout((tables.shape, th.shape))
+    n = math.prod(shape)
+    gravity = flat.gravity_rows(th)
+    out = np.empty((len(FLOAT_FIELDS),) + shape)
+    flags = np.empty(shape, dtype=np.int64)
+    converged = np.empty(shape, dtype=bool)
+    iterations = np.empty(shape, dtype=np.int64)
+    offsets, order = _grid(25)
+    _kernel()(
+        (tables.numbers, gravity), tables.search_alts, tables.slave_alts, strides, shape_array,
+        tables.masters, tables.slaves, CONCAVE if concave else CONVEX, tables.mu0,
+        tables.torque_limit, PATTERNS, offsets, order, 1e-12, 100, FAILURE_CODES,
+        np.zeros(max(len(shape), 1), dtype=np.int64), np.zeros(2, dtype=np.int64),
+        np.empty(len(offsets)), np.zeros(len(offsets), dtype=bool),
+        out.reshape(len(FLOAT_FIELDS), n), flags.reshape(n), converged.reshape(n),
+        iterations.reshape(n),
+    )  # fmt: skip
+    return Equilibrium(*out, failures=flags, converged=converged, iterations=iterations)
