@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", type=Path, help="also write the table (Markdown) here")
     args = parser.parse_args(argv)
-    rows = ["| study | NumPy path (baseline) | compiled search | target |", "|---|---|---|---|"]
+    rows = ["| study | NumPy path (baseline) | compiled | target |", "|---|---|---|---|"]
     for label, study in (("design search (the how-to's example, 30 generations)", design),
                          ("Monte Carlo, 2,000 samples", robust)):  # fmt: skip
         got, values = {}, {}
