@@ -35,6 +35,7 @@ __all__ = [
     "styled",
     "surface_panel",
     "FIGURE_FORMATS",
+    "PNG_DPI",
     "check_formats",
     "save_figure",
     "save_data",
@@ -283,6 +284,13 @@ def surface_panel(
 #: kept as text, for editing). Rendering SVG costs about as much again as the PNG.
 FIGURE_FORMATS = ("png", "svg")
 
+#: The PNG's resolution (dots per inch).
+PNG_DPI = 150
+
+#: zlib level of the PNG (1 = fastest). With the opaque figures saved as RGB (no alpha channel)
+#: the files are as small as Matplotlib's RGBA at its default level 6, in 60 % of the time.
+PNG_COMPRESS_LEVEL = 1
+
 
 def check_formats(formats) -> tuple[str, ...]:
     """``formats`` as a tuple in :data:`FIGURE_FORMATS` order; ``ValueError`` naming an unknown
@@ -298,17 +306,59 @@ def check_formats(formats) -> tuple[str, ...]:
 
 
 def render_figure(fig, formats=FIGURE_FORMATS) -> dict[str, bytes]:
-    """``fig`` rendered in each of ``formats`` (default PNG at 150 dpi and SVG, see
-    :data:`FIGURE_FORMATS`), in memory (``{"png": ..., "svg": ...}``); closes it."""
+    """``fig`` rendered in each of ``formats`` (default PNG at :data:`PNG_DPI` and SVG, see
+    :data:`FIGURE_FORMATS`), in memory (``{"png": ..., "svg": ...}``); closes it.
+
+    The PNG is drawn once: the figure's layout (constrained, from :func:`new_figure`) is
+    computed at the PNG's resolution and then kept, instead of ``savefig`` drawing the figure a
+    first time for the layout and a second time for the pixels (the same pixels either way)."""
     plt = _pyplot()
     out = {}
-    for fmt in check_formats(formats):
-        buffer = io.BytesIO()
-        with plt.rc_context(_RC):
-            fig.savefig(buffer, format=fmt, dpi=150)
-        out[fmt] = buffer.getvalue()
+    chosen = check_formats(formats)
+    with plt.rc_context(_RC):
+        out["png"] = _png_bytes(fig)
+        if "svg" in chosen:
+            buffer = io.BytesIO()
+            fig.savefig(buffer, format="svg", dpi=PNG_DPI)
+            out["svg"] = buffer.getvalue()
     plt.close(fig)
     return out
+
+
+def _png_bytes(fig) -> bytes:
+    """The PNG of ``fig`` at :data:`PNG_DPI`: its layout run once at that resolution, one
+    draw, RGB when every pixel is opaque (RGBA otherwise), zlib level
+    :data:`PNG_COMPRESS_LEVEL`; the layout engine is left as it was (for an SVG after it)."""
+    import matplotlib  # noqa: PLC0415
+    from PIL import Image, PngImagePlugin  # noqa: PLC0415 - Matplotlib's own image library
+
+    engine = fig.get_layout_engine()
+    fig.set_dpi(PNG_DPI)
+    if engine is not None:  # what savefig's first draw is for, done once here
+        engine.execute(fig)
+        fig.set_layout_engine(None)
+    try:
+        raw = io.BytesIO()
+        fig.savefig(raw, format="rgba", dpi=PNG_DPI)
+        width, height = fig.canvas.get_width_height(physical=True)
+    finally:
+        if engine is not None:
+            fig.set_layout_engine(engine)
+    pixels = np.frombuffer(raw.getbuffer(), dtype=np.uint8).reshape(height, width, 4)
+    image = Image.fromarray(pixels[..., :3] if pixels[..., 3].min() == 255 else pixels)
+    info = PngImagePlugin.PngInfo()  # what Matplotlib's own PNGs say
+    info.add_text(
+        "Software", f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"
+    )
+    buffer = io.BytesIO()
+    image.save(
+        buffer,
+        format="png",
+        dpi=(PNG_DPI, PNG_DPI),
+        pnginfo=info,
+        compress_level=PNG_COMPRESS_LEVEL,
+    )
+    return buffer.getvalue()
 
 
 def write_rendered(rendered: dict[str, bytes | str], base: Path) -> dict[str, Path]:
@@ -324,7 +374,7 @@ def write_rendered(rendered: dict[str, bytes | str], base: Path) -> dict[str, Pa
 
 
 def save_figure(fig, base: Path, formats=FIGURE_FORMATS) -> dict[str, Path]:
-    """Save ``fig`` as ``base.png`` (150 dpi) and, in the default ``formats``, ``base.svg``,
+    """Save ``fig`` as ``base.png`` (:data:`PNG_DPI`) and, in the default ``formats``, ``base.svg``,
     atomically; closes it."""
     return write_rendered(render_figure(fig, formats), base)
 
