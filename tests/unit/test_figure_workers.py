@@ -4,6 +4,7 @@ magnets). Nothing here is timed (``benchmarks/run_bench.py`` shows the times).""
 
 from __future__ import annotations
 
+import gc
 import os
 import re
 import subprocess
@@ -62,6 +63,26 @@ def test_an_error_in_a_worker_is_raised_here(robot, tmp_path, monkeypatch):
     with pytest.raises(RuntimeError, match="no figure today"):
         make_figures(robot, tmp_path, only=["fig5", "broken", "fig9"], points=POINTS, workers=2)
     assert not (tmp_path / "broken.png").exists()
+
+
+def gc_state_compute(robot, **options):
+    """fig5's data, with the garbage collector's state in the process that computed it."""
+    ds = FIGURES["fig5"].compute(robot, **options)
+    ds.attrs.update(pid=os.getpid(), collecting=int(gc.isenabled()), frozen=gc.get_freeze_count())
+    return ds
+
+
+def test_workers_collect_only_their_own_objects_and_this_process_is_left_as_it_was(
+    robot, tmp_path, monkeypatch
+):
+    spec = FigureSpec("gc", "gc", "gc state", gc_state_compute, FIGURES["fig5"].plot)
+    monkeypatch.setitem(figures.FIGURES, "gc", spec)
+    made = make_figures(robot, tmp_path, only=["gc", "fig9"], points=POINTS, workers=2)
+    attrs = next(r for r in made if r.name == "gc").data.attrs
+    assert attrs["pid"] != os.getpid()  # made in a worker
+    assert attrs["collecting"] == 1  # the worker collects its own garbage
+    assert attrs["frozen"] > 1000  # but not the objects shared with this process
+    assert gc.isenabled() and gc.get_freeze_count() == 0  # here: as before
 
 
 def test_default_workers():

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import gc
 import logging
 import multiprocessing as mp
 import os
@@ -374,7 +375,12 @@ def _render_one(name: str, *, robot: Robot, formats: tuple[str, ...], **options)
     return data, files
 
 
-def _quiet_worker() -> None:
+def _quiet_worker(collecting: bool = True) -> None:
+    # the parent froze what it shares with the workers (gc.freeze) and stopped collecting
+    # while it imported: a worker collects only what it makes itself (walking the shared
+    # objects would cost time and copy the parent's memory pages)
+    if collecting:
+        gc.enable()
     # Ctrl-C reaches the whole process group: the parent handles it and stops the workers;
     # the parent's progress callback (a terminal's bars) is not called from a worker
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -417,12 +423,21 @@ def _pool(workers: int, unless_threads: bool = True):
     if workers <= 1:
         yield None
         return
-    _preload()
-    with forking():  # a caller's thread (progress bars) stops meanwhile
-        if unless_threads and threading.active_count() > 1:
-            pool = None
-        else:
-            pool = mp.get_context("fork").Pool(workers, initializer=_quiet_worker)
+    collecting = gc.isenabled()
+    gc.disable()  # no full collection walks the many objects the preload's imports make
+    try:
+        _preload()
+        gc.freeze()  # the workers' collections skip what they share with this process
+        with forking():  # a caller's thread (progress bars) stops meanwhile
+            if unless_threads and threading.active_count() > 1:
+                pool = None
+            else:
+                context = mp.get_context("fork")
+                pool = context.Pool(workers, initializer=_quiet_worker, initargs=(collecting,))
+    finally:
+        gc.unfreeze()
+        if collecting:
+            gc.enable()
     if pool is None:
         yield None
         return
