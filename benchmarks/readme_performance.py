@@ -47,6 +47,15 @@ def machine(name: str) -> str:
     return f"{found[1]}, Python {found[2]}, NumPy {found[3]}"
 
 
+def load_average(name: str) -> str:
+    """The load average a results file was measured at (its header says it)."""
+    text = (RESULTS / f"{name}.md").read_text(encoding="utf-8")
+    found = re.search(r"load average ([0-9.]+)", text)
+    if found is None:
+        raise KeyError(f"results/{name}.md names no load average")
+    return found[1]
+
+
 def section() -> str:
     """The section's Markdown, between its markers."""
     grid, bend = "201 x 1001 grid (prototype)", "201 x 1001 grid on a 0.3 m bend (concave)"
@@ -102,7 +111,8 @@ def section() -> str:
         "see the performance page.",
         f"- **Commands**: `upsidedown point` starts in {cell('startup', '`upsidedown point`', 3)}"
         ' the CPU time of `python -c "import numpy"`; `upsidedown run` takes '
-        f"{cell('run', run, 3)} wall, {cell('run', run, 4)} of CPU time (the figures as PNG, "
+        f"{cell('run', run, 3)} wall (load average {load_average('run')} on the 2 cores), "
+        f"{cell('run', run, 4)} of CPU time (the figures as PNG, "
         "made in worker processes while the analyses run; with the old settings, SVG too and "
         f"every figure in its one process: {cell('run', run, 1)} wall, {cell('run', run, 2)}).",
         END,
