@@ -90,3 +90,18 @@ def test_a_figure_without_layout_engine_renders_the_same():
     theirs = matplotlib_saved(fig, "png")
     plt.close(fig)
     assert np.array_equal(pixels(ours["png"]), pixels(theirs))
+
+
+def test_a_tight_bounding_box_asked_for_in_the_rc_is_honoured():
+    def legend_outside():
+        fig, ax = new_figure(width=4.0, height=3.0)
+        ax.plot([0, 1], [0, 1], label="a line")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        return fig
+
+    with matplotlib.rc_context({"savefig.bbox": "tight"}):  # the PNG is cropped to its content
+        ours = render_figure(legend_outside(), ("png",))
+        fig = legend_outside()
+        theirs = matplotlib_saved(fig, "png")
+        plt.close(fig)
+    assert np.array_equal(pixels(ours["png"]), pixels(theirs))

@@ -344,6 +344,10 @@ def _png_bytes(fig) -> bytes:
     finally:
         if engine is not None:
             fig.set_layout_engine(engine)
+    if raw.getbuffer().nbytes != width * height * 4:  # cropped (rc savefig.bbox = "tight")
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=PNG_DPI)
+        return buffer.getvalue()
     pixels = np.frombuffer(raw.getbuffer(), dtype=np.uint8).reshape(height, width, 4)
     image = Image.fromarray(pixels[..., :3] if pixels[..., 3].min() == 255 else pixels)
     info = PngImagePlugin.PngInfo()  # what Matplotlib's own PNGs say
