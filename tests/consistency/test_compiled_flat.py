@@ -12,6 +12,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from compiled_checks import assert_close, assert_same
 
 import upsidedown as ud
 from upsidedown.conditions import Failure
@@ -38,19 +39,11 @@ def compiled_path(monkeypatch, params, thickness, theta, travel=0.0, gamma=0.0, 
     return solved
 
 
-def assert_same_bits(want, got):
-    for field in dataclasses.fields(want):
-        a = np.asarray(getattr(want, field.name))
-        b = np.asarray(getattr(got, field.name))
-        assert b.dtype == a.dtype and b.shape == a.shape, field.name
-        np.testing.assert_array_equal(b, a, err_msg=field.name)  # NaN where NaN
-
-
 def both(monkeypatch, params, *args):
     want = numpy_path(monkeypatch, params, *args)
     got = compiled_path(monkeypatch, params, *args)
-    assert_same_bits(want, got)
-    assert_same_bits(want, ud.solve_flat(params, *args))  # the public solve takes it
+    assert_same(want, got)
+    assert_same(want, ud.solve_flat(params, *args))  # the public solve takes it
     return want
 
 
@@ -152,18 +145,6 @@ def test_other_magnetic_models_are_left_to_the_numpy_path(monkeypatch):
     )
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
     assert solve_flat_compiled(params, 0.003, 0.0, 0.0, 0.0, np.inf) is None
-
-
-def assert_close(want, got):
-    """The same flags, counters and NaNs; every number within 1e-12 (relative)."""
-    for field in dataclasses.fields(want):
-        a = np.asarray(getattr(want, field.name))
-        b = np.asarray(getattr(got, field.name))
-        assert b.dtype == a.dtype and b.shape == a.shape, field.name
-        if a.dtype.kind == "f":
-            np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-300, err_msg=field.name)
-        else:
-            np.testing.assert_array_equal(b, a, err_msg=field.name)
 
 
 def bent_both(monkeypatch, params, thickness, theta, radius, concave):

@@ -7,10 +7,9 @@ Skipped where Numba is not installed (the ``fast`` extra); the NumPy path is the
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
+from compiled_checks import assert_close, assert_same
 
 import upsidedown as ud
 from upsidedown.conditions import Failure
@@ -25,16 +24,6 @@ def both(monkeypatch, solve):
     reference = solve()
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
     return reference, solve()
-
-
-def assert_same(reference, fast):
-    for field in dataclasses.fields(reference):
-        want = np.asarray(getattr(reference, field.name))
-        got = np.asarray(getattr(fast, field.name))
-        assert got.dtype == want.dtype and got.shape == want.shape, field.name
-        np.testing.assert_array_equal(got, want, err_msg=field.name)  # NaN where NaN
-        if want.dtype.kind == "f":  # the tolerance the brief asks for, implied by equality
-            np.testing.assert_allclose(got, want, rtol=1e-12, atol=0, err_msg=field.name)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -102,18 +91,6 @@ def test_the_compiled_loop_finds_the_equilibrium_it_reports(monkeypatch):
     residual = np.asarray(eq.slave_virtual_force_N)[ok]
     weight = float(np.asarray(params.slave.mass)) * params.gravity
     assert np.max(np.abs(residual)) < 1e-6 * weight
-
-
-def assert_close(reference, fast):
-    """The same flags and found points; every number within 1e-12 (relative)."""
-    for field in dataclasses.fields(reference):
-        want = np.asarray(getattr(reference, field.name))
-        got = np.asarray(getattr(fast, field.name))
-        assert got.dtype == want.dtype and got.shape == want.shape, field.name
-        if want.dtype.kind == "f":
-            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-300, err_msg=field.name)
-        else:
-            np.testing.assert_array_equal(got, want, err_msg=field.name)
 
 
 @pytest.mark.parametrize("concave", [True, False])

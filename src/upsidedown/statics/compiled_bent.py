@@ -21,10 +21,9 @@ from . import compiled_flat as flat
 from . import compiled_points as points
 from .balances import Balances
 from .clearance import bent_sheet_clearance
-from .compiled import CONCAVE, CONVEX, _grid, compile_loop, use_compiled
-from .compiled_points import FAILURE_CODES, PATTERNS
+from .compiled import CONCAVE, CONVEX, compile_loop, use_compiled
 from .params import Params
-from .result import FLOAT_FIELDS, Equilibrium
+from .result import Equilibrium
 from .tracks import cylinder_track
 
 __all__ = ["solve_cylinder_compiled", "BENT_KEYS"]
@@ -93,17 +92,15 @@ def _kernel():
         points.point_functions()  # the loop calls them: globals when it compiles
         _SEARCH, _BALANCE, _FLAGS = points._SEARCH, points._BALANCE, points._FLAGS
         _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
-        f8, i8, b1 = types.float64, types.int64, types.boolean
+        f8, i8 = types.float64, types.int64
 
         def ro(ndim, dtype=f8):
             return types.Array(dtype, ndim, "C", readonly=True)
 
         signature = types.void(
             types.UniTuple(ro(2), 2), ro(3), ro(3), ro(2, i8), ro(1, i8), i8, i8, i8, f8, f8,
-            ro(2), ro(1), ro(1, i8), f8, i8, ro(1, i8), types.Array(i8, 1, "C"),
-            types.Array(i8, 1, "C"), types.Array(f8, 1, "C"), types.Array(b1, 1, "C"),
-            types.Array(f8, 2, "C"), types.Array(i8, 1, "C"), types.Array(b1, 1, "C"),
-            types.Array(i8, 1, "C"),
+            ro(2), ro(1), ro(1, i8), f8, i8, ro(1, i8),
+            *points.scratch_and_outputs(types),
         )  # fmt: skip
         _KERNEL = compile_loop(_solve, signature, "bent solve")
     return _KERNEL
@@ -133,20 +130,7 @@ def solve_cylinder_compiled(
         track.half_window, track.length_per_q, bent_sheet_clearance(params, track), t,
     ])  # fmt: skip
     shape, strides, shape_array = flat.layout((tables.shape, th.shape))
-    n = math.prod(shape)
-    gravity = flat.gravity_rows(th)
-    out = np.empty((len(FLOAT_FIELDS),) + shape)
-    flags = np.empty(shape, dtype=np.int64)
-    converged = np.empty(shape, dtype=bool)
-    iterations = np.empty(shape, dtype=np.int64)
-    offsets, order = _grid(25)
-    _kernel()(
-        (tables.numbers, gravity), tables.search_alts, tables.slave_alts, strides, shape_array,
-        tables.masters, tables.slaves, CONCAVE if concave else CONVEX, tables.mu0,
-        tables.torque_limit, PATTERNS, offsets, order, 1e-12, 100, FAILURE_CODES,
-        np.zeros(max(len(shape), 1), dtype=np.int64), np.zeros(2, dtype=np.int64),
-        np.empty(len(offsets)), np.zeros(len(offsets), dtype=bool),
-        out.reshape(len(FLOAT_FIELDS), n), flags.reshape(n), converged.reshape(n),
-        iterations.reshape(n),
-    )  # fmt: skip
-    return Equilibrium(*out, failures=flags, converged=converged, iterations=iterations)
+    arguments = ((tables.numbers, flat.gravity_rows(th)), tables.search_alts, tables.slave_alts,
+                 strides, shape_array, tables.masters, tables.slaves,
+                 CONCAVE if concave else CONVEX, tables.mu0, tables.torque_limit)  # fmt: skip
+    return points.run_loop(_kernel(), arguments, shape, 2)

@@ -28,12 +28,11 @@ import numpy as np
 from . import compiled_points as points
 from .balances import Balances
 from .clearance import master_sheet_clearance
-from .compiled import FLAT, _grid, compile_loop, frozen, use_compiled
+from .compiled import FLAT, compile_loop, frozen, use_compiled
 from .compiled_balance import _MASTER_ENTRIES, _SLAVE_ENTRIES, _columns
-from .compiled_points import FAILURE_CODES, PATTERNS
 from .evaluators import design_blocks
 from .params import Params
-from .result import FLOAT_FIELDS, Equilibrium
+from .result import Equilibrium
 from .tracks import flat_track
 
 __all__ = ["solve_flat_compiled", "design_plan", "DesignPlan", "Tables", "layout", "gravity_rows"]
@@ -168,10 +167,8 @@ def _kernel():
 
         signature = types.void(
             types.UniTuple(ro(2), 6), ro(3), ro(3), ro(2, i8), ro(1, i8), i8, i8, f8, f8,
-            b1, b1, ro(2), ro(1), ro(1, i8), f8, i8, ro(1, i8), types.Array(i8, 1, "C"),
-            types.Array(i8, 1, "C"), types.Array(f8, 1, "C"), types.Array(b1, 1, "C"),
-            types.Array(f8, 2, "C"), types.Array(i8, 1, "C"), types.Array(b1, 1, "C"),
-            types.Array(i8, 1, "C"),
+            b1, b1, ro(2), ro(1), ro(1, i8), f8, i8, ro(1, i8),
+            *points.scratch_and_outputs(types),
         )  # fmt: skip
         _KERNEL = compile_loop(_solve, signature, "flat solve")
     return _KERNEL
@@ -374,19 +371,7 @@ def solve_flat_compiled(
         return None
     group, ramp, parallel = (
         _scalar_gamma_group(float(gamma)) if gamma.ndim == 0 else _gamma_group(gamma))  # fmt: skip
-    gravity = gravity_rows(th)
-    sources = (plan.numbers, _column(t), gravity, _column(travel), group, _column(length))
-    out = np.empty((len(FLOAT_FIELDS),) + shape)
-    flags = np.empty(shape, dtype=np.int64)
-    converged = np.empty(shape, dtype=bool)
-    iterations = np.empty(shape, dtype=np.int64)
-    offsets, order = _grid(25)
-    _kernel()(
-        sources, plan.search_alts, plan.slave_alts, strides, shape_array, plan.masters,
-        plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, PATTERNS, offsets, order,
-        1e-12, 100, FAILURE_CODES, np.zeros(max(len(shape), 1), dtype=np.int64),
-        np.zeros(6, dtype=np.int64), np.empty(len(offsets)), np.zeros(len(offsets), dtype=bool),
-        out.reshape(len(FLOAT_FIELDS), n), flags.reshape(n), converged.reshape(n),
-        iterations.reshape(n),
-    )  # fmt: skip
-    return Equilibrium(*out, failures=flags, converged=converged, iterations=iterations)
+    sources = (plan.numbers, _column(t), gravity_rows(th), _column(travel), group, _column(length))
+    arguments = (sources, plan.search_alts, plan.slave_alts, strides, shape_array, plan.masters,
+                 plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel)  # fmt: skip
+    return points.run_loop(_kernel(), arguments, shape, len(sources))

@@ -15,13 +15,18 @@ import numpy as np
 
 from ..conditions import Failure
 from .balances import SIGN_PATTERNS
+from .compiled import _grid as grid
 from .compiled import frozen, point_function
 from .compiled import point_functions as search_functions
 from .compiled_balance import point_functions as balance_functions
 from .compiled_geometry import point_functions as gap_functions
+from .result import FLOAT_FIELDS, Equilibrium
 
 __all__ = ["CODES", "FAILURE_CODES", "PATTERNS", "operating_flags", "body_gaps", "store",
-           "advance", "point_functions"]  # fmt: skip
+           "advance", "point_functions", "scratch_and_outputs", "run_loop"]  # fmt: skip
+
+#: The search's grid and tolerance, as :func:`.roots.find_equilibrium`'s defaults.
+GRID_POINTS, XTOL_M, MAXITER = 25, 1e-12, 100
 
 #: The failure flags the loop sets, in the order of its ``codes`` argument.
 CODES = (Failure.NO_SLAVE_EQUILIBRIUM, Failure.NOT_CONVERGED, Failure.SLAVE_WHEEL_LIFTED,
@@ -129,6 +134,15 @@ def store(out, flags, converged, iterations, i, q, offset, angle, qx, qy, found,
     iterations[i] = steps
 
 
+def scratch_and_outputs(types) -> list:
+    """The Numba types of the whole-solve loops' last arguments: the scratch (``counter``,
+    ``at``, ``values``, ``have``) and the outputs (the float fields ``(fields, n)``, the
+    flags, ``converged``, ``iterations``); a list of types, no unit."""
+    f8, i8, b1 = types.float64, types.int64, types.boolean
+    kinds = ((i8, 1), (i8, 1), (f8, 1), (b1, 1), (f8, 2), (i8, 1), (b1, 1), (i8, 1))
+    return [types.Array(dtype, ndim, "C") for dtype, ndim in kinds]
+
+
 def advance(counter, at, strides, shape):
     """The next point in C order: ``counter`` its index over ``shape``, ``at`` the row each
     source reads (``strides`` ``(sources, ndim)``, rows a step; a count, no unit)."""
@@ -159,3 +173,24 @@ def point_functions():
         _MIN, _MAX = point_function(_nan_min), point_function(_nan_max)
         _FLAGS, _GAPS = point_function(operating_flags), point_function(body_gaps)
         _STORE, _ADVANCE = point_function(store), point_function(advance)
+
+
+def run_loop(kernel, arguments: tuple, shape: tuple[int, ...], sources: int) -> Equilibrium:
+    """Call a whole-solve loop ``kernel`` on its leading ``arguments`` (the ``sources`` tables
+    and what the loop's kind needs), then the search's constants, its scratch and its
+    outputs over the batch ``shape``; the :class:`~.result.Equilibrium` it wrote (SI;
+    docs/model.md, "Numerical method")."""
+    n = math.prod(shape)
+    out = np.empty((len(FLOAT_FIELDS),) + shape)
+    flags = np.empty(shape, dtype=np.int64)
+    converged = np.empty(shape, dtype=bool)
+    iterations = np.empty(shape, dtype=np.int64)
+    offsets, order = grid(GRID_POINTS)
+    kernel(
+        *arguments, PATTERNS, offsets, order, XTOL_M, MAXITER, FAILURE_CODES,
+        np.zeros(max(len(shape), 1), dtype=np.int64), np.zeros(sources, dtype=np.int64),
+        np.empty(len(offsets)), np.zeros(len(offsets), dtype=bool),
+        out.reshape(len(FLOAT_FIELDS), n), flags.reshape(n), converged.reshape(n),
+        iterations.reshape(n),
+    )  # fmt: skip
+    return Equilibrium(*out, failures=flags, converged=converged, iterations=iterations)
