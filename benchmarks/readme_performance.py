@@ -56,6 +56,12 @@ def load_average(name: str) -> str:
     return found[1]
 
 
+def dask_verdict() -> str:
+    """Whether local Dask workers sped the sweep up, in words, from the scale table."""
+    two = float(cell("scale", "local:2", 2).removesuffix("x"))
+    return "speed a sweep up" if two >= 1.15 else "do not speed a sweep up"
+
+
 def section() -> str:
     """The section's Markdown, between its markers."""
     grid, bend = "201 x 1001 grid (prototype)", "201 x 1001 grid on a 0.3 m bend (concave)"
@@ -107,8 +113,8 @@ def section() -> str:
         f"{cell('scale', '1e+08', 2)} s of CPU time at a peak of {cell('scale', '1e+08', 5)} MB "
         f"(a {cell('scale', '1e+08', 6)} MB file, {cell('scale', '1e+08', 7)} bytes a point, "
         "which a sweep in memory would have to hold). On this machine's 2 cores local Dask "
-        f"workers do not speed a sweep up ({cell('scale', 'local:2', 2)} with two workers): "
-        "see the performance page.",
+        f"workers {dask_verdict()} ({cell('scale', 'local:2', 2)} with two workers, "
+        f"{cell('scale', 'local:4', 2)} with four, against one): see the performance page.",
         f"- **Commands**: `upsidedown point` starts in {cell('startup', '`upsidedown point`', 3)}"
         ' the CPU time of `python -c "import numpy"`; `upsidedown run` takes '
         f"{cell('run', run, 3)} wall (load average {load_average('run')} on the 2 cores), "
