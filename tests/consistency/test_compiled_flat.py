@@ -163,6 +163,8 @@ def test_bent_solves_of_every_shape_agree_to_1e_12(monkeypatch, concave):
     params = ud.Params.from_robot(ud.prototype())
     theta = np.linspace(-np.pi, np.pi, 37)
     bent_both(monkeypatch, params, 0.003, 0.2, 0.3, concave)  # one point
+    bent_both(monkeypatch, params, 0.003, 0.2, 0.3, concave)  # again: the kept tables
+    bent_both(monkeypatch, params, 0.003, 0.2, 0.5, concave)  # another radius: its own
     bent_both(monkeypatch, params, np.zeros(0), 0.0, 0.3, concave)  # no point
     grid = bent_both(monkeypatch, params, np.linspace(0.0005, 0.01, 6)[:, None], theta,
                      np.linspace(0.05, 1.0, 5)[:, None, None], concave)  # fmt: skip

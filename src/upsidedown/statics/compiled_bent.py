@@ -14,6 +14,7 @@ as the bent loops' always have (``tests/consistency/test_compiled_kernel.py``; d
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from .params import Params
 from .result import Equilibrium
 from .tracks import cylinder_track
 
-__all__ = ["solve_cylinder_compiled", "BENT_KEYS"]
+__all__ = ["solve_cylinder_compiled", "bent_tables", "BENT_KEYS"]
 
 _KERNEL = None
 
@@ -106,6 +107,38 @@ def _kernel():
     return _KERNEL
 
 
+#: Sheets of at most this many thicknesses and radii keep their tables for the next solve of
+#: the same design (a route, or the explorer, solves one bend at many inclinations).
+KEPT_MAX_SIZE = 16
+_KEPT: dict = {}
+
+
+def bent_tables(params: Params, plan, t: np.ndarray, rho: np.ndarray, concave: bool):
+    """The :class:`.compiled_flat.Tables` of a bend (:data:`BENT_KEYS` first; SI): the track
+    and the balance matrices per design, thickness ``t`` and radius ``rho`` (m; Eq. 14-18),
+    by NumPy, kept for a few thicknesses and radii while the design's plan ``plan`` is."""
+    key = None
+    if t.size <= KEPT_MAX_SIZE and rho.size <= KEPT_MAX_SIZE:
+        key = (id(plan), t.shape, t.tobytes(), rho.shape, rho.tobytes(), bool(concave))
+        kept = _KEPT.get(key)
+        if kept is not None and kept[0]() is plan:
+            return kept[1]
+    track = cylinder_track(params, t, rho, concave)
+    solver = Balances(params, track, 0.0)  # the matrices do not depend on the gravity
+    s, m = params.slave, params.master
+    tables = flat.Tables(params, solver, [
+        solver.magnets.master_moment, solver.magnets.slave_moment, s.mass * params.gravity,
+        m.mass * params.gravity, s.com_x, s.com_y, m.com_x, m.com_y, m.wheel_friction,
+        m.wheel_radius, *track.master_contacts.axis, *track.slave_contacts.axis, track.aligned,
+        track.half_window, track.length_per_q, bent_sheet_clearance(params, track), t,
+    ])  # fmt: skip
+    if key is not None:
+        if len(_KEPT) >= 64:  # the oldest goes
+            _KEPT.pop(next(iter(_KEPT)))
+        _KEPT[key] = (weakref.ref(plan), tables)
+    return tables
+
+
 def solve_cylinder_compiled(
     params: Params, thickness, theta, radius, concave: bool
 ) -> Equilibrium | None:
@@ -117,18 +150,10 @@ def solve_cylinder_compiled(
     if params.magnetic_model is not None:
         return None
     t, th, rho = (np.asarray(a, dtype=float) for a in (thickness, theta, radius))
-    designs = flat.design_plan(params).shape
-    if not use_compiled(math.prod(np.broadcast_shapes(designs, t.shape, th.shape, rho.shape))):
+    plan = flat.design_plan(params)
+    if not use_compiled(math.prod(np.broadcast_shapes(plan.shape, t.shape, th.shape, rho.shape))):
         return None
-    track = cylinder_track(params, t, rho, concave)
-    solver = Balances(params, track, 0.0)  # the matrices do not depend on the gravity
-    s, m = params.slave, params.master
-    tables = flat.Tables(params, solver, [
-        solver.magnets.master_moment, solver.magnets.slave_moment, s.mass * params.gravity,
-        m.mass * params.gravity, s.com_x, s.com_y, m.com_x, m.com_y, m.wheel_friction,
-        m.wheel_radius, *track.master_contacts.axis, *track.slave_contacts.axis, track.aligned,
-        track.half_window, track.length_per_q, bent_sheet_clearance(params, track), t,
-    ])  # fmt: skip
+    tables = bent_tables(params, plan, t, rho, concave)
     shape, strides, shape_array = flat.layout((tables.shape, th.shape))
     arguments = ((tables.numbers, flat.gravity_rows(th)), tables.search_alts, tables.slave_alts,
                  strides, shape_array, tables.masters, tables.slaves,
