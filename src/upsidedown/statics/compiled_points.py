@@ -33,7 +33,9 @@ CODES = (Failure.NO_SLAVE_EQUILIBRIUM, Failure.NOT_CONVERGED, Failure.SLAVE_WHEE
          Failure.SLAVE_SKID_LIFTED, Failure.MASTER_WHEEL_LIFTED, Failure.MASTER_SKID_LIFTED,
          Failure.WHEEL_SLIP, Failure.MOTOR_TORQUE, Failure.MAGNETS_TOUCH,
          Failure.MAGNET_IN_SHEET, Failure.SHEETS_MEET)  # fmt: skip
+#: The values of :data:`CODES`, as the loops take them (int64, read-only).
 FAILURE_CODES = frozen(np.array([int(c) for c in CODES], dtype=np.int64))
+#: :data:`~.balances.SIGN_PATTERNS` as the loops take them (float64, read-only).
 PATTERNS = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
 
 _SEARCH = _BALANCE = _GAP = None
