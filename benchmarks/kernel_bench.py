@@ -158,7 +158,7 @@ def start_up(rows: list[str]) -> None:
     rows.append("")
     rows.append(
         "| compiled loops, fresh process | `import numba` | first call (the flat solve's "
-        "loop) | then `compiled.prepare()` (the other three loops) |"
+        "loop) | then `compiled.prepare()` (the bent solve and the contact forces) |"
     )
     rows.append("|---|---|---|---|")
     with tempfile.TemporaryDirectory() as cache:
