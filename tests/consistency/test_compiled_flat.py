@@ -185,3 +185,21 @@ def test_magnet_rows_on_a_bend_agree_to_1e_12(monkeypatch):
     theta = np.linspace(-np.pi, np.pi, 41)
     for concave in (True, False):
         bent_both(monkeypatch, params, np.linspace(0.001, 0.01, 7)[:, None], theta, 0.15, concave)
+
+
+def test_a_batch_the_numpy_path_solves_builds_no_plan(monkeypatch):
+    from upsidedown.statics import compiled_flat
+
+    def refuse(*_):
+        raise AssertionError("a plan was built for a batch the NumPy path solves")
+
+    monkeypatch.setattr(compiled_flat, "DesignPlan", refuse)
+    monkeypatch.setattr(compiled_flat, "_BY_OBJECT", {})
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numpy")
+    params = ud.Params.from_robot(ud.prototype())
+    assert np.asarray(ud.solve_flat(params, 0.003, 0.2).slave_position).shape == ()
+    assert np.asarray(ud.solve_cylinder(params, 0.003, 0.2, 0.3).slave_position).shape == ()
+    monkeypatch.delenv(compiled.KERNEL_VARIABLE)
+    monkeypatch.setattr(compiled, "_LOADED", False)  # not loaded: a small batch takes NumPy
+    assert not compiled_flat.takes_compiled(params, (compiled.COMPILED_MIN_POINTS - 1,))
+    ud.solve_flat(params, np.full(10, 0.003), 0.2)

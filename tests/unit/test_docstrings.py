@@ -54,6 +54,7 @@ NO_QUANTITY = {
     "upsidedown.spatial.params.has_arrays": "whether a design has magnet arrays",
     "upsidedown.statics.compiled.numba_available": "whether a dependency is installed",
     "upsidedown.statics.compiled.use_compiled": "which code path a batch takes",
+    "upsidedown.statics.compiled_flat.takes_compiled": "which code path a batch takes",
     "upsidedown.statics.compiled_points.advance": "the index of the next point",
     "upsidedown.statics.compiled_points.scratch_and_outputs": "Numba types",
     "upsidedown.statics.compiled_points.point_functions": "compiles functions",

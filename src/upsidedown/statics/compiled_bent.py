@@ -13,7 +13,6 @@ as the bent loops' always have (``tests/consistency/test_compiled_kernel.py``; d
 
 from __future__ import annotations
 
-import math
 import weakref
 
 import numpy as np
@@ -22,7 +21,7 @@ from . import compiled_flat as flat
 from . import compiled_points as points
 from .balances import Balances
 from .clearance import bent_sheet_clearance
-from .compiled import CONCAVE, CONVEX, compile_loop, use_compiled
+from .compiled import CONCAVE, CONVEX, compile_loop
 from .params import Params
 from .result import Equilibrium
 from .tracks import cylinder_track
@@ -147,12 +146,10 @@ def solve_cylinder_compiled(
     (SI: thickness and radius in m, theta in rad; the :class:`~.result.Equilibrium` in N, m,
     N·m, rad); None where it does not apply (another magnetic model than point dipoles, or not
     :func:`.compiled.use_compiled`), and the NumPy path solves."""
-    if params.magnetic_model is not None:
-        return None
     t, th, rho = (np.asarray(a, dtype=float) for a in (thickness, theta, radius))
-    plan = flat.design_plan(params)
-    if not use_compiled(math.prod(np.broadcast_shapes(plan.shape, t.shape, th.shape, rho.shape))):
+    if not flat.takes_compiled(params, t.shape, th.shape, rho.shape):
         return None
+    plan = flat.design_plan(params)
     tables = bent_tables(params, plan, t, rho, concave)
     shape, strides, shape_array = flat.layout((tables.shape, th.shape))
     arguments = ((tables.numbers, flat.gravity_rows(th)), tables.search_alts, tables.slave_alts,

@@ -35,7 +35,15 @@ from .params import Params
 from .result import Equilibrium
 from .tracks import flat_track
 
-__all__ = ["solve_flat_compiled", "design_plan", "DesignPlan", "Tables", "layout", "gravity_rows"]
+__all__ = [
+    "solve_flat_compiled",
+    "takes_compiled",
+    "design_plan",
+    "DesignPlan",
+    "Tables",
+    "layout",
+    "gravity_rows",
+]
 
 _KERNEL = None
 
@@ -110,10 +118,8 @@ def _solve(
         gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
         sheet = dn[12] + 0.0
         if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
-            low = dn[17]
-            high = dn[17]
-            for x in (dn[17], dn[18]):
-                low, high = _MIN(low, x), _MAX(high, x)
+            low = high = dn[17]
+            low, high = _MIN(low, dn[18]), _MAX(high, dn[18])
             for a in range(masters):
                 mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
                 for x in (mx - mw, mx + mw):
@@ -242,6 +248,23 @@ class DesignPlan(Tables):
 PLANNED_MAX_SIZE = 16
 
 
+def takes_compiled(p: Params, *shapes: tuple[int, ...]) -> bool:
+    """Whether a solve of the design ``p`` over inputs of ``shapes`` takes a whole-solve loop
+    (point dipoles, and :func:`.compiled.use_compiled`), decided before any work on the
+    design: a batch the NumPy path solves pays nothing for a plan (no unit)."""
+    if p.magnetic_model is not None:  # another model, or dipoles of other moments
+        return False
+    if use_compiled(0):  # loaded in this process, or asked for: every batch
+        return True
+    carts, bodies = (p.master, p.slave), (p.magnet_bodies.master, p.magnet_bodies.slave)
+    designs = np.broadcast_shapes(
+        np.shape(p.gravity),
+        *(getattr(c, f).shape for c in carts for f in c.__dataclass_fields__),
+        *(getattr(b, f).shape[:-1] for b in bodies for f in b.__dataclass_fields__),
+    )
+    return use_compiled(math.prod(np.broadcast_shapes(designs, *shapes)))
+
+
 def _arrays(p: Params) -> list[np.ndarray]:
     """Every array of the design ``p``."""
     carts = (p.master, p.slave, p.magnet_bodies.master, p.magnet_bodies.slave)
@@ -358,17 +381,14 @@ def solve_flat_compiled(
     :class:`~.result.Equilibrium` in N, m, N·m); None where it does not apply (another
     magnetic model than point dipoles, or not :func:`.compiled.use_compiled`), and the NumPy
     path solves."""
-    if params.magnetic_model is not None:  # another model, or dipoles of other moments
-        return None
     t, th, travel, gamma, length = (np.asarray(a, dtype=float) for a in (
         thickness, theta, travel, ramp_angle, ramp_length))  # fmt: skip
+    if not takes_compiled(params, t.shape, th.shape, travel.shape, gamma.shape, length.shape):
+        return None
     plan = design_plan(params)
     shape, strides, shape_array = layout(
         (plan.shape, t.shape, th.shape, travel.shape, gamma.shape, length.shape)
     )
-    n = math.prod(shape)
-    if not use_compiled(n):
-        return None
     group, ramp, parallel = (
         _scalar_gamma_group(float(gamma)) if gamma.ndim == 0 else _gamma_group(gamma))  # fmt: skip
     sources = (plan.numbers, _column(t), gravity_rows(th), _column(travel), group, _column(length))
