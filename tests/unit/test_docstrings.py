@@ -58,6 +58,9 @@ NO_QUANTITY = {
     "upsidedown.statics.compiled_points.advance": "the index of the next point",
     "upsidedown.statics.compiled_points.scratch_and_outputs": "Numba types",
     "upsidedown.statics.compiled_points.point_functions": "compiles functions",
+    "upsidedown.statics.compiled_lanes.point_functions": "compiles functions",
+    "upsidedown.statics.compiled_lanes.lane_scratch": "scratch arrays",
+    "upsidedown.statics.compiled_lanes.pad_lanes": "copies numbers between lanes",
 }
 
 #: Modules of magnetics/statics that implement no equation: the disk cache and a dependency.

@@ -11,9 +11,12 @@ both on random batches, failures included). The loop stops the grid at the first
 meets, where the NumPy path evaluates a whole group of grid positions: the same bracket, one
 evaluation fewer when the slave rides near the aligned pose. The contact forces at the
 equilibrium found are compiled too (:mod:`.compiled_balance`), and so is the gap between
-turned magnet bodies on a bend (:mod:`.compiled_geometry`). The solvers mostly run the whole
-solve as one loop (:mod:`.compiled_flat`, :mod:`.compiled_bent`) that calls the same per-point
-functions; these loops serve parking and other dipole models attached to a design.
+turned magnet bodies on a bend (:mod:`.compiled_geometry`). Every loop searches
+:data:`~.compiled_lanes.LANES` points side by side, a step for all of them at a time, with the
+same arithmetic per point (:mod:`.compiled_lanes`; the same results to the last bit), and
+falls back on :func:`search_point` for a point whose grid holds no bracket. The solvers mostly
+run the whole solve as one loop (:mod:`.compiled_flat`, :mod:`.compiled_bent`); the search and
+contact-force loops serve parking and other dipole models attached to a design.
 
 Numba is optional (the ``fast`` extra). :func:`use_compiled` decides: the compiled loop runs
 for a batch of at least :data:`COMPILED_MIN_POINTS` points where Numba is installed, and for
@@ -130,8 +133,8 @@ def search_point(
     12 inputs of :data:`FLAT_KEYS` or :data:`BENT_KEYS` (a tuple of numbers), ``rows`` (9) and
     ``alts`` (3, 9) its design's slave blocks, the search window ``centre_q +- window`` (units
     of q); ``values`` and ``have`` scratch of the grid's length. Returns ``(position, found,
-    converged, iterations)``; every loop that searches calls it (:func:`_search`, and the whole
-    flat solve of :mod:`.compiled_flat`)."""
+    converged, iterations)``; the searches of several points side by side
+    (:mod:`.compiled_lanes`) fall back on it for a point whose grid holds no bracket."""
     grid = offsets.shape[0]
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -269,33 +272,14 @@ def search_point(
     return (root if is_found else np.nan), is_found, done and is_found, steps
 
 
-def _search(
-    kind, d, rows, alts, design, aligned, half, length_per_q,
-    mu0, patterns, offsets, order, xtol_m, maxiter, values, have,
-    position, found, converged, iterations,
-):  # fmt: skip
-    """Per point ``i``: :func:`search_point` (the arrays broadcast to the batch, 1-D: ``d``
-    the 12 per-point inputs of :data:`FLAT_KEYS` or :data:`BENT_KEYS`; ``rows``
-    ``(designs, 9)`` and ``alts`` ``(designs, 3, 9)``, point ``i``'s design ``design[i]``);
-    ``values`` and ``have`` scratch of the grid's length; writes the outputs."""
-    k_force0 = 3 * mu0 / (4 * np.pi)
-    k_field0 = mu0 / (4 * np.pi)
-    for i in range(position.shape[0]):
-        p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i],
-             d[6][i], d[7][i], d[8][i], d[9][i], d[10][i], d[11][i])  # fmt: skip
-        r = design[i]
-        position[i], found[i], converged[i], iterations[i] = _POINT(
-            kind, p, rows[r], alts[r], aligned[i], half[i], length_per_q[i], k_force0,
-            k_field0, patterns, offsets, order, xtol_m, maxiter, values, have,
-        )  # fmt: skip
-
-
 def _kernel():
     global _KERNEL
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
-        point_functions()
+        from . import compiled_lanes  # noqa: PLC0415 - it imports this module
+
+        compiled_lanes.point_functions()  # the loop calls them: globals when it compiles
 
         # one signature, whatever the arrays' layouts: a single compilation (cached on disk)
         def ro(dtype, ndim, layout="A"):
@@ -307,10 +291,11 @@ def _kernel():
             ro(i8, 1),
             *[ro(f8, 1)] * 3, f8, ro(f8, 2), ro(f8, 1), ro(i8, 1), f8, i8,
             types.Array(f8, 1, "C"), types.Array(b1, 1, "C"),
+            types.Array(f8, 1, "C"), types.Array(i8, 1, "C"), types.Array(f8, 1, "C"),
             types.Array(f8, 1, "C"), types.Array(b1, 1, "C"), types.Array(b1, 1, "C"),
             types.Array(i8, 1, "C"),
         )  # fmt: skip
-        _KERNEL = compile_loop(_search, signature, "equilibrium search")
+        _KERNEL = compile_loop(compiled_lanes.search_blocks, signature, "equilibrium search")
     return _KERNEL
 
 
@@ -446,9 +431,12 @@ def dipole_search(ev, grid_points: int = 25, xtol_m: float = 1e-12, maxiter: int
     found = np.empty(n, dtype=bool)
     converged = np.empty(n, dtype=bool)
     iterations = np.empty(n, dtype=np.int64)
+    from .compiled_lanes import lane_scratch  # noqa: PLC0415 - it imports this module
+
     _kernel()(
         kind, data, rows, alts, design, aligned, half, length_per_q, float(ev.mu0), _PATTERNS,
         offsets, order, float(xtol_m), int(maxiter), np.empty(grid_points),
-        np.zeros(grid_points, dtype=bool), position, found, converged, iterations,
+        np.zeros(grid_points, dtype=bool), *lane_scratch(grid_points), position, found,
+        converged, iterations,
     )  # fmt: skip
     return position, found, converged, iterations

@@ -18,10 +18,12 @@ import weakref
 import numpy as np
 
 from . import compiled_flat as flat
+from . import compiled_lanes as lockstep
 from . import compiled_points as points
 from .balances import Balances
 from .clearance import bent_sheet_clearance
-from .compiled import CONCAVE, CONVEX, compile_loop
+from .compiled import CONCAVE, CONVEX, compile_loop, point_function
+from .compiled_lanes import DONE, FALLBACK, LANES, LOW, SOURCE_ROWS, STEPS
 from .params import Params
 from .result import Equilibrium
 from .tracks import cylinder_track
@@ -43,55 +45,86 @@ _BODIES = _MASTER_ROWS + 12
 
 def _solve(
     sources, search_alts, slave_alts, strides, shape, masters, slaves, kind, mu0, torque_limit,
-    patterns, offsets, order, xtol_m, maxiter, codes, counter, at, values, have,
-    out, flags, converged, iterations,
+    patterns, offsets, order, xtol_m, maxiter, codes, counter, at, values, have, lanes, state,
+    lane_values, out, flags, converged, iterations,
 ):  # fmt: skip
     """Per point: the search on the bend (Eq. 14-18), the contact forces (Eq. 11-13, 19),
     the flags (Eq. 20) and the clearances. ``sources``: the tables' numbers (``(rows, K)``,
     :data:`BENT_KEYS` first) and gravity ``(-cos, sin)`` of theta, each read at the point
     through its row ``strides`` (``(2, ndim)``) over the batch ``shape``; ``counter``, ``at``,
-    ``values``, ``have`` scratch, zeroed."""
+    ``values``, ``have`` scratch, zeroed, and the lanes' (:func:`.compiled_lanes.search_lanes`:
+    the searches of :data:`.compiled_lanes.LANES` points at a time side by side)."""
+    n = flags.shape[0]
     k_force0 = 3 * mu0 / (4 * np.pi)
     k_field0 = mu0 / (4 * np.pi)
-    for i in range(out.shape[1]):
-        dn = sources[0][at[0]]
-        gx, gy = sources[1][at[1], 0], sources[1][at[1], 1]
-        mr, mf, w_slave, aligned, arm = dn[0], dn[1], dn[2], dn[14], dn[16]
-        # the virtual force's per-point terms (DipoleKernel on a bent sheet)
-        p = (mr, dn[10], dn[11], dn[12], dn[13], mf, w_slave * gx, w_slave * gy, dn[4], dn[5],
-             mr, mr)  # fmt: skip
-        q, found, done, steps = _SEARCH(
-            kind, p, dn[_SEARCH_ROWS:_SLAVE_ROWS], search_alts[at[0]], aligned, dn[15], arm,
-            k_force0, k_field0, patterns, offsets, order, xtol_m, maxiter, values, have,
-        )  # fmt: skip
-        q_eval = q if np.isfinite(q) else aligned
-        # the contact forces' inputs (compiled_balance.contact_forces on a bent sheet)
-        p = (q_eval, dn[10], dn[11], dn[12], dn[13], 0.0, 1.0, 1.0, -0.0, mr, mf, w_slave,
-             dn[4], dn[5], gx, gy, dn[3], dn[6], dn[7], dn[8], dn[9], 0.0)  # fmt: skip
-        (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
-         r0, r1, rmu1, rmu0, margin, torque, phi) = _BALANCE(
-            kind, p, dn[_SLAVE_ROWS:_MASTER_ROWS], slave_alts[at[0]],
-            dn[_MASTER_ROWS:_BODIES], patterns, mu0,
-        )  # fmt: skip
-        flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
-        gap = _GAPS(dn, _BODIES, masters, slaves, qx, qy, np.cos(phi), np.sin(phi), False)
-        _STORE(out, flags, converged, iterations, i, q, (q - aligned) * arm, q, qx, qy, found,
-               done, steps, flag, gap, dn[17] + 0.0, dn[18] + 0.0, (n0, n1, fmu0, fmu1, f_eps,
-               -fx, -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
-        _ADVANCE(counter, at, strides, shape)
+    for start in range(0, n, LANES):
+        count = min(LANES, n - start)
+        for l in range(count):  # the points' inputs into the lanes, their rows kept
+            state[SOURCE_ROWS + l], state[SOURCE_ROWS + LANES + l] = at[0], at[1]
+            dn = sources[0][at[0]]
+            p = _INPUTS(dn, sources[1][at[1], 0], sources[1][at[1], 1])
+            _FILL(lanes, state, l, p, at[0], dn[_SEARCH_ROWS:_SLAVE_ROWS], search_alts[at[0]],
+                  dn[14], dn[15], dn[16])  # fmt: skip
+            _ADVANCE(counter, at, strides, shape)
+        _PAD(lanes, state, count)
+        _LANES(kind, count, lanes, state, lane_values, have, patterns, offsets, order, xtol_m,
+               maxiter, k_force0, k_field0)  # fmt: skip
+        for l in range(count):
+            i = start + l
+            r0, r1 = state[SOURCE_ROWS + l], state[SOURCE_ROWS + LANES + l]
+            dn = sources[0][r0]
+            gx, gy = sources[1][r1, 0], sources[1][r1, 1]
+            mr, mf, w_slave, aligned, arm = dn[0], dn[1], dn[2], dn[14], dn[16]
+            if state[FALLBACK + l] == 0:
+                q, found = lanes[LOW + l], True
+                done, steps = lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
+            else:  # no bracket on the grid: the hump search, or no equilibrium
+                q, found, done, steps = _SEARCH(
+                    kind, _INPUTS(dn, gx, gy), dn[_SEARCH_ROWS:_SLAVE_ROWS], search_alts[r0],
+                    aligned, dn[15], arm, k_force0, k_field0, patterns, offsets, order, xtol_m,
+                    maxiter, values, have,
+                )  # fmt: skip
+            q_eval = q if np.isfinite(q) else aligned
+            # the contact forces' inputs (compiled_balance.contact_forces on a bent sheet)
+            p = (q_eval, dn[10], dn[11], dn[12], dn[13], 0.0, 1.0, 1.0, -0.0, mr, mf, w_slave,
+                 dn[4], dn[5], gx, gy, dn[3], dn[6], dn[7], dn[8], dn[9], 0.0)  # fmt: skip
+            (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
+             r0_, r1_, rmu1, rmu0, margin, torque, phi) = _BALANCE(
+                kind, p, dn[_SLAVE_ROWS:_MASTER_ROWS], slave_alts[r0],
+                dn[_MASTER_ROWS:_BODIES], patterns, mu0,
+            )  # fmt: skip
+            flag = _FLAGS(found, done, n0, n1, r0_, r1_, margin, torque, torque_limit, codes)
+            gap = _GAPS(dn, _BODIES, masters, slaves, qx, qy, np.cos(phi), np.sin(phi), False)
+            _STORE(out, flags, converged, iterations, i, q, (q - aligned) * arm, q, qx, qy,
+                   found, done, steps, flag, gap, dn[17] + 0.0, dn[18] + 0.0, (n0, n1, fmu0,
+                   fmu1, f_eps, -fx, -fy, tau_r, r0_, r1_, rmu1, rmu0, margin, torque),
+                   codes)  # fmt: skip
+
+
+def bent_inputs(dn, gx, gy):
+    """The virtual force's per-point terms on a bent sheet (``DipoleKernel``; the 12
+    numbers of :data:`.compiled.BENT_KEYS`): the point's row ``dn`` of the tables and
+    gravity's direction ``(gx, gy)`` in the master frame."""
+    mr, w_slave = dn[0], dn[2]
+    return (mr, dn[10], dn[11], dn[12], dn[13], dn[1], w_slave * gx, w_slave * gy, dn[4],
+            dn[5], mr, mr)  # fmt: skip
 
 
 _SEARCH = _BALANCE = _FLAGS = _GAPS = _STORE = _ADVANCE = None
+_INPUTS = _FILL = _PAD = _LANES = None
 
 
 def _kernel():
     global _KERNEL, _SEARCH, _BALANCE, _FLAGS, _GAPS, _STORE, _ADVANCE
+    global _INPUTS, _FILL, _PAD, _LANES
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
         points.point_functions()  # the loop calls them: globals when it compiles
         _SEARCH, _BALANCE, _FLAGS = points._SEARCH, points._BALANCE, points._FLAGS
         _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
+        _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
+        _INPUTS = point_function(bent_inputs)
         f8, i8 = types.float64, types.int64
 
         def ro(ndim, dtype=f8):

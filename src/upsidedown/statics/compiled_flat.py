@@ -25,11 +25,13 @@ import weakref
 
 import numpy as np
 
+from . import compiled_lanes as lockstep
 from . import compiled_points as points
 from .balances import Balances
 from .clearance import master_sheet_clearance
-from .compiled import FLAT, compile_loop, frozen, use_compiled
+from .compiled import FLAT, compile_loop, frozen, point_function, use_compiled
 from .compiled_balance import _MASTER_ENTRIES, _SLAVE_ENTRIES, _columns
+from .compiled_lanes import ALIGNED, DONE, FALLBACK, INPUTS, LANES, LOW, SOURCE_ROWS, STEPS
 from .evaluators import design_blocks
 from .params import Params
 from .result import Equilibrium
@@ -62,99 +64,154 @@ MASTER_ROWS = SLAVE_ROWS + 15
 BODIES = MASTER_ROWS + 12
 
 
+def flat_inputs(sources, r0, r1, r2, r3, r4, r5):
+    """A point's numbers: its rows ``r0``-``r5`` of the ``sources`` (:func:`_solve`), the
+    flat track there (Eq. 4-7; ``flat_track``, ``planar_slave_pose``) and the virtual force's
+    per-point terms (``DipoleKernel``): ``(dn, t, gx, gy, travel, group, ramp_length, x0,
+    y0, aligned, half, p)``, SI, ``p`` the 12 numbers of :data:`.compiled.FLAT_KEYS`."""
+    dn = sources[0][r0]
+    t = sources[1][r1, 0]
+    gx, gy = sources[2][r2, 0], sources[2][r2, 1]
+    travel = sources[3][r3, 0]
+    g = sources[4][r4]
+    cg, sg, tg, sin_phi, cos_phi, cos_back, sin_back = g[1], g[2], g[3], g[5], g[6], g[7], g[8]
+    ramp_length = sources[5][r5, 0]
+    hr, hs, mr, mf, w_slave = dn[0], dn[1], dn[2], dn[3], dn[4]
+    # the track (flat_track, planar_slave_pose)
+    gap = t + travel * tg
+    distance = hr + gap + hs / cg
+    x0 = -travel
+    y0 = -(hr + t + hs / cg)
+    aligned = travel / cg
+    half = 1.5 * distance
+    # the virtual force's per-point terms (DipoleKernel)
+    c, sn = cos_back, sin_back
+    wx = c * (w_slave * gx) - sn * (w_slave * gy)
+    wy = sn * (w_slave * gx) + c * (w_slave * gy)
+    torque_g = dn[6] * wy - dn[7] * wx
+    p = (mr, x0, y0, cg, sg, -mf * sin_phi, mf * cos_phi, c, sn, wx, wy, torque_g)
+    return dn, t, gx, gy, travel, g, ramp_length, x0, y0, aligned, half, p
+
+
+def flat_finish(
+    i, q, found, done, steps, sources, r0, r1, r2, r3, r4, r5, x0, y0, aligned, slave_alts,
+    masters, slaves, mu0, torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
+    iterations,
+):  # fmt: skip
+    """Point ``i``'s contact forces (Eq. 4-13, 19), flags (Eq. 20) and clearances at its
+    equilibrium ``q`` (m; ``found``, ``done``, ``steps`` its search's), its rows ``r0``-``r5``
+    of the ``sources`` and ``x0``, ``y0``, ``aligned`` of its track (:func:`flat_inputs`), in
+    the NumPy path's order; writes its fields of the result."""
+    dn = sources[0][r0]
+    t = sources[1][r1, 0]
+    gx, gy = sources[2][r2, 0], sources[2][r2, 1]
+    travel = sources[3][r3, 0]
+    g = sources[4][r4]
+    ramp_length = sources[5][r5, 0]
+    cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
+        g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
+    mr, mf, w_slave, w_master = dn[2], dn[3], dn[4], dn[5]
+    q_eval = q if np.isfinite(q) else aligned
+    p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
+         dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
+    (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
+     r0, r1, rmu1, rmu0, margin, torque, phi) = _BALANCE(
+        FLAT, p, dn[SLAVE_ROWS:MASTER_ROWS], slave_alts, dn[MASTER_ROWS:BODIES], patterns, mu0,
+    )  # fmt: skip
+    flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
+    # the clearances (clearance.clearances) at the pose, over both carts' magnets
+    gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
+    sheet = dn[12] + 0.0
+    if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
+        low = high = dn[17]
+        low, high = _MIN(low, dn[18]), _MAX(high, dn[18])
+        for a in range(masters):
+            mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
+            for x in (mx - mw, mx + mw):
+                low, high = _MIN(low, x), _MAX(high, x)
+        base = BODIES + 4 * masters
+        for b in range(slaves):
+            fxb, fyb = dn[base + b], dn[base + slaves + b]
+            fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
+            for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
+                           (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
+                x = qx + cos_phi * cx - sin_phi * cy
+                low, high = _MIN(low, x), _MAX(high, x)
+        for wx_, wy_ in ((dn[13], dn[14]), (dn[15], dn[16])):
+            x = qx + cos_phi * wx_ - sin_phi * wy_
+            low, high = _MIN(low, x), _MAX(high, x)
+        thick = (
+            _MIN(
+                t + _MIN(_MAX(low + travel, 0.0), ramp_length) * tg,
+                t + _MIN(_MAX(high + travel, 0.0), ramp_length) * tg,
+            )
+            + 0.0
+        )
+    else:
+        thick = t + 0.0
+    _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
+           found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
+           -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
+
+
 def _solve(
     sources, search_alts, slave_alts, strides, shape, masters, slaves, mu0, torque_limit,
     ramp, parallel, patterns, offsets, order, xtol_m, maxiter, codes, counter, at, values,
-    have, out, flags, converged, iterations,
+    have, lanes, state, lane_values, out, flags, converged, iterations,
 ):  # fmt: skip
     """Per point: the flat track (Eq. 4-7), the search, the contact forces (Eq. 4-13, 19),
-    the flags (Eq. 20) and the clearances, in the NumPy path's order. ``sources``: the
-    design's numbers (``(designs, K)``), the thickness, gravity ``(-cos, sin)`` of theta, the
-    travel, the ramp angle's group ``(gamma, cos, sin, tan, phi, sin phi, cos phi, cos -phi,
-    sin -phi)`` and the ramp length, each read at the point through its row ``strides``
+    the flags (Eq. 20) and the clearances, in the NumPy path's order, the searches of
+    :data:`.compiled_lanes.LANES` points at a time side by side. ``sources``: the design's
+    numbers (``(designs, K)``), the thickness, gravity ``(-cos, sin)`` of theta, the travel,
+    the ramp angle's group ``(gamma, cos, sin, tan, phi, sin phi, cos phi, cos -phi, sin
+    -phi)`` and the ramp length, each read at the point through its row ``strides``
     (``(6, ndim)``, rows a batch step; 0 where it broadcasts) over the batch ``shape``;
     ``counter`` (ndim, at least 1), ``at`` (6), ``values`` and ``have`` (the grid) scratch,
-    zeroed."""
-    n = out.shape[1]
+    zeroed, and the lanes' (:func:`.compiled_lanes.search_lanes`)."""
+    n = flags.shape[0]
     k_force0 = 3 * mu0 / (4 * np.pi)
     k_field0 = mu0 / (4 * np.pi)
-    for i in range(n):
-        dn = sources[0][at[0]]
-        t = sources[1][at[1], 0]
-        gx, gy = sources[2][at[2], 0], sources[2][at[2], 1]
-        travel = sources[3][at[3], 0]
-        g = sources[4][at[4]]
-        cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
-            g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
-        ramp_length = sources[5][at[5], 0]
-        hr, hs, mr, mf, w_slave, w_master = dn[0], dn[1], dn[2], dn[3], dn[4], dn[5]
-        # the track (flat_track, planar_slave_pose)
-        gap = t + travel * tg
-        distance = hr + gap + hs / cg
-        x0 = -travel
-        y0 = -(hr + t + hs / cg)
-        aligned = travel / cg
-        half = 1.5 * distance
-        # the virtual force's per-point terms (DipoleKernel)
-        c, sn = cos_back, sin_back
-        wx = c * (w_slave * gx) - sn * (w_slave * gy)
-        wy = sn * (w_slave * gx) + c * (w_slave * gy)
-        torque_g = dn[6] * wy - dn[7] * wx
-        p = (mr, x0, y0, cg, sg, -mf * sin_phi, mf * cos_phi, c, sn, wx, wy, torque_g)
-        q, found, done, steps = _SEARCH(
-            FLAT, p, dn[SEARCH_ROWS:SLAVE_ROWS], search_alts[at[0]], aligned, half, 1.0,
-            k_force0, k_field0, patterns, offsets, order, xtol_m, maxiter, values, have,
-        )  # fmt: skip
-        q_eval = q if np.isfinite(q) else aligned
-        p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
-             dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
-        (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
-         r0, r1, rmu1, rmu0, margin, torque, phi) = _BALANCE(
-            FLAT, p, dn[SLAVE_ROWS:MASTER_ROWS], slave_alts[at[0]], dn[MASTER_ROWS:BODIES],
-            patterns, mu0,
-        )  # fmt: skip
-        flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
-        # the clearances (clearance.clearances) at the pose, over both carts' magnets
-        gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
-        sheet = dn[12] + 0.0
-        if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
-            low = high = dn[17]
-            low, high = _MIN(low, dn[18]), _MAX(high, dn[18])
-            for a in range(masters):
-                mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
-                for x in (mx - mw, mx + mw):
-                    low, high = _MIN(low, x), _MAX(high, x)
-            base = BODIES + 4 * masters
-            for b in range(slaves):
-                fxb, fyb = dn[base + b], dn[base + slaves + b]
-                fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
-                for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
-                               (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
-                    x = qx + cos_phi * cx - sin_phi * cy
-                    low, high = _MIN(low, x), _MAX(high, x)
-            for wx_, wy_ in ((dn[13], dn[14]), (dn[15], dn[16])):
-                x = qx + cos_phi * wx_ - sin_phi * wy_
-                low, high = _MIN(low, x), _MAX(high, x)
-            thick = (
-                _MIN(
-                    t + _MIN(_MAX(low + travel, 0.0), ramp_length) * tg,
-                    t + _MIN(_MAX(high + travel, 0.0), ramp_length) * tg,
-                )
-                + 0.0
-            )
-        else:
-            thick = t + 0.0
-        _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
-               found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
-               -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
-        _ADVANCE(counter, at, strides, shape)
+    for start in range(0, n, LANES):
+        count = min(LANES, n - start)
+        for l in range(count):  # the points' inputs into the lanes, their rows kept
+            for k in range(6):
+                state[SOURCE_ROWS + k * LANES + l] = at[k]
+            point = _INPUTS(sources, at[0], at[1], at[2], at[3], at[4], at[5])
+            _FILL(lanes, state, l, point[11], at[0], point[0][SEARCH_ROWS:SLAVE_ROWS],
+                  search_alts[at[0]], point[9], point[10], 1.0)  # fmt: skip
+            _ADVANCE(counter, at, strides, shape)
+        _PAD(lanes, state, count)
+        _LANES(FLAT, count, lanes, state, lane_values, have, patterns, offsets, order, xtol_m,
+               maxiter, k_force0, k_field0)  # fmt: skip
+        for l in range(count):
+            row = SOURCE_ROWS + l
+            r = (state[row], state[row + LANES], state[row + 2 * LANES], state[row + 3 * LANES],
+                 state[row + 4 * LANES], state[row + 5 * LANES])  # fmt: skip
+            if state[FALLBACK + l] == 0:
+                q, found = lanes[LOW + l], True
+                done, steps = lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
+            else:  # no bracket on the grid: the hump search, or no equilibrium
+                point = _INPUTS(sources, r[0], r[1], r[2], r[3], r[4], r[5])
+                q, found, done, steps = _SEARCH(
+                    FLAT, point[11], point[0][SEARCH_ROWS:SLAVE_ROWS], search_alts[r[0]],
+                    point[9], point[10], 1.0, k_force0, k_field0, patterns, offsets, order,
+                    xtol_m, maxiter, values, have,
+                )  # fmt: skip
+            # the track's numbers as the lane holds them (flat_inputs)
+            x0, y0 = lanes[INPUTS + LANES + l], lanes[INPUTS + 2 * LANES + l]
+            _FINISH(start + l, q, found, done, steps, sources, r[0], r[1], r[2], r[3], r[4],
+                    r[5], x0, y0, lanes[ALIGNED + l], slave_alts[r[0]], masters, slaves, mu0,
+                    torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
+                    iterations)  # fmt: skip
 
 
 _SEARCH = _BALANCE = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
+_INPUTS = _FINISH = _FILL = _PAD = _LANES = None
 
 
 def _kernel():
     global _KERNEL, _SEARCH, _BALANCE, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
+    global _INPUTS, _FINISH, _FILL, _PAD, _LANES
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
@@ -166,6 +223,8 @@ def _kernel():
             points._STORE,
             points._ADVANCE,
         )
+        _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
+        _INPUTS, _FINISH = point_function(flat_inputs), point_function(flat_finish)
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
         def ro(ndim, dtype=f8):

@@ -1,0 +1,342 @@
+"""The slave's equilibrium search over a block of points in lockstep, compiled (Numba).
+
+:func:`.compiled.search_point` searches one point at a time: each evaluation of the virtual
+force waits for a square root and four divisions in a row, so the processor mostly waits.
+:func:`search_lanes` runs :data:`LANES` points side by side, one step of the search for all of
+them at a time (the same grid position for every lane, then the Illinois steps together,
+lanes that have converged idling), so that the processor's vector units evaluate the virtual
+force of several points at once. Each lane's arithmetic is the point's own, in the same order
+as :func:`.compiled.search_point`, so the results are the same to the last bit; a lane whose
+grid holds no bracket (a hump of the virtual force, or no equilibrium: rare, and slow either
+way) is left to :func:`.compiled.search_point` (docs/model.md, "Numerical method").
+
+The lanes' numbers live in one flat array, a row of :data:`LANES` numbers per quantity, the
+rows' starts constants (:data:`Q`, :data:`F`, ...): the compiler then knows that the rows a
+loop writes are not those it reads, and vectorises the loops over the lanes, which it does
+not for a 2-D array whose row length it learns only at run time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .compiled import CONCAVE, FLAT, point_function
+
+__all__ = ["LANES", "LANE_SIZE", "STATE_SIZE", "search_lanes", "search_blocks", "virtual_lanes",
+           "slave_load", "fill_lane", "pad_lanes", "lane_scratch", "point_functions"]  # fmt: skip
+
+#: Points searched side by side (a multiple of the vector width: 4 doubles with AVX2).
+LANES = 16
+
+
+def _rows(*names_counts):
+    """Each row's start in the flat array (a multiple of LANES), and the array's size."""
+    starts, at = [], 0
+    for count in names_counts:
+        starts.append(at * LANES)
+        at += count
+    return (*starts, at * LANES)
+
+
+# the lanes' float scratch: the 12 per-point inputs of :data:`.compiled.FLAT_KEYS` or
+# :data:`.compiled.BENT_KEYS`, the design's 9 search entries and 3 x 9 alternatives, the
+# search window (units of q) and metres per q, the tolerance; the virtual force's position q,
+# its value there, 1 where a contact of the slave pulls there, a bend's turn of the slave at
+# q; the bracket (ends, values, last values of each end), Illinois' last side, its steps, 1
+# where a lane still iterates, 1 where it converged, 1 where the virtual force is wanted
+(INPUTS, ROWS, ALTERNATIVES, ALIGNED, HALF, LENGTH_PER_Q, XTOL, Q, F, PULLS, COS_BETA, SIN_BETA,
+ LOW, HIGH, F_LOW, F_HIGH, T_LOW, T_HIGH, SIDE, STEPS, ACTIVE, DONE, WANTED,
+ LANE_SIZE) = _rows(12, 9, 27, *[1] * 20)  # fmt: skip
+#: Rows up to here hold a point's inputs (copied into unused lanes).
+INPUT_END = LENGTH_PER_Q + LANES
+# the lanes' integer scratch: the grid interval that brackets the root (-1: none yet), 1
+# where the grid holds none, the design whose blocks the lane holds (-1: none yet), and the
+# point's rows of a whole-solve loop's sources (up to 6)
+BRACKET, FALLBACK, DESIGN, SOURCE_ROWS, STATE_SIZE = _rows(1, 1, 1, 6)
+
+
+def slave_load(kind, lanes, l, k_force0, k_field0):
+    """Lane ``l``'s load on the slave at its ``q``: the magnetic force and the weight in the
+    master frame (N) and their torque (N·m), :func:`.compiled.search_point`'s ``virtual``
+    term by term (Eq. 1-3)."""
+    mr = lanes[INPUTS + l]
+    q = lanes[Q + l]
+    if kind == FLAT:
+        rx = lanes[INPUTS + LANES + l] + q * lanes[INPUTS + 3 * LANES + l]
+        ry = lanes[INPUTS + 2 * LANES + l] - q * lanes[INPUTS + 4 * LANES + l]
+        tx, ty = lanes[INPUTS + 5 * LANES + l], lanes[INPUTS + 6 * LANES + l]
+        c, sn = lanes[INPUTS + 7 * LANES + l], lanes[INPUTS + 8 * LANES + l]
+        wx, wy = lanes[INPUTS + 9 * LANES + l], lanes[INPUTS + 10 * LANES + l]
+        tg = lanes[INPUTS + 11 * LANES + l]
+    else:
+        cb, sb = lanes[COS_BETA + l], lanes[SIN_BETA + l]
+        ox, oy = lanes[INPUTS + 3 * LANES + l], lanes[INPUTS + 4 * LANES + l]
+        rx = lanes[INPUTS + LANES + l] + (cb * -ox - sb * -oy)
+        ry = lanes[INPUTS + 2 * LANES + l] + (sb * -ox + cb * -oy)
+        mf = lanes[INPUTS + 5 * LANES + l]
+        tx, ty = -mf * sb, mf * cb
+        c, sn = cb, -sb
+        gx, gy = lanes[INPUTS + 6 * LANES + l], lanes[INPUTS + 7 * LANES + l]
+        wx = c * gx - sn * gy
+        wy = sn * gx + c * gy
+        tg = lanes[INPUTS + 8 * LANES + l] * wy - lanes[INPUTS + 9 * LANES + l] * wx
+    # normal_source_terms (magnetics.dipole), written out so that the loop vectorises
+    r2 = rx * rx + ry * ry
+    dist = np.sqrt(r2)
+    ux, uy = rx / dist, ry / dist
+    s_u = -mr * uy
+    t_u = tx * ux + ty * uy
+    k_force = k_force0 / (r2 * r2)
+    radial = -mr * ty - 5 * s_u * t_u
+    fx = k_force * (s_u * tx + radial * ux)
+    fy = k_force * (s_u * ty - t_u * mr + radial * uy)
+    k_field = k_field0 / (r2 * dist)
+    tau = k_field * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
+    torque = tau + tg
+    mfx = c * fx - sn * fy
+    mfy = sn * fx + c * fy
+    return mfx + wx, mfy + wy, torque
+
+
+def _row_value(lanes, start, l, bx, by, torque):
+    """``-(row . (bx, by, torque))`` for the 3 entries of a design block from ``start``."""
+    return -(
+        lanes[start + l] * bx + lanes[start + LANES + l] * by
+        + lanes[start + 2 * LANES + l] * torque
+    )  # fmt: skip
+
+
+def virtual_lanes(kind, lanes, patterns, k_force0, k_field0):
+    """The slave's virtual force F_eps_f (N) at each lane's ``q`` into its row :data:`F`
+    (:func:`.compiled.search_point`'s ``virtual``; Eq. 1-3, 11-13): every lane is computed,
+    whether in use or not, so that the loop has no branch and vectorises; the lanes where a
+    contact pulls then take the first sign pattern that holds."""
+    if kind != FLAT:
+        # a bend: the slave's turn beta, by libm (as the NumPy path's), only for the lanes
+        # whose value is wanted, and once for lanes at the same position (the grid's, for
+        # points of one thickness and radius)
+        last = np.nan
+        cos_last = sin_last = 0.0
+        for l in range(LANES):
+            if lanes[WANTED + l] == 0.0:
+                continue
+            q = lanes[Q + l]
+            if q != last:
+                beta = np.pi + (q if kind == CONCAVE else -q)
+                last, cos_last, sin_last = q, np.cos(beta), np.sin(beta)
+            lanes[COS_BETA + l], lanes[SIN_BETA + l] = cos_last, sin_last
+    for l in range(LANES):
+        bx, by, torque = _LOAD(kind, lanes, l, k_force0, k_field0)
+        lanes[F + l] = _ROW(lanes, ROWS + 6 * LANES, l, bx, by, torque)
+        n0 = _ROW(lanes, ROWS, l, bx, by, torque)
+        n1 = _ROW(lanes, ROWS + 3 * LANES, l, bx, by, torque)
+        # two stores a lane, no count: a count would keep this loop from vectorising
+        lanes[PULLS + l] = 1.0 if (n0 < 0) | (n1 < 0) else 0.0
+    for l in range(LANES):
+        if lanes[PULLS + l] == 0.0:
+            continue
+        # a contact pulls: the first sign pattern that holds, the load computed anew
+        bx, by, torque = _LOAD(kind, lanes, l, k_force0, k_field0)
+        for k in range(3):
+            block = ALTERNATIVES + 9 * k * LANES
+            m0 = _ROW(lanes, block, l, bx, by, torque)
+            m1 = _ROW(lanes, block + 3 * LANES, l, bx, by, torque)
+            if patterns[k, 0] * m0 >= 0 and patterns[k, 1] * m1 >= 0:
+                lanes[F + l] = _ROW(lanes, block + 6 * LANES, l, bx, by, torque)
+                break
+
+
+def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, order, xtol_m,
+                 maxiter, k_force0, k_field0):  # fmt: skip
+    """:func:`.compiled.search_point` for the first ``count`` lanes of ``lanes`` (their
+    inputs filled by :func:`fill_lane`, every lane holding numbers: the unused ones a copy,
+    :func:`pad_lanes`); ``values`` (grid x :data:`LANES`) and ``have`` (grid) scratch.
+    Writes per lane its position (units of q) in row :data:`LOW`, its steps and whether it
+    converged (rows :data:`STEPS`, :data:`DONE`), and ``state[FALLBACK + l]`` 1 where the grid
+    holds no bracket: that lane's result is :func:`.compiled.search_point`'s to compute
+    (docs/model.md, "Numerical method")."""
+    grid = offsets.shape[0]
+    have[:] = False
+    for l in range(LANES):
+        state[BRACKET + l] = -1 if l < count else 0
+    # ---- the grid, visited outwards from the aligned pose, every lane at the same position
+    for g in range(order.shape[0]):
+        j = order[g]
+        for jj in (j, j + 1):
+            if not have[jj]:
+                for l in range(LANES):
+                    lanes[Q + l] = lanes[ALIGNED + l] + lanes[HALF + l] * offsets[jj]
+                    lanes[WANTED + l] = 1.0 if state[BRACKET + l] < 0 else 0.0
+                _VIRTUAL(kind, lanes, patterns, k_force0, k_field0)
+                for l in range(LANES):
+                    values[jj * LANES + l] = lanes[F + l]
+                have[jj] = True
+        waiting = 0
+        for l in range(count):
+            if state[BRACKET + l] < 0:
+                if values[j * LANES + l] > 0 and values[(j + 1) * LANES + l] <= 0:
+                    state[BRACKET + l] = j
+                else:
+                    waiting += 1
+        if waiting == 0:
+            break
+    # ---- Illinois (roots.illinois), every lane a step at a time
+    active = 0
+    for l in range(LANES):
+        bracketed = state[BRACKET + l] >= 0
+        state[FALLBACK + l] = 0 if bracketed else 1
+        kk = max(state[BRACKET + l], 0)
+        a = lanes[ALIGNED + l] + lanes[HALF + l] * offsets[kk]
+        b = lanes[ALIGNED + l] + lanes[HALF + l] * offsets[min(kk + 1, grid - 1)]
+        fa, fb = values[kk * LANES + l], values[(kk + 1) * LANES + l]
+        lanes[LOW + l], lanes[HIGH + l] = a, b
+        lanes[F_LOW + l], lanes[F_HIGH + l] = fa, fb
+        lanes[T_LOW + l], lanes[T_HIGH + l] = fa, fb
+        xtol = xtol_m / lanes[LENGTH_PER_Q + l]
+        lanes[XTOL + l] = xtol
+        done = abs(b - a) <= xtol or fb == 0 or not np.isfinite(fa) or not np.isfinite(fb)
+        busy = l < count and bracketed and not done
+        lanes[SIDE + l], lanes[STEPS + l] = 0.0, 0.0
+        lanes[DONE + l] = 1.0 if done else 0.0
+        lanes[ACTIVE + l] = 1.0 if busy else 0.0
+        active += 1 if busy else 0
+    for _ in range(maxiter):
+        if active == 0:
+            break
+        for l in range(LANES):
+            a, b = lanes[LOW + l], lanes[HIGH + l]
+            fa, fb = lanes[F_LOW + l], lanes[F_HIGH + l]
+            cc = (a * fb - b * fa) / (fb - fa)
+            # not finite, or not inside (min(a, b), max(a, b)): bisect
+            outside = (not abs(cc) < np.inf) | ((cc <= a) & (cc <= b)) | ((cc >= a) & (cc >= b))
+            lanes[Q + l] = 0.5 * (a + b) if outside else cc
+            lanes[WANTED + l] = lanes[ACTIVE + l]
+        _VIRTUAL(kind, lanes, patterns, k_force0, k_field0)
+        # every lane a step, without a branch so that the loop vectorises: a lane that has
+        # converged keeps its state
+        for l in range(LANES):
+            busy = lanes[ACTIVE + l] != 0.0
+            cc, fc = lanes[Q + l], lanes[F + l]
+            a, b = lanes[LOW + l], lanes[HIGH + l]
+            fa, fb = lanes[F_LOW + l], lanes[F_HIGH + l]
+            side = lanes[SIDE + l]
+            # np.sign(fc) == np.sign(fa), NaN never equal
+            same = ((fc > 0) & (fa > 0)) | ((fc < 0) & (fa < 0)) | ((fc == 0) & (fa == 0))
+            to_low = busy & same
+            to_high = busy & (not same)
+            lanes[F_LOW + l] = fc if to_low else (fa * 0.5 if to_high & (side == 1.0) else fa)
+            lanes[F_HIGH + l] = fc if to_high else (fb * 0.5 if to_low & (side == -1.0) else fb)
+            lanes[T_LOW + l] = fc if to_low else lanes[T_LOW + l]
+            lanes[T_HIGH + l] = fc if to_high else lanes[T_HIGH + l]
+            a = cc if to_low else a
+            b = cc if to_high else b
+            lanes[LOW + l], lanes[HIGH + l] = a, b
+            lanes[SIDE + l] = -1.0 if to_low else (1.0 if to_high else side)
+            lanes[STEPS + l] += 1.0 if busy else 0.0
+            stop = busy & ((abs(b - a) <= lanes[XTOL + l]) | (fc == 0))
+            lanes[DONE + l] = 1.0 if stop else lanes[DONE + l]
+            lanes[ACTIVE + l] = 1.0 if busy & (not stop) else 0.0
+        active = 0
+        for l in range(LANES):
+            active += 1 if lanes[ACTIVE + l] != 0.0 else 0
+    for l in range(LANES):
+        a, b = lanes[LOW + l], lanes[HIGH + l]
+        lanes[LOW + l] = a if abs(lanes[T_LOW + l]) < abs(lanes[T_HIGH + l]) else b
+
+
+def fill_lane(lanes, state, l, p, design, rows, alts, aligned, half, length_per_q):
+    """Lane ``l``'s inputs: ``p`` the 12 per-point inputs, ``rows`` (9) and ``alts`` (3, 9)
+    the slave blocks of its design (number ``design``: copied only where the lane held
+    another), its search window (units of q) and metres per unit of q (docs/model.md,
+    "Numerical method")."""
+    for k in range(12):
+        lanes[INPUTS + k * LANES + l] = p[k]
+    lanes[ALIGNED + l], lanes[HALF + l], lanes[LENGTH_PER_Q + l] = aligned, half, length_per_q
+    if state[DESIGN + l] == design:
+        return
+    state[DESIGN + l] = design
+    for k in range(9):
+        lanes[ROWS + k * LANES + l] = rows[k]
+    for k in range(3):
+        for m in range(9):
+            lanes[ALTERNATIVES + (9 * k + m) * LANES + l] = alts[k, m]
+
+
+def pad_lanes(lanes, state, count):
+    """The unused lanes from ``count`` on: copies of lane 0's inputs (numbers to compute)."""
+    for l in range(count, LANES):
+        state[DESIGN + l] = state[DESIGN]
+        for row in range(0, INPUT_END, LANES):
+            lanes[row + l] = lanes[row]
+
+
+def search_blocks(
+    kind, d, rows, alts, design, aligned, half, length_per_q,
+    mu0, patterns, offsets, order, xtol_m, maxiter, values, have, lanes, state, lane_values,
+    position, found, converged, iterations,
+):  # fmt: skip
+    """Per point ``i``: :func:`.compiled.search_point`'s result, the points searched
+    :data:`LANES` at a time by :func:`search_lanes` (docs/model.md, "Numerical method"):
+    the arrays broadcast to the batch, 1-D (``d`` the 12 per-point inputs of
+    :data:`.compiled.FLAT_KEYS` or :data:`.compiled.BENT_KEYS`; ``rows`` ``(designs, 9)``
+    and ``alts`` ``(designs, 3, 9)``, point ``i``'s design ``design[i]``); ``values`` and
+    ``have`` scratch of the grid's length and the lanes' (:func:`lane_scratch`); writes the
+    outputs (position in units of q)."""
+    k_force0 = 3 * mu0 / (4 * np.pi)
+    k_field0 = mu0 / (4 * np.pi)
+    n = position.shape[0]
+    for start in range(0, n, LANES):
+        count = min(LANES, n - start)
+        for l in range(count):
+            i = start + l
+            p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i],
+                 d[6][i], d[7][i], d[8][i], d[9][i], d[10][i], d[11][i])  # fmt: skip
+            r = design[i]
+            _FILL(lanes, state, l, p, r, rows[r], alts[r], aligned[i], half[i],
+                  length_per_q[i])  # fmt: skip
+        _PAD(lanes, state, count)
+        _LANES(kind, count, lanes, state, lane_values, have, patterns, offsets, order,
+               xtol_m, maxiter, k_force0, k_field0)  # fmt: skip
+        for l in range(count):
+            i = start + l
+            if state[FALLBACK + l] == 0:
+                position[i], found[i] = lanes[LOW + l], True
+                converged[i], iterations[i] = lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
+                continue
+            p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i],
+                 d[6][i], d[7][i], d[8][i], d[9][i], d[10][i], d[11][i])  # fmt: skip
+            r = design[i]
+            position[i], found[i], converged[i], iterations[i] = _POINT(
+                kind, p, rows[r], alts[r], aligned[i], half[i], length_per_q[i], k_force0,
+                k_field0, patterns, offsets, order, xtol_m, maxiter, values, have,
+            )  # fmt: skip
+
+
+_POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = None
+
+
+def lane_scratch(grid_points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The lanes' scratch for a search on a grid of ``grid_points``: the float and the
+    integer rows (no lane holding a design yet) and the grid's values (no unit)."""
+    state = np.zeros(STATE_SIZE, dtype=np.int64)
+    state[DESIGN : DESIGN + LANES] = -1
+    return np.zeros(LANE_SIZE), state, np.zeros(grid_points * LANES)
+
+
+def point_functions():
+    """Compile (once a process) this module's functions for the loops that call them, and
+    :func:`.compiled.search_point`, which they fall back on."""
+    global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD
+    if _LANES is None:
+        import numba  # noqa: PLC0415 - optional, and slow to import
+
+        from . import compiled  # noqa: PLC0415
+
+        compiled.point_functions()
+        _POINT = compiled._POINT
+        # inlined where called (Numba's own inlining): a call keeps a loop from vectorising
+        inline = numba.njit(inline="always", **compiled._OPTIONS)
+        _ROW, _LOAD = inline(_row_value), inline(slave_load)
+        _VIRTUAL = point_function(virtual_lanes)
+        _FILL, _PAD = point_function(fill_lane), point_function(pad_lanes)
+        _LANES = point_function(search_lanes)
