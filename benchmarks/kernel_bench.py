@@ -247,6 +247,49 @@ def plain_search(ev, i: int, grid_points: int = 25) -> float:
     return math.nan
 
 
+def one_point_at_a_time(ev):
+    """The compiled one-point search (``compiled.search_point``) over every point of ``ev``,
+    one after the other (the compiled loop before the lanes), same inputs as ``dipole_search``:
+    a function of no argument that runs it and returns the positions."""
+    import numba  # noqa: PLC0415
+
+    from upsidedown.statics import compiled  # noqa: PLC0415
+
+    compiled.point_functions()
+    point = compiled._POINT
+    keys = compiled.FLAT_KEYS if ev.flat else compiled.BENT_KEYS
+    kind = compiled.FLAT if ev.flat else (compiled.CONCAVE if ev.concave else compiled.CONVEX)
+    n = ev.size
+    lines = compiled.point_lines(ev.v, keys + ("aligned", "half", "length_per_q"), (n,))
+    d, (aligned, half, length_per_q) = lines[: len(keys)], lines[len(keys) :]
+    design, (rows, alts) = compiled.by_design(
+        ev.shape, (ev.design_rows, 1), (ev.design_alternatives, 2)
+    )
+    offsets, order = compiled._grid(25)
+    mu0 = float(ev.mu0)
+
+    @numba.njit(**compiled._OPTIONS)
+    def loop(d, rows, alts, design, aligned, half, length_per_q, patterns, offsets, order,
+             values, have, position):  # fmt: skip
+        for i in range(position.shape[0]):
+            p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i],
+                 d[6][i], d[7][i], d[8][i], d[9][i], d[10][i], d[11][i])  # fmt: skip
+            r = design[i]
+            position[i] = point(
+                kind, p, rows[r], alts[r], aligned[i], half[i], length_per_q[i],
+                3 * mu0 / (4 * np.pi), mu0 / (4 * np.pi), patterns, offsets, order, 1e-12, 100,
+                values, have,
+            )[0]  # fmt: skip
+
+    def run():
+        position = np.empty(n)
+        loop(d, rows, alts, design, aligned, half, length_per_q, compiled._PATTERNS, offsets,
+             order, np.empty(25), np.zeros(25, dtype=bool), position)  # fmt: skip
+        return position
+
+    return run
+
+
 def searches(rows: list[str], n_plain: int) -> None:
     from upsidedown.statics.balances import Balances  # noqa: PLC0415
     from upsidedown.statics.compiled import dipole_search  # noqa: PLC0415
@@ -261,6 +304,9 @@ def searches(rows: list[str], n_plain: int) -> None:
     solver = Balances(params, flat_track(params, t, 0.0, 0.0), theta)
     ev = evaluator_for(solver)
     compiled = ev.size / best_cpu_of(lambda: dipole_search(ev), 3)
+    alone = one_point_at_a_time(ev)
+    assert np.array_equal(alone(), dipole_search(ev)[0], equal_nan=True)  # the same bits
+    one_by_one = ev.size / best_cpu_of(alone, 3)
     numpy_path = ev.size / with_kernel("numpy", lambda: best_cpu_of(
         lambda: find_equilibrium(solver), 3))  # fmt: skip
     picks = np.random.default_rng(2).choice(ev.size, n_plain, replace=False)
@@ -269,13 +315,15 @@ def searches(rows: list[str], n_plain: int) -> None:
     plain_rate = n_plain / (time.process_time() - start)
     position = dipole_search(ev)[0][picks]
     agree = np.nanmax(np.abs(np.array(plain) - position))
-    print(f"   compiled {compiled:,.0f} /s, NumPy path {numpy_path:,.0f} /s, "
-          f"plain loop {plain_rate:,.0f} /s (positions agree to {agree:.1e} m)")  # fmt: skip
+    print(f"   compiled {compiled:,.0f} /s, one point at a time {one_by_one:,.0f} /s, "
+          f"NumPy path {numpy_path:,.0f} /s, plain loop {plain_rate:,.0f} /s "
+          f"(positions agree to {agree:.1e} m)")  # fmt: skip
     rows.append("")
     rows.append("| slave equilibrium search alone, 201 x 1001 grid | rate | compiled / this |")
     rows.append("|---|---|---|")
     for label, rate in (
-        ("compiled loop", compiled),
+        ("compiled loop (16 points side by side)", compiled),
+        ("compiled, one point at a time (the same search, the same bits)", one_by_one),
         ("NumPy path (batched)", numpy_path),
         (f"plain Python loop, point by point (math + SciPy `brentq`; {n_plain:,} points)",
          plain_rate),
