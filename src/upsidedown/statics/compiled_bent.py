@@ -54,7 +54,7 @@ def _solve(
     through its row ``strides`` (``(2, ndim)``) over the batch ``shape``; ``counter``, ``at``,
     ``values``, ``have`` scratch, zeroed, and the lanes' (:func:`.compiled_lanes.search_lanes`:
     the searches of :data:`.compiled_lanes.LANES` points at a time side by side)."""
-    n = flags.shape[0]
+    n = out.shape[1]
     k_force0 = 3 * mu0 / (4 * np.pi)
     k_field0 = mu0 / (4 * np.pi)
     for start in range(0, n, LANES):

@@ -168,7 +168,7 @@ def _solve(
     (``(6, ndim)``, rows a batch step; 0 where it broadcasts) over the batch ``shape``;
     ``counter`` (ndim, at least 1), ``at`` (6), ``values`` and ``have`` (the grid) scratch,
     zeroed, and the lanes' (:func:`.compiled_lanes.search_lanes`)."""
-    n = flags.shape[0]
+    n = out.shape[1]
     k_force0 = 3 * mu0 / (4 * np.pi)
     k_field0 = mu0 / (4 * np.pi)
     for start in range(0, n, LANES):

@@ -27,6 +27,13 @@ __all__ = ["LANES", "LANE_SIZE", "STATE_SIZE", "search_lanes", "search_blocks", 
 
 #: Points searched side by side (a multiple of the vector width: 4 doubles with AVX2).
 LANES = 16
+#: A block of at most this many points in use is searched one point at a time.
+SOLO_MAX = 3
+#: Lanes still without a bracket when the others all have one are searched one at a time.
+STRAGGLERS = 2
+#: The grid's intervals nearest the aligned pose visited by all lanes together; a lane whose
+#: root is farther out (or that has none: a slave that falls off) is searched on its own.
+TOGETHER = 4
 
 
 def _rows(*names_counts):
@@ -159,6 +166,10 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
     have[:] = False
     for l in range(LANES):
         state[BRACKET + l] = -1 if l < count else 0
+    if count <= SOLO_MAX:  # so few lanes in use: each point alone costs less
+        for l in range(LANES):
+            state[FALLBACK + l] = 1
+        return
     # ---- the grid, visited outwards from the aligned pose, every lane at the same position
     for g in range(order.shape[0]):
         j = order[g]
@@ -178,7 +189,10 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
                     state[BRACKET + l] = j
                 else:
                     waiting += 1
-        if waiting == 0:
+        # the last few lanes still without a bracket (a far root, or none: a slave that
+        # falls off) are left to the one-point search rather than keeping every lane on the
+        # grid for them
+        if waiting <= STRAGGLERS or g + 1 >= TOGETHER:
             break
     # ---- Illinois (roots.illinois), every lane a step at a time
     active = 0

@@ -127,26 +127,12 @@ def store(out, flags, converged, iterations, i, q, offset, angle, qx, qy, found,
         impossible |= codes[10]
     defined = found and impossible == 0
     nan = np.nan
-    # one array a field (``out`` a tuple), each written by its own line: a tuple indexed by a
-    # variable would cost a branch a field
-    out[0][i], out[1][i], out[2][i] = q, offset, angle
-    out[3][i] = qx if found else nan
-    out[4][i] = qy if found else nan
-    out[5][i] = forces[0] if defined else nan
-    out[6][i] = forces[1] if defined else nan
-    out[7][i] = forces[2] if defined else nan
-    out[8][i] = forces[3] if defined else nan
-    out[9][i] = forces[4] if defined else nan
-    out[10][i] = forces[5] if defined else nan
-    out[11][i] = forces[6] if defined else nan
-    out[12][i] = forces[7] if defined else nan
-    out[13][i] = forces[8] if defined else nan
-    out[14][i] = forces[9] if defined else nan
-    out[15][i] = forces[10] if defined else nan
-    out[16][i] = forces[11] if defined else nan
-    out[17][i] = forces[12] if defined else nan
-    out[18][i] = forces[13] if defined else nan
-    out[19][i], out[20][i], out[21][i] = gap, sheet, thickness
+    out[0, i], out[1, i], out[2, i] = q, offset, angle
+    out[3, i] = qx if found else nan
+    out[4, i] = qy if found else nan
+    for k in range(14):
+        out[5 + k, i] = forces[k] if defined else nan
+    out[19, i], out[20, i], out[21, i] = gap, sheet, thickness
     flags[i] = impossible if impossible != 0 else flag
     converged[i] = done
     iterations[i] = steps
@@ -155,13 +141,12 @@ def store(out, flags, converged, iterations, i, q, offset, angle, qx, qy, found,
 def scratch_and_outputs(types) -> list:
     """The Numba types of the whole-solve loops' last arguments: the scratch (``counter``,
     ``at``, ``values``, ``have``, and the lanes' :func:`.compiled_lanes.lane_scratch`) and the
-    outputs (the float fields, a tuple of arrays, the flags, ``converged``, ``iterations``);
-    a list of types, no unit."""
+    outputs (the float fields ``(fields, n)``, the flags, ``converged``, ``iterations``); a
+    list of types, no unit."""
     f8, i8, b1 = types.float64, types.int64, types.boolean
-    kinds = ((i8, 1), (i8, 1), (f8, 1), (b1, 1), (f8, 1), (i8, 1), (f8, 1))
-    arrays = [types.Array(dtype, ndim, "C") for dtype, ndim in kinds]
-    fields = types.UniTuple(types.Array(f8, 1, "C"), len(FLOAT_FIELDS))
-    return [*arrays, fields, *(types.Array(dtype, 1, "C") for dtype in (i8, b1, i8))]
+    kinds = ((i8, 1), (i8, 1), (f8, 1), (b1, 1), (f8, 1), (i8, 1), (f8, 1), (f8, 2), (i8, 1),
+             (b1, 1), (i8, 1))  # fmt: skip
+    return [types.Array(dtype, ndim, "C") for dtype, ndim in kinds]
 
 
 def advance(counter, at, strides, shape):
@@ -203,10 +188,7 @@ def run_loop(kernel, arguments: tuple, shape: tuple[int, ...], sources: int) -> 
     outputs over the batch ``shape``; the :class:`~.result.Equilibrium` it wrote (SI;
     docs/model.md, "Numerical method")."""
     n = math.prod(shape)
-    # an array a field, not one block: a block of more than 32 MB (glibc's largest size
-    # kept for reuse) is mapped afresh at every call, and its pages are faulted in as the loop
-    # first writes them, more time than the loop's own writes
-    out = tuple(np.empty(shape) for _ in FLOAT_FIELDS)
+    out = np.empty((len(FLOAT_FIELDS),) + shape)
     flags = np.empty(shape, dtype=np.int64)
     converged = np.empty(shape, dtype=bool)
     iterations = np.empty(shape, dtype=np.int64)
@@ -215,7 +197,7 @@ def run_loop(kernel, arguments: tuple, shape: tuple[int, ...], sources: int) -> 
         *arguments, PATTERNS, offsets, order, XTOL_M, MAXITER, FAILURE_CODES,
         np.zeros(max(len(shape), 1), dtype=np.int64), np.zeros(sources, dtype=np.int64),
         np.empty(len(offsets)), np.zeros(len(offsets), dtype=bool), *lane_scratch(len(offsets)),
-        tuple(a.reshape(n) for a in out), flags.reshape(n), converged.reshape(n),
+        out.reshape(len(FLOAT_FIELDS), n), flags.reshape(n), converged.reshape(n),
         iterations.reshape(n),
     )  # fmt: skip
     return Equilibrium(*out, failures=flags, converged=converged, iterations=iterations)
