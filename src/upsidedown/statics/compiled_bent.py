@@ -23,7 +23,7 @@ from . import compiled_points as points
 from .balances import Balances
 from .clearance import bent_sheet_clearance
 from .compiled import CONCAVE, CONVEX, compile_loop, point_function
-from .compiled_lanes import DONE, FALLBACK, LANES, LOW, SOURCE_ROWS, STEPS
+from .compiled_lanes import FALLBACK, LANES, SOURCE_ROWS
 from .params import Params
 from .result import Equilibrium
 from .tracks import cylinder_track
@@ -76,8 +76,7 @@ def _solve(
             gx, gy = sources[1][r1, 0], sources[1][r1, 1]
             mr, mf, w_slave, aligned, arm = dn[0], dn[1], dn[2], dn[14], dn[16]
             if state[FALLBACK + l] == 0:
-                q, found = lanes[LOW + l], True
-                done, steps = lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
+                q, found, done, steps = _RESULT(lanes, l)
             else:  # no bracket on the grid: the hump search, or no equilibrium
                 q, found, done, steps = _SEARCH(
                     kind, _INPUTS(dn, gx, gy), dn[_SEARCH_ROWS:_SLAVE_ROWS], search_alts[r0],
@@ -111,12 +110,12 @@ def bent_inputs(dn, gx, gy):
 
 
 _SEARCH = _BALANCE = _FLAGS = _GAPS = _STORE = _ADVANCE = None
-_INPUTS = _FILL = _PAD = _LANES = None
+_INPUTS = _FILL = _PAD = _LANES = _RESULT = None
 
 
 def _kernel():
     global _KERNEL, _SEARCH, _BALANCE, _FLAGS, _GAPS, _STORE, _ADVANCE
-    global _INPUTS, _FILL, _PAD, _LANES
+    global _INPUTS, _FILL, _PAD, _LANES, _RESULT
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
@@ -124,6 +123,7 @@ def _kernel():
         _SEARCH, _BALANCE, _FLAGS = points._SEARCH, points._BALANCE, points._FLAGS
         _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
+        _RESULT = lockstep._RESULT
         _INPUTS = point_function(bent_inputs)
         f8, i8 = types.float64, types.int64
 

@@ -31,7 +31,7 @@ from .balances import Balances
 from .clearance import master_sheet_clearance
 from .compiled import FLAT, compile_loop, frozen, point_function, use_compiled
 from .compiled_balance import _MASTER_ENTRIES, _SLAVE_ENTRIES, _columns
-from .compiled_lanes import ALIGNED, DONE, FALLBACK, INPUTS, LANES, LOW, SOURCE_ROWS, STEPS
+from .compiled_lanes import ALIGNED, FALLBACK, INPUTS, LANES, SOURCE_ROWS
 from .evaluators import design_blocks
 from .params import Params
 from .result import Equilibrium
@@ -188,8 +188,7 @@ def _solve(
             r = (state[row], state[row + LANES], state[row + 2 * LANES], state[row + 3 * LANES],
                  state[row + 4 * LANES], state[row + 5 * LANES])  # fmt: skip
             if state[FALLBACK + l] == 0:
-                q, found = lanes[LOW + l], True
-                done, steps = lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
+                q, found, done, steps = _RESULT(lanes, l)
             else:  # no bracket on the grid: the hump search, or no equilibrium
                 point = _INPUTS(sources, r[0], r[1], r[2], r[3], r[4], r[5])
                 q, found, done, steps = _SEARCH(
@@ -206,12 +205,12 @@ def _solve(
 
 
 _SEARCH = _BALANCE = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
-_INPUTS = _FINISH = _FILL = _PAD = _LANES = None
+_INPUTS = _FINISH = _FILL = _PAD = _LANES = _RESULT = None
 
 
 def _kernel():
     global _KERNEL, _SEARCH, _BALANCE, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
-    global _INPUTS, _FINISH, _FILL, _PAD, _LANES
+    global _INPUTS, _FINISH, _FILL, _PAD, _LANES, _RESULT
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
@@ -224,6 +223,7 @@ def _kernel():
             points._ADVANCE,
         )
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
+        _RESULT = lockstep._RESULT
         _INPUTS, _FINISH = point_function(flat_inputs), point_function(flat_finish)
         f8, i8, b1 = types.float64, types.int64, types.boolean
 

@@ -20,10 +20,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..magnetics.dipole import normal_source_terms
 from .compiled import CONCAVE, FLAT, point_function
 
 __all__ = ["LANES", "LANE_SIZE", "STATE_SIZE", "search_lanes", "search_blocks", "virtual_lanes",
-           "slave_load", "fill_lane", "pad_lanes", "lane_scratch", "point_functions"]  # fmt: skip
+           "slave_load", "fill_lane", "pad_lanes", "lane_result", "lane_scratch",
+           "point_functions"]  # fmt: skip
 
 #: Points searched side by side (a multiple of the vector width: 4 doubles with AVX2).
 LANES = 16
@@ -87,18 +89,7 @@ def slave_load(kind, lanes, l, k_force0, k_field0):
         wx = c * gx - sn * gy
         wy = sn * gx + c * gy
         tg = lanes[INPUTS + 8 * LANES + l] * wy - lanes[INPUTS + 9 * LANES + l] * wx
-    # normal_source_terms (magnetics.dipole), written out so that the loop vectorises
-    r2 = rx * rx + ry * ry
-    dist = np.sqrt(r2)
-    ux, uy = rx / dist, ry / dist
-    s_u = -mr * uy
-    t_u = tx * ux + ty * uy
-    k_force = k_force0 / (r2 * r2)
-    radial = -mr * ty - 5 * s_u * t_u
-    fx = k_force * (s_u * tx + radial * ux)
-    fy = k_force * (s_u * ty - t_u * mr + radial * uy)
-    k_field = k_field0 / (r2 * dist)
-    tau = k_field * (tx * (3 * uy * s_u + mr) - ty * (3 * ux * s_u))
+    fx, fy, tau = _TERMS(mr, tx, ty, rx, ry, k_force0, k_field0)  # inlined: it vectorises
     torque = tau + tg
     mfx = c * fx - sn * fy
     mfy = sn * fx + c * fy
@@ -314,8 +305,7 @@ def search_blocks(
         for l in range(count):
             i = start + l
             if state[FALLBACK + l] == 0:
-                position[i], found[i] = lanes[LOW + l], True
-                converged[i], iterations[i] = lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
+                position[i], found[i], converged[i], iterations[i] = _RESULT(lanes, l)
                 continue
             p = (d[0][i], d[1][i], d[2][i], d[3][i], d[4][i], d[5][i],
                  d[6][i], d[7][i], d[8][i], d[9][i], d[10][i], d[11][i])  # fmt: skip
@@ -326,7 +316,13 @@ def search_blocks(
             )  # fmt: skip
 
 
-_POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = None
+_POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = _TERMS = _RESULT = None
+
+
+def lane_result(lanes, l):
+    """Lane ``l``'s search result (:func:`search_lanes`, a lane with a bracket): its position
+    (units of q), found, whether it converged and its Illinois steps."""
+    return lanes[LOW + l], True, lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
 
 
 def lane_scratch(grid_points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -340,7 +336,7 @@ def lane_scratch(grid_points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def point_functions():
     """Compile (once a process) this module's functions for the loops that call them, and
     :func:`.compiled.search_point`, which they fall back on."""
-    global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD
+    global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD, _TERMS, _RESULT
     if _LANES is None:
         import numba  # noqa: PLC0415 - optional, and slow to import
 
@@ -351,6 +347,7 @@ def point_functions():
         # inlined where called (Numba's own inlining): a call keeps a loop from vectorising
         inline = numba.njit(inline="always", **compiled._OPTIONS)
         _ROW, _LOAD = inline(_row_value), inline(slave_load)
+        _TERMS, _RESULT = inline(normal_source_terms), inline(lane_result)
         _VIRTUAL = point_function(virtual_lanes)
         _FILL, _PAD = point_function(fill_lane), point_function(pad_lanes)
         _LANES = point_function(search_lanes)
