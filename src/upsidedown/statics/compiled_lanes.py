@@ -321,7 +321,8 @@ _POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = _TERMS = _RESULT = No
 
 def lane_result(lanes, l):
     """Lane ``l``'s search result (:func:`search_lanes`, a lane with a bracket): its position
-    (units of q), found, whether it converged and its Illinois steps."""
+    (units of q), found, whether it converged and its Illinois steps (docs/model.md,
+    "Numerical method")."""
     return lanes[LOW + l], True, lanes[DONE + l] != 0.0, int(lanes[STEPS + l])
 
 
