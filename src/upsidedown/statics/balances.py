@@ -174,11 +174,15 @@ class Balances:
             master_matrix(track.master_contacts, p.master.skid_friction), "master"
         )
 
-    def slave_loads(self, q):
-        """External loads on the slave in its own frame: (Fx', Fy', tau), plus the pose."""
+    def slave_loads(self, q, interaction=None):
+        """External loads on the slave in its own frame: (Fx', Fy', tau), plus the pose;
+        ``interaction``: the magnets' ``(Fx, Fy, tau_f, tau_r)`` at the poses of ``q`` (N,
+        N·m), if known already (else the magnetic model is asked)."""
         p, s = self.p, self.p.slave
         qx, qy, phi = self.track.pose(q)
-        fx, fy, tau_f, tau_r = self.magnets.interaction(qx, qy, phi)
+        if interaction is None:
+            interaction = self.magnets.interaction(qx, qy, phi)
+        fx, fy, tau_f, tau_r = interaction
         weight = s.mass * p.gravity
         wx, wy = rotate(weight * self.gx, weight * self.gy, -phi)
         mfx, mfy = rotate(fx, fy, -phi)
@@ -194,10 +198,11 @@ class Balances:
                     self.slave_sign_inverses)  # fmt: skip
         return x[2]
 
-    def slave_unknowns(self, q):
+    def slave_unknowns(self, q, interaction=None):
         """The slave's ``(N0, N1, F_mu0, F_mu1, F_eps)`` (Eq. 15-18 with Coulomb friction
-        ``mu |N|``, Eq. 9) at positions ``q``, and ``(qx, qy, phi, fx, fy, tau_r)``."""
-        (fx, fy, tau), extra = self.slave_loads(q)
+        ``mu |N|``, Eq. 9) at positions ``q``, and ``(qx, qy, phi, fx, fy, tau_r)``
+        (``interaction``: as :meth:`slave_loads`')."""
+        (fx, fy, tau), extra = self.slave_loads(q, interaction)
         rows = (0, 1, 2, 3, 4)
         x = coulomb(_rows(self.slave_inv, rows, fx, fy, tau), rows, fx, fy, tau,
                     self.slave_sign_inverses)  # fmt: skip

@@ -17,7 +17,14 @@ from .balances import Balances
 from .compiled import dipole_search, use_compiled
 from .evaluators import DipoleKernel, evaluator_for
 
-__all__ = ["RootResult", "illinois", "EquilibriumSearch", "find_equilibrium", "hump_brackets"]
+__all__ = [
+    "RootResult",
+    "illinois",
+    "EquilibriumSearch",
+    "find_equilibrium",
+    "search_equilibrium",
+    "hump_brackets",
+]
 
 Array = NDArray[np.float64]
 
@@ -222,6 +229,16 @@ def find_equilibrium(
         position, found, converged, iterations = dipole_search(ev, grid_points, xtol_m)
         return EquilibriumSearch(*(a.reshape(shape) for a in (position, found, converged,
                                                               iterations)))  # fmt: skip
+    return search_equilibrium(ev, grid_points, xtol_m)
+
+
+def search_equilibrium(ev, grid_points: int = 25, xtol_m: float = 1e-12) -> EquilibriumSearch:
+    """:func:`find_equilibrium` (the NumPy path) on an evaluator ``ev`` of ``F_eps_f`` (N) over
+    a batch (:mod:`.evaluators`: ``ev(q, index)``, ``ev.full(key)``, ``ev.shape``,
+    ``ev.size``; ``aligned_values``, if it has them). Each point's search depends on its own
+    values only, so an evaluator of a subset of a batch gives those points' results to the
+    last bit (docs/model.md, "Numerical method")."""
+    shape, n = ev.shape, ev.size
     aligned, half = ev.full("aligned"), ev.full("half")
     offsets = np.linspace(-1.0, 1.0, grid_points)
     centre = grid_points // 2

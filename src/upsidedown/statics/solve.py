@@ -15,6 +15,7 @@ from .balances import Balances, master_flags
 from .clearance import clearances, geometry_flags, master_sheet_clearance
 from .compiled_balance import OUTPUTS, contact_forces
 from .compiled_bent import solve_cylinder_compiled
+from .compiled_finite import finite_search
 from .compiled_flat import solve_flat_compiled
 from .params import Params
 from .result import Equilibrium, build_equilibrium
@@ -35,10 +36,14 @@ def where_defined(defined, value):
     return np.array(value, dtype=float) if defined.all() else np.where(defined, value, np.nan)
 
 
-def assemble(solver: Balances, q, found, converged, iterations, parked: bool) -> Equilibrium:
+def assemble(
+    solver: Balances, q, found, converged, iterations, parked: bool, interaction=None
+) -> Equilibrium:
     """Contact forces, the master's balance and the operating conditions at slave positions
     ``q`` (NaN: no equilibrium ``found``), as an :class:`~.result.Equilibrium`. A ``parked``
     slave rests against the bumper: its lifting contacts are no condition (Section 3.4).
+    ``interaction``: the magnets' ``(Fx, Fy, tau_f, tau_r)`` there (the aligned pose where
+    no equilibrium was found; N, N·m), if the search computed it.
 
     A configuration that cannot exist (:data:`~upsidedown.conditions.IMPOSSIBLE_GEOMETRY`, at
     the slave's pose, or at its aligned pose where it has no equilibrium) carries only those
@@ -50,7 +55,9 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
         n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r = (fast[k] for k in OUTPUTS[:10])
         r0, r1, rmu1, rmu0, margin, torque, phi = (fast[k] for k in OUTPUTS[10:])
     else:
-        (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(q_eval)
+        (n0, n1, fmu0, fmu1, f_eps), (qx, qy, phi, fx, fy, tau_r) = solver.slave_unknowns(
+            q_eval, interaction
+        )
         r0, r1, rmu1, rmu0 = solver.master_unknowns(fx, fy, tau_r)
         margin = traction_margin(rmu0, r0, p.master.wheel_friction)
         torque = np.abs(rmu0) * p.master.wheel_radius
@@ -115,10 +122,12 @@ def assemble(solver: Balances, q, found, converged, iterations, parked: bool) ->
 def ride(params: Params, track: Track, theta) -> Equilibrium:
     """The slave dragged along ``track``: its stable equilibrium, then the master and conditions."""
     solver = Balances(params, track, theta)
-    search = find_equilibrium(solver)
+    fast = finite_search(solver)  # finite magnets on a flat sheet, compiled, where it applies
+    search, interaction = (find_equilibrium(solver), None) if fast is None else fast
     return assemble(
-        solver, search.position, search.found, search.converged, search.iterations, parked=False
-    )
+        solver, search.position, search.found, search.converged, search.iterations, False,
+        interaction,
+    )  # fmt: skip
 
 
 def virtual_force(params: Params, track: Track, theta: ArrayLike, q: ArrayLike):

@@ -53,6 +53,12 @@ class FiniteMagnetModel:
         ) / 2
 
     @property
+    def touch_radius_m(self) -> float:
+        """Half the sum of the bodies' outline diagonals, m: only poses closer than this can
+        touch (the interaction is NaN there)."""
+        return self._touch_radius
+
+    @property
     def master_geometry(self) -> MagnetBody:
         """The master magnet's shape, with a unit moment (the moments in use are separate)."""
         return self.table.master

@@ -134,19 +134,28 @@ class UniformCubicSpline:
         p = [planes[(k + i) * cells : (k + i + 1) * cells] for i in range(4)]
         return ((c[0] * p[0] + c[1] * p[1]) + c[2] * p[2]) + c[3] * p[3]
 
+    def plane(self, x2: float) -> Array:
+        """The last axis summed at ``x2`` (one value inside the grid): every cell of the first
+        two axes as a polynomial in its ``(u0, u1)``, the coefficient of ``u0^a u1^b`` at
+        ``4 a + b``, ``(cells, m, 16)`` (cell ``i0 * (n1 - 1) + i1``), read-only; kept for
+        the next call (the last :data:`_KEPT` values). A point of :meth:`__call__` with this
+        last coordinate reads its cell's row of it."""
+        plane = self._kept.get(x2)
+        if plane is None:
+            k, u = self._cell(2, np.float64(x2))
+            plane = self._plane(int(k), u)
+            plane.flags.writeable = False
+            if len(self._kept) >= _KEPT:
+                self._kept.pop(next(iter(self._kept)))
+            self._kept[x2] = plane
+        return plane
+
     def __call__(self, x0, x1, x2) -> Array:
         x0, x1, x2 = (np.asarray(x, dtype=float).reshape(-1) for x in (x0, x1, x2))
         out = np.empty((x0.size, self.coef.shape[-1]))
         plane = None
         if x2.size and x2.min() == x2.max():  # one last coordinate: its sum once for all
-            value = float(x2[0])
-            plane = self._kept.get(value)
-            if plane is None:
-                k, u = self._cell(2, np.float64(value))
-                plane = self._plane(int(k), u)
-                if len(self._kept) >= _KEPT:
-                    self._kept.pop(next(iter(self._kept)))
-                self._kept[value] = plane
+            plane = self.plane(float(x2[0]))
         (i0, u0), (i1, u1) = self._cell(0, x0), self._cell(1, x1)
         cell = i0 * (self.nodes[1] - 1) + i1
         terms = np.einsum("pa,pb->pab", _monomials(u0), _monomials(u1)).reshape(-1, 16)

@@ -120,6 +120,22 @@ class ForceTable:
         grow = 2.0 ** (1.0 / _SUPER)
         self._semi = (ax * grow, ay * grow)
 
+    @property
+    def spline(self) -> UniformCubicSpline:
+        """The interpolant of :meth:`correction` (coordinates ``(psi, w, delta)``)."""
+        return self._spline
+
+    @property
+    def w_stretch(self) -> float:
+        """The stretch ``k`` of the radial coordinate: ``w = log1p((1 - xi) expm1(k)) / k``."""
+        return _W_STRETCH
+
+    @property
+    def inner_semi_axes(self) -> tuple[float, float]:
+        """The semi-axes ``(a, b)`` of the super-ellipse of the inner boundary (m, along x and
+        y of the master frame): ``r_in(psi) = ((sin psi / a)^8 + (cos psi / b)^8)^(-1/8)``."""
+        return self._semi
+
     # -- coordinates
     def inner_radius(self, psi: ArrayLike) -> Array:
         """Radius ``r_in(psi)`` of the table's inner boundary, m."""
