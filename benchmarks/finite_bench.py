@@ -18,7 +18,8 @@ docs/explanation/performance.md includes):
    (``table_accuracy``: random poses the statics visit), the accuracy it states.
 2. a flat sweep of 1e5 random points (thickness 1-6 mm, gravity angle +-90 deg, ``solve_flat``,
    the table already built) with point dipoles (NumPy path, and the compiled search) and with
-   finite magnets, today and with the baseline's code (a fresh process, the same points and the
+   finite magnets (NumPy path, and the compiled search: ``statics.compiled_finite``), today
+   and with the baseline's code (a fresh process, the same points and the
    same table file), and the largest change of the slave's position between the two.
 """
 
@@ -187,6 +188,7 @@ def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> 
         "point dipoles, NumPy path": ("numpy", ud.Params.from_robot(robot)),
         "point dipoles, compiled search": ("numba", ud.Params.from_robot(robot)),
         "finite magnets": ("numpy", make_params(robot, "finite")),
+        "finite magnets, compiled search": ("numba", make_params(robot, "finite")),
     }
     got = {}
     for label, (kernel, params) in cases.items():
@@ -195,13 +197,28 @@ def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> 
         got[label] = with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 3))
     finite = got["finite magnets"]
     rows.append("")
-    rows.append(f"| flat sweep, {POINTS:,} points | CPU time | equilibria/s | finite / this |")
-    rows.append("|---|---|---|---|")
+    compiled = got["finite magnets, compiled search"]
+    rows.append(f"| flat sweep, {POINTS:,} points | CPU time | equilibria/s | finite / this "
+                "| finite compiled / this |")  # fmt: skip
+    rows.append("|---|---|---|---|---|")
     for label, seconds in got.items():
         ratio = finite / seconds
         rate = POINTS / seconds
-        print(f"   {label:<34} {seconds:6.3f} s {rate:>11,.0f} /s  finite/this {ratio:4.2f}")
-        rows.append(f"| today: {label} | {seconds:.3f} s | {POINTS / seconds:,.0f} | {ratio:.2f} |")
+        versus = compiled / seconds
+        print(f"   {label:<34} {seconds:6.3f} s {rate:>11,.0f} /s  finite/this {ratio:4.2f}  "
+              f"finite compiled/this {versus:4.2f}")  # fmt: skip
+        rows.append(f"| today: {label} | {seconds:.3f} s | {POINTS / seconds:,.0f} | {ratio:.2f} "
+                    f"| {versus:.2f} |")  # fmt: skip
+    eqs = [with_kernel(k, lambda k=k: ud.solve_flat(cases["finite magnets"][1], t, theta))
+           for k in ("numpy", "numba")]  # fmt: skip
+    q_np, q_nb = (np.asarray(e.slave_position) for e in eqs)
+    agree = float(np.nanmax(np.abs(q_np - q_nb)))
+    flags = bool(np.array_equal(np.asarray(eqs[0].failures), np.asarray(eqs[1].failures)))
+    print(f"   finite magnets, compiled - NumPy: slave position within {agree:.1e} m, "
+          f"the same flags: {flags}")  # fmt: skip
+    rows.append("")
+    rows.append(f"Finite magnets, compiled search - NumPy path: the slave's position within "
+                f"{agree:.1e} m; the same failure flags: {'yes' if flags else 'no'}.")  # fmt: skip
     if src is not None:
         old = run_baseline(src, "sweep", folder / "old-q.npy", cache, str(POINTS))
         eq = ud.solve_flat(cases["finite magnets"][1], t, theta)
@@ -219,7 +236,7 @@ def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> 
             print(
                 f"   before: {label:<26} {seconds:6.3f} s {rate:>11,.0f} /s finite/this {ratio:.2f}"
             )
-            rows.append(f"| before: {label} | {seconds:.3f} s | {rate:,.0f} | {ratio:.2f} |")
+            rows.append(f"| before: {label} | {seconds:.3f} s | {rate:,.0f} | {ratio:.2f} | |")
         print(f"   largest change of the slave position, finite today - before: {change:.1e} "
               f"(same points without an equilibrium: {same_nan})")  # fmt: skip
         rows.append("")

@@ -145,3 +145,21 @@ def test_one_point_and_batch_shapes(monkeypatch, cache):
     got = solve(monkeypatch, "numba", params, thickness, 0.3)
     assert np.shape(got.slave_position) == (7, 4)
     assert_agree(want, got)
+
+
+def test_arctangent_within_one_unit_in_the_last_place():
+    """The compiled search's arctangent (the table's angle psi) against NumPy's, over the
+    range of poses and the ends of its range reduction."""
+    import numba
+
+    arctan = numba.njit(compiled_finite.arctan)
+    rng = np.random.default_rng(0)
+    x = np.concatenate([
+        rng.uniform(-4.0, 4.0, 20_000),
+        rng.choice([-1.0, 1.0], 5_000) * 10.0 ** rng.uniform(-300, 300, 5_000),
+        [0.0, -0.0, 0.66, np.nextafter(0.66, 1.0), 2.41421356237309504880, np.inf, -np.inf],
+    ])  # fmt: skip
+    got = np.array([arctan(v) for v in x])
+    want = np.arctan(x)
+    np.testing.assert_array_less(np.abs(got - want), np.spacing(np.abs(want)) * 1.01 + 1e-300)
+    assert np.isnan(arctan(np.nan))

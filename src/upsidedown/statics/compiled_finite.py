@@ -30,6 +30,7 @@ import sys
 import numpy as np
 
 from .compiled import (
+    _OPTIONS,
     _grid,
     by_design,
     compile_loop,
@@ -60,7 +61,7 @@ CONSTANTS = ("psi_start", "per_psi_step", "w_start", "per_w_step", "psi_nodes", 
              "slave_half_width", "slave_half_length")  # fmt: skip
 
 _KERNEL = None
-_UNIT = _POINT = _GAP = _polynomial = (
+_UNIT = _POINT = _GAP = _polynomial = _ATAN = (
     None  # the per-point functions, compiled (set before the loop)
 )
 
@@ -91,12 +92,14 @@ def unit_point(rx, ry, tx, ty, plane, k, parallel):
         if gap <= 0:
             return np.nan, np.nan, np.nan, True
     # the table's coordinates (ForceTable.coordinates_at)
-    psi = np.arctan2(rx, -ry)
-    sx = ux * k[7]
-    sy = -uy * k[8]
+    psi = _ATAN(rx / -ry) if -ry > 0 else np.arctan2(rx, -ry)  # the slave below, or not
+    # xi = r_in(psi) / r = ((rx / a)^8 + (ry / b)^8)^(-1/8): from the pose, not its direction
+    # (the same number to rounding, off the chain through the distance)
+    sx = rx * k[7]
+    sy = ry * k[8]
     sx, sy = sx * sx, sy * sy
     sx, sy = sx * sx, sy * sy
-    xi = (1.0 / np.sqrt(np.sqrt(np.sqrt(sx * sx + sy * sy)))) / dist if dist > 0 else np.inf
+    xi = 1.0 / np.sqrt(np.sqrt(np.sqrt(sx * sx + sy * sy))) if dist > 0 else np.inf
     if not (abs(psi) <= k[6] and dist < np.inf and xi <= 1.0):
         return fx, fy, tf, False
     w = np.log(1.0 + min(max(1.0 - xi, 0.0), 1.0) * k[9]) * k[10]
@@ -114,6 +117,38 @@ def unit_point(rx, ry, tx, ty, plane, k, parallel):
     fy = (fy + _polynomial(row[1], a0, a1, a2, b0, b1, b2)) * k_force
     tf = (tf + _polynomial(row[2], a0, a1, a2, b0, b1, b2)) * k_field
     return fx, fy, tf, True
+
+
+#: The arctangent's rational approximation on ``|x| <= 0.66`` after its range reduction
+#: (S. L. Moshier's Cephes ``atan``; relative error below 2.2e-16): ``x + x z P(z) / Q(z)``,
+#: ``z = x^2``, ``P`` of degree 4, ``Q`` monic of degree 5 (the highest power first).
+_ATAN_P = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
+           -7.500855792314704667340e01, -1.228866684490136173410e02,
+           -6.485021904942025371773e01)  # fmt: skip
+_ATAN_Q = (2.485846490142306297962e01, 1.650270098316988542046e02,
+           4.328810604912902668951e02, 4.853903996359136964868e02,
+           1.945506571482613964425e02)  # fmt: skip
+_TAN_3PI_8 = 2.41421356237309504880
+_PI_2_LOW = 6.123233995736765886130e-17  # pi / 2 - float(pi / 2)
+
+
+def arctan(x):
+    """``arctan(x)`` (rad) within one unit in the last place of NumPy's: the C library's,
+    which the compiled code would call, takes twice as long
+    (``tests/consistency/test_compiled_finite.py`` compares them)."""
+    sign = -1.0 if x < 0 else 1.0
+    x = abs(x)
+    if x > _TAN_3PI_8:  # arctan x = pi / 2 - arctan(1 / x)
+        base, low, x = np.pi / 2, _PI_2_LOW, -1.0 / x
+    elif x > 0.66:  # arctan x = pi / 4 + arctan((x - 1) / (x + 1))
+        base, low, x = np.pi / 4, 0.5 * _PI_2_LOW, (x - 1.0) / (x + 1.0)
+    else:
+        base, low = 0.0, 0.0
+    z = x * x
+    p, q = _ATAN_P, _ATAN_Q
+    num = (((p[0] * z + p[1]) * z + p[2]) * z + p[3]) * z + p[4]
+    den = ((((z + q[0]) * z + q[1]) * z + q[2]) * z + q[3]) * z + q[4]
+    return sign * (base + ((x * (z * num / den) + x) + low))
 
 
 def polynomial(c, a0, a1, a2, b0, b1, b2):
@@ -166,9 +201,10 @@ def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xt
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
 
     def virtual(q):
-        # F_eps_f at q (PointEvaluator.__call__, coulomb_points), and whether q is in the table
-        fx, fy, tau, inside = _UNIT(x0 + q * dx, y0 - q * dy, tx, ty, plane, k, parallel)
-        fx, fy, tau = fx * scale, fy * scale, tau * scale
+        # F_eps_f at q (PointEvaluator.__call__, coulomb_points), whether q is in the table,
+        # and the interaction of unit moments there
+        ux, uy, ut, inside = _UNIT(x0 + q * dx, y0 - q * dy, tx, ty, plane, k, parallel)
+        fx, fy, tau = ux * scale, uy * scale, ut * scale
         mfx = c * fx - sn * fy
         mfy = sn * fx + c * fy
         torque = tau + tg
@@ -183,8 +219,8 @@ def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xt
                 m1 = -(alts[j, 3] * bx + alts[j, 4] * by + alts[j, 5] * torque)
                 fj = -(alts[j, 6] * bx + alts[j, 7] * by + alts[j, 8] * torque)
                 if patterns[j, 0] * m0 >= 0 and patterns[j, 1] * m1 >= 0:
-                    return fj, inside
-        return f, inside
+                    return fj, inside, ux, uy, ut
+        return f, inside, ux, uy, ut
 
     inside = True
     # ---- the grid outwards from the aligned pose; the first bracket met is the NumPy path's
@@ -194,7 +230,7 @@ def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xt
         j = order[g]
         for jj in (j, j + 1):
             if not have[jj]:
-                values[jj], ok = virtual(centre_q + window * offsets[jj])
+                values[jj], ok, _, _, _ = virtual(centre_q + window * offsets[jj])
                 inside = inside and ok
                 have[jj] = True
         if values[j] > 0 and values[j + 1] <= 0:
@@ -220,8 +256,8 @@ def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xt
             a = centre_q + window * offsets[top_k - 1]
             b = centre_q + window * offsets[top_k + 1]
             x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
-            f1, ok1 = virtual(x1)
-            f2, ok2 = virtual(x2)
+            f1, ok1, _, _, _ = virtual(x1)
+            f2, ok2, _, _, _ = virtual(x2)
             inside = inside and ok1 and ok2
             best_x = x1 if f1 > f2 else x2
             best_f = np.nan if (f1 != f1 or f2 != f2) else max(f1, f2)
@@ -234,7 +270,7 @@ def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xt
                 na, nb = (a, x2) if left else (x1, b)
                 keep_x, keep_f = (x1, f1) if left else (x2, f2)
                 new_x = nb - ratio * (nb - na) if left else na + ratio * (nb - na)
-                new_f, ok = virtual(new_x)
+                new_f, ok, _, _, _ = virtual(new_x)
                 inside = inside and ok
                 a, b = na, nb
                 x1, f1 = (new_x, new_f) if left else (keep_x, keep_f)
@@ -253,29 +289,41 @@ def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xt
     steps = 0
     done = abs(b - a) <= xtol or fb == 0 or not np.isfinite(fa) or not np.isfinite(fb)
     side = 0
+    # the unit interaction at the ends, once the iteration has put a point there (NaN: not)
+    at_a = at_b = (np.nan, np.nan, np.nan)
     if not done:
         for _ in range(maxiter):
             cc = (a * fb - b * fa) / (fb - fa)
             if not np.isfinite(cc) or cc <= min(a, b) or cc >= max(a, b):
                 cc = 0.5 * (a + b)
-            fc, ok = virtual(cc)
+            fc, ok, ux, uy, ut = virtual(cc)
             inside = inside and ok
             steps += 1
-            if np.sign(fc) == np.sign(fa):
-                fb = fb * 0.5 if side == -1 else fb
-                fa, ta, a, side = fc, fc, cc, -1
-            else:
-                fa = fa * 0.5 if side == 1 else fa
-                fb, tb, b, side = fc, fc, cc, 1
+            # the end whose sign fc shares is replaced, the other's value halved if it was
+            # kept twice (written as selects: the sign is a coin toss)
+            same = np.sign(fc) == np.sign(fa)
+            at_a = (ux, uy, ut) if same else at_a
+            at_b = at_b if same else (ux, uy, ut)
+            kept_a = fa * 0.5 if side == 1 else fa
+            kept_b = fb * 0.5 if side == -1 else fb
+            fa, fb = (fc if same else kept_a), (kept_b if same else fc)
+            ta, tb = (fc if same else ta), (tb if same else fc)
+            a, b = (cc if same else a), (b if same else cc)
+            side = -1 if same else 1
             if abs(b - a) <= xtol or fc == 0:
                 done = True
                 break
-    root = a if abs(ta) < abs(tb) else b
+    take_a = abs(ta) < abs(tb)
+    root = a if take_a else b
     position = root if found else np.nan
-    # ---- the interaction at the position (the aligned pose where there is none)
+    # ---- the interaction at the position (the aligned pose where there is none): kept from
+    # the iteration where it put the root, else evaluated
     q = position if found else centre_q
     rx, ry = x0 + q * dx, y0 - q * dy
-    fx, fy, tf, ok = _UNIT(rx, ry, tx, ty, plane, k, parallel)
+    fx, fy, tf = at_a if take_a else at_b
+    ok = True
+    if not found or fx != fx:
+        fx, fy, tf, ok = _UNIT(rx, ry, tx, ty, plane, k, parallel)
     tau_r = -tf - (rx * fy - ry * fx)
     return (position, found, done and found, steps, inside and ok,
             fx * scale, fy * scale, tf * scale, tau_r * scale)  # fmt: skip
@@ -302,8 +350,16 @@ def _search(d, plane_of, rows, alts, design, planes, k, parallel, patterns, offs
         )  # fmt: skip
 
 
+def contracted(function):
+    """``function`` compiled as :func:`.compiled.point_function` does, its products and sums
+    fused (``a * b + c`` rounded once: the processor's FMA; a difference in the last bit)."""
+    import numba  # noqa: PLC0415 - optional, and slow to import
+
+    return numba.njit(fastmath={"contract"}, **_OPTIONS)(function)
+
+
 def _kernel():
-    global _KERNEL, _UNIT, _POINT, _GAP, _TURNED, _polynomial
+    global _KERNEL, _UNIT, _POINT, _GAP, _TURNED, _polynomial, _ATAN
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
@@ -312,8 +368,9 @@ def _kernel():
         compiled_geometry.point_functions()
         _TURNED = compiled_geometry._POINT
         _GAP = point_function(body_gap_point)
-        _polynomial = point_function(polynomial)
-        _UNIT = point_function(unit_point)
+        _polynomial = contracted(polynomial)
+        _ATAN = point_function(arctan)
+        _UNIT = contracted(unit_point)
         _POINT = point_function(search_point)
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
