@@ -34,7 +34,7 @@ from .compiled import (
     use_compiled,
 )
 
-__all__ = ["contact_forces", "OUTPUTS"]
+__all__ = ["contact_forces", "OUTPUTS", "INPUTS", "balance_point", "contacts_point"]
 
 #: The rows of the loop's output, in order.
 OUTPUTS = ("n0", "n1", "fmu0", "fmu1", "f_eps", "qx", "qy", "fx", "fy", "tau_r",
@@ -52,6 +52,7 @@ BENT_POSE = {"x0": "mx", "y0": "my", "dx": "fx", "dy": "fy"}
 _KERNEL = None
 _TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before compiling)
 _POINT = None  # balance_point, compiled (set before compiling the loops that call it)
+_CONTACTS = None  # contacts_point, compiled: balance_point calls it
 
 
 def balance_point(kind, p, slave, alts, master, patterns, mu0):
@@ -77,6 +78,21 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0):
     sx, sy = 0.0, -p[9]
     tx, ty = -p[10] * sin_phi, p[10] * cos_phi
     fx, fy, tau_f, tau_r = _TERMS(sx, sy, tx, ty, qx, qy, mu0)
+    x0, x1, x2, x3, x4, r0, r1, rmu1, rmu0, margin, torque = _CONTACTS(
+        p, c, s, fx, fy, tau_f, tau_r, slave, alts, master, patterns
+    )
+    return (x0, x1, x2, x3, x4, qx, qy, fx, fy, tau_r,
+            r0, r1, rmu1, rmu0, margin, torque, phi)  # fmt: skip
+
+
+def contacts_point(p, c, s, fx, fy, tau_f, tau_r, slave, alts, master, patterns):
+    """The contact forces of one point given the magnets' interaction at its pose: ``fx``,
+    ``fy`` (N), ``tau_f``, ``tau_r`` (N·m) in the master frame (Eq. 1-3 for point dipoles,
+    or a finite-magnet model's), the slave frame turned by the angle of cosine ``c`` and
+    sine ``s`` (of ``-phi``); ``p`` and the design's blocks as :func:`balance_point`'s.
+    Returns the slave's ``(N0, N1, F_mu0, F_mu1, F_eps)`` (Eq. 4-10 with ``mu |N|``), the
+    master's ``(N0, N1, F_mu1, R_mu0)`` (Eq. 11-13), the traction margin (Eq. 19) and the
+    wheel torque (N·m)."""
     # the slave's loads in its own frame (Balances.slave_loads)
     gx, gy = p[14], p[15]
     wsx, wsy = p[11] * gx, p[11] * gy
@@ -122,8 +138,7 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0):
         margin = np.nan
     if not r0 > 0:
         margin = np.nan
-    return (x0, x1, x2, x3, x4, qx, qy, fx, fy, tau_r,
-            r0, r1, rmu1, rmu0, margin, traction * p[20], phi)  # fmt: skip
+    return (x0, x1, x2, x3, x4, r0, r1, rmu1, rmu0, margin, traction * p[20])
 
 
 def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
@@ -162,9 +177,10 @@ def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
 def point_functions():
     """Compile (once a process) the per-point functions the loops call (not cached on their
     own: :func:`.compiled.point_functions`)."""
-    global _TERMS, _POINT
+    global _TERMS, _CONTACTS, _POINT
     if _POINT is None:
         _TERMS = point_function(planar_dipole_terms)
+        _CONTACTS = point_function(contacts_point)
         _POINT = point_function(balance_point)
 
 
