@@ -1,7 +1,8 @@
-"""The compiled finite-magnet search (``statics.compiled_finite``) against the NumPy path, on
-random batches of flat sheets: positions, forces, flags, convergence and NaNs; ramps, thin
-sheets whose search meets poses beyond the force table (searched again by the NumPy path),
-touching magnets, slaves tilted beyond the table, points without an equilibrium.
+"""The compiled finite-magnet flat solve (``statics.compiled_finite_flat``) and search
+(``statics.compiled_finite``, with NumPy's contact forces) against the NumPy path, on random
+batches of flat sheets: positions, forces, flags, convergence and NaNs; ramps, poses inside
+the force table's boundary (searched again by the NumPy path), touching magnets, slaves
+tilted beyond the table, points without an equilibrium.
 
 Stated agreement (the compiled arctangent, logarithm and spline sums round differently from
 NumPy's): positions within 1e-12 m, every other number within 1e-9 of its field's largest
@@ -23,6 +24,8 @@ import upsidedown as ud
 from upsidedown.conditions import Failure
 from upsidedown.magnetics.finite import TableCache, TableSpec, finite_model
 from upsidedown.statics import compiled, compiled_finite
+from upsidedown.statics import solve as solve_module
+from upsidedown.statics.tracks import flat_track
 
 pytest.importorskip("numba")
 
@@ -71,22 +74,37 @@ def assert_agree(want, got):
 
 @pytest.fixture
 def counted(monkeypatch):
-    """Counts the compiled searches and the points the NumPy path searched again."""
-    calls = {"compiled": 0, "again": 0}
-    search, again = compiled_finite.finite_search, compiled_finite.search_equilibrium
+    """Counts the compiled whole solves, the compiled searches (``solve.ride``) and the
+    points the NumPy path searched again."""
+    calls = {"whole": 0, "search": 0, "again": 0}
+    whole, search = solve_module.solve_flat_finite, solve_module.finite_search
+    again = compiled_finite.search_equilibrium
+
+    def counting_whole(*args):
+        out = whole(*args)
+        calls["whole"] += out is not None
+        return out
 
     def counting_search(*args, **kwargs):
         out = search(*args, **kwargs)
-        calls["compiled"] += out is not None
+        calls["search"] += out is not None
         return out
 
     def counting_again(ev, *args):
         calls["again"] += ev.size
         return again(ev, *args)
 
-    monkeypatch.setattr("upsidedown.statics.solve.finite_search", counting_search)
+    monkeypatch.setattr(solve_module, "solve_flat_finite", counting_whole)
+    monkeypatch.setattr(solve_module, "finite_search", counting_search)
     monkeypatch.setattr(compiled_finite, "search_equilibrium", counting_again)
     return calls
+
+
+def searched(monkeypatch, params, thickness, theta):
+    """The compiled search and NumPy's contact forces (``solve.ride``), where the whole
+    solve leaves a batch."""
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
+    return solve_module.ride(params, flat_track(params, thickness, 0.0, 0.0), theta)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -98,29 +116,47 @@ def test_random_flat_batches(monkeypatch, cache, counted, seed):
     theta = rng.uniform(-np.pi / 2, np.pi / 2, n)
     want = solve(monkeypatch, "numpy", params, thickness, theta)
     got = solve(monkeypatch, "numba", params, thickness, theta)
-    assert counted["compiled"] == 1
+    assert counted == {"whole": 1, "search": 0, "again": 0}  # the whole solve compiled
     assert_agree(want, got)
+    assert_agree(want, searched(monkeypatch, params, thickness, theta))
+    assert counted["search"] == 1
     failures = np.asarray(want.failures)
     assert (failures == 0).any() and (failures != 0).any()  # both kinds in the batch
 
 
-def test_ramps_and_tilts_beyond_the_table(monkeypatch, cache, counted):
+def test_ramps_in_one_loop(monkeypatch, cache, counted):
+    rng = np.random.default_rng(4)
+    n = 800
+    params = random_params(cache, rng, n)
+    thickness, theta = rng.uniform(0.001, 0.006, n), rng.uniform(-np.pi / 2, np.pi / 2, n)
+    # ramp angles of both signs, ending under the robot or not
+    gamma = np.radians(rng.choice([-10.0, 0.0, 7.0, 15.0], n))
+    travel = rng.uniform(0.0, 0.03, n)
+    args = (thickness, theta, travel, gamma, rng.uniform(0.005, 0.05, n))
+    want = solve(monkeypatch, "numpy", params, *args)
+    got = solve(monkeypatch, "numba", params, *args)
+    assert counted["whole"] == 1
+    assert np.any(np.asarray(want.failures) & Failure.SHEETS_MEET)
+    assert_agree(want, got)
+
+
+def test_tilts_beyond_the_table(monkeypatch, cache, counted):
+    """A ramp steeper than the table's tilt: those points are NumPy's (the dipole fallback),
+    the others the compiled search's."""
     rng = np.random.default_rng(5)
     n = 800
     params = random_params(cache, rng, n)
     thickness, theta = rng.uniform(0.001, 0.006, n), rng.uniform(-np.pi / 2, np.pi / 2, n)
-    # ramp angles of both signs, and one beyond the table's tilt (its points: NumPy's)
-    gamma = np.radians(rng.choice([-10.0, 0.0, 7.0, 15.0, 50.0], n))
-    travel = rng.uniform(0.0, 0.03, n)
-    args = (thickness, theta, travel, gamma, 0.04)
+    gamma = np.radians(rng.choice([0.0, 15.0, 50.0], n))
+    args = (thickness, theta, rng.uniform(0.0, 0.03, n), gamma, 0.04)
     want = solve(monkeypatch, "numpy", params, *args)
     got = solve(monkeypatch, "numba", params, *args)
-    assert counted["compiled"] == 1
-    assert counted["again"] >= int(np.sum(gamma > np.radians(45.0)))
+    assert counted["whole"] == 0 and counted["search"] == 1
+    assert counted["again"] == int(np.sum(gamma > np.radians(45.0)))
     assert_agree(want, got)
 
 
-def test_thin_sheets_meet_the_table_boundary_and_touch(monkeypatch, cache, counted):
+def test_poses_inside_the_table_boundary_and_touching(monkeypatch, cache, counted):
     """Magnets closer than any sheet allows (a thickness below zero: the carts' faces
     overlap), so that the search visits poses inside the table's inner boundary (the NumPy
     path asks Magpylib there) and poses where the magnets touch (NaN forces)."""
@@ -131,13 +167,14 @@ def test_thin_sheets_meet_the_table_boundary_and_touch(monkeypatch, cache, count
     theta = rng.uniform(-np.pi / 2, np.pi / 2, n)
     want = solve(monkeypatch, "numpy", params, thickness, theta)
     got = solve(monkeypatch, "numba", params, thickness, theta)
+    assert counted["whole"] == 0 and counted["search"] == 1
     assert 0 < counted["again"] < n  # some points searched again, not all
     assert np.any(np.asarray(want.failures) & Failure.MAGNETS_TOUCH)
     assert_agree(want, got)
 
 
-def test_one_point_and_batch_shapes(monkeypatch, cache):
-    """A 2-D batch: designs by thickness."""
+def test_batch_shapes(monkeypatch, cache, counted):
+    """A 2-D batch (designs by thickness), and one point."""
     rng = np.random.default_rng(3)
     params = random_params(cache, rng, 4)
     thickness = np.linspace(0.001, 0.005, 7)[:, None]
@@ -145,6 +182,10 @@ def test_one_point_and_batch_shapes(monkeypatch, cache):
     got = solve(monkeypatch, "numba", params, thickness, 0.3)
     assert np.shape(got.slave_position) == (7, 4)
     assert_agree(want, got)
+    one = random_params(cache, rng, 1)
+    assert_agree(solve(monkeypatch, "numpy", one, 0.002, 0.1),
+                 solve(monkeypatch, "numba", one, 0.002, 0.1))  # fmt: skip
+    assert counted["whole"] == 2
 
 
 def test_arctangent_within_one_unit_in_the_last_place():

@@ -42,7 +42,17 @@ from .compiled import (
 from .evaluators import PointEvaluator, design_blocks
 from .roots import EquilibriumSearch, search_equilibrium
 
-__all__ = ["MAX_TILTS", "KEYS", "finite_search", "unit_point", "search_point"]
+__all__ = [
+    "MAX_TILTS",
+    "KEYS",
+    "CONSTANTS",
+    "finite_search",
+    "constants",
+    "point_functions",
+    "unit_point",
+    "search_point",
+    "arctan",
+]
 
 #: The distinct slave tilts (ramp angles) a compiled batch may have: one spline plane each.
 MAX_TILTS = 8
@@ -358,11 +368,11 @@ def contracted(function):
     return numba.njit(fastmath={"contract"}, **_OPTIONS)(function)
 
 
-def _kernel():
-    global _KERNEL, _UNIT, _POINT, _GAP, _TURNED, _polynomial, _ATAN
-    if _KERNEL is None:
-        from numba import types  # noqa: PLC0415 - optional, and slow to import
-
+def point_functions():
+    """Compile (once a process) the per-point functions the loops call (not cached on their
+    own: :func:`.compiled.point_functions`); :func:`search_point` is ``_POINT``."""
+    global _UNIT, _POINT, _GAP, _TURNED, _polynomial, _ATAN
+    if _POINT is None:
         from . import compiled_geometry  # noqa: PLC0415
 
         compiled_geometry.point_functions()
@@ -372,6 +382,14 @@ def _kernel():
         _ATAN = point_function(arctan)
         _UNIT = contracted(unit_point)
         _POINT = point_function(search_point)
+
+
+def _kernel():
+    global _KERNEL
+    if _KERNEL is None:
+        from numba import types  # noqa: PLC0415 - optional, and slow to import
+
+        point_functions()
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
         def ro(ndim, dtype=f8, layout="A"):
@@ -406,7 +424,7 @@ class _Subset:
         return self.ev(q, self.index if idx is None else self.index[idx])
 
 
-def _constants(model) -> np.ndarray:
+def constants(model) -> np.ndarray:
     """The numbers of :data:`CONSTANTS` of a finite-magnet ``model`` (SI)."""
     table, spline = model.table, model.table.spline
     master, slave = table.master, table.slave
@@ -472,7 +490,7 @@ def finite_search(solver, grid_points: int = 25, xtol_m: float = 1e-12):
     parallel = bool((phi == np.pi).all())
     _kernel()(
         lines, plane_of, rows, alts, design, frozen(np.ascontiguousarray(planes)),
-        _constants(model), parallel, patterns, offsets, order, float(xtol_m), 100,
+        constants(model), parallel, patterns, offsets, order, float(xtol_m), 100,
         np.empty(grid_points), np.zeros(grid_points, dtype=bool), position, found, converged,
         iterations, forces, inside,
     )  # fmt: skip

@@ -16,6 +16,7 @@ from .clearance import clearances, geometry_flags, master_sheet_clearance
 from .compiled_balance import OUTPUTS, contact_forces
 from .compiled_bent import solve_cylinder_compiled
 from .compiled_finite import finite_search
+from .compiled_finite_flat import solve_flat_finite
 from .compiled_flat import solve_flat_compiled
 from .params import Params
 from .result import Equilibrium, build_equilibrium
@@ -173,6 +174,9 @@ def solve_flat(
     """
     solved = solve_flat_compiled(params, thickness, theta, travel, ramp_angle, ramp_length)
     if solved is not None:  # the same numbers, in one compiled loop
+        return solved
+    solved = solve_flat_finite(params, thickness, theta, travel, ramp_angle, ramp_length)
+    if solved is not None:  # finite magnets: the same numbers to rounding, in one loop
         return solved
     track = flat_track(params, thickness, travel, ramp_angle, ramp_length)
     return ride(params, track, theta)

@@ -1,0 +1,198 @@
+"""A whole flat solve with finite magnets, compiled: one loop from the inputs to the result.
+
+After the compiled search (:mod:`.compiled_finite`), the NumPy path's contact forces, flags
+and clearances (``solve.assemble``) would take a quarter of a big batch's time.
+:func:`solve_flat_finite` does all of it in one loop over the points, as
+:func:`.compiled_flat.solve_flat_compiled` does for point dipoles and with the same tables of
+the design (:func:`.compiled_flat.design_plan`) and per-point functions: the track, the
+finite-magnet search (:func:`.compiled_finite.search_point`, which also returns the
+interaction at the position found), the contact forces given that interaction
+(:func:`.compiled_balance.contacts_point`), the flags and the clearances
+(:mod:`.compiled_points`), in the NumPy path's order. The results agree with the NumPy path's
+to rounding, as the search's (``tests/consistency/test_compiled_finite.py``; docs/model.md,
+"Numerical method").
+
+A batch where a point's search meets a pose beyond the force table (the NumPy path asks
+Magpylib or the point dipoles there), or whose slaves are tilted beyond it, is left to
+``solve.ride``: the compiled search, those points searched again by NumPy, NumPy's contact
+forces (:func:`.compiled_finite.finite_search`).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+
+from . import compiled_balance, compiled_finite
+from . import compiled_points as points
+from .compiled import compile_loop, frozen, use_compiled
+from .compiled_flat import (
+    BODIES,
+    MASTER_ROWS,
+    SEARCH_ROWS,
+    SLAVE_ROWS,
+    _gamma_group,
+    design_plan,
+    gravity_rows,
+    layout,
+)
+from .compiled_flat import _column as column
+from .params import Params
+
+__all__ = ["solve_flat_finite"]
+
+_KERNEL = None
+_SEARCH = _CONTACTS = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
+
+
+def _solve(
+    sources, search_alts, slave_alts, strides, shape, masters, slaves, mu0, torque_limit,
+    ramp, parallel, planes, k, inside, patterns, offsets, order, xtol_m, maxiter, codes,
+    counter, at, values, have, out, flags, converged, iterations,
+):  # fmt: skip
+    """Per point: the flat track (Eq. 4-7), the search, the contact forces (Eq. 4-13, 19),
+    the flags (Eq. 20) and the clearances, in the NumPy path's order; the arguments as
+    :func:`.compiled_flat`'s loop's, the ramp angle's group with a tenth column, the slave
+    tilt's plane of the spline ``planes`` (its number as a float), ``k`` the table's numbers
+    (:data:`.compiled_finite.CONSTANTS`); ``inside`` (an output) false where the search met
+    a pose beyond the table."""
+    n = out.shape[1]
+    for i in range(n):
+        dn = sources[0][at[0]]
+        t = sources[1][at[1], 0]
+        gx, gy = sources[2][at[2], 0], sources[2][at[2], 1]
+        travel = sources[3][at[3], 0]
+        g = sources[4][at[4]]
+        cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
+            g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
+        plane = int(g[9])
+        ramp_length = sources[5][at[5], 0]
+        hr, hs, mr, mf, w_slave, w_master = dn[0], dn[1], dn[2], dn[3], dn[4], dn[5]
+        # the track (flat_track, planar_slave_pose)
+        gap = t + travel * tg
+        distance = hr + gap + hs / cg
+        x0 = -travel
+        y0 = -(hr + t + hs / cg)
+        aligned = travel / cg
+        half = 1.5 * distance
+        # the search (PointEvaluator's inputs, compiled_finite.KEYS)
+        p = (x0, y0, cg, sg, -sin_phi, cos_phi, cos_back, sin_back, w_slave * gx,
+             w_slave * gy, dn[6], dn[7], mr * mf, aligned, half, 1.0)  # fmt: skip
+        if plane < 0:  # tilted beyond the table
+            inside[i] = False
+            return
+        q, found, done, steps, ok, fx, fy, tau_f, tau_r = _SEARCH(
+            p, dn[SEARCH_ROWS:SLAVE_ROWS], search_alts[at[0]], planes[plane], k, parallel,
+            patterns, offsets, order, xtol_m, maxiter, values, have,
+        )  # fmt: skip
+        if not ok:  # the NumPy path solves the batch
+            inside[i] = False
+            return
+        q_eval = q if np.isfinite(q) else aligned
+        qx = x0 + q_eval * cg
+        qy = y0 - q_eval * sg
+        p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
+             dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
+        n0, n1, fmu0, fmu1, f_eps, r0, r1, rmu1, rmu0, margin, torque = _CONTACTS(
+            p, cos_back, sin_back, fx, fy, tau_f, tau_r, dn[SLAVE_ROWS:MASTER_ROWS],
+            slave_alts[at[0]], dn[MASTER_ROWS:BODIES], patterns,
+        )  # fmt: skip
+        flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
+        # the clearances (clearance.clearances) at the pose, over both carts' magnets
+        gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
+        sheet = dn[12] + 0.0
+        if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
+            low = high = dn[17]
+            low, high = _MIN(low, dn[18]), _MAX(high, dn[18])
+            for a in range(masters):
+                mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
+                for x in (mx - mw, mx + mw):
+                    low, high = _MIN(low, x), _MAX(high, x)
+            base = BODIES + 4 * masters
+            for b in range(slaves):
+                fxb, fyb = dn[base + b], dn[base + slaves + b]
+                fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
+                for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
+                               (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
+                    x = qx + cos_phi * cx - sin_phi * cy
+                    low, high = _MIN(low, x), _MAX(high, x)
+            for wx_, wy_ in ((dn[13], dn[14]), (dn[15], dn[16])):
+                x = qx + cos_phi * wx_ - sin_phi * wy_
+                low, high = _MIN(low, x), _MAX(high, x)
+            thick = (
+                _MIN(
+                    t + _MIN(_MAX(low + travel, 0.0), ramp_length) * tg,
+                    t + _MIN(_MAX(high + travel, 0.0), ramp_length) * tg,
+                )
+                + 0.0
+            )
+        else:
+            thick = t + 0.0
+        _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
+               found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
+               -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
+        _ADVANCE(counter, at, strides, shape)
+
+
+def _kernel():
+    global _KERNEL, _SEARCH, _CONTACTS, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
+    if _KERNEL is None:
+        from numba import types  # noqa: PLC0415 - optional, and slow to import
+
+        points.point_functions()  # the loop calls them: globals when it compiles
+        compiled_finite.point_functions()
+        _SEARCH, _CONTACTS = compiled_finite._POINT, compiled_balance._CONTACTS
+        _MIN, _MAX, _FLAGS = points._MIN, points._MAX, points._FLAGS
+        _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
+        f8, i8, b1 = types.float64, types.int64, types.boolean
+
+        def ro(ndim, dtype=f8):
+            return types.Array(dtype, ndim, "C", readonly=True)
+
+        signature = types.void(
+            types.UniTuple(ro(2), 6), ro(3), ro(3), ro(2, i8), ro(1, i8), i8, i8, f8, f8,
+            b1, b1, ro(4), ro(1), types.Array(b1, 1, "C"), ro(2), ro(1), ro(1, i8), f8, i8,
+            ro(1, i8), *points.scratch_and_outputs(types),
+        )  # fmt: skip
+        _KERNEL = compile_loop(_solve, signature, "flat solve, finite magnets")
+    return _KERNEL
+
+
+def solve_flat_finite(params: Params, thickness, theta, travel, ramp_angle, ramp_length):
+    """:func:`~.solve.solve_flat` (Eq. 4-13, 19-20) with finite magnets in one compiled loop,
+    the same numbers to rounding (SI: thickness, travel and ramp length in m, angles in rad;
+    the :class:`~.result.Equilibrium` in N, m, N·m); None where it does not apply (another
+    magnetic model, not :func:`.compiled.use_compiled`, more than
+    :data:`.compiled_finite.MAX_TILTS` slave tilts, a pose beyond the table), and
+    ``solve.ride`` solves."""
+    finite = sys.modules.get("upsidedown.magnetics.finite.model")
+    model = params.magnetic_model
+    if finite is None or type(model) is not finite.FiniteMagnetModel:
+        return None
+    t, th, travel, gamma, length = (np.asarray(a, dtype=float) for a in (
+        thickness, theta, travel, ramp_angle, ramp_length))  # fmt: skip
+    plan = design_plan(params)
+    shape, strides, shape_array = layout(
+        (plan.shape, t.shape, th.shape, travel.shape, gamma.shape, length.shape)
+    )
+    if not use_compiled(math.prod(shape)):
+        return None
+    group, ramp, parallel = _gamma_group(gamma)
+    # the slave's tilt (ForceTable.coordinates' delta), one spline plane per distinct value
+    tilt = ((group[:, 4] - np.pi) + np.pi) % (2 * np.pi) - np.pi
+    covered = np.abs(tilt) <= model.table.spec.delta_max_rad
+    tilts = np.unique(tilt[covered])
+    if tilts.size > compiled_finite.MAX_TILTS or not covered.all():
+        return None
+    planes = frozen(np.stack([model.table.spline.plane(float(v)) for v in tilts]))
+    number = np.searchsorted(tilts, tilt).astype(float)
+    group = frozen(np.ascontiguousarray(np.column_stack([group, number])))
+    sources = (plan.numbers, column(t), gravity_rows(th), column(travel), group, column(length))
+    inside = np.ones(max(math.prod(shape), 1), dtype=bool)
+    arguments = (sources, plan.search_alts, plan.slave_alts, strides, shape_array, plan.masters,
+                 plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, planes,
+                 compiled_finite.constants(model), inside)  # fmt: skip
+    solved = points.run_loop(_kernel(), arguments, shape, len(sources))
+    return solved if inside.all() else None
