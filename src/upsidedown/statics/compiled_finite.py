@@ -87,13 +87,14 @@ def unit_point(rx, ry, tx, ty, plane, k, parallel):
     (the NumPy path then asks Magpylib or the point dipoles: the values are not used)."""
     r2 = rx * rx + ry * ry
     dist = np.sqrt(r2)
-    ux = rx / dist
-    uy = ry / dist
+    per = 1.0 / dist  # one division for the NumPy path's four (the same to rounding)
+    ux = rx * per
+    uy = ry * per
     s_u = -uy
     t_u = tx * ux + ty * uy
     radial = -ty - 5 * s_u * t_u
-    k_field = k[11] / (r2 * dist)
-    k_force = 3 * k_field / dist
+    k_field = k[11] * (per * per * per)
+    k_force = 3 * k_field * per
     fx = s_u * tx + radial * ux
     fy = s_u * ty - t_u + radial * uy
     tf = tx * (3 * uy * s_u + 1) - ty * (3 * ux * s_u)
