@@ -5,8 +5,8 @@ Run by hand, not in the test suite (a few minutes: the baseline build alone is m
     python benchmarks/finite_bench.py
     python benchmarks/finite_bench.py --write benchmarks/results/finite.md
 
-Times are CPU time (``time.process_time``, the best of a few repeats where repeated): the
-machine is shared. Printed (and, with ``--write``, written as the Markdown that
+Times are CPU time (``time.process_time``, the best of a few repeats where repeated: 7 for
+the sweeps): the machine is shared. Printed (and, with ``--write``, written as the Markdown that
 docs/explanation/performance.md includes):
 
 1. the prototype's force table (default grid, Magpylib mesh level 8) built from nothing: today's
@@ -194,7 +194,7 @@ def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> 
     for label, (kernel, params) in cases.items():
         solve = lambda params=params: ud.solve_flat(params, t, theta)  # noqa: E731
         with_kernel(kernel, solve)  # warm-up (and the compile cache)
-        got[label] = with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 3))
+        got[label] = with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 7))
     finite = got["finite magnets"]
     rows.append("")
     compiled = got["finite magnets, compiled search"]
@@ -209,19 +209,9 @@ def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> 
               f"finite compiled/this {versus:4.2f}")  # fmt: skip
         rows.append(f"| today: {label} | {seconds:.3f} s | {POINTS / seconds:,.0f} | {ratio:.2f} "
                     f"| {versus:.2f} |")  # fmt: skip
-    eqs = [with_kernel(k, lambda k=k: ud.solve_flat(cases["finite magnets"][1], t, theta))
-           for k in ("numpy", "numba")]  # fmt: skip
-    q_np, q_nb = (np.asarray(e.slave_position) for e in eqs)
-    agree = float(np.nanmax(np.abs(q_np - q_nb)))
-    flags = bool(np.array_equal(np.asarray(eqs[0].failures), np.asarray(eqs[1].failures)))
-    print(f"   finite magnets, compiled - NumPy: slave position within {agree:.1e} m, "
-          f"the same flags: {flags}")  # fmt: skip
-    rows.append("")
-    rows.append(f"Finite magnets, compiled search - NumPy path: the slave's position within "
-                f"{agree:.1e} m; the same failure flags: {'yes' if flags else 'no'}.")  # fmt: skip
     if src is not None:
         old = run_baseline(src, "sweep", folder / "old-q.npy", cache, str(POINTS))
-        eq = ud.solve_flat(cases["finite magnets"][1], t, theta)
+        eq = with_kernel("numpy", lambda: ud.solve_flat(cases["finite magnets"][1], t, theta))
         q_old, q_new = np.load(folder / "old-q.npy"), np.asarray(eq.slave_position)
         both = np.isfinite(q_old) & np.isfinite(q_new)
         same_nan = bool(np.array_equal(np.isnan(q_old), np.isnan(q_new)))
@@ -243,6 +233,16 @@ def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> 
         rows.append(f"Largest change of the slave's position, finite magnets today - before: "
                     f"{change:.1e} (in units of `q`, m); the same points without an equilibrium: "
                     f"{'yes' if same_nan else 'no'}.")  # fmt: skip
+    eqs = [with_kernel(k, lambda k=k: ud.solve_flat(cases["finite magnets"][1], t, theta))
+           for k in ("numpy", "numba")]  # fmt: skip
+    q_np, q_nb = (np.asarray(e.slave_position) for e in eqs)
+    agree = float(np.nanmax(np.abs(q_np - q_nb)))
+    flags = bool(np.array_equal(np.asarray(eqs[0].failures), np.asarray(eqs[1].failures)))
+    print(f"   finite magnets, compiled - NumPy: slave position within {agree:.1e} m, "
+          f"the same flags: {flags}")  # fmt: skip
+    rows.append("")
+    rows.append(f"Finite magnets, compiled search - NumPy path: the slave's position within "
+                f"{agree:.1e} m; the same failure flags: {'yes' if flags else 'no'}.")  # fmt: skip
 
 
 def main(argv=None) -> int:

@@ -74,6 +74,7 @@ def section() -> str:
     table = "today: Magpylib's field, 3 evaluations a cell (cylinder master)"
     table_before = "before: `magpylib.getFT`, 7 field evaluations a cell"
     sweep, sweep_before = "today: point dipoles, NumPy path", "before: point dipoles, NumPy path"
+    finite_compiled = "today: finite magnets, compiled search"
     run = "`upsidedown run` (fresh process)"  # benchmarks/run_bench.py's RUN_ROW
     lines = [
         START,
@@ -106,9 +107,10 @@ def section() -> str:
         f"is built in {cell('finite', table, 1)} of CPU time (before: "
         f"{cell('finite', table_before, 1)} through `magpylib.getFT`); a flat sweep of "
         f"100,000 points with finite magnets takes {cell('finite', sweep, 3)} times as long as "
-        f"with point dipoles on the NumPy path (before: {cell('finite', sweep_before, 3)}), "
-        f"{cell('finite', 'today: point dipoles, compiled search', 3)} times as long as with "
-        "their compiled search.",
+        f"with point dipoles on the NumPy path (before: {cell('finite', sweep_before, 3)}); "
+        f"compiled (the `fast` extra), {cell('finite', finite_compiled, 1)} of CPU time, "
+        f"{cell('finite', 'today: point dipoles, compiled search', 4)} times as long as point "
+        "dipoles compiled.",
         f"- **Large sweeps**: 100 million points streamed to one NetCDF file in "
         f"{cell('scale', '1e+08', 2)} s of CPU time at a peak of {cell('scale', '1e+08', 5)} MB "
         f"(a {cell('scale', '1e+08', 6)} MB file, {cell('scale', '1e+08', 7)} bytes a point, "
