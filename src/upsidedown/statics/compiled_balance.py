@@ -60,8 +60,8 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0):
     ``slave`` (15), ``alts`` (3, 15) and ``master`` (12) its design's blocks (the slave's
     inverse rows N0, N1, Fmu0, Fmu1, F_eps by the load columns force x', force y', moment, per
     sign pattern; the master's rows N0, N1, Fmu1, R_mu0 by columns x, y, moment). Returns the
-    17 numbers of :data:`OUTPUTS`; every loop that needs the contact forces calls it
-    (:func:`_balances`, and :mod:`.compiled_flat`)."""
+    17 numbers of :data:`OUTPUTS` (Eq. 1-3, 4-13 and 19; SI); every loop that needs the
+    contact forces calls it (:func:`_balances`, and :mod:`.compiled_flat`)."""
     q = p[0]
     if kind == FLAT:  # the pose (planar_slave_pose)
         qx = p[1] + q * p[3]

@@ -78,7 +78,8 @@ _UNIT = _POINT = _GAP = _polynomial = _ATAN = (
 
 def unit_point(rx, ry, tx, ty, plane, k, parallel):
     """The finite magnets' interaction of unit moments at one pose (``_unit_interaction`` of
-    :class:`~upsidedown.magnetics.finite.FiniteMagnetModel`, term by term): the slave magnet's
+    :class:`~upsidedown.magnetics.finite.FiniteMagnetModel`, term by term: the dipoles of
+    Eq. 1-3 and the table's correction, docs/model.md, "Finite magnets"): the slave magnet's
     centre ``(rx, ry)`` (m), its unit moment ``(tx, ty) = (-sin phi, cos phi)``, ``plane``
     the spline's coefficients at its tilt (:meth:`.UniformCubicSpline.plane`), ``k`` the
     numbers of :data:`CONSTANTS`; ``parallel``: the bodies' outlines are aligned boxes.
@@ -144,7 +145,8 @@ _PI_2_LOW = 6.123233995736765886130e-17  # pi / 2 - float(pi / 2)
 
 
 def arctan(x):
-    """``arctan(x)`` (rad) within one unit in the last place of NumPy's: the C library's,
+    """``arctan(x)`` (rad) within one unit in the last place of NumPy's, for the table's
+    direction ``psi`` (docs/model.md, "Finite magnets"): the C library's,
     which the compiled code would call, takes twice as long
     (``tests/consistency/test_compiled_finite.py`` compares them)."""
     sign = -1.0 if x < 0 else 1.0
@@ -193,10 +195,11 @@ _TURNED = None
 
 def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xtol_m, maxiter,
                  values, have):  # fmt: skip
-    """One point's search of :func:`.roots.find_equilibrium` with finite magnets on a flat
-    sheet: ``p`` the numbers of :data:`KEYS`, ``rows`` (9) and ``alts`` (3, 9) its design's
-    slave blocks (:func:`.evaluators.design_blocks`), ``plane`` and ``k`` as
-    :func:`unit_point`'s; ``values`` and ``have`` scratch of the grid's length. Returns
+    """One point's search of :func:`.roots.find_equilibrium` (the root of ``F_eps_f``, Eq. 10;
+    docs/model.md, "Numerical method") with finite magnets on a flat sheet: ``p`` the
+    numbers of :data:`KEYS`, ``rows`` (9) and ``alts`` (3, 9) its design's slave blocks
+    (:func:`.evaluators.design_blocks`), ``plane`` and ``k`` as :func:`unit_point`'s;
+    ``values`` and ``have`` scratch of the grid's length. Returns
     ``(position, found, converged, iterations, inside, fx, fy, tau_f, tau_r)``: the
     interaction (N, N·m) at the position found (at the aligned pose where none is), and
     ``inside`` false where a pose the search visited is not in the table (the point's
@@ -426,7 +429,8 @@ class _Subset:
 
 
 def constants(model) -> np.ndarray:
-    """The numbers of :data:`CONSTANTS` of a finite-magnet ``model`` (SI)."""
+    """The numbers of :data:`CONSTANTS` of a finite-magnet ``model`` (SI; the table's grid and
+    inner boundary, docs/model.md, "Finite magnets")."""
     table, spline = model.table, model.table.spline
     master, slave = table.master, table.slave
     a, b = table.inner_semi_axes
