@@ -50,15 +50,16 @@ _SEARCH = _CONTACTS = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
 def _solve(
     sources, search_alts, slave_alts, strides, shape, masters, slaves, mu0, torque_limit,
     ramp, parallel, planes, k, inside, patterns, offsets, order, xtol_m, maxiter, codes,
-    counter, at, values, have, out, flags, converged, iterations,
+    counter, at, values, have, lanes, state, lane_values, out, flags, converged, iterations,
 ):  # fmt: skip
     """Per point: the flat track (Eq. 4-7), the search, the contact forces (Eq. 4-13, 19),
     the flags (Eq. 20) and the clearances, in the NumPy path's order; the arguments as
     :func:`.compiled_flat`'s loop's, the ramp angle's group with a tenth column, the slave
     tilt's plane of the spline ``planes`` (its number as a float), ``k`` the table's numbers
     (:data:`.compiled_finite.CONSTANTS`); ``inside`` (an output) false where the search met
-    a pose beyond the table."""
-    n = out.shape[1]
+    a pose beyond the table; the point dipoles' lane scratch (``lanes``, ``state``,
+    ``lane_values``) unused."""
+    n = flags.shape[0]
     for i in range(n):
         dn = sources[0][at[0]]
         t = sources[1][at[1], 0]
