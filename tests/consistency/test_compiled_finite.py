@@ -23,7 +23,7 @@ import pytest
 import upsidedown as ud
 from upsidedown.conditions import Failure
 from upsidedown.magnetics.finite import TableCache, TableSpec, finite_model
-from upsidedown.statics import compiled, compiled_finite
+from upsidedown.statics import compiled, compiled_finite, compiled_table
 from upsidedown.statics import solve as solve_module
 from upsidedown.statics.tracks import flat_track
 
@@ -193,7 +193,7 @@ def test_arctangent_within_one_unit_in_the_last_place():
     range of poses and the ends of its range reduction."""
     import numba
 
-    arctan = numba.njit(compiled_finite.arctan)
+    arctan = numba.njit(compiled_table.arctan)
     rng = np.random.default_rng(0)
     x = np.concatenate([
         rng.uniform(-4.0, 4.0, 20_000),

@@ -25,7 +25,7 @@ import sys
 
 import numpy as np
 
-from . import compiled_balance, compiled_finite
+from . import compiled_balance, compiled_finite, compiled_table
 from . import compiled_points as points
 from .compiled import compile_loop, frozen, use_compiled
 from .compiled_flat import (
@@ -56,7 +56,7 @@ def _solve(
     the flags (Eq. 20) and the clearances, in the NumPy path's order; the arguments as
     :func:`.compiled_flat`'s loop's, the ramp angle's group with a tenth column, the slave
     tilt's plane of the spline ``planes`` (its number as a float), ``k`` the table's numbers
-    (:data:`.compiled_finite.CONSTANTS`); ``inside`` (an output) false where the search met
+    (:data:`.compiled_table.CONSTANTS`); ``inside`` (an output) false where the search met
     a pose beyond the table; the point dipoles' lane scratch (``lanes``, ``state``,
     ``lane_values``) unused."""
     n = flags.shape[0]
@@ -194,6 +194,6 @@ def solve_flat_finite(params: Params, thickness, theta, travel, ramp_angle, ramp
     inside = np.ones(max(math.prod(shape), 1), dtype=bool)
     arguments = (sources, plan.search_alts, plan.slave_alts, strides, shape_array, plan.masters,
                  plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, planes,
-                 compiled_finite.constants(model), inside)  # fmt: skip
+                 compiled_table.constants(model), inside)  # fmt: skip
     solved = points.run_loop(_kernel(), arguments, shape, len(sources))
     return solved if inside.all() else None

@@ -1,0 +1,185 @@
+"""The finite-magnet model's interaction at one pose, compiled (Numba), for the loops of
+:mod:`.compiled_finite` and :mod:`.compiled_finite_flat`.
+
+:func:`unit_point` is ``_unit_interaction`` of
+:class:`~upsidedown.magnetics.finite.FiniteMagnetModel` for one pose, term by term: the point
+dipoles of unit moments (Eq. 1-3), the table's coordinates, the cubic spline's correction at
+the slave's tilt (docs/model.md, "Finite magnets"), NaN where the bodies touch. Its
+arctangent (:func:`arctan`) and logarithm are not NumPy's, and its products and sums are
+fused, so it agrees with the NumPy model to rounding
+(``tests/consistency/test_compiled_finite.py``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .compiled import _OPTIONS, frozen, point_function
+
+__all__ = ["CONSTANTS", "constants", "unit_point", "arctan", "point_functions"]
+
+_UNIT = _GAP = _polynomial = _ATAN = _TURNED = None  # compiled, by point_functions
+
+#: The table's numbers the loop reads (``constants``), in this order.
+CONSTANTS = ("psi_start", "per_psi_step", "w_start", "per_w_step", "psi_nodes", "w_nodes",
+             "psi_max", "per_semi_a", "per_semi_b", "stretch_expm1", "per_stretch", "k_field",
+             "touch_radius", "master_half_width", "master_half_length",
+             "slave_half_width", "slave_half_length")  # fmt: skip
+
+
+def unit_point(rx, ry, tx, ty, plane, k, parallel):
+    """The finite magnets' interaction of unit moments at one pose (``_unit_interaction`` of
+    :class:`~upsidedown.magnetics.finite.FiniteMagnetModel`, term by term: the dipoles of
+    Eq. 1-3 and the table's correction, docs/model.md, "Finite magnets"): the slave magnet's
+    centre ``(rx, ry)`` (m), its unit moment ``(tx, ty) = (-sin phi, cos phi)``, ``plane``
+    the spline's coefficients at its tilt (:meth:`.UniformCubicSpline.plane`), ``k`` the
+    numbers of :data:`CONSTANTS`; ``parallel``: the bodies' outlines are aligned boxes.
+    Returns ``(fx, fy, tau_f, inside)``: force (N) and torque (N·m) on the slave per unit
+    moments, NaN where the bodies touch; ``inside`` false where the pose is not in the table
+    (the NumPy path then asks Magpylib or the point dipoles: the values are not used)."""
+    r2 = rx * rx + ry * ry
+    dist = np.sqrt(r2)
+    per = 1.0 / dist  # one division for the NumPy path's four (the same to rounding)
+    ux = rx * per
+    uy = ry * per
+    s_u = -uy
+    t_u = tx * ux + ty * uy
+    radial = -ty - 5 * s_u * t_u
+    k_field = k[11] * (per * per * per)
+    k_force = 3 * k_field * per
+    fx = s_u * tx + radial * ux
+    fy = s_u * ty - t_u + radial * uy
+    tf = tx * (3 * uy * s_u + 1) - ty * (3 * ux * s_u)
+    if dist < k[12]:  # within the circumscribed circles: the bodies may touch
+        gap = _GAP(k[13], k[14], k[15], k[16], rx, ry, ty, -tx, parallel)
+        if gap <= 0:
+            return np.nan, np.nan, np.nan, True
+    # the table's coordinates (ForceTable.coordinates_at)
+    psi = _ATAN(rx / -ry) if -ry > 0 else np.arctan2(rx, -ry)  # the slave below, or not
+    # xi = r_in(psi) / r = ((rx / a)^8 + (ry / b)^8)^(-1/8): from the pose, not its direction
+    # (the same number to rounding, off the chain through the distance)
+    sx = rx * k[7]
+    sy = ry * k[8]
+    sx, sy = sx * sx, sy * sy
+    sx, sy = sx * sx, sy * sy
+    xi = 1.0 / np.sqrt(np.sqrt(np.sqrt(sx * sx + sy * sy))) if dist > 0 else np.inf
+    if not (abs(psi) <= k[6] and dist < np.inf and xi <= 1.0):
+        return fx, fy, tf, False
+    w = np.log(1.0 + min(max(1.0 - xi, 0.0), 1.0) * k[9]) * k[10]
+    # the spline (UniformCubicSpline.__call__): the cell, then its polynomial in (u0, u1)
+    s0 = (psi - k[0]) * k[1]
+    j0 = min(max(np.floor(s0), 0.0), k[4] - 2.0)
+    u0 = s0 - j0
+    s1 = (w - k[2]) * k[3]
+    j1 = min(max(np.floor(s1), 0.0), k[5] - 2.0)
+    u1 = s1 - j1
+    row = plane[int(j0) * (int(k[5]) - 1) + int(j1)]
+    a0, a1, a2 = u0, u0 * u0, u0 * u0 * u0
+    b0, b1, b2 = u1, u1 * u1, u1 * u1 * u1
+    fx = (fx + _polynomial(row[0], a0, a1, a2, b0, b1, b2)) * k_force
+    fy = (fy + _polynomial(row[1], a0, a1, a2, b0, b1, b2)) * k_force
+    tf = (tf + _polynomial(row[2], a0, a1, a2, b0, b1, b2)) * k_field
+    return fx, fy, tf, True
+
+
+#: The arctangent's rational approximation on ``|x| <= 0.66`` after its range reduction
+#: (S. L. Moshier's Cephes ``atan``; relative error below 2.2e-16): ``x + x z P(z) / Q(z)``,
+#: ``z = x^2``, ``P`` of degree 4, ``Q`` monic of degree 5 (the highest power first).
+_ATAN_P = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
+           -7.500855792314704667340e01, -1.228866684490136173410e02,
+           -6.485021904942025371773e01)  # fmt: skip
+_ATAN_Q = (2.485846490142306297962e01, 1.650270098316988542046e02,
+           4.328810604912902668951e02, 4.853903996359136964868e02,
+           1.945506571482613964425e02)  # fmt: skip
+_TAN_3PI_8 = 2.41421356237309504880
+_PI_2_LOW = 6.123233995736765886130e-17  # pi / 2 - float(pi / 2)
+
+
+def arctan(x):
+    """``arctan(x)`` (rad) within one unit in the last place of NumPy's, for the table's
+    direction ``psi`` (docs/model.md, "Finite magnets"): the C library's,
+    which the compiled code would call, takes twice as long
+    (``tests/consistency/test_compiled_finite.py`` compares them)."""
+    sign = -1.0 if x < 0 else 1.0
+    x = abs(x)
+    if x > _TAN_3PI_8:  # arctan x = pi / 2 - arctan(1 / x)
+        base, low, x = np.pi / 2, _PI_2_LOW, -1.0 / x
+    elif x > 0.66:  # arctan x = pi / 4 + arctan((x - 1) / (x + 1))
+        base, low, x = np.pi / 4, 0.5 * _PI_2_LOW, (x - 1.0) / (x + 1.0)
+    else:
+        base, low = 0.0, 0.0
+    z = x * x
+    p, q = _ATAN_P, _ATAN_Q
+    num = (((p[0] * z + p[1]) * z + p[2]) * z + p[3]) * z + p[4]
+    den = ((((z + q[0]) * z + q[1]) * z + q[2]) * z + q[3]) * z + q[4]
+    return sign * (base + ((x * (z * num / den) + x) + low))
+
+
+def polynomial(c, a0, a1, a2, b0, b1, b2):
+    """A spline cell's polynomial: the coefficients ``c`` (16) of ``u0^a u1^b`` at ``4 a +
+    b``, with ``a0, a1, a2 = u0, u0^2, u0^3`` and ``b0, b1, b2`` the powers of ``u1``; summed
+    as a tree (a short chain of dependent additions; the NumPy path's ``einsum`` sums the
+    same sixteen terms in its own order)."""
+    g0 = (c[0] + c[1] * b0) + (c[2] * b1 + c[3] * b2)
+    g1 = (c[4] + c[5] * b0) + (c[6] * b1 + c[7] * b2)
+    g2 = (c[8] + c[9] * b0) + (c[10] * b1 + c[11] * b2)
+    g3 = (c[12] + c[13] * b0) + (c[14] * b1 + c[15] * b2)
+    return (g0 + g1 * a0) + (g2 * a1 + g3 * a2)
+
+
+def body_gap_point(mw, ml, fw, fl, rx, ry, c, s, parallel):
+    """The gap between the magnets' outlines (m; :func:`upsidedown.geometry.rectangle_gap`):
+    aligned boxes when ``parallel``, else the turned rectangles of
+    :func:`.compiled_geometry.gap_point` (the turn's cosine ``c`` and sine ``s``)."""
+    if parallel:
+        out_x = abs(rx) - (mw + fw)
+        out_y = abs(ry) - (ml + fl)
+        separation = out_x if out_x >= out_y else out_y
+        if separation > 0:
+            return math.hypot(out_x if out_x > 0 else 0.0, out_y if out_y > 0 else 0.0)
+        return separation
+    return _TURNED(mw, ml, fw, fl, rx, ry, c, s)
+
+
+def contracted(function):
+    """``function`` compiled as :func:`.compiled.point_function` does, its products and sums
+    fused (``a * b + c`` rounded once: the processor's FMA; a difference in the last bit)."""
+    import numba  # noqa: PLC0415 - optional, and slow to import
+
+    return numba.njit(fastmath={"contract"}, **_OPTIONS)(function)
+
+
+def constants(model) -> np.ndarray:
+    """The numbers of :data:`CONSTANTS` of a finite-magnet ``model`` (SI; the table's grid and
+    inner boundary, docs/model.md, "Finite magnets")."""
+    table, spline = model.table, model.table.spline
+    master, slave = table.master, table.slave
+    a, b = table.inner_semi_axes
+    values = {
+        "psi_start": spline.starts[0], "per_psi_step": 1.0 / spline.steps[0],
+        "w_start": spline.starts[1], "per_w_step": 1.0 / spline.steps[1],
+        "psi_nodes": spline.nodes[0], "w_nodes": spline.nodes[1],
+        "psi_max": table.spec.psi_max_rad, "per_semi_a": 1.0 / a, "per_semi_b": 1.0 / b,
+        "stretch_expm1": math.expm1(table.w_stretch), "per_stretch": 1.0 / table.w_stretch,
+        "k_field": model.mu0 / (4 * np.pi), "touch_radius": model.touch_radius_m,
+        "master_half_width": master.width_m / 2, "master_half_length": master.length_m / 2,
+        "slave_half_width": slave.width_m / 2, "slave_half_length": slave.length_m / 2,
+    }  # fmt: skip
+    return frozen(np.array([float(values[key]) for key in CONSTANTS]))
+
+
+def point_functions():
+    """Compile (once a process) the per-point functions the loops call (not cached on their
+    own: :func:`.compiled.point_functions`); :func:`unit_point` is ``_UNIT``."""
+    global _UNIT, _GAP, _TURNED, _polynomial, _ATAN
+    if _UNIT is None:
+        from . import compiled_geometry  # noqa: PLC0415
+
+        compiled_geometry.point_functions()
+        _TURNED = compiled_geometry._POINT
+        _GAP = point_function(body_gap_point)
+        _polynomial = contracted(polynomial)
+        _ATAN = point_function(arctan)
+        _UNIT = contracted(unit_point)
