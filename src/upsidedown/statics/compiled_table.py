@@ -145,7 +145,10 @@ def body_gap_point(mw, ml, fw, fl, rx, ry, c, s, parallel):
 
 def contracted(function):
     """``function`` compiled as :func:`.compiled.point_function` does, its products and sums
-    fused (``a * b + c`` rounded once: the processor's FMA; a difference in the last bit)."""
+    fused (``a * b + c`` rounded once: the processor's FMA; a difference in the last bit).
+    Only for a function that calls no other: a function it calls was seen compiled with the
+    same flags, and the point dipoles' loops, which share the gap between the magnets'
+    bodies, then lost their bits (``tests/consistency/test_compiled_flat.py``)."""
     import numba  # noqa: PLC0415 - optional, and slow to import
 
     return numba.njit(fastmath={"contract"}, **_OPTIONS)(function)
@@ -182,4 +185,4 @@ def point_functions():
         _GAP = point_function(body_gap_point)
         _polynomial = contracted(polynomial)
         _ATAN = point_function(arctan)
-        _UNIT = contracted(unit_point)
+        _UNIT = point_function(unit_point)
