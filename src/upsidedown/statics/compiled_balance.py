@@ -34,7 +34,8 @@ from .compiled import (
     use_compiled,
 )
 
-__all__ = ["contact_forces", "OUTPUTS", "INPUTS", "balance_point", "contacts_point"]
+__all__ = ["contact_forces", "OUTPUTS", "INPUTS", "balance_point", "balance_turned",
+           "balance_posed", "contacts_point"]  # fmt: skip
 
 #: The rows of the loop's output, in order.
 OUTPUTS = ("n0", "n1", "fmu0", "fmu1", "f_eps", "qx", "qy", "fx", "fy", "tau_r",
@@ -53,6 +54,7 @@ _KERNEL = None
 _TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before compiling)
 _POINT = None  # balance_point, compiled (set before compiling the loops that call it)
 _CONTACTS = None  # contacts_point, compiled: balance_point calls it
+_POSED = _TURNED = None  # balance_posed and balance_turned, compiled: balance_point calls them
 
 
 def balance_point(kind, p, slave, alts, master, patterns, mu0):
@@ -66,14 +68,30 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0):
     if kind == FLAT:  # the pose (planar_slave_pose)
         qx = p[1] + q * p[3]
         qy = p[2] - q * p[4]
-        sin_phi, cos_phi, c, s, phi = p[5], p[6], p[7], p[8], p[21]
-    else:  # cylinder_slave_pose: turned by beta about the axes
-        phi = np.pi + (q if kind == CONCAVE else -q)
-        cos_phi, sin_phi = np.cos(phi), np.sin(phi)
-        ox, oy = p[3], p[4]
-        qx = p[1] + (cos_phi * -ox - sin_phi * -oy)
-        qy = p[2] + (sin_phi * -ox + cos_phi * -oy)
-        c, s = cos_phi, -sin_phi  # cos(-beta), sin(-beta)
+        return _POSED(p, qx, qy, p[5], p[6], p[7], p[8], p[21], slave, alts, master, patterns,
+                      mu0)  # fmt: skip
+    phi = np.pi + (q if kind == CONCAVE else -q)
+    return _TURNED(kind, p, np.cos(phi), np.sin(phi), slave, alts, master, patterns, mu0)
+
+
+def balance_turned(kind, p, cos_phi, sin_phi, slave, alts, master, patterns, mu0):
+    """:func:`balance_point` on a bend (``kind`` concave or convex) whose pose's cosine and
+    sine (of its turn ``phi = pi +- q``, rad) the caller has computed: the 17 numbers of
+    :data:`OUTPUTS` (Eq. 1-3, 4-13, 14-19; SI)."""
+    q = p[0]
+    phi = np.pi + (q if kind == CONCAVE else -q)
+    ox, oy = p[3], p[4]  # cylinder_slave_pose: turned by beta about the axes
+    qx = p[1] + (cos_phi * -ox - sin_phi * -oy)
+    qy = p[2] + (sin_phi * -ox + cos_phi * -oy)
+    # cos(-beta), sin(-beta)
+    return _POSED(p, qx, qy, sin_phi, cos_phi, cos_phi, -sin_phi, phi, slave, alts, master,
+                  patterns, mu0)  # fmt: skip
+
+
+def balance_posed(p, qx, qy, sin_phi, cos_phi, c, s, phi, slave, alts, master, patterns, mu0):
+    """:func:`balance_point` once the slave is posed: its reference point ``(qx, qy)`` (m),
+    the sine and cosine of its frame's turn ``phi`` (rad) and ``(c, s)`` those of the master
+    frame's turn seen from it; the 17 numbers of :data:`OUTPUTS` (Eq. 1-3, 4-13, 19; SI)."""
     # the dipoles (planar_dipole_interaction): source (0, -mr), target the slave moment
     sx, sy = 0.0, -p[9]
     tx, ty = -p[10] * sin_phi, p[10] * cos_phi
@@ -177,10 +195,12 @@ def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
 def point_functions():
     """Compile (once a process) the per-point functions the loops call (not cached on their
     own: :func:`.compiled.point_functions`)."""
-    global _TERMS, _CONTACTS, _POINT
+    global _TERMS, _CONTACTS, _POINT, _POSED, _TURNED
     if _POINT is None:
         _TERMS = point_function(planar_dipole_terms)
         _CONTACTS = point_function(contacts_point)
+        _POSED = point_function(balance_posed)
+        _TURNED = point_function(balance_turned)
         _POINT = point_function(balance_point)
 
 

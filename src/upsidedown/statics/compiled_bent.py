@@ -17,6 +17,7 @@ import weakref
 
 import numpy as np
 
+from . import compiled_balance as balance
 from . import compiled_flat as flat
 from . import compiled_lanes as lockstep
 from . import compiled_points as points
@@ -87,13 +88,16 @@ def _solve(
             # the contact forces' inputs (compiled_balance.contact_forces on a bent sheet)
             p = (q_eval, dn[10], dn[11], dn[12], dn[13], 0.0, 1.0, 1.0, -0.0, mr, mf, w_slave,
                  dn[4], dn[5], gx, gy, dn[3], dn[6], dn[7], dn[8], dn[9], 0.0)  # fmt: skip
+            # the pose's turn, its sine and cosine once for the contact forces and the gap
+            phi = np.pi + (q_eval if kind == CONCAVE else -q_eval)
+            cos_phi, sin_phi = np.cos(phi), np.sin(phi)
             (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
-             r0_, r1_, rmu1, rmu0, margin, torque, phi) = _BALANCE(
-                kind, p, dn[_SLAVE_ROWS:_MASTER_ROWS], slave_alts[r0],
+             r0_, r1_, rmu1, rmu0, margin, torque, phi) = _TURNED(
+                kind, p, cos_phi, sin_phi, dn[_SLAVE_ROWS:_MASTER_ROWS], slave_alts[r0],
                 dn[_MASTER_ROWS:_BODIES], patterns, mu0,
             )  # fmt: skip
             flag = _FLAGS(found, done, n0, n1, r0_, r1_, margin, torque, torque_limit, codes)
-            gap = _GAPS(dn, _BODIES, masters, slaves, qx, qy, np.cos(phi), np.sin(phi), False)
+            gap = _GAPS(dn, _BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, False)
             _STORE(out, flags, converged, iterations, i, q, (q - aligned) * arm, q, qx, qy,
                    found, done, steps, flag, gap, dn[17] + 0.0, dn[18] + 0.0, (n0, n1, fmu0,
                    fmu1, f_eps, -fx, -fy, tau_r, r0_, r1_, rmu1, rmu0, margin, torque),
@@ -109,21 +113,22 @@ def bent_inputs(dn, gx, gy):
             dn[5], mr, mr)  # fmt: skip
 
 
-_SEARCH = _BALANCE = _FLAGS = _GAPS = _STORE = _ADVANCE = None
-_INPUTS = _FILL = _PAD = _LANES = _RESULT = None
+_SEARCH = _FLAGS = _GAPS = _STORE = _ADVANCE = None
+_INPUTS = _FILL = _PAD = _LANES = _RESULT = _TURNED = None
 
 
 def _kernel():
-    global _KERNEL, _SEARCH, _BALANCE, _FLAGS, _GAPS, _STORE, _ADVANCE
-    global _INPUTS, _FILL, _PAD, _LANES, _RESULT
+    global _KERNEL, _SEARCH, _FLAGS, _GAPS, _STORE, _ADVANCE
+    global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _TURNED
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
         points.point_functions()  # the loop calls them: globals when it compiles
-        _SEARCH, _BALANCE, _FLAGS = points._SEARCH, points._BALANCE, points._FLAGS
+        _SEARCH, _FLAGS = points._SEARCH, points._FLAGS
         _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
         _RESULT = lockstep._RESULT
+        _TURNED = balance._TURNED
         _INPUTS = point_function(bent_inputs)
         f8, i8 = types.float64, types.int64
 
