@@ -48,6 +48,8 @@ from upsidedown.reference import reference_point  # noqa: E402
 from upsidedown.statics.compiled import KERNEL_VARIABLE  # noqa: E402
 
 PATHS = ("numpy", "numba")
+#: Repeats of each rate measured, the best kept: the machine's speed varies (a shared host).
+REPEATS = 7
 
 
 def with_kernel(kernel: str, fn):
@@ -89,7 +91,7 @@ def rates(rows: list[str]) -> None:
         for kernel in PATHS:
             solve = lambda params=params, args=args, how=how: how(params, *args)  # noqa: E731
             with_kernel(kernel, solve)  # warm-up (and the compile cache)
-            got[kernel] = n / with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 3))
+            got[kernel] = n / with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, REPEATS))
         ratio = got["numba"] / got["numpy"]
         print(f"   {label:<36} {got['numpy']:>12,.0f} /s {got['numba']:>12,.0f} /s {ratio:5.1f}x")
         rows.append(f"| {label} | {got['numpy']:,.0f} /s | {got['numba']:,.0f} /s | {ratio:.1f}x |")
@@ -100,7 +102,7 @@ def rates(rows: list[str]) -> None:
 
     apart = lambda: ride(prototype, flat_track(prototype, grid[0], 0.0, 0.0), grid[1])  # noqa: E731
     with_kernel("numba", apart)
-    rate = 201 * 1001 / with_kernel("numba", lambda: best_cpu_of(apart, 3))
+    rate = 201 * 1001 / with_kernel("numba", lambda: best_cpu_of(apart, REPEATS))
     print(f"   201 x 1001 grid, the compiled loops apart: {rate:,.0f} /s")
     rows.append(f"| 201 x 1001 grid, the compiled search and contact-force loops apart, the rest "
                 f"NumPy (`ride`) | | {rate:,.0f} /s | |")  # fmt: skip
@@ -351,7 +353,7 @@ def main(argv=None) -> int:
     searches(rows, args.plain_points)
     if args.write:
         write_results(args.write, "kernel_bench.py", "python benchmarks/kernel_bench.py",
-                      "CPU time, best of 3", rows)  # fmt: skip
+                      f"CPU time, best of {REPEATS} (the rates) or of 3", rows)  # fmt: skip
     return 0
 
 

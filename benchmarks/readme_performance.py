@@ -70,6 +70,8 @@ def section() -> str:
         for line in (RESULTS / "kernel.md").read_text(encoding="utf-8").splitlines()
         if line.startswith("| plain Python loop")
     )
+    lanes = "compiled loop (16 points side by side)"
+    one_point = "compiled, one point at a time (the same search, the same bits)"
     design = "design search (the how-to's example, 30 generations)"
     table = "today: Magpylib's field, 3 evaluations a cell (cylinder master)"
     table_before = "before: `magpylib.getFT`, 7 field evaluations a cell"
@@ -91,8 +93,10 @@ def section() -> str:
         "NumPy computes the track and the balance matrices per thickness and a compiled loop "
         f"the rest, {rate('kernel', bend, 2)} ({rate('kernel', bend, 1)}).",
         f"- **Against a plain loop**: the slave's equilibrium search alone runs at "
-        f"{rate('kernel', 'compiled loop', 1)} points per second compiled, "
-        f"{cell('kernel', plain, 2)} the rate of the same search written as a plain Python "
+        f"{rate('kernel', lanes, 1)} points per second compiled, 16 points side by side "
+        f"({cell('kernel', one_point, 2)} the same compiled search one point at a time, with "
+        f"the same bits), {cell('kernel', plain, 2)} the rate of the same search written as a "
+        "plain Python "
         f"loop, point by point (floats and SciPy's `brentq`: {rate('kernel', plain, 1)} per "
         "second).",
         f"- **Small batches**: one `solve_flat` call takes {cell('kernel', 'n = 48', 2)} on 48 "
