@@ -44,7 +44,7 @@ from .params import Params
 __all__ = ["solve_flat_finite"]
 
 _KERNEL = None
-_SEARCH = _CONTACTS = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
+_SEARCH = _CONTACTS = _FLAGS = _GAPS = _STORE = _ADVANCE = _RAMP = None
 
 
 def _solve(
@@ -104,33 +104,8 @@ def _solve(
         # the clearances (clearance.clearances) at the pose, over both carts' magnets
         gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
         sheet = dn[12] + 0.0
-        if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
-            low = high = dn[17]
-            low, high = _MIN(low, dn[18]), _MAX(high, dn[18])
-            for a in range(masters):
-                mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
-                for x in (mx - mw, mx + mw):
-                    low, high = _MIN(low, x), _MAX(high, x)
-            base = BODIES + 4 * masters
-            for b in range(slaves):
-                fxb, fyb = dn[base + b], dn[base + slaves + b]
-                fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
-                for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
-                               (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
-                    x = qx + cos_phi * cx - sin_phi * cy
-                    low, high = _MIN(low, x), _MAX(high, x)
-            for wx_, wy_ in ((dn[13], dn[14]), (dn[15], dn[16])):
-                x = qx + cos_phi * wx_ - sin_phi * wy_
-                low, high = _MIN(low, x), _MAX(high, x)
-            thick = (
-                _MIN(
-                    t + _MIN(_MAX(low + travel, 0.0), ramp_length) * tg,
-                    t + _MIN(_MAX(high + travel, 0.0), ramp_length) * tg,
-                )
-                + 0.0
-            )
-        else:
-            thick = t + 0.0
+        thick = _RAMP(dn, BODIES, masters, slaves, qx, cos_phi, sin_phi, t, travel, tg,
+                      ramp_length) if ramp else t + 0.0  # fmt: skip
         _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
                found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
                -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
@@ -138,14 +113,14 @@ def _solve(
 
 
 def _kernel():
-    global _KERNEL, _SEARCH, _CONTACTS, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
+    global _KERNEL, _SEARCH, _CONTACTS, _FLAGS, _GAPS, _STORE, _ADVANCE, _RAMP
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
         points.point_functions()  # the loop calls them: globals when it compiles
         compiled_finite.point_functions()
         _SEARCH, _CONTACTS = compiled_finite._POINT, compiled_balance._CONTACTS
-        _MIN, _MAX, _FLAGS = points._MIN, points._MAX, points._FLAGS
+        _FLAGS, _RAMP = points._FLAGS, points._RAMP
         _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
         f8, i8, b1 = types.float64, types.int64, types.boolean
 

@@ -122,33 +122,8 @@ def flat_finish(
     # the clearances (clearance.clearances) at the pose, over both carts' magnets
     gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
     sheet = dn[12] + 0.0
-    if ramp:  # the thinnest point under the robot: under its hindmost or foremost point
-        low = high = dn[17]
-        low, high = _MIN(low, dn[18]), _MAX(high, dn[18])
-        for a in range(masters):
-            mx, mw = dn[BODIES + a], dn[BODIES + 2 * masters + a]
-            for x in (mx - mw, mx + mw):
-                low, high = _MIN(low, x), _MAX(high, x)
-        base = BODIES + 4 * masters
-        for b in range(slaves):
-            fxb, fyb = dn[base + b], dn[base + slaves + b]
-            fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
-            for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
-                           (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
-                x = qx + cos_phi * cx - sin_phi * cy
-                low, high = _MIN(low, x), _MAX(high, x)
-        for wx_, wy_ in ((dn[13], dn[14]), (dn[15], dn[16])):
-            x = qx + cos_phi * wx_ - sin_phi * wy_
-            low, high = _MIN(low, x), _MAX(high, x)
-        thick = (
-            _MIN(
-                t + _MIN(_MAX(low + travel, 0.0), ramp_length) * tg,
-                t + _MIN(_MAX(high + travel, 0.0), ramp_length) * tg,
-            )
-            + 0.0
-        )
-    else:
-        thick = t + 0.0
+    thick = _RAMP(dn, BODIES, masters, slaves, qx, cos_phi, sin_phi, t, travel, tg,
+                  ramp_length) if ramp else t + 0.0  # fmt: skip
     _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
            found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
            -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
@@ -205,12 +180,12 @@ def _solve(
 
 
 _SEARCH = _BALANCE = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
-_INPUTS = _FINISH = _FILL = _PAD = _LANES = _RESULT = None
+_INPUTS = _FINISH = _FILL = _PAD = _LANES = _RESULT = _RAMP = None
 
 
 def _kernel():
     global _KERNEL, _SEARCH, _BALANCE, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
-    global _INPUTS, _FINISH, _FILL, _PAD, _LANES, _RESULT
+    global _INPUTS, _FINISH, _FILL, _PAD, _LANES, _RESULT, _RAMP
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
@@ -223,7 +198,7 @@ def _kernel():
             points._ADVANCE,
         )
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
-        _RESULT = lockstep._RESULT
+        _RESULT, _RAMP = lockstep._RESULT, points._RAMP
         _INPUTS, _FINISH = point_function(flat_inputs), point_function(flat_finish)
         f8, i8, b1 = types.float64, types.int64, types.boolean
 

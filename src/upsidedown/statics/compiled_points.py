@@ -25,7 +25,8 @@ from .compiled_lanes import point_functions as lane_functions
 from .result import FLOAT_FIELDS, Equilibrium
 
 __all__ = ["CODES", "FAILURE_CODES", "PATTERNS", "operating_flags", "body_gaps", "store",
-           "advance", "point_functions", "scratch_and_outputs", "run_loop"]  # fmt: skip
+           "advance", "ramp_thickness", "point_functions", "scratch_and_outputs",
+           "run_loop"]  # fmt: skip
 
 #: The search's grid and tolerance, as :func:`.roots.find_equilibrium`'s defaults.
 GRID_POINTS, XTOL_M, MAXITER = 25, 1e-12, 100
@@ -41,7 +42,7 @@ FAILURE_CODES = frozen(np.array([int(c) for c in CODES], dtype=np.int64))
 PATTERNS = frozen(np.array(SIGN_PATTERNS, dtype=np.float64))
 
 _SEARCH = _BALANCE = _GAP = None
-_MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
+_MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = _RAMP = None
 
 
 def _nan_min(a, b):  # np.minimum: NaN wins
@@ -111,6 +112,40 @@ def body_gaps(dn, start, masters, slaves, qx, qy, c, s, parallel):
     return gap
 
 
+def ramp_thickness(dn, start, masters, slaves, qx, c, s, t, travel, tan_gamma, ramp_length):
+    """The sheet's thickness (m) under the robot on a ramp (``clearance.clearances``): under
+    its hindmost or its foremost point, whichever is thinner, the sheet ``t`` thick before the
+    ramp, which rises at ``tan_gamma`` over ``ramp_length`` (m) from ``travel`` (m) behind the
+    master's origin; ``dn`` the design's numbers (the contacts from index 13, the magnet bodies
+    from ``start``, as :func:`body_gaps`), the slave's reference point at ``qx`` (m) and its
+    frame turned by the angle of cosine ``c`` and sine ``s`` (docs/model.md, "Impossible
+    geometry")."""
+    low = high = dn[17]
+    low, high = _MIN(low, dn[18]), _MAX(high, dn[18])
+    for a in range(masters):
+        mx, mw = dn[start + a], dn[start + 2 * masters + a]
+        for x in (mx - mw, mx + mw):
+            low, high = _MIN(low, x), _MAX(high, x)
+    base = start + 4 * masters
+    for b in range(slaves):
+        fxb, fyb = dn[base + b], dn[base + slaves + b]
+        fw, fl = dn[base + 2 * slaves + b], dn[base + 3 * slaves + b]
+        for cx, cy in ((fxb + -1.0 * fw, fyb + -1.0 * fl), (fxb + fw, fyb + -1.0 * fl),
+                       (fxb + fw, fyb + fl), (fxb + -1.0 * fw, fyb + fl)):  # fmt: skip
+            x = qx + c * cx - s * cy
+            low, high = _MIN(low, x), _MAX(high, x)
+    for wx, wy in ((dn[13], dn[14]), (dn[15], dn[16])):
+        x = qx + c * wx - s * wy
+        low, high = _MIN(low, x), _MAX(high, x)
+    return (
+        _MIN(
+            t + _MIN(_MAX(low + travel, 0.0), ramp_length) * tan_gamma,
+            t + _MIN(_MAX(high + travel, 0.0), ramp_length) * tan_gamma,
+        )
+        + 0.0
+    )
+
+
 def store(out, flags, converged, iterations, i, q, offset, angle, qx, qy, found, done, steps,
           flag, gap, sheet, thickness, forces, codes):  # fmt: skip
     """Point ``i``'s fields of :class:`~.result.Equilibrium` (``solve.assemble``; SI): a
@@ -168,7 +203,7 @@ def advance(counter, at, strides, shape):
 def point_functions():
     """Compile (once a process) the per-point functions of the whole-solve loops, and those
     they call (:func:`.compiled.point_functions`)."""
-    global _SEARCH, _BALANCE, _GAP, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
+    global _SEARCH, _BALANCE, _GAP, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE, _RAMP
     if _ADVANCE is None:
         from . import compiled, compiled_balance, compiled_geometry  # noqa: PLC0415
 
@@ -180,6 +215,7 @@ def point_functions():
         _MIN, _MAX = point_function(_nan_min), point_function(_nan_max)
         _FLAGS, _GAPS = point_function(operating_flags), point_function(body_gaps)
         _STORE, _ADVANCE = point_function(store), point_function(advance)
+        _RAMP = point_function(ramp_thickness)
 
 
 def run_loop(kernel, arguments: tuple, shape: tuple[int, ...], sources: int) -> Equilibrium:
