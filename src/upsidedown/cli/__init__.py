@@ -55,11 +55,21 @@ from . import (  # noqa: E402,F401
     sweep,
 )
 from .common import Settings  # noqa: E402
-from .exits import MEANINGS, ExitCode, Terminated, signals_as_exceptions  # noqa: E402
+from .exits import (  # noqa: E402
+    MEANINGS,
+    SIGNAL_EXITS,
+    ExitCode,
+    Terminated,
+    signals_as_exceptions,
+    swallowed_signal,
+)
 
 #: Exit statuses of the command line (:class:`~upsidedown.cli.exits.ExitCode`).
 EXIT_OK, EXIT_FAILS, EXIT_USAGE = ExitCode.OK, ExitCode.FAILS, ExitCode.BAD_INPUT
 EXIT_INTERNAL, EXIT_INTERRUPTED = ExitCode.INTERNAL_ERROR, ExitCode.INTERRUPTED
+
+#: The statuses of a command stopped by a signal.
+_SIGNALLED = {EXIT_INTERRUPTED, *SIGNAL_EXITS.values()}
 
 #: What each exit status means, for every command (the reference pages list this table).
 EXIT_CODES: dict[int, str] = {int(code): text for code, text in MEANINGS.items()}
@@ -144,13 +154,19 @@ def main(argv: Sequence[str] | None = None, *, settings: Settings | None = None)
     reach every command.
     """
     args = list(sys.argv[1:] if argv is None else argv)
-    with signals_as_exceptions():
-        try:
-            return _run(args, settings)
-        except Terminated as sig:  # while a message was being shown
-            return _interrupted(f"terminated ({sig.name})", sig.exit_code)
-        except KeyboardInterrupt:
-            return _interrupted()
+    try:
+        with signals_as_exceptions():
+            status = _run(args, settings)
+            late = swallowed_signal()  # ran to its end although signalled (see exits)
+            if late is None or status in _SIGNALLED:
+                return status
+            if late in SIGNAL_EXITS:
+                raise Terminated(late)
+            raise KeyboardInterrupt
+    except Terminated as sig:  # while a message was being shown, or the handlers put back
+        return _interrupted(f"terminated ({sig.name})", sig.exit_code)
+    except KeyboardInterrupt:
+        return _interrupted()
 
 
 def _signal_inside(err: BaseException) -> BaseException | None:

@@ -8,17 +8,30 @@ one thing only: a result fails (a design condition in ``check`` and ``design``, 
 SIGTERM and SIGHUP are handled like Ctrl-C (SIGINT): the handler raises :class:`Terminated`
 in the main thread, so every output being written is cleaned up on the way out (see
 :mod:`upsidedown.io.atomic`), and the command exits with 128 + the signal's number.
+
+Python runs a signal's handler at the next instruction, wherever that is: inside an object's
+finaliser or a fork's callback, it ignores what the handler raises (and prints a traceback).
+Such a signal is not lost here: it is delivered again, and handled where the command can stop.
 """
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from enum import IntEnum
 
-__all__ = ["ExitCode", "MEANINGS", "Terminated", "SIGNAL_EXITS", "signals_as_exceptions"]
+__all__ = [
+    "ExitCode",
+    "MEANINGS",
+    "Terminated",
+    "SIGNAL_EXITS",
+    "signals_as_exceptions",
+    "swallowed_signal",
+]
 
 
 class ExitCode(IntEnum):
@@ -92,8 +105,56 @@ def signals_as_exceptions() -> Iterator[None]:
         yield
         return
     saved = {signum: signal.signal(signum, _raise_terminated) for signum in SIGNAL_EXITS}
+    hook, sys.unraisablehook = sys.unraisablehook, _delivered_again(sys.unraisablehook)
+    _SWALLOWED.clear()
     try:
         yield
     finally:
+        for again in _AGAIN:  # none is sent once the block is left
+            again.cancel()
+            again.join()
+        _AGAIN.clear()
+        sys.unraisablehook = hook
         for signum, handler in saved.items():
             signal.signal(signum, handler)
+
+
+def _delivered_again(fallback):
+    """An unraisable-exception hook: a Ctrl-C or SIGTERM/SIGHUP that a finaliser or a fork's
+    callback swallowed is recorded (:func:`swallowed_signal`) and sent to this process again a
+    moment later, from another thread, so that its handler runs once this hook has returned
+    (run from here, it would be swallowed again); anything else goes to ``fallback``."""
+
+    def hook(unraisable) -> None:
+        exc = unraisable.exc_value
+        if isinstance(exc, Terminated):
+            signum = exc.signum
+            signal.signal(signum, _raise_terminated)  # its handler had set SIG_IGN
+        elif isinstance(exc, KeyboardInterrupt):
+            signum = signal.SIGINT
+        else:
+            fallback(unraisable)
+            return
+        _SWALLOWED.append(signum)
+        again = threading.Timer(_AGAIN_AFTER_S, os.kill, (os.getpid(), signum))
+        again.daemon = True
+        _AGAIN.append(again)
+        again.start()
+
+    return hook
+
+
+def swallowed_signal() -> int | None:
+    """The last signal a finaliser swallowed inside :func:`signals_as_exceptions`, if any: a
+    command that ran to its end although it was signalled still exits as signalled."""
+    return _SWALLOWED[-1] if _SWALLOWED else None
+
+
+#: How long after a swallowed signal it is sent again (s).
+_AGAIN_AFTER_S = 0.005
+
+#: The timers that send a swallowed signal again (cancelled when the block is left).
+_AGAIN: list[threading.Timer] = []
+
+#: The signals swallowed inside :func:`signals_as_exceptions` (see :func:`_delivered_again`).
+_SWALLOWED: list[int] = []
