@@ -57,6 +57,19 @@ def being_written(folder: Path) -> list[Path]:
     return [p for p in temporaries(folder) if p.name.endswith(".upsidedown-tmp")]
 
 
+def processes_mentioning(path: Path) -> list[int]:
+    """The processes whose command line mentions ``path`` (from /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if str(path).encode() in (entry / "cmdline").read_bytes():
+                    found.append(int(entry.name))
+            except OSError:  # ended meanwhile
+                continue
+    return found
+
+
 def wait_for(condition, timeout: float = 120.0) -> None:
     deadline = time.monotonic() + timeout
     while not condition():
@@ -145,6 +158,8 @@ def test_a_killed_writer_leaves_a_temporary_the_next_one_removes_when_stale(tmp_
     wait_for(lambda: any(p.is_dir() for p in temporaries(tmp_path)))
     proc.send_signal(signal.SIGKILL)  # no clean-up is possible
     proc.communicate(timeout=60)
+    if Path("/proc/self/cmdline").exists():  # the figures' processes notice and end too
+        wait_for(lambda: not processes_mentioning(tmp_path), timeout=60)
     [stale] = [p for p in temporaries(tmp_path) if p.is_dir()]
     assert (stale / FOLDER_MARKER).is_file()
     lock = tmp_path / ".report.upsidedown-lock"

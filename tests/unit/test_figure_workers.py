@@ -7,8 +7,10 @@ from __future__ import annotations
 import gc
 import os
 import re
+import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -168,3 +170,73 @@ def test_workers_are_forked_only_once_another_thread_is_paused(tmp_path):
     # a thread runs: both figures made in this process; paused (once, then restarted): in
     # the workers
     assert done.stdout.split("\n")[0] == "[True, True] [False, False] 1 True", done.stderr
+
+
+def descendants(pid: int) -> list[int]:
+    """The processes below ``pid`` (its children, theirs, ...), from /proc."""
+    parents = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = Path(f"/proc/{entry}/stat").read_text()
+            except OSError:  # ended meanwhile
+                continue
+            parents[int(entry)] = int(stat.rsplit(")", 1)[1].split()[1])
+    found, todo = [], [pid]
+    while todo:
+        above = todo.pop()
+        below = [p for p, parent in parents.items() if parent == above]
+        found += below
+        todo += below
+    return found
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads /proc")
+def test_leaving_early_stops_the_server_and_its_workers(robot, tmp_path):
+    before = set(descendants(os.getpid()))
+    with figures.figures_started(robot, tmp_path, only=SOME, points=POINTS, workers=2):
+        assert set(descendants(os.getpid())) > before  # the server (its workers follow)
+    assert set(descendants(os.getpid())) == before  # stopped and waited for: none left
+    made = make_figures(robot, tmp_path / "all", only=SOME, points=POINTS, workers=2)
+    assert len(made) == len(SOME)
+    assert set(descendants(os.getpid())) == before  # ended on their own
+
+
+def test_an_error_in_the_servers_imports_is_raised_here(robot, tmp_path, monkeypatch):
+    def broken_preload():
+        raise ImportError("no Matplotlib today")
+
+    monkeypatch.setattr(figures.server, "_preload", broken_preload)
+    with pytest.raises(ImportError, match="no Matplotlib today"):
+        make_figures(robot, tmp_path, only=SOME, points=POINTS, workers=2)
+    assert not list(tmp_path.iterdir())
+
+
+class EndedError(Exception):
+    pass
+
+
+def test_a_signal_that_arrives_while_forking_is_handled_after_the_fork(robot, tmp_path):
+    # a handler run during a fork runs in the fork's callbacks, which ignore what it raises:
+    # the signal would be lost; it is handled once the server is forked, and stops it all
+    armed = {"pid": os.getpid(), "shots": 1}
+
+    def signal_while_forking():
+        if os.getpid() == armed["pid"] and armed["shots"]:
+            armed["shots"] -= 1
+            os.kill(os.getpid(), signal.SIGTERM)  # its handler runs inside the fork
+
+    def ended(signum, frame):
+        raise EndedError(signum)
+
+    os.register_at_fork(before=signal_while_forking)  # cannot be removed: disarmed below
+    before_handler = signal.signal(signal.SIGTERM, ended)
+    before = set(descendants(os.getpid()))
+    try:
+        with pytest.raises(EndedError):
+            make_figures(robot, tmp_path, only=SOME, points=POINTS, workers=2)
+    finally:
+        armed["shots"] = 0
+        signal.signal(signal.SIGTERM, before_handler)
+    assert set(descendants(os.getpid())) == before  # the server stopped and waited for
+    assert not list(tmp_path.iterdir())

@@ -28,11 +28,9 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import gc
 import logging
 import multiprocessing as mp
 import os
-import signal
 import threading
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
@@ -40,8 +38,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..design import Robot
-from ..progress import ProgressCallback, forking, reporting, task, using
+from ..progress import ProgressCallback, task, using
 from . import experiments, heading, magnetic, slave, surfaces
+from .server import served
 
 if TYPE_CHECKING:
     from ..magnetics.finite import TableSpec
@@ -204,6 +203,7 @@ FIGURES: dict[str, FigureSpec] = {
             "the worst heading. The title gives the verdict on a wall.",
             heading.heading_surface,
             heading.plot_heading_surface,
+            1.5,
         ),
     )
 }
@@ -308,31 +308,26 @@ def figures_started(
     default = workers is None
     if default:
         workers = _workers_wanted(len(chosen), magnet_model, progress is not None)
-    with using(progress), _pool(min(workers, len(chosen)), default) as pool:
-        pending = {}
-        if pool is not None:  # the heaviest first: none long is left for the end
-            for name in sorted(chosen, key=lambda n: -FIGURES[n].weight):
-                pending[name] = pool.apply_async(job, (name,))
-
-        finished = []
+    order = sorted(chosen, key=lambda n: -FIGURES[n].weight)  # none long is left for the end
+    with using(progress), served(chosen, order, job, min(workers, len(chosen)), default) as got:
 
         def finish() -> list[FigureOutput]:
             from .style import write_rendered  # noqa: PLC0415
 
-            finished.append(True)
+            if got is not None:  # the figures' data: import it while the workers start
+                import xarray  # noqa: F401, PLC0415
+
             results = []
             with task("figures", total=len(chosen)) as advance:
                 for name in chosen:
-                    data, files = pending[name].get() if pool is not None else job(name)
+                    data, files = got() if got is not None else job(name)
                     spec = FIGURES[name]
                     paths = write_rendered(files, out / name)
                     results.append(FigureOutput(name, spec.title, spec.caption, data, paths))
                     advance(description=f"figures: {name}")
             return results
 
-        yield finish
-        if pool is not None and not finished:  # not wanted after all: stop the workers
-            pool.terminate()
+        yield finish  # leaving without the call: served() stops the workers
 
 
 def figure_workers(figures: int, magnet_model: str = "dipole", progress: bool = False) -> int:
@@ -373,80 +368,3 @@ def _render_one(name: str, *, robot: Robot, formats: tuple[str, ...], **options)
     files = render_figure(draw(spec, data), formats)
     files.update(render_data(data, name))
     return data, files
-
-
-def _quiet_worker(collecting: bool = True) -> None:
-    # the parent froze what it shares with the workers (gc.freeze) and stopped collecting
-    # while it imported: a worker collects only what it makes itself (walking the shared
-    # objects would cost time and copy the parent's memory pages)
-    if collecting:
-        gc.enable()
-    # Ctrl-C reaches the whole process group: the parent handles it and stops the workers;
-    # the parent's progress callback (a terminal's bars) is not called from a worker
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # the command line's SIGTERM and SIGHUP handlers clean up the parent's files: a worker
-    # has none and simply ends when the pool stops it
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if hasattr(signal, "SIGHUP"):
-        signal.signal(signal.SIGHUP, signal.SIG_DFL)
-    _WORKER_PROGRESS.enter_context(reporting(None))
-
-
-def _preload() -> None:
-    """Import and warm up what every worker needs (the model's solvers and sweeps, xarray and
-    its NetCDF writer, Matplotlib with its fonts and contouring) once, here, before forking:
-    the workers share it instead of each importing it again (about 2 s of CPU time each)."""
-    import scipy.optimize  # noqa: F401, PLC0415 - the parking profile's root finder
-    import xarray as xr  # noqa: PLC0415
-
-    from .. import spatial  # noqa: F401, PLC0415 - the heading map
-    from ..studies import sweep  # noqa: F401, PLC0415 - the response surfaces
-    from .style import new_figure, render_data, render_figure  # noqa: PLC0415
-
-    render_data(xr.Dataset({"x": ("i", [0.0])}, attrs={"title": "warm-up"}), "warm-up")
-    fig, ax = new_figure(width=1.0, height=1.0)
-    fig.colorbar(ax.contourf([[0.0, 1.0], [1.0, 2.0]], hatches=["//"]), ax=ax)
-    ax.set_title("warm-up")
-    render_figure(fig, ("png",))
-
-
-#: Keeps a worker's ``reporting(None)`` open for the worker's life.
-_WORKER_PROGRESS = contextlib.ExitStack()
-
-
-@contextlib.contextmanager
-def _pool(workers: int, unless_threads: bool = True):
-    """A pool of ``workers`` forked processes (they share what this process has imported and
-    the registry as it is now), or None for one worker (or, with ``unless_threads``, when this
-    process runs other threads while forking: forking them can deadlock). Leaving the block
-    (an error, Ctrl-C) stops them; they write no files."""
-    if workers <= 1:
-        yield None
-        return
-    collecting = gc.isenabled()
-    gc.disable()  # no full collection walks the many objects the preload's imports make
-    try:
-        _preload()
-        gc.freeze()  # the workers' collections skip what they share with this process
-        with forking():  # a caller's thread (progress bars) stops meanwhile
-            if unless_threads and threading.active_count() > 1:
-                pool = None
-            else:
-                context = mp.get_context("fork")
-                pool = context.Pool(workers, initializer=_quiet_worker, initargs=(collecting,))
-    finally:
-        gc.unfreeze()
-        if collecting:
-            gc.enable()
-    if pool is None:
-        yield None
-        return
-    try:
-        yield pool
-    except BaseException:
-        pool.terminate()
-        raise
-    else:
-        pool.close()  # every task is done: the workers end on their own
-    finally:
-        pool.join()

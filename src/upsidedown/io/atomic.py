@@ -91,6 +91,7 @@ __all__ = [
     "STALE_AFTER_S",
     "OutputRefusedError",
     "FolderExistsError",
+    "signals_deferred",
 ]
 
 
