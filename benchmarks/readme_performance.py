@@ -56,6 +56,17 @@ def load_average(name: str) -> str:
     return found[1]
 
 
+def run_install() -> str:
+    """How the package was installed for ``run``'s times, in words (run.md's header says)."""
+    text = (RESULTS / "run.md").read_text(encoding="utf-8")
+    if "as the quick start installs it" in text:
+        return "installed as in the quick start"
+    found = re.search(r"with ([a-z ]+) installed", text)
+    if found is None:
+        raise KeyError("results/run.md does not say how the package was installed")
+    return f"with {found[1]} installed"
+
+
 def dask_verdict() -> str:
     """Whether local Dask workers sped the sweep up, in words, from the scale table."""
     two = float(cell("scale", "local:2", 2).removesuffix("x"))
@@ -124,8 +135,9 @@ def section() -> str:
         f"- **Commands**: `upsidedown point` starts in {cell('startup', '`upsidedown point`', 3)}"
         ' the CPU time of `python -c "import numpy"`; `upsidedown run` takes '
         f"{cell('run', run, 3)} wall (load average {load_average('run')} on the 2 cores), "
-        f"{cell('run', run, 4)} of CPU time (the figures as PNG, "
-        "made in worker processes while the analyses run; with the old settings, SVG too and "
+        f"{cell('run', run, 4)} of CPU time (the figures as PNG, made in worker processes "
+        "that a server process forks once it has imported what they need, while the analyses "
+        f"run; {run_install()}; with the old settings, SVG too and "
         f"every figure in its one process: {cell('run', run, 1)} wall, {cell('run', run, 2)}).",
         END,
     ]

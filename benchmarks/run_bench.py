@@ -127,10 +127,23 @@ def main(argv=None) -> int:
             args.write,
             "run_bench.py",
             "python benchmarks/run_bench.py",
-            f"wall and CPU time, each the best of {args.repeats} runs",
+            f"wall and CPU time, each the best of {args.repeats} runs; {installed()}",
             rows,
         )
     return 0
+
+
+#: What the results file says when neither optional package is installed (the README reads it).
+QUICK_START = "the package as the quick start installs it (no Dask, no Numba)"
+
+
+def installed() -> str:
+    """Which optional packages that change ``run``'s time are installed (xarray imports Dask
+    on its first Dataset when it is there)."""
+    import importlib.util  # noqa: PLC0415
+
+    present = [name for name in ("dask", "numba") if importlib.util.find_spec(name)]
+    return QUICK_START if not present else "with " + " and ".join(present) + " installed"
 
 
 def _row(label: str, times: dict, after: str = "today") -> str:
