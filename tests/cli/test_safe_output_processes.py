@@ -132,8 +132,10 @@ def test_a_signal_while_a_sweep_streams_leaves_nothing(tmp_path, env, suffix):
     """A sweep writes its file chunk by chunk: SIGTERM once some chunks are in the temporary
     leaves no file, whole or half (the NetCDF one through HDF5, which must not crash)."""
     out = tmp_path / f"s{suffix}"
+    # 20 million points: long enough (compiled, tens of seconds) that the signal always lands
+    # while chunks stream; with 2 million the sweep sometimes ended first on a loaded machine
     proc = start(
-        env, "sweep", "--over", "t=1mm:6mm:1000", "--over", "theta=-90:90:2000",
+        env, "sweep", "--over", "t=1mm:6mm:1000", "--over", "theta=-90:90:20000",
         "--chunk-size", "20000", "--out", out,
     )  # fmt: skip
 
