@@ -11,7 +11,8 @@ import time
 
 import pytest
 
-from upsidedown.cli.exits import Terminated, signals_as_exceptions
+import upsidedown.cli as cli
+from upsidedown.cli.exits import Terminated, signals_as_exceptions, swallowed_signal
 
 
 class SignalledWhileFinalised:
@@ -67,28 +68,19 @@ def test_other_unraisable_exceptions_go_to_the_hook_as_before(monkeypatch):
     assert sys.unraisablehook == seen.append  # put back
 
 
-def test_a_command_that_ran_to_its_end_although_signalled_exits_as_signalled(capsys):
-    from upsidedown.cli import main
-    from upsidedown.cli.exits import swallowed_signal
-
+def test_a_command_that_ran_to_its_end_although_signalled_exits_as_signalled(capsys, monkeypatch):
     class Late:
         def __del__(self):
             os.kill(os.getpid(), signal.SIGTERM)
             for _ in range(1000):
                 pass
 
-    import upsidedown.cli as cli
-
     def command(args, settings):
         obj = Late()
         del obj  # the handler runs in the finaliser; sent again 5 ms later
         return 0  # but the command ends first
 
-    original = cli._run
-    cli._run = command
-    try:
-        assert main(["--version"]) == 143
-    finally:
-        cli._run = original
+    monkeypatch.setattr(cli, "_run", command)
+    assert cli.main(["--version"]) == 143
     assert swallowed_signal() == signal.SIGTERM
     assert "terminated (SIGTERM)" in capsys.readouterr().err
