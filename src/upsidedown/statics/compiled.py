@@ -327,12 +327,19 @@ def sources_hash() -> str:
 _OPTIONS = {"error_model": "numpy", "_nrt": False}
 
 
-def point_function(function):
+def point_function(function, inline: bool = False):
     """``function`` compiled by Numba, for the loops to call (not cached on its own: a loop
-    compiled anew compiles it with it, and a loop read from the cache does not need it)."""
+    compiled anew compiles it with it, and a loop read from the cache does not need it).
+
+    ``inline``: its body is copied into each caller (Numba's own inlining) instead of called.
+    A call passes every number and array of its arguments through the stack: the contact
+    forces' call (some 50 words) and the flat solve's finish took a third of the flat loop's
+    time (measured with ``perf``), and inlining them took the 201 x 1001 grid from 4.0 to
+    5.8 M equilibria/s. Each copy costs compile time, so the big functions (the searches)
+    stay calls: inlining everything made the loops' first compile three times longer."""
     import numba  # noqa: PLC0415 - optional, and slow to import
 
-    return numba.njit(**_OPTIONS)(function)
+    return numba.njit(inline="always" if inline else "never", **_OPTIONS)(function)
 
 
 def compile_loop(function, signature, what: str):

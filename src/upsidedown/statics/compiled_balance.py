@@ -197,11 +197,11 @@ def point_functions():
     own: :func:`.compiled.point_functions`)."""
     global _TERMS, _CONTACTS, _POINT, _POSED, _TURNED
     if _POINT is None:
-        _TERMS = point_function(planar_dipole_terms)
-        _CONTACTS = point_function(contacts_point)
-        _POSED = point_function(balance_posed)
-        _TURNED = point_function(balance_turned)
-        _POINT = point_function(balance_point)
+        _TERMS = point_function(planar_dipole_terms, inline=True)
+        _CONTACTS = point_function(contacts_point, inline=True)
+        _POSED = point_function(balance_posed, inline=True)
+        _TURNED = point_function(balance_turned, inline=True)
+        _POINT = point_function(balance_point, inline=True)
 
 
 def _kernel():

@@ -129,7 +129,7 @@ def _kernel():
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
         _RESULT = lockstep._RESULT
         _TURNED = balance._TURNED
-        _INPUTS = point_function(bent_inputs)
+        _INPUTS = point_function(bent_inputs, inline=True)
         f8, i8 = types.float64, types.int64
 
         def ro(ndim, dtype=f8):

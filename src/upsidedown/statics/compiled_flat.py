@@ -199,7 +199,8 @@ def _kernel():
         )
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
         _RESULT, _RAMP = lockstep._RESULT, points._RAMP
-        _INPUTS, _FINISH = point_function(flat_inputs), point_function(flat_finish)
+        _INPUTS = point_function(flat_inputs, inline=True)
+        _FINISH = point_function(flat_finish, inline=True)
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
         def ro(ndim, dtype=f8):

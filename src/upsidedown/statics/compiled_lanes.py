@@ -339,16 +339,16 @@ def point_functions():
     :func:`.compiled.search_point`, which they fall back on."""
     global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD, _TERMS, _RESULT
     if _LANES is None:
-        import numba  # noqa: PLC0415 - optional, and slow to import
-
         from . import compiled  # noqa: PLC0415
 
         compiled.point_functions()
         _POINT = compiled._POINT
-        # inlined where called (Numba's own inlining): a call keeps a loop from vectorising
-        inline = numba.njit(inline="always", **compiled._OPTIONS)
-        _ROW, _LOAD = inline(_row_value), inline(slave_load)
-        _TERMS, _RESULT = inline(normal_source_terms), inline(lane_result)
+        # inlined where called: a call keeps a loop from vectorising
+        _ROW = point_function(_row_value, inline=True)
+        _LOAD = point_function(slave_load, inline=True)
+        _TERMS = point_function(normal_source_terms, inline=True)
+        _RESULT = point_function(lane_result, inline=True)
         _VIRTUAL = point_function(virtual_lanes)
-        _FILL, _PAD = point_function(fill_lane), point_function(pad_lanes)
+        _FILL = point_function(fill_lane, inline=True)
+        _PAD = point_function(pad_lanes, inline=True)
         _LANES = point_function(search_lanes)

@@ -213,9 +213,12 @@ def point_functions():
         gap_functions()
         _SEARCH, _BALANCE, _GAP = compiled._POINT, compiled_balance._POINT, compiled_geometry._POINT
         _MIN, _MAX = point_function(_nan_min), point_function(_nan_max)
-        _FLAGS, _GAPS = point_function(operating_flags), point_function(body_gaps)
-        _STORE, _ADVANCE = point_function(store), point_function(advance)
-        _RAMP = point_function(ramp_thickness)
+        # inlined where called (point_function): each is called once a point
+        _FLAGS = point_function(operating_flags, inline=True)
+        _GAPS = point_function(body_gaps, inline=True)
+        _STORE = point_function(store, inline=True)
+        _ADVANCE = point_function(advance, inline=True)
+        _RAMP = point_function(ramp_thickness, inline=True)
 
 
 def run_loop(kernel, arguments: tuple, shape: tuple[int, ...], sources: int) -> Equilibrium:
