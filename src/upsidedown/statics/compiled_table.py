@@ -182,7 +182,7 @@ def point_functions():
 
         compiled_geometry.point_functions()
         _TURNED = compiled_geometry._POINT
-        _GAP = point_function(body_gap_point)
+        _GAP = point_function(body_gap_point, inline=True)
         _polynomial = contracted(polynomial)
-        _ATAN = point_function(arctan)
-        _UNIT = point_function(unit_point)
+        _ATAN = point_function(arctan, inline=True)
+        _UNIT = point_function(unit_point, inline=True)
