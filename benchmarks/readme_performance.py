@@ -127,8 +127,9 @@ def section() -> str:
         f"{cell('finite', 'today: point dipoles, compiled search', 4)} times as long as point "
         "dipoles compiled.",
         f"- **Large sweeps**: 100 million points streamed to one NetCDF file in "
-        f"{cell('scale', '1e+08', 2)} s of CPU time at a peak of {cell('scale', '1e+08', 5)} MB "
-        f"(a {cell('scale', '1e+08', 6)} MB file, {cell('scale', '1e+08', 7)} bytes a point, "
+        f"{cell('scale', '1e+08', 2)} s of CPU time ({cell('scale', '1e+08', 3)} s of it in "
+        f"the kernel, writing) at a peak of {cell('scale', '1e+08', 6)} MB "
+        f"(a {cell('scale', '1e+08', 7)} MB file, {cell('scale', '1e+08', 8)} bytes a point, "
         "which a sweep in memory would have to hold). On this machine's 2 cores local Dask "
         f"workers {dask_verdict()} ({cell('scale', 'local:2', 2)} with two workers, "
         f"{cell('scale', 'local:4', 2)} with four, against one): see the performance page.",

@@ -94,6 +94,7 @@ def one(mode: str, points: int, workers: int, folder: str) -> dict:
         sweep(robot, grid(10**5), dask=dask)  # the workers' imports and machine code
         before = client.run(_worker_usage)
     load = os.getloadavg()[0]
+    system = resource.getrusage(resource.RUSAGE_SELF).ru_stime
     wall, cpu = time.perf_counter(), time.process_time()
     if mode == "memory":
         ds = sweep(robot, grid(points), dask=dask)
@@ -105,6 +106,7 @@ def one(mode: str, points: int, workers: int, folder: str) -> dict:
         size = out.stat().st_size
         out.unlink()
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    system = resource.getrusage(resource.RUSAGE_SELF).ru_stime - system  # the kernel's part
     workers_cpu, worker_rss = 0.0, 0
     if client is not None:
         after = client.run(_worker_usage)
@@ -115,6 +117,7 @@ def one(mode: str, points: int, workers: int, folder: str) -> dict:
     return {
         "wall": wall,
         "cpu": cpu,
+        "system": system,
         "workers_cpu": workers_cpu,
         "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
         "worker_rss": worker_rss,
@@ -170,10 +173,12 @@ def big_table(rows: list[str]) -> None:
         "",
         f"A {BIG:.0e}-point sweep streamed to NetCDF (`stream_sweep`, chunks of 200,000):",
         "",
-        "| points | wall s | CPU s | M points/s (CPU) | M points/s (wall) | peak RSS MB "
-        "| file MB | bytes a point in the file | load avg at the start |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-        f"| {BIG:.0e} | {st['wall']:.0f} | {st['cpu']:.0f} | {rate(BIG, st['cpu'])} "
+        "| points | wall s | CPU s | of it in the kernel (system) s | M points/s (CPU) "
+        "| M points/s (wall) | peak RSS MB | file MB | bytes a point in the file "
+        "| load avg at the start |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        f"| {BIG:.0e} | {st['wall']:.0f} | {st['cpu']:.0f} | {st['system']:.0f} "
+        f"| {rate(BIG, st['cpu'])} "
         f"| {rate(BIG, st['wall'])} | {mb(st['rss'])} | {mb(st['file'])} "
         f"| {st['file'] / BIG:.1f} | {st['load']:.1f} |",
     ]
