@@ -10,6 +10,10 @@ value (a force: or of the largest magnetic force; the virtual force at the root 
 the flags, convergence and NaNs the same; the Illinois steps the same for most points (how
 many a point takes to reach the tolerance follows the last bits).
 
+The whole solve searches 16 points side by side (``statics.compiled_finite_lanes``): its
+results are the one-point compiled search's to the last bit, and ordinary points do not fall
+back to the one-point search.
+
 Skipped where Numba is not installed (the ``fast`` extra).
 """
 
@@ -23,7 +27,14 @@ import pytest
 import upsidedown as ud
 from upsidedown.conditions import Failure
 from upsidedown.magnetics.finite import TableCache, TableSpec, finite_model
-from upsidedown.statics import compiled, compiled_finite, compiled_table
+from upsidedown.statics import (
+    compiled,
+    compiled_finite,
+    compiled_finite_lanes,
+    compiled_lanes,
+    compiled_points,
+    compiled_table,
+)
 from upsidedown.statics import solve as solve_module
 from upsidedown.statics.tracks import flat_track
 
@@ -124,6 +135,52 @@ def test_random_flat_batches(monkeypatch, cache, counted, seed):
     assert (failures == 0).any() and (failures != 0).any()  # both kinds in the batch
 
 
+def assert_same_bits(want, got):
+    for field in dataclasses.fields(want):
+        a, b = (np.asarray(getattr(e, field.name)) for e in (want, got))
+        np.testing.assert_array_equal(b, a, err_msg=field.name)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_lanes_give_the_one_point_search_to_the_last_bit(monkeypatch, cache, counted, seed):
+    """The whole solve (16 points side by side) against the one-point compiled search with
+    NumPy's contact forces (``solve.ride``), on flat sheets and on ramps: every field, the
+    Illinois steps too."""
+    rng = np.random.default_rng(seed)
+    n = 1500
+    params = random_params(cache, rng, n)
+    thickness, theta = rng.uniform(0.0005, 0.008, n), rng.uniform(-np.pi / 2, np.pi / 2, n)
+    got = solve(monkeypatch, "numba", params, thickness, theta)
+    assert_same_bits(searched(monkeypatch, params, thickness, theta), got)
+    gamma = np.radians(rng.choice([-10.0, 0.0, 7.0], n))
+    args = (thickness, theta, rng.uniform(0.0, 0.03, n), gamma, 0.04)
+    got = solve(monkeypatch, "numba", params, *args)
+    track = flat_track(params, thickness, args[2], gamma, 0.04)
+    monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
+    assert_same_bits(solve_module.ride(params, track, theta), got)
+    assert counted["whole"] == 2
+
+
+def test_ordinary_points_are_searched_in_the_lanes(monkeypatch, cache):
+    """One block of 16 ordinary points (the prototype at gravity angles across +-70 deg): none
+    falls back to the one-point search, which is for humps and slaves that fall off."""
+    scratch = []
+
+    def kept(grid_points):
+        scratch.append(compiled_lanes.lane_scratch(grid_points))
+        return scratch[-1]
+
+    monkeypatch.setattr(compiled_points, "lane_scratch", kept)
+    params = ud.Params.from_robot(ROBOT)
+    params = params.with_magnetic_model(finite_model(ROBOT, params, SPEC, cache))
+    theta = np.radians(np.linspace(-70.0, 70.0, compiled_lanes.LANES))
+    got = solve(monkeypatch, "numba", params, 0.003, theta)
+    assert np.asarray(got.converged).all()  # every point has its equilibrium
+    _, state, _ = scratch[-1]
+    fallback = compiled_lanes.FALLBACK
+    assert not state[fallback : fallback + compiled_lanes.LANES].any()
+
+
 def test_ramps_in_one_loop(monkeypatch, cache, counted):
     rng = np.random.default_rng(4)
     n = 800
@@ -204,3 +261,7 @@ def test_arctangent_within_one_unit_in_the_last_place():
     want = np.arctan(x)
     np.testing.assert_array_less(np.abs(got - want), np.spacing(np.abs(want)) * 1.01 + 1e-300)
     assert np.isnan(arctan(np.nan))
+    # the lanes' arctangent, without a branch, is this one to the last bit
+    branch_free = compiled.point_function(compiled_finite_lanes._arctan)  # as the lanes take it
+    lanes = np.array([branch_free(v) for v in x])
+    np.testing.assert_array_equal(lanes, got)

@@ -80,8 +80,9 @@ def test_the_virtual_force_of_every_lane_is_the_numpy_paths(kind):
 
 
 def _constants(ev):
+    """The lanes' last arguments: the dipoles' constants, and no force table (point dipoles)."""
     mu0 = float(ev.mu0)
-    return 3 * mu0 / (4 * np.pi), mu0 / (4 * np.pi)
+    return 3 * mu0 / (4 * np.pi), mu0 / (4 * np.pi), np.zeros(48), np.zeros(18)
 
 
 def _one_by_one(ev):
@@ -94,7 +95,7 @@ def _one_by_one(ev):
         r = int(design[i])
         out.append(compiled._POINT(
             kind, tuple(float(x[i]) for x in d), rows[r], alts[r], aligned[i], half[i],
-            length_per_q[i], *_constants(ev), compiled._PATTERNS, offsets, order, 1e-12, 100,
+            length_per_q[i], *_constants(ev)[:2], compiled._PATTERNS, offsets, order, 1e-12, 100,
             np.empty(25), np.zeros(25, dtype=bool),
         ))  # fmt: skip
     return [np.array(column) for column in zip(*out, strict=True)]

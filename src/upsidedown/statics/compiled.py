@@ -116,8 +116,9 @@ def prepare() -> bool:
 
 
 #: The track kinds of the compiled loop: a flat sheet, a cylinder with the master on its
-#: concave face, on its convex face.
-FLAT, CONCAVE, CONVEX = 0, 1, 2
+#: concave face, on its convex face; and a flat sheet with finite magnets (the lanes' search,
+#: :mod:`.compiled_lanes`).
+FLAT, CONCAVE, CONVEX, FINITE = 0, 1, 2, 3
 
 #: The per-point inputs of the virtual force, in the order the loop reads them
 #: (:class:`.evaluators.DipoleKernel`'s names); a bent sheet's list is padded to the same length.

@@ -69,7 +69,7 @@ def _solve(
             _ADVANCE(counter, at, strides, shape)
         _PAD(lanes, state, count)
         _LANES(kind, count, lanes, state, lane_values, have, patterns, offsets, order, xtol_m,
-               maxiter, k_force0, k_field0)  # fmt: skip
+               maxiter, k_force0, k_field0, offsets, offsets)  # fmt: skip
         for l in range(count):
             i = start + l
             r0, r1 = state[SOURCE_ROWS + l], state[SOURCE_ROWS + LANES + l]

@@ -26,8 +26,10 @@ import sys
 import numpy as np
 
 from . import compiled_balance, compiled_finite, compiled_table
+from . import compiled_lanes as lockstep
 from . import compiled_points as points
-from .compiled import compile_loop, frozen, use_compiled
+from .compiled import FINITE, compile_loop, frozen, point_function, use_compiled
+from .compiled_finite_lanes import PARALLEL
 from .compiled_flat import (
     BODIES,
     MASTER_ROWS,
@@ -39,89 +41,174 @@ from .compiled_flat import (
     layout,
 )
 from .compiled_flat import _column as column
+from .compiled_lanes import FALLBACK, INSIDE, LANES, PLANE, SOURCE_ROWS, UNIT_LOW
 from .params import Params
 
 __all__ = ["solve_flat_finite"]
 
 _KERNEL = None
-_SEARCH = _CONTACTS = _FLAGS = _GAPS = _STORE = _ADVANCE = _RAMP = None
+_SEARCH = _CONTACTS = _FLAGS = _GAPS = _STORE = _ADVANCE = _RAMP = _UNIT = None
+_INPUTS = _FILL = _PAD = _LANES = _RESULT = None
+
+
+def finite_inputs(sources, r0, r1, r2, r3, r4, r5):
+    """A point's numbers: its rows ``r0``-``r5`` of the ``sources`` (:func:`_solve`), the
+    flat track there (Eq. 4-7; ``flat_track``, ``planar_slave_pose``), its tilt's spline
+    plane (its number, -1: beyond the table), the one-point search's inputs ``p``
+    (:data:`.compiled_finite.KEYS`) and the lanes' (:data:`.compiled_lanes.FINITE_KEYS`,
+    the weight turned into the slave's frame as :func:`.compiled_finite.search_point` does);
+    SI."""
+    dn = sources[0][r0]
+    t = sources[1][r1, 0]
+    gx, gy = sources[2][r2, 0], sources[2][r2, 1]
+    travel = sources[3][r3, 0]
+    g = sources[4][r4]
+    cg, sg, tg, sin_phi, cos_phi, cos_back, sin_back = g[1], g[2], g[3], g[5], g[6], g[7], g[8]
+    plane = int(g[9])
+    hr, hs, mr, mf, w_slave = dn[0], dn[1], dn[2], dn[3], dn[4]
+    # the track (flat_track, planar_slave_pose)
+    gap = t + travel * tg
+    distance = hr + gap + hs / cg
+    x0 = -travel
+    y0 = -(hr + t + hs / cg)
+    aligned = travel / cg
+    half = 1.5 * distance
+    # the search (PointEvaluator's inputs, compiled_finite.KEYS)
+    p = (x0, y0, cg, sg, -sin_phi, cos_phi, cos_back, sin_back, w_slave * gx,
+         w_slave * gy, dn[6], dn[7], mr * mf, aligned, half, 1.0)  # fmt: skip
+    # the weight in the slave frame and its moment (compiled_finite.search_point)
+    c, sn = cos_back, sin_back
+    wx = c * p[8] - sn * p[9]
+    wy = sn * p[8] + c * p[9]
+    torque_g = dn[6] * wy - dn[7] * wx
+    lane = (p[12], x0, y0, cg, sg, p[4], cos_phi, c, sn, wx, wy, torque_g)
+    return plane, x0, y0, aligned, half, p, lane
 
 
 def _solve(
     sources, search_alts, slave_alts, strides, shape, masters, slaves, mu0, torque_limit,
-    ramp, parallel, planes, k, inside, patterns, offsets, order, xtol_m, maxiter, codes,
-    counter, at, values, have, lanes, state, lane_values, out, flags, converged, iterations,
+    ramp, parallel, planes, k, inside, lane_planes, lane_k, patterns, offsets, order, xtol_m,
+    maxiter, codes, counter, at, values, have, lanes, state, lane_values, out, flags,
+    converged, iterations,
 ):  # fmt: skip
     """Per point: the flat track (Eq. 4-7), the search, the contact forces (Eq. 4-13, 19),
-    the flags (Eq. 20) and the clearances, in the NumPy path's order; the arguments as
+    the flags (Eq. 20) and the clearances, in the NumPy path's order, the searches of
+    :data:`.compiled_lanes.LANES` points at a time side by side; the arguments as
     :func:`.compiled_flat`'s loop's, the ramp angle's group with a tenth column, the slave
     tilt's plane of the spline ``planes`` (its number as a float), ``k`` the table's numbers
-    (:data:`.compiled_table.CONSTANTS`); ``inside`` (an output) false where the search met
-    a pose beyond the table; the point dipoles' lane scratch (``lanes``, ``state``,
-    ``lane_values``) unused."""
+    (:data:`.compiled_table.CONSTANTS`), and for the lanes the planes flat (``lane_planes``:
+    each cell's 48 coefficients in a row) and ``k`` with ``parallel`` after it (``lane_k``);
+    ``inside`` (an output) false where the search met a pose beyond the table
+    (the loop then stops: the NumPy path solves the batch)."""
     n = flags.shape[0]
-    for i in range(n):
-        dn = sources[0][at[0]]
-        t = sources[1][at[1], 0]
-        gx, gy = sources[2][at[2], 0], sources[2][at[2], 1]
-        travel = sources[3][at[3], 0]
-        g = sources[4][at[4]]
-        cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
-            g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
-        plane = int(g[9])
-        ramp_length = sources[5][at[5], 0]
-        hr, hs, mr, mf, w_slave, w_master = dn[0], dn[1], dn[2], dn[3], dn[4], dn[5]
-        # the track (flat_track, planar_slave_pose)
-        gap = t + travel * tg
-        distance = hr + gap + hs / cg
-        x0 = -travel
-        y0 = -(hr + t + hs / cg)
-        aligned = travel / cg
-        half = 1.5 * distance
-        # the search (PointEvaluator's inputs, compiled_finite.KEYS)
-        p = (x0, y0, cg, sg, -sin_phi, cos_phi, cos_back, sin_back, w_slave * gx,
-             w_slave * gy, dn[6], dn[7], mr * mf, aligned, half, 1.0)  # fmt: skip
-        if plane < 0:  # tilted beyond the table
-            inside[i] = False
-            return
-        q, found, done, steps, ok, fx, fy, tau_f, tau_r = _SEARCH(
-            p, dn[SEARCH_ROWS:SLAVE_ROWS], search_alts[at[0]], planes[plane], k, parallel,
-            patterns, offsets, order, xtol_m, maxiter, values, have,
-        )  # fmt: skip
-        if not ok:  # the NumPy path solves the batch
-            inside[i] = False
-            return
-        q_eval = q if np.isfinite(q) else aligned
-        qx = x0 + q_eval * cg
-        qy = y0 - q_eval * sg
-        p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
-             dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
-        n0, n1, fmu0, fmu1, f_eps, r0, r1, rmu1, rmu0, margin, torque = _CONTACTS(
-            p, cos_back, sin_back, fx, fy, tau_f, tau_r, dn[SLAVE_ROWS:MASTER_ROWS],
-            slave_alts[at[0]], dn[MASTER_ROWS:BODIES], patterns,
-        )  # fmt: skip
-        flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
-        # the clearances (clearance.clearances) at the pose, over both carts' magnets
-        gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
-        sheet = dn[12] + 0.0
-        thick = _RAMP(dn, BODIES, masters, slaves, qx, cos_phi, sin_phi, t, travel, tg,
-                      ramp_length) if ramp else t + 0.0  # fmt: skip
-        _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
-               found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
-               -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
-        _ADVANCE(counter, at, strides, shape)
+    for start in range(0, n, LANES):
+        count = min(LANES, n - start)
+        for l in range(count):  # the points' inputs into the lanes, their rows kept
+            for j in range(6):
+                state[SOURCE_ROWS + j * LANES + l] = at[j]
+            plane, x0, y0, aligned, half, p, lane = _INPUTS(
+                sources, at[0], at[1], at[2], at[3], at[4], at[5])  # fmt: skip
+            if plane < 0:  # tilted beyond the table
+                inside[start + l] = False
+                return
+            dn = sources[0][at[0]]
+            _FILL(lanes, state, l, lane, at[0], dn[SEARCH_ROWS:SLAVE_ROWS],
+                  search_alts[at[0]], aligned, half, 1.0)  # fmt: skip
+            lanes[PLANE + l] = plane
+            _ADVANCE(counter, at, strides, shape)
+        _PAD(lanes, state, count)
+        _LANES(FINITE, count, lanes, state, lane_values, have, patterns, offsets, order, xtol_m,
+               maxiter, 0.0, 0.0, lane_planes, lane_k)  # fmt: skip
+        for l in range(count):
+            i = start + l
+            row = SOURCE_ROWS + l
+            r = (state[row], state[row + LANES], state[row + 2 * LANES], state[row + 3 * LANES],
+                 state[row + 4 * LANES], state[row + 5 * LANES])  # fmt: skip
+            plane, x0, y0, aligned, half, p, lane = _INPUTS(
+                sources, r[0], r[1], r[2], r[3], r[4], r[5])  # fmt: skip
+            dn = sources[0][r[0]]
+            if state[FALLBACK + l] == 0:  # the lane's result (compiled_finite.search_point's)
+                q, found, done, steps = _RESULT(lanes, l)
+                ok = lanes[INSIDE + l] != 0.0
+                rx, ry = x0 + q * p[2], y0 - q * p[3]
+                fx, fy = lanes[UNIT_LOW + l], lanes[UNIT_LOW + LANES + l]
+                tau_f = lanes[UNIT_LOW + 2 * LANES + l]
+                if fx != fx:  # not evaluated there by the iteration (or NaN: touching)
+                    fx, fy, tau_f, ok_root = _UNIT(rx, ry, p[4], p[5], planes[plane], k,
+                                                   parallel)  # fmt: skip
+                    ok = ok and ok_root
+                tau_r = -tau_f - (rx * fy - ry * fx)
+                scale = p[12]
+                fx, fy, tau_f, tau_r = fx * scale, fy * scale, tau_f * scale, tau_r * scale
+                done = done and found
+            else:  # no bracket in the lanes' grid: the one-point search
+                q, found, done, steps, ok, fx, fy, tau_f, tau_r = _SEARCH(
+                    p, dn[SEARCH_ROWS:SLAVE_ROWS], search_alts[r[0]], planes[plane], k,
+                    parallel, patterns, offsets, order, xtol_m, maxiter, values, have,
+                )  # fmt: skip
+            if not ok:  # the NumPy path solves the batch
+                inside[i] = False
+                return
+            _FINISH(i, q, found, done, steps, sources, r, x0, y0, aligned, slave_alts[r[0]],
+                    masters, slaves, torque_limit, ramp, parallel, patterns, codes, out, flags,
+                    converged, iterations, fx, fy, tau_f, tau_r)  # fmt: skip
+
+
+def finite_finish(i, q, found, done, steps, sources, r, x0, y0, aligned, slave_alts, masters,
+                  slaves, torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
+                  iterations, fx, fy, tau_f, tau_r):  # fmt: skip
+    """Point ``i``'s contact forces (Eq. 4-13, 19) given the interaction at its equilibrium
+    ``q`` (m; ``fx``, ``fy`` N, ``tau_f``, ``tau_r`` N·m), its flags (Eq. 20) and
+    clearances, in the NumPy path's order; its rows ``r`` of the ``sources`` and ``x0``,
+    ``y0``, ``aligned`` of its track (:func:`finite_inputs`); writes its fields of the
+    result."""
+    dn = sources[0][r[0]]
+    t = sources[1][r[1], 0]
+    gx, gy = sources[2][r[2], 0], sources[2][r[2], 1]
+    travel = sources[3][r[3], 0]
+    g = sources[4][r[4]]
+    ramp_length = sources[5][r[5], 0]
+    cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
+        g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
+    mr, mf, w_slave, w_master = dn[2], dn[3], dn[4], dn[5]
+    q_eval = q if np.isfinite(q) else aligned
+    qx = x0 + q_eval * cg
+    qy = y0 - q_eval * sg
+    p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
+         dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
+    n0, n1, fmu0, fmu1, f_eps, r0, r1, rmu1, rmu0, margin, torque = _CONTACTS(
+        p, cos_back, sin_back, fx, fy, tau_f, tau_r, dn[SLAVE_ROWS:MASTER_ROWS],
+        slave_alts, dn[MASTER_ROWS:BODIES], patterns,
+    )  # fmt: skip
+    flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
+    # the clearances (clearance.clearances) at the pose, over both carts' magnets
+    gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
+    sheet = dn[12] + 0.0
+    thick = _RAMP(dn, BODIES, masters, slaves, qx, cos_phi, sin_phi, t, travel, tg,
+                  ramp_length) if ramp else t + 0.0  # fmt: skip
+    _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
+           found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
+           -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
+
+
+_FINISH = None
 
 
 def _kernel():
-    global _KERNEL, _SEARCH, _CONTACTS, _FLAGS, _GAPS, _STORE, _ADVANCE, _RAMP
+    global _KERNEL, _SEARCH, _CONTACTS, _FLAGS, _GAPS, _STORE, _ADVANCE, _RAMP, _UNIT
+    global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _FINISH
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
         points.point_functions()  # the loop calls them: globals when it compiles
         compiled_finite.point_functions()
         _SEARCH, _CONTACTS = compiled_finite._POINT, compiled_balance._CONTACTS
-        _FLAGS, _RAMP = points._FLAGS, points._RAMP
+        _FLAGS, _RAMP, _UNIT = points._FLAGS, points._RAMP, compiled_table._UNIT
         _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
+        _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
+        _RESULT = lockstep._RESULT
+        _INPUTS = point_function(finite_inputs, inline=True)
+        _FINISH = point_function(finite_finish, inline=True)
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
         def ro(ndim, dtype=f8):
@@ -129,8 +216,8 @@ def _kernel():
 
         signature = types.void(
             types.UniTuple(ro(2), 6), ro(3), ro(3), ro(2, i8), ro(1, i8), i8, i8, f8, f8,
-            b1, b1, ro(4), ro(1), types.Array(b1, 1, "C"), ro(2), ro(1), ro(1, i8), f8, i8,
-            ro(1, i8), *points.scratch_and_outputs(types),
+            b1, b1, ro(4), ro(1), types.Array(b1, 1, "C"), ro(1), ro(1), ro(2), ro(1),
+            ro(1, i8), f8, i8, ro(1, i8), *points.scratch_and_outputs(types),
         )  # fmt: skip
         _KERNEL = compile_loop(_solve, signature, "flat solve, finite magnets")
     return _KERNEL
@@ -167,8 +254,13 @@ def solve_flat_finite(params: Params, thickness, theta, travel, ramp_angle, ramp
     group = frozen(np.ascontiguousarray(np.column_stack([group, number])))
     sources = (plan.numbers, column(t), gravity_rows(th), column(travel), group, column(length))
     inside = np.ones(max(math.prod(shape), 1), dtype=bool)
+    k = compiled_table.constants(model)
+    # the lanes' copies: the planes as rows of 48 coefficients, and k with parallel after it
+    lane_planes = frozen(planes.reshape(-1))
+    lane_k = frozen(np.append(k, 1.0 if parallel else 0.0))
+    assert lane_k.size == PARALLEL + 1
     arguments = (sources, plan.search_alts, plan.slave_alts, strides, shape_array, plan.masters,
-                 plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, planes,
-                 compiled_table.constants(model), inside)  # fmt: skip
+                 plan.slaves, plan.mu0, plan.torque_limit, ramp, parallel, planes, k, inside,
+                 lane_planes, lane_k)  # fmt: skip
     solved = points.run_loop(_kernel(), arguments, shape, len(sources))
     return solved if inside.all() else None

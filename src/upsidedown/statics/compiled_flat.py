@@ -157,7 +157,7 @@ def _solve(
             _ADVANCE(counter, at, strides, shape)
         _PAD(lanes, state, count)
         _LANES(FLAT, count, lanes, state, lane_values, have, patterns, offsets, order, xtol_m,
-               maxiter, k_force0, k_field0)  # fmt: skip
+               maxiter, k_force0, k_field0, offsets, offsets)  # fmt: skip
         for l in range(count):
             row = SOURCE_ROWS + l
             r = (state[row], state[row + LANES], state[row + 2 * LANES], state[row + 3 * LANES],

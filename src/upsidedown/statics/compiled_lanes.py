@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..magnetics.dipole import normal_source_terms
-from .compiled import CONCAVE, FLAT, point_function
+from .compiled import CONCAVE, CONVEX, FINITE, FLAT, point_function
 
 __all__ = ["LANES", "LANE_SIZE", "STATE_SIZE", "search_lanes", "search_blocks", "virtual_lanes",
            "slave_load", "fill_lane", "pad_lanes", "lane_result", "lane_scratch",
@@ -47,17 +47,29 @@ def _rows(*names_counts):
     return (*starts, at * LANES)
 
 
-# the lanes' float scratch: the 12 per-point inputs of :data:`.compiled.FLAT_KEYS` or
-# :data:`.compiled.BENT_KEYS`, the design's 9 search entries and 3 x 9 alternatives, the
-# search window (units of q) and metres per q, the tolerance; the virtual force's position q,
-# its value there, 1 where a contact of the slave pulls there, a bend's turn of the slave at
-# q; the bracket (ends, values, last values of each end), Illinois' last side, its steps, 1
-# where a lane still iterates, 1 where it converged, 1 where the virtual force is wanted
-(INPUTS, ROWS, ALTERNATIVES, ALIGNED, HALF, LENGTH_PER_Q, XTOL, Q, F, PULLS, COS_BETA, SIN_BETA,
- LOW, HIGH, F_LOW, F_HIGH, T_LOW, T_HIGH, SIDE, STEPS, ACTIVE, DONE, WANTED,
- LANE_SIZE) = _rows(12, 9, 27, *[1] * 20)  # fmt: skip
+#: The scratch rows of the finite magnets' interaction (:mod:`.compiled_finite_lanes`).
+WORK_ROWS = 23
+
+# the lanes' float scratch: the 12 per-point inputs of :data:`.compiled.FLAT_KEYS`,
+# :data:`.compiled.BENT_KEYS` or :data:`FINITE_KEYS`, the design's 9 search entries and 3 x 9
+# alternatives, the search window (units of q) and metres per q, the finite magnets' spline
+# plane (its number); the tolerance; the virtual force's position q, its value there, 1 where
+# a contact of the slave pulls there, a bend's turn of the slave at q; the bracket (ends,
+# values, last values of each end), Illinois' last side, its steps, 1 where a lane still
+# iterates, 1 where it converged, 1 where the virtual force is wanted; for finite magnets the
+# interaction of unit moments at q (force x, y, torque), 1 where it is in the table, 1 while
+# every pose the lane's search visited was, the interaction at each end of the bracket, and
+# the interaction's scratch
+(INPUTS, ROWS, ALTERNATIVES, ALIGNED, HALF, LENGTH_PER_Q, PLANE, XTOL, Q, F, PULLS, COS_BETA,
+ SIN_BETA, LOW, HIGH, F_LOW, F_HIGH, T_LOW, T_HIGH, SIDE, STEPS, ACTIVE, DONE, WANTED, UNIT,
+ UNIT_OK, INSIDE, UNIT_LOW, UNIT_HIGH, WORK,
+ LANE_SIZE) = _rows(12, 9, 27, *[1] * 21, 3, 1, 1, 3, 3, WORK_ROWS)  # fmt: skip
 #: Rows up to here hold a point's inputs (copied into unused lanes).
-INPUT_END = LENGTH_PER_Q + LANES
+INPUT_END = PLANE + LANES
+#: A finite-magnet lane's 12 inputs (:data:`.compiled_finite.KEYS`' pose and load): the
+#: product of the moments, the flat track, the slave's unit moment, the turn into its frame,
+#: its weight in that frame and the weight's moment.
+FINITE_KEYS = ("scale", "x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "wx", "wy", "torque_g")
 # the lanes' integer scratch: the grid interval that brackets the root (-1: none yet), 1
 # where the grid holds none, the design whose blocks the lane holds (-1: none yet), and the
 # point's rows of a whole-solve loop's sources (up to 6)
@@ -70,6 +82,16 @@ def slave_load(kind, lanes, l, k_force0, k_field0):
     term by term (Eq. 1-3)."""
     mr = lanes[INPUTS + l]
     q = lanes[Q + l]
+    if kind == FINITE:  # the interaction of unit moments at q: unit_lanes's
+        c, sn = lanes[INPUTS + 7 * LANES + l], lanes[INPUTS + 8 * LANES + l]
+        wx, wy = lanes[INPUTS + 9 * LANES + l], lanes[INPUTS + 10 * LANES + l]
+        tg = lanes[INPUTS + 11 * LANES + l]
+        fx, fy = lanes[UNIT + l] * mr, lanes[UNIT + LANES + l] * mr
+        tau = lanes[UNIT + 2 * LANES + l] * mr
+        torque = tau + tg
+        mfx = c * fx - sn * fy
+        mfy = sn * fx + c * fy
+        return mfx + wx, mfy + wy, torque
     if kind == FLAT:
         rx = lanes[INPUTS + LANES + l] + q * lanes[INPUTS + 3 * LANES + l]
         ry = lanes[INPUTS + 2 * LANES + l] - q * lanes[INPUTS + 4 * LANES + l]
@@ -104,12 +126,19 @@ def _row_value(lanes, start, l, bx, by, torque):
     )  # fmt: skip
 
 
-def virtual_lanes(kind, lanes, patterns, k_force0, k_field0):
+def virtual_lanes(kind, lanes, patterns, k_force0, k_field0, planes, k):
     """The slave's virtual force F_eps_f (N) at each lane's ``q`` into its row :data:`F`
-    (:func:`.compiled.search_point`'s ``virtual``; Eq. 1-3, 11-13): every lane is computed,
-    whether in use or not, so that the loop has no branch and vectorises; the lanes where a
-    contact pulls then take the first sign pattern that holds."""
-    if kind != FLAT:
+    (:func:`.compiled.search_point`'s ``virtual``; Eq. 1-3, 11-13; with finite magnets
+    :func:`.compiled_finite.search_point`'s, ``planes`` and ``k`` those of
+    :func:`.compiled_finite_lanes.unit_lanes`): every lane is computed, whether in use or
+    not, so that the loop has no branch and vectorises; the lanes where a contact pulls then
+    take the first sign pattern that holds."""
+    if kind == FINITE:
+        _UNIT_LANES(lanes, planes, k)
+        for l in range(LANES):  # a pose beyond the table, where the value is wanted
+            if lanes[WANTED + l] != 0.0 and lanes[UNIT_OK + l] == 0.0:
+                lanes[INSIDE + l] = 0.0
+    if kind in (CONCAVE, CONVEX):
         # a bend: the slave's turn beta, by libm (as the NumPy path's), only for the lanes
         # whose value is wanted, and once for lanes at the same position (the grid's, for
         # points of one thickness and radius)
@@ -145,7 +174,7 @@ def virtual_lanes(kind, lanes, patterns, k_force0, k_field0):
 
 
 def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, order, xtol_m,
-                 maxiter, k_force0, k_field0):  # fmt: skip
+                 maxiter, k_force0, k_field0, planes, k):  # fmt: skip
     """:func:`.compiled.search_point` for the first ``count`` lanes of ``lanes`` (their
     inputs filled by :func:`fill_lane`, every lane holding numbers: the unused ones a copy,
     :func:`pad_lanes`); ``values`` (grid x :data:`LANES`) and ``have`` (grid) scratch.
@@ -157,6 +186,7 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
     have[:] = False
     for l in range(LANES):
         state[BRACKET + l] = -1 if l < count else 0
+        lanes[INSIDE + l] = 1.0
     if count <= SOLO_MAX:  # so few lanes in use: each point alone costs less
         for l in range(LANES):
             state[FALLBACK + l] = 1
@@ -169,7 +199,7 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
                 for l in range(LANES):
                     lanes[Q + l] = lanes[ALIGNED + l] + lanes[HALF + l] * offsets[jj]
                     lanes[WANTED + l] = 1.0 if state[BRACKET + l] < 0 else 0.0
-                _VIRTUAL(kind, lanes, patterns, k_force0, k_field0)
+                _VIRTUAL(kind, lanes, patterns, k_force0, k_field0, planes, k)
                 for l in range(LANES):
                     values[jj * LANES + l] = lanes[F + l]
                 have[jj] = True
@@ -205,6 +235,9 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
         lanes[DONE + l] = 1.0 if done else 0.0
         lanes[ACTIVE + l] = 1.0 if busy else 0.0
         active += 1 if busy else 0
+        for m in range(3):  # finite magnets: the interaction at the ends, once evaluated
+            lanes[UNIT_LOW + m * LANES + l] = np.nan
+            lanes[UNIT_HIGH + m * LANES + l] = np.nan
     for _ in range(maxiter):
         if active == 0:
             break
@@ -216,7 +249,19 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
             outside = (not abs(cc) < np.inf) | ((cc <= a) & (cc <= b)) | ((cc >= a) & (cc >= b))
             lanes[Q + l] = 0.5 * (a + b) if outside else cc
             lanes[WANTED + l] = lanes[ACTIVE + l]
-        _VIRTUAL(kind, lanes, patterns, k_force0, k_field0)
+        _VIRTUAL(kind, lanes, patterns, k_force0, k_field0, planes, k)
+        if kind == FINITE:  # the interaction moves with the end it replaces
+            for l in range(LANES):
+                fc, fa = lanes[F + l], lanes[F_LOW + l]
+                same = ((fc > 0) & (fa > 0)) | ((fc < 0) & (fa < 0)) | ((fc == 0) & (fa == 0))
+                to_low = (lanes[ACTIVE + l] != 0.0) & same
+                to_high = (lanes[ACTIVE + l] != 0.0) & (not same)
+                for m in range(3):
+                    unit = lanes[UNIT + m * LANES + l]
+                    if to_low:
+                        lanes[UNIT_LOW + m * LANES + l] = unit
+                    if to_high:
+                        lanes[UNIT_HIGH + m * LANES + l] = unit
         # every lane a step, without a branch so that the loop vectorises: a lane that has
         # converged keeps its state
         for l in range(LANES):
@@ -246,7 +291,11 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
             active += 1 if lanes[ACTIVE + l] != 0.0 else 0
     for l in range(LANES):
         a, b = lanes[LOW + l], lanes[HIGH + l]
-        lanes[LOW + l] = a if abs(lanes[T_LOW + l]) < abs(lanes[T_HIGH + l]) else b
+        take_low = abs(lanes[T_LOW + l]) < abs(lanes[T_HIGH + l])
+        lanes[LOW + l] = a if take_low else b
+        if kind == FINITE and not take_low:  # the root's interaction into UNIT_LOW
+            for m in range(3):
+                lanes[UNIT_LOW + m * LANES + l] = lanes[UNIT_HIGH + m * LANES + l]
 
 
 def fill_lane(lanes, state, l, p, design, rows, alts, aligned, half, length_per_q):
@@ -301,7 +350,7 @@ def search_blocks(
                   length_per_q[i])  # fmt: skip
         _PAD(lanes, state, count)
         _LANES(kind, count, lanes, state, lane_values, have, patterns, offsets, order,
-               xtol_m, maxiter, k_force0, k_field0)  # fmt: skip
+               xtol_m, maxiter, k_force0, k_field0, offsets, offsets)  # fmt: skip
         for l in range(count):
             i = start + l
             if state[FALLBACK + l] == 0:
@@ -317,6 +366,7 @@ def search_blocks(
 
 
 _POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = _TERMS = _RESULT = None
+_UNIT_LANES = None
 
 
 def lane_result(lanes, l):
@@ -337,9 +387,11 @@ def lane_scratch(grid_points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def point_functions():
     """Compile (once a process) this module's functions for the loops that call them, and
     :func:`.compiled.search_point`, which they fall back on."""
-    global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD, _TERMS, _RESULT
+    global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD, _TERMS, _RESULT, _UNIT_LANES
     if _LANES is None:
-        from . import compiled  # noqa: PLC0415
+        from . import compiled, compiled_finite_lanes  # noqa: PLC0415
+
+        _UNIT_LANES = compiled_finite_lanes.point_functions()
 
         compiled.point_functions()
         _POINT = compiled._POINT
