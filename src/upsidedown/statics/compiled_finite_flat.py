@@ -41,7 +41,7 @@ from .compiled_flat import (
     layout,
 )
 from .compiled_flat import _column as column
-from .compiled_lanes import FALLBACK, INSIDE, LANES, PLANE, SOURCE_ROWS, UNIT_LOW
+from .compiled_lanes import ALIGNED, FALLBACK, INPUTS, INSIDE, LANES, PLANE, SOURCE_ROWS, UNIT_LOW
 from .params import Params
 
 __all__ = ["solve_flat_finite"]
@@ -124,27 +124,32 @@ def _solve(
             row = SOURCE_ROWS + l
             r = (state[row], state[row + LANES], state[row + 2 * LANES], state[row + 3 * LANES],
                  state[row + 4 * LANES], state[row + 5 * LANES])  # fmt: skip
-            plane, x0, y0, aligned, half, p, lane = _INPUTS(
-                sources, r[0], r[1], r[2], r[3], r[4], r[5])  # fmt: skip
-            dn = sources[0][r[0]]
+            # the track's numbers as the lane holds them (finite_inputs)
+            x0, y0 = lanes[INPUTS + LANES + l], lanes[INPUTS + 2 * LANES + l]
+            aligned = lanes[ALIGNED + l]
             if state[FALLBACK + l] == 0:  # the lane's result (compiled_finite.search_point's)
                 q, found, done, steps = _RESULT(lanes, l)
                 ok = lanes[INSIDE + l] != 0.0
-                rx, ry = x0 + q * p[2], y0 - q * p[3]
+                rx = x0 + q * lanes[INPUTS + 3 * LANES + l]
+                ry = y0 - q * lanes[INPUTS + 4 * LANES + l]
                 fx, fy = lanes[UNIT_LOW + l], lanes[UNIT_LOW + LANES + l]
                 tau_f = lanes[UNIT_LOW + 2 * LANES + l]
                 if fx != fx:  # not evaluated there by the iteration (or NaN: touching)
-                    fx, fy, tau_f, ok_root = _UNIT(rx, ry, p[4], p[5], planes[plane], k,
-                                                   parallel)  # fmt: skip
+                    tx, ty = lanes[INPUTS + 5 * LANES + l], lanes[INPUTS + 6 * LANES + l]
+                    plane = int(lanes[PLANE + l])
+                    fx, fy, tau_f, ok_root = _UNIT(rx, ry, tx, ty, planes[plane], k, parallel)
                     ok = ok and ok_root
                 tau_r = -tau_f - (rx * fy - ry * fx)
-                scale = p[12]
+                scale = lanes[INPUTS + l]
                 fx, fy, tau_f, tau_r = fx * scale, fy * scale, tau_f * scale, tau_r * scale
                 done = done and found
             else:  # no bracket in the lanes' grid: the one-point search
+                plane, x0, y0, aligned, half, p, lane = _INPUTS(
+                    sources, r[0], r[1], r[2], r[3], r[4], r[5])  # fmt: skip
                 q, found, done, steps, ok, fx, fy, tau_f, tau_r = _SEARCH(
-                    p, dn[SEARCH_ROWS:SLAVE_ROWS], search_alts[r[0]], planes[plane], k,
-                    parallel, patterns, offsets, order, xtol_m, maxiter, values, have,
+                    p, sources[0][r[0]][SEARCH_ROWS:SLAVE_ROWS], search_alts[r[0]],
+                    planes[plane], k, parallel, patterns, offsets, order, xtol_m, maxiter,
+                    values, have,
                 )  # fmt: skip
             if not ok:  # the NumPy path solves the batch
                 inside[i] = False

@@ -12,8 +12,8 @@ search (:func:`.compiled_lanes.search_lanes` with the kind :data:`.compiled.FINI
 2. one lane at a time, for the lanes whose value is wanted: the logarithm (libm's, as
    ``unit_point``'s), the arctangent of a slave above the master and the touching bodies;
 3. the spline's cell and powers for every lane;
-4. the spline's polynomials (:func:`polynomial_lanes`, compiled with its products and sums
-   fused, as ``unit_point``'s polynomial is);
+4. the spline's polynomials for the lanes whose value is wanted (:func:`polynomial_lanes`,
+   compiled with its products and sums fused, as ``unit_point``'s polynomial is);
 5. the interaction, NaN where the bodies touch.
 
 Each lane's arithmetic is ``unit_point``'s, in its order, so the results are the same to the
@@ -109,7 +109,13 @@ def unit_lanes(lanes, planes, k):
         if not -ry > 0:
             lanes[_PSI + l] = np.arctan2(rx, -ry)
         touch = 0.0
-        if lanes[_DIST + l] < k12:  # within the circumscribed circles: the bodies may touch
+        if lanes[_DIST + l] < k12 and parallel:  # aligned boxes (body_gap_point's)
+            out_x = abs(rx) - (k[13] + k[15])
+            out_y = abs(ry) - (k[14] + k[16])
+            separation = out_x if out_x >= out_y else out_y
+            # apart where an axis separates them (the gap's sign, without its length)
+            touch = 1.0 if separation <= 0 else 0.0
+        elif lanes[_DIST + l] < k12:  # within the circumscribed circles: they may touch
             tx, ty = lanes[INPUTS + 5 * LANES + l], lanes[INPUTS + 6 * LANES + l]
             gap = _GAP(k[13], k[14], k[15], k[16], rx, ry, ty, -tx, parallel)
             touch = 1.0 if gap <= 0 else 0.0
@@ -150,11 +156,13 @@ def unit_lanes(lanes, planes, k):
 
 
 def polynomial_lanes(lanes, planes):
-    """Each lane's three spline polynomials (:func:`.compiled_table.polynomial`, the same
-    terms in the same tree) at its cell ``planes[lanes[_CELL + l]]`` (force x, y, torque:
+    """Each wanted lane's three spline polynomials (:func:`.compiled_table.polynomial`, the
+    same terms in the same tree) at its cell ``planes[lanes[_CELL + l]]`` (force x, y, torque:
     16 coefficients each) and powers, into the rows ``_P0``-``_P2``; compiled with its
     products and sums fused, as that function is (:func:`.compiled_table.contracted`)."""
     for l in range(LANES):
+        if lanes[WANTED + l] == 0.0:  # not vectorised anyway: only the values wanted
+            continue
         # the cell's coefficients start here; unsigned, so that no index wraps around
         at = np.uint64(lanes[_CELL + l]) * np.uint64(48)
         a0, a1, a2 = lanes[_A0 + l], lanes[_A1 + l], lanes[_A2 + l]
