@@ -5,8 +5,9 @@ Run by hand, not in the test suite (a few minutes: the baseline build alone is m
     python benchmarks/finite_bench.py
     python benchmarks/finite_bench.py --write benchmarks/results/finite.md
 
-Times are CPU time (``time.process_time``, the best of a few repeats where repeated: 7 for
-the sweeps): the machine is shared. Printed (and, with ``--write``, written as the Markdown that
+Times are CPU time (``time.process_time``, the best of a few repeats where repeated: for the
+sweeps the best of 9 rounds, each round running every case once in turn): the machine is
+shared. Printed (and, with ``--write``, written as the Markdown that
 docs/explanation/performance.md includes):
 
 1. the prototype's force table (default grid, Magpylib mesh level 8) built from nothing: today's
@@ -56,6 +57,8 @@ from upsidedown.magnetics.finite import (  # noqa: E402
     table_accuracy,
 )
 
+#: Rounds of the sweeps (each case once a round, the best round kept).
+ROUNDS = 9
 #: The commit before the finite-magnet speed work (the baseline's code).
 BASELINE = "2b2e19310bce67a98f38632b5e77994300b1d894"
 
@@ -190,11 +193,17 @@ def flat_sweep(rows: list[str], src: Path | None, folder: Path, cache: Path) -> 
         "finite magnets": ("numpy", make_params(robot, "finite")),
         "finite magnets, compiled search": ("numba", make_params(robot, "finite")),
     }
-    got = {}
+    solves = {}
     for label, (kernel, params) in cases.items():
-        solve = lambda params=params: ud.solve_flat(params, t, theta)  # noqa: E731
-        with_kernel(kernel, solve)  # warm-up (and the compile cache)
-        got[label] = with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 7))
+        solves[label] = (kernel, lambda params=params: ud.solve_flat(params, t, theta))
+        with_kernel(kernel, solves[label][1])  # warm-up (and the compile cache)
+    # the cases in turn, round after round, each its best round: a slow spell of the machine
+    # (it has them, seconds long, up to twice as slow) then slows every case, not only one
+    got = dict.fromkeys(solves, math.inf)
+    for _ in range(ROUNDS):
+        for label, (kernel, solve) in solves.items():
+            took = with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 1))
+            got[label] = min(got[label], took)
     finite = got["finite magnets"]
     rows.append("")
     compiled = got["finite magnets, compiled search"]
