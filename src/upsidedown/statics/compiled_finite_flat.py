@@ -25,14 +25,13 @@ import sys
 
 import numpy as np
 
-from . import compiled_balance, compiled_finite, compiled_table
+from . import compiled_finite, compiled_table
+from . import compiled_flat as flat
 from . import compiled_lanes as lockstep
 from . import compiled_points as points
 from .compiled import FINITE, compile_loop, frozen, point_function, use_compiled
 from .compiled_finite_lanes import PARALLEL
 from .compiled_flat import (
-    BODIES,
-    MASTER_ROWS,
     SEARCH_ROWS,
     SLAVE_ROWS,
     _gamma_group,
@@ -47,7 +46,7 @@ from .params import Params
 __all__ = ["solve_flat_finite"]
 
 _KERNEL = None
-_SEARCH = _CONTACTS = _FLAGS = _GAPS = _STORE = _ADVANCE = _RAMP = _UNIT = None
+_SEARCH = _ADVANCE = _UNIT = _TRACK = None
 _INPUTS = _FILL = _PAD = _LANES = _RESULT = None
 
 
@@ -58,22 +57,12 @@ def finite_inputs(sources, r0, r1, r2, r3, r4, r5):
     (:data:`.compiled_finite.KEYS`) and the lanes' (:data:`.compiled_lanes.FINITE_KEYS`,
     the weight turned into the slave's frame as :func:`.compiled_finite.search_point` does);
     SI."""
-    dn = sources[0][r0]
-    t = sources[1][r1, 0]
-    gx, gy = sources[2][r2, 0], sources[2][r2, 1]
-    travel = sources[3][r3, 0]
-    g = sources[4][r4]
-    cg, sg, tg, sin_phi, cos_phi, cos_back, sin_back = g[1], g[2], g[3], g[5], g[6], g[7], g[8]
+    dn, t, gx, gy, travel, g, x0, y0, aligned, half = _TRACK(sources, r0, r1, r2, r3, r4)
+    sin_phi, cos_phi, cos_back, sin_back = g[5], g[6], g[7], g[8]
     plane = int(g[9])
-    hr, hs, mr, mf, w_slave = dn[0], dn[1], dn[2], dn[3], dn[4]
-    # the track (flat_track, planar_slave_pose)
-    gap = t + travel * tg
-    distance = hr + gap + hs / cg
-    x0 = -travel
-    y0 = -(hr + t + hs / cg)
-    aligned = travel / cg
-    half = 1.5 * distance
+    mr, mf, w_slave = dn[2], dn[3], dn[4]
     # the search (PointEvaluator's inputs, compiled_finite.KEYS)
+    cg, sg = g[1], g[2]
     p = (x0, y0, cg, sg, -sin_phi, cos_phi, cos_back, sin_back, w_slave * gx,
          w_slave * gy, dn[6], dn[7], mr * mf, aligned, half, 1.0)  # fmt: skip
     # the weight in the slave frame and its moment (compiled_finite.search_point)
@@ -159,61 +148,24 @@ def _solve(
                     converged, iterations, fx, fy, tau_f, tau_r)  # fmt: skip
 
 
-def finite_finish(i, q, found, done, steps, sources, r, x0, y0, aligned, slave_alts, masters,
-                  slaves, torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
-                  iterations, fx, fy, tau_f, tau_r):  # fmt: skip
-    """Point ``i``'s contact forces (Eq. 4-13, 19) given the interaction at its equilibrium
-    ``q`` (m; ``fx``, ``fy`` N, ``tau_f``, ``tau_r`` N·m), its flags (Eq. 20) and
-    clearances, in the NumPy path's order; its rows ``r`` of the ``sources`` and ``x0``,
-    ``y0``, ``aligned`` of its track (:func:`finite_inputs`); writes its fields of the
-    result."""
-    dn = sources[0][r[0]]
-    t = sources[1][r[1], 0]
-    gx, gy = sources[2][r[2], 0], sources[2][r[2], 1]
-    travel = sources[3][r[3], 0]
-    g = sources[4][r[4]]
-    ramp_length = sources[5][r[5], 0]
-    cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
-        g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
-    mr, mf, w_slave, w_master = dn[2], dn[3], dn[4], dn[5]
-    q_eval = q if np.isfinite(q) else aligned
-    qx = x0 + q_eval * cg
-    qy = y0 - q_eval * sg
-    p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
-         dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
-    n0, n1, fmu0, fmu1, f_eps, r0, r1, rmu1, rmu0, margin, torque = _CONTACTS(
-        p, cos_back, sin_back, fx, fy, tau_f, tau_r, dn[SLAVE_ROWS:MASTER_ROWS],
-        slave_alts, dn[MASTER_ROWS:BODIES], patterns,
-    )  # fmt: skip
-    flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
-    # the clearances (clearance.clearances) at the pose, over both carts' magnets
-    gap_m = _GAPS(dn, BODIES, masters, slaves, qx, qy, cos_phi, sin_phi, parallel)
-    sheet = dn[12] + 0.0
-    thick = _RAMP(dn, BODIES, masters, slaves, qx, cos_phi, sin_phi, t, travel, tg,
-                  ramp_length) if ramp else t + 0.0  # fmt: skip
-    _STORE(out, flags, converged, iterations, i, q, (q - aligned) * 1.0, np.nan, qx, qy,
-           found, done, steps, flag, gap_m, sheet, thick, (n0, n1, fmu0, fmu1, f_eps, -fx,
-           -fy, tau_r, r0, r1, rmu1, rmu0, margin, torque), codes)  # fmt: skip
-
-
 _FINISH = None
 
 
 def _kernel():
-    global _KERNEL, _SEARCH, _CONTACTS, _FLAGS, _GAPS, _STORE, _ADVANCE, _RAMP, _UNIT
+    global _KERNEL, _SEARCH, _ADVANCE, _UNIT, _TRACK
     global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _FINISH
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
         points.point_functions()  # the loop calls them: globals when it compiles
         compiled_finite.point_functions()
-        _SEARCH, _CONTACTS = compiled_finite._POINT, compiled_balance._CONTACTS
-        _FLAGS, _RAMP, _UNIT = points._FLAGS, points._RAMP, compiled_table._UNIT
-        _GAPS, _STORE, _ADVANCE = points._GAPS, points._STORE, points._ADVANCE
+        _SEARCH, _UNIT, _ADVANCE = compiled_finite._POINT, compiled_table._UNIT, points._ADVANCE
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
         _RESULT = lockstep._RESULT
+        flat.point_functions()
+        _TRACK = flat._TRACK
+        _FINISH = flat._POINT_FINISH  # the point dipoles' finish, given the interaction
         _INPUTS = point_function(finite_inputs, inline=True)
-        _FINISH = point_function(finite_finish, inline=True)
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
         def ro(ndim, dtype=f8):

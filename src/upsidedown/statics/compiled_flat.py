@@ -64,59 +64,90 @@ MASTER_ROWS = SLAVE_ROWS + 15
 BODIES = MASTER_ROWS + 12
 
 
-def flat_inputs(sources, r0, r1, r2, r3, r4, r5):
-    """A point's numbers: its rows ``r0``-``r5`` of the ``sources`` (:func:`_solve`), the
-    flat track there (Eq. 4-7; ``flat_track``, ``planar_slave_pose``) and the virtual force's
-    per-point terms (``DipoleKernel``): ``(dn, t, gx, gy, travel, group, ramp_length, x0,
-    y0, aligned, half, p)``, SI, ``p`` the 12 numbers of :data:`.compiled.FLAT_KEYS`."""
+def track_point(sources, r0, r1, r2, r3, r4):
+    """A point's rows ``r0``-``r4`` of the ``sources`` (:func:`_solve`) and the flat track
+    there (Eq. 4-7; ``flat_track``, ``planar_slave_pose``): ``(dn, t, gx, gy, travel, group,
+    x0, y0, aligned, half)``, SI."""
     dn = sources[0][r0]
     t = sources[1][r1, 0]
     gx, gy = sources[2][r2, 0], sources[2][r2, 1]
     travel = sources[3][r3, 0]
     g = sources[4][r4]
-    cg, sg, tg, sin_phi, cos_phi, cos_back, sin_back = g[1], g[2], g[3], g[5], g[6], g[7], g[8]
-    ramp_length = sources[5][r5, 0]
-    hr, hs, mr, mf, w_slave = dn[0], dn[1], dn[2], dn[3], dn[4]
-    # the track (flat_track, planar_slave_pose)
+    cg, tg = g[1], g[3]
+    hr, hs = dn[0], dn[1]
     gap = t + travel * tg
     distance = hr + gap + hs / cg
     x0 = -travel
     y0 = -(hr + t + hs / cg)
     aligned = travel / cg
     half = 1.5 * distance
+    return dn, t, gx, gy, travel, g, x0, y0, aligned, half
+
+
+def flat_inputs(sources, r0, r1, r2, r3, r4, r5):
+    """A point's numbers: its rows ``r0``-``r5`` of the ``sources`` (:func:`_solve`), the
+    flat track there (:func:`track_point`) and the virtual force's per-point terms
+    (``DipoleKernel``): ``(dn, t, gx, gy, travel, group, ramp_length, x0, y0, aligned, half,
+    p)``, SI, ``p`` the 12 numbers of :data:`.compiled.FLAT_KEYS`."""
+    dn, t, gx, gy, travel, g, x0, y0, aligned, half = _TRACK(sources, r0, r1, r2, r3, r4)
+    sg, sin_phi, cos_phi, cos_back, sin_back = g[2], g[5], g[6], g[7], g[8]
+    ramp_length = sources[5][r5, 0]
+    mr, mf, w_slave = dn[2], dn[3], dn[4]
     # the virtual force's per-point terms (DipoleKernel)
     c, sn = cos_back, sin_back
     wx = c * (w_slave * gx) - sn * (w_slave * gy)
     wy = sn * (w_slave * gx) + c * (w_slave * gy)
     torque_g = dn[6] * wy - dn[7] * wx
-    p = (mr, x0, y0, cg, sg, -mf * sin_phi, mf * cos_phi, c, sn, wx, wy, torque_g)
+    p = (mr, x0, y0, g[1], sg, -mf * sin_phi, mf * cos_phi, c, sn, wx, wy, torque_g)
     return dn, t, gx, gy, travel, g, ramp_length, x0, y0, aligned, half, p
 
 
 def flat_finish(
-    i, q, found, done, steps, sources, r0, r1, r2, r3, r4, r5, x0, y0, aligned, slave_alts,
-    masters, slaves, mu0, torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
-    iterations,
+    i, q, found, done, steps, sources, r, x0, y0, aligned, slave_alts, masters, slaves, mu0,
+    torque_limit, ramp, parallel, patterns, codes, out, flags, converged, iterations,
 ):  # fmt: skip
-    """Point ``i``'s contact forces (Eq. 4-13, 19), flags (Eq. 20) and clearances at its
-    equilibrium ``q`` (m; ``found``, ``done``, ``steps`` its search's), its rows ``r0``-``r5``
-    of the ``sources`` and ``x0``, ``y0``, ``aligned`` of its track (:func:`flat_inputs`), in
-    the NumPy path's order; writes its fields of the result."""
-    dn = sources[0][r0]
-    t = sources[1][r1, 0]
-    gx, gy = sources[2][r2, 0], sources[2][r2, 1]
-    travel = sources[3][r3, 0]
-    g = sources[4][r4]
-    ramp_length = sources[5][r5, 0]
+    """Point ``i``'s dipole interaction at its equilibrium ``q`` (m; Eq. 1-3, as
+    :func:`.compiled_balance.balance_posed`), then :func:`finish_point`; its rows ``r`` of
+    the ``sources`` and ``x0``, ``y0``, ``aligned`` of its track (:func:`flat_inputs`)."""
+    dn = sources[0][r[0]]
+    g = sources[4][r[4]]
+    cg, sg, sin_phi, cos_phi = g[1], g[2], g[5], g[6]
+    q_eval = q if np.isfinite(q) else aligned
+    qx = x0 + q_eval * cg
+    qy = y0 - q_eval * sg
+    # the dipoles (planar_dipole_interaction): source (0, -mr), target the slave moment
+    mf = dn[3]
+    fx, fy, tau_f, tau_r = _TERMS(0.0, -dn[2], -mf * sin_phi, mf * cos_phi, qx, qy, mu0)
+    _POINT_FINISH(i, q, found, done, steps, sources, r, x0, y0, aligned, slave_alts, masters,
+                  slaves, torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
+                  iterations, fx, fy, tau_f, tau_r)  # fmt: skip
+
+
+def finish_point(i, q, found, done, steps, sources, r, x0, y0, aligned, slave_alts, masters,
+                 slaves, torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
+                 iterations, fx, fy, tau_f, tau_r):  # fmt: skip
+    """Point ``i``'s contact forces (Eq. 4-13, 19) given the magnets' interaction at its
+    equilibrium ``q`` (m; ``fx``, ``fy`` N, ``tau_f``, ``tau_r`` N·m, point dipoles or
+    finite magnets), its flags (Eq. 20) and clearances, in the NumPy path's order
+    (``solve.assemble``); its rows ``r`` of the ``sources`` and ``x0``, ``y0``, ``aligned`` of
+    its track (:func:`flat_inputs`); writes its fields of the result."""
+    dn = sources[0][r[0]]
+    t = sources[1][r[1], 0]
+    gx, gy = sources[2][r[2], 0], sources[2][r[2], 1]
+    travel = sources[3][r[3], 0]
+    g = sources[4][r[4]]
+    ramp_length = sources[5][r[5], 0]
     cg, sg, tg, phi, sin_phi, cos_phi, cos_back, sin_back = (
         g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8])  # fmt: skip
     mr, mf, w_slave, w_master = dn[2], dn[3], dn[4], dn[5]
     q_eval = q if np.isfinite(q) else aligned
+    qx = x0 + q_eval * cg
+    qy = y0 - q_eval * sg
     p = (q_eval, x0, y0, cg, sg, sin_phi, cos_phi, cos_back, sin_back, mr, mf, w_slave,
          dn[6], dn[7], gx, gy, w_master, dn[8], dn[9], dn[10], dn[11], phi)  # fmt: skip
-    (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
-     r0, r1, rmu1, rmu0, margin, torque, phi) = _BALANCE(
-        FLAT, p, dn[SLAVE_ROWS:MASTER_ROWS], slave_alts, dn[MASTER_ROWS:BODIES], patterns, mu0,
+    n0, n1, fmu0, fmu1, f_eps, r0, r1, rmu1, rmu0, margin, torque = _CONTACTS(
+        p, cos_back, sin_back, fx, fy, tau_f, tau_r, dn[SLAVE_ROWS:MASTER_ROWS],
+        slave_alts, dn[MASTER_ROWS:BODIES], patterns,
     )  # fmt: skip
     flag = _FLAGS(found, done, n0, n1, r0, r1, margin, torque, torque_limit, codes)
     # the clearances (clearance.clearances) at the pose, over both carts' magnets
@@ -173,34 +204,43 @@ def _solve(
                 )  # fmt: skip
             # the track's numbers as the lane holds them (flat_inputs)
             x0, y0 = lanes[INPUTS + LANES + l], lanes[INPUTS + 2 * LANES + l]
-            _FINISH(start + l, q, found, done, steps, sources, r[0], r[1], r[2], r[3], r[4],
-                    r[5], x0, y0, lanes[ALIGNED + l], slave_alts[r[0]], masters, slaves, mu0,
-                    torque_limit, ramp, parallel, patterns, codes, out, flags, converged,
-                    iterations)  # fmt: skip
+            _FINISH(start + l, q, found, done, steps, sources, r, x0, y0, lanes[ALIGNED + l],
+                    slave_alts[r[0]], masters, slaves, mu0, torque_limit, ramp, parallel,
+                    patterns, codes, out, flags, converged, iterations)  # fmt: skip
 
 
-_SEARCH = _BALANCE = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = None
-_INPUTS = _FINISH = _FILL = _PAD = _LANES = _RESULT = _RAMP = None
+_SEARCH = _MIN = _MAX = _FLAGS = _GAPS = _STORE = _ADVANCE = _TERMS = _CONTACTS = None
+_INPUTS = _FINISH = _POINT_FINISH = _FILL = _PAD = _LANES = _RESULT = _RAMP = _TRACK = None
+
+
+def point_functions():
+    """Compile (once a process) the per-point functions of the flat loop, and those they
+    call; :func:`track_point` and :func:`finish_point` (``_TRACK``, ``_POINT_FINISH``) are the
+    finite magnets' loop's too."""
+    global _SEARCH, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE, _TERMS, _CONTACTS
+    global _INPUTS, _FINISH, _POINT_FINISH, _FILL, _PAD, _LANES, _RESULT, _RAMP, _TRACK
+    if _FINISH is None:
+        from . import compiled_balance  # noqa: PLC0415
+
+        points.point_functions()  # the loop calls them: globals when it compiles
+        _SEARCH, _MIN, _MAX = points._SEARCH, points._MIN, points._MAX
+        _TERMS, _CONTACTS = compiled_balance._TERMS, compiled_balance._CONTACTS
+        _FLAGS, _GAPS, _STORE = points._FLAGS, points._GAPS, points._STORE
+        _ADVANCE, _RAMP = points._ADVANCE, points._RAMP
+        _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
+        _RESULT = lockstep._RESULT
+        _TRACK = point_function(track_point, inline=True)
+        _INPUTS = point_function(flat_inputs, inline=True)
+        _POINT_FINISH = point_function(finish_point, inline=True)
+        _FINISH = point_function(flat_finish, inline=True)
 
 
 def _kernel():
-    global _KERNEL, _SEARCH, _BALANCE, _MIN, _MAX, _FLAGS, _GAPS, _STORE, _ADVANCE
-    global _INPUTS, _FINISH, _FILL, _PAD, _LANES, _RESULT, _RAMP
+    global _KERNEL
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
-        points.point_functions()  # the loop calls them: globals when it compiles
-        _SEARCH, _BALANCE, _MIN, _MAX = points._SEARCH, points._BALANCE, points._MIN, points._MAX
-        _FLAGS, _GAPS, _STORE, _ADVANCE = (
-            points._FLAGS,
-            points._GAPS,
-            points._STORE,
-            points._ADVANCE,
-        )
-        _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
-        _RESULT, _RAMP = lockstep._RESULT, points._RAMP
-        _INPUTS = point_function(flat_inputs, inline=True)
-        _FINISH = point_function(flat_finish, inline=True)
+        point_functions()
         f8, i8, b1 = types.float64, types.int64, types.boolean
 
         def ro(ndim, dtype=f8):
