@@ -62,6 +62,7 @@ NO_QUANTITY = {
     "upsidedown.statics.compiled_lanes.lane_scratch": "scratch arrays",
     "upsidedown.statics.compiled_lanes.pad_lanes": "copies numbers between lanes",
     "upsidedown.statics.compiled_finite.point_functions": "compiles functions",
+    "upsidedown.statics.compiled_finite_lanes.point_functions": "compiles functions",
     "upsidedown.statics.compiled_table.point_functions": "compiles functions",
 }
 

@@ -68,7 +68,8 @@ def unit_lanes(lanes, planes, k):
     the table or the bodies touch): the lane's inputs ``(scale, x0, y0, dx, dy, tx, ty, ...)``
     (:data:`.compiled_finite.KEYS`' pose), its tilt's spline plane ``lanes[PLANE + l]`` of
     ``planes`` (flat: each cell's 48 coefficients in a row, the planes one after the other),
-    ``k`` the table's numbers and :data:`PARALLEL`."""
+    ``k`` the table's numbers and :data:`PARALLEL` (Eq. 1-3 and the table's correction:
+    docs/model.md, "Finite magnets")."""
     k0, k1, k2, k3, k4, k5, k6, k7 = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
     k8, k9, k10, k11, k12 = k[8], k[9], k[10], k[11], k[12]
     # 1. the dipoles of unit moments, the table's coordinates (no branch: it vectorises)
@@ -158,8 +159,9 @@ def unit_lanes(lanes, planes, k):
 def polynomial_lanes(lanes, planes):
     """Each wanted lane's three spline polynomials (:func:`.compiled_table.polynomial`, the
     same terms in the same tree) at its cell ``planes[lanes[_CELL + l]]`` (force x, y, torque:
-    16 coefficients each) and powers, into the rows ``_P0``-``_P2``; compiled with its
-    products and sums fused, as that function is (:func:`.compiled_table.contracted`)."""
+    16 coefficients each, dimensionless) and powers, into the rows ``_P0``-``_P2``; compiled
+    with its products and sums fused, as that function is (:func:`.compiled_table.contracted`;
+    docs/model.md, "Finite magnets")."""
     for l in range(LANES):
         if lanes[WANTED + l] == 0.0:  # not vectorised anyway: only the values wanted
             continue
