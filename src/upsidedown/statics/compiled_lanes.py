@@ -8,7 +8,10 @@ lanes that have converged idling), so that the processor's vector units evaluate
 force of several points at once. Each lane's arithmetic is the point's own, in the same order
 as :func:`.compiled.search_point`, so the results are the same to the last bit; a lane whose
 grid holds no bracket (a hump of the virtual force, or no equilibrium: rare, and slow either
-way) is left to :func:`.compiled.search_point` (docs/model.md, "Numerical method").
+way) is left to :func:`.compiled.search_point` (docs/model.md, "Numerical method"). With
+finite magnets (the kind :data:`.compiled.FINITE`) the lanes are those of
+:func:`.compiled_finite.search_point`, the interaction computed by
+:mod:`.compiled_finite_lanes`, with the same bits.
 
 The lanes' numbers live in one flat array, a row of :data:`LANES` numbers per quantity, the
 rows' starts constants (:data:`Q`, :data:`F`, ...): the compiler then knows that the rows a
@@ -82,7 +85,7 @@ def slave_load(kind, lanes, l, k_force0, k_field0):
     term by term (Eq. 1-3)."""
     mr = lanes[INPUTS + l]
     q = lanes[Q + l]
-    if kind == FINITE:  # the interaction of unit moments at q: unit_lanes's
+    if kind == FINITE:  # the interaction of unit moments at q (unit_lanes), mr the moments'
         c, sn = lanes[INPUTS + 7 * LANES + l], lanes[INPUTS + 8 * LANES + l]
         wx, wy = lanes[INPUTS + 9 * LANES + l], lanes[INPUTS + 10 * LANES + l]
         tg = lanes[INPUTS + 11 * LANES + l]
@@ -180,8 +183,12 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
     :func:`pad_lanes`); ``values`` (grid x :data:`LANES`) and ``have`` (grid) scratch.
     Writes per lane its position (units of q) in row :data:`LOW`, its steps and whether it
     converged (rows :data:`STEPS`, :data:`DONE`), and ``state[FALLBACK + l]`` 1 where the grid
-    holds no bracket: that lane's result is :func:`.compiled.search_point`'s to compute
-    (docs/model.md, "Numerical method")."""
+    holds no bracket: that lane's result is the one-point search's to compute (docs/model.md,
+    "Numerical method"). With finite magnets (``planes`` and ``k`` the force table's, as
+    :func:`.compiled_finite_lanes.unit_lanes` takes them; any arrays of those types for point
+    dipoles) also the interaction of unit moments at the position (rows :data:`UNIT_LOW`, NaN
+    where no Illinois step evaluated it) and :data:`INSIDE` 0 where a pose the search visited
+    is beyond the table."""
     grid = offsets.shape[0]
     have[:] = False
     for l in range(LANES):
