@@ -55,7 +55,7 @@ KEYS = ("x0", "y0", "dx", "dy", "tx", "ty", "c", "sn", "gx", "gy", "com_x", "com
         "scale", "aligned", "half", "length_per_q")  # fmt: skip
 
 _KERNEL = None
-_UNIT = _POINT = None  # the per-point functions, compiled (set before the loop)
+_UNIT = _POINT = _AT_ROOT = None  # the per-point functions, compiled (set before the loop)
 
 
 def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xtol_m, maxiter,
@@ -199,14 +199,24 @@ def search_point(p, rows, alts, plane, k, parallel, patterns, offsets, order, xt
     # ---- the interaction at the position (the aligned pose where there is none): kept from
     # the iteration where it put the root, else evaluated
     q = position if found else centre_q
-    rx, ry = x0 + q * dx, y0 - q * dy
     fx, fy, tf = at_a if take_a else at_b
+    ok, fx, fy, tf, tau_r = _AT_ROOT(x0 + q * dx, y0 - q * dy, tx, ty, fx, fy, tf, found,
+                                     scale, plane, k, parallel)  # fmt: skip
+    return position, found, done and found, steps, inside and ok, fx, fy, tf, tau_r
+
+
+def root_interaction(rx, ry, tx, ty, fx, fy, tf, found, scale, plane, k, parallel):
+    """The interaction at the slave's position found (its magnet at ``(rx, ry)``, m; the
+    aligned pose where none was found): ``(inside, fx, fy, tau_f, tau_r)``, N and N·m, the
+    moments' product ``scale`` in use (docs/model.md, "Finite magnets"). ``fx, fy, tf`` are
+    the unit moments' interaction the search kept there, NaN where it kept none; then it is
+    evaluated (:func:`.compiled_table.unit_point`, whose ``inside`` this returns, else
+    true)."""
     ok = True
     if not found or fx != fx:
         fx, fy, tf, ok = _UNIT(rx, ry, tx, ty, plane, k, parallel)
     tau_r = -tf - (rx * fy - ry * fx)
-    return (position, found, done and found, steps, inside and ok,
-            fx * scale, fy * scale, tf * scale, tau_r * scale)  # fmt: skip
+    return ok, fx * scale, fy * scale, tf * scale, tau_r * scale
 
 
 def _search(d, plane_of, rows, alts, design, planes, k, parallel, patterns, offsets, order,
@@ -233,10 +243,11 @@ def _search(d, plane_of, rows, alts, design, planes, k, parallel, patterns, offs
 def point_functions():
     """Compile (once a process) the per-point functions the loops call (not cached on their
     own: :func:`.compiled.point_functions`); :func:`search_point` is ``_POINT``."""
-    global _UNIT, _POINT
+    global _UNIT, _POINT, _AT_ROOT
     if _POINT is None:
         compiled_table.point_functions()
         _UNIT = compiled_table._UNIT
+        _AT_ROOT = point_function(root_interaction, inline=True)
         _POINT = point_function(search_point)
 
 

@@ -46,7 +46,7 @@ from .params import Params
 __all__ = ["solve_flat_finite"]
 
 _KERNEL = None
-_SEARCH = _ADVANCE = _UNIT = _TRACK = None
+_SEARCH = _ADVANCE = _AT_ROOT = _TRACK = None
 _INPUTS = _FILL = _PAD = _LANES = _RESULT = None
 
 
@@ -117,21 +117,15 @@ def _solve(
             x0, y0 = lanes[INPUTS + LANES + l], lanes[INPUTS + 2 * LANES + l]
             aligned = lanes[ALIGNED + l]
             if state[FALLBACK + l] == 0:  # the lane's result (compiled_finite.search_point's)
-                q, found, done, steps = _RESULT(lanes, l)
-                ok = lanes[INSIDE + l] != 0.0
-                rx = x0 + q * lanes[INPUTS + 3 * LANES + l]
-                ry = y0 - q * lanes[INPUTS + 4 * LANES + l]
-                fx, fy = lanes[UNIT_LOW + l], lanes[UNIT_LOW + LANES + l]
-                tau_f = lanes[UNIT_LOW + 2 * LANES + l]
-                if fx != fx:  # not evaluated there by the iteration (or NaN: touching)
-                    tx, ty = lanes[INPUTS + 5 * LANES + l], lanes[INPUTS + 6 * LANES + l]
-                    plane = int(lanes[PLANE + l])
-                    fx, fy, tau_f, ok_root = _UNIT(rx, ry, tx, ty, planes[plane], k, parallel)
-                    ok = ok and ok_root
-                tau_r = -tau_f - (rx * fy - ry * fx)
-                scale = lanes[INPUTS + l]
-                fx, fy, tau_f, tau_r = fx * scale, fy * scale, tau_f * scale, tau_r * scale
-                done = done and found
+                q, found, done, steps = _RESULT(lanes, l)  # found: a bracket
+                ok_root, fx, fy, tau_f, tau_r = _AT_ROOT(
+                    x0 + q * lanes[INPUTS + 3 * LANES + l], y0 - q * lanes[INPUTS + 4 * LANES + l],
+                    lanes[INPUTS + 5 * LANES + l], lanes[INPUTS + 6 * LANES + l],
+                    lanes[UNIT_LOW + l], lanes[UNIT_LOW + LANES + l],
+                    lanes[UNIT_LOW + 2 * LANES + l], True, lanes[INPUTS + l],
+                    planes[int(lanes[PLANE + l])], k, parallel,
+                )  # fmt: skip
+                ok = lanes[INSIDE + l] != 0.0 and ok_root
             else:  # no bracket in the lanes' grid: the one-point search
                 plane, x0, y0, aligned, half, p, lane = _INPUTS(
                     sources, r[0], r[1], r[2], r[3], r[4], r[5])  # fmt: skip
@@ -152,14 +146,15 @@ _FINISH = None
 
 
 def _kernel():
-    global _KERNEL, _SEARCH, _ADVANCE, _UNIT, _TRACK
+    global _KERNEL, _SEARCH, _ADVANCE, _AT_ROOT, _TRACK
     global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _FINISH
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
         points.point_functions()  # the loop calls them: globals when it compiles
         compiled_finite.point_functions()
-        _SEARCH, _UNIT, _ADVANCE = compiled_finite._POINT, compiled_table._UNIT, points._ADVANCE
+        _SEARCH, _AT_ROOT = compiled_finite._POINT, compiled_finite._AT_ROOT
+        _ADVANCE = points._ADVANCE
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
         _RESULT = lockstep._RESULT
         flat.point_functions()

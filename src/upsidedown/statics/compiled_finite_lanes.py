@@ -39,7 +39,7 @@ PARALLEL = 17
  _A0, _A1, _A2, _B0, _B1, _B2, _P0, _P1, _P2) = (
     WORK + r * LANES for r in range(WORK_ROWS))  # fmt: skip
 
-_ARCTAN = _GAP = _POLYNOMIALS = _UNIT_LANES = None  # compiled, by point_functions
+_ARCTAN = _GAP = _APART = _POLYNOMIALS = _UNIT_LANES = None  # compiled, by point_functions
 
 
 def _arctan(x):
@@ -111,10 +111,8 @@ def unit_lanes(lanes, planes, k):
             lanes[_PSI + l] = np.arctan2(rx, -ry)
         touch = 0.0
         if lanes[_DIST + l] < k12 and parallel:  # aligned boxes (body_gap_point's)
-            out_x = abs(rx) - (k[13] + k[15])
-            out_y = abs(ry) - (k[14] + k[16])
-            separation = out_x if out_x >= out_y else out_y
-            # apart where an axis separates them (the gap's sign, without its length)
+            # the gap's sign, without its length (no hypot)
+            separation = _APART(k[13], k[14], k[15], k[16], rx, ry)[2]
             touch = 1.0 if separation <= 0 else 0.0
         elif lanes[_DIST + l] < k12:  # within the circumscribed circles: they may touch
             tx, ty = lanes[INPUTS + 5 * LANES + l], lanes[INPUTS + 6 * LANES + l]
@@ -185,13 +183,13 @@ def polynomial_lanes(lanes, planes):
 def point_functions():
     """Compile (once a process) :func:`unit_lanes` and what it calls, for the lanes' search
     (not cached on their own: :func:`.compiled.point_functions`); returns ``unit_lanes``."""
-    global _ARCTAN, _GAP, _POLYNOMIALS, _UNIT_LANES
+    global _ARCTAN, _GAP, _APART, _POLYNOMIALS, _UNIT_LANES
     if _UNIT_LANES is None:
         from . import compiled_table  # noqa: PLC0415
         from .compiled import point_function  # noqa: PLC0415
 
         compiled_table.point_functions()
-        _GAP = compiled_table._GAP
+        _GAP, _APART = compiled_table._GAP, compiled_table._APART
         _ARCTAN = point_function(_arctan, inline=True)  # inlined: the loop vectorises
         _POLYNOMIALS = compiled_table.contracted(polynomial_lanes)
         _UNIT_LANES = point_function(unit_lanes)

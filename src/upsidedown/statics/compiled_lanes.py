@@ -91,10 +91,7 @@ def slave_load(kind, lanes, l, k_force0, k_field0):
         tg = lanes[INPUTS + 11 * LANES + l]
         fx, fy = lanes[UNIT + l] * mr, lanes[UNIT + LANES + l] * mr
         tau = lanes[UNIT + 2 * LANES + l] * mr
-        torque = tau + tg
-        mfx = c * fx - sn * fy
-        mfy = sn * fx + c * fy
-        return mfx + wx, mfy + wy, torque
+        return _TURNED(c, sn, fx, fy, tau, wx, wy, tg)
     if kind == FLAT:
         rx = lanes[INPUTS + LANES + l] + q * lanes[INPUTS + 3 * LANES + l]
         ry = lanes[INPUTS + 2 * LANES + l] - q * lanes[INPUTS + 4 * LANES + l]
@@ -115,10 +112,23 @@ def slave_load(kind, lanes, l, k_force0, k_field0):
         wy = sn * gx + c * gy
         tg = lanes[INPUTS + 8 * LANES + l] * wy - lanes[INPUTS + 9 * LANES + l] * wx
     fx, fy, tau = _TERMS(mr, tx, ty, rx, ry, k_force0, k_field0)  # inlined: it vectorises
+    return _TURNED(c, sn, fx, fy, tau, wx, wy, tg)
+
+
+def turned_load(c, sn, fx, fy, tau, wx, wy, tg):
+    """The magnetic force ``(fx, fy)`` (N) turned by the angle of cosine ``c`` and sine ``sn``
+    and the weight ``(wx, wy)`` (N) added, and the torques ``tau + tg`` (N·m): the slave's
+    load of :func:`slave_load`."""
     torque = tau + tg
     mfx = c * fx - sn * fy
     mfy = sn * fx + c * fy
     return mfx + wx, mfy + wy, torque
+
+
+def same_sign(fc, fa):
+    """``np.sign(fc) == np.sign(fa)``, NaN never equal, without a branch (Illinois' choice
+    of the end to replace, :func:`search_lanes`)."""
+    return ((fc > 0) & (fa > 0)) | ((fc < 0) & (fa < 0)) | ((fc == 0) & (fa == 0))
 
 
 def _row_value(lanes, start, l, bx, by, torque):
@@ -242,9 +252,10 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
         lanes[DONE + l] = 1.0 if done else 0.0
         lanes[ACTIVE + l] = 1.0 if busy else 0.0
         active += 1 if busy else 0
-        for m in range(3):  # finite magnets: the interaction at the ends, once evaluated
-            lanes[UNIT_LOW + m * LANES + l] = np.nan
-            lanes[UNIT_HIGH + m * LANES + l] = np.nan
+        if kind == FINITE:  # the interaction at the ends, once an Illinois step puts one
+            for m in range(3):
+                lanes[UNIT_LOW + m * LANES + l] = np.nan
+                lanes[UNIT_HIGH + m * LANES + l] = np.nan
     for _ in range(maxiter):
         if active == 0:
             break
@@ -259,8 +270,7 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
         _VIRTUAL(kind, lanes, patterns, k_force0, k_field0, planes, k)
         if kind == FINITE:  # the interaction moves with the end it replaces
             for l in range(LANES):
-                fc, fa = lanes[F + l], lanes[F_LOW + l]
-                same = ((fc > 0) & (fa > 0)) | ((fc < 0) & (fa < 0)) | ((fc == 0) & (fa == 0))
+                same = _SAME(lanes[F + l], lanes[F_LOW + l])
                 to_low = (lanes[ACTIVE + l] != 0.0) & same
                 to_high = (lanes[ACTIVE + l] != 0.0) & (not same)
                 for m in range(3):
@@ -277,8 +287,7 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
             a, b = lanes[LOW + l], lanes[HIGH + l]
             fa, fb = lanes[F_LOW + l], lanes[F_HIGH + l]
             side = lanes[SIDE + l]
-            # np.sign(fc) == np.sign(fa), NaN never equal
-            same = ((fc > 0) & (fa > 0)) | ((fc < 0) & (fa < 0)) | ((fc == 0) & (fa == 0))
+            same = _SAME(fc, fa)
             to_low = busy & same
             to_high = busy & (not same)
             lanes[F_LOW + l] = fc if to_low else (fa * 0.5 if to_high & (side == 1.0) else fa)
@@ -373,7 +382,7 @@ def search_blocks(
 
 
 _POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = _TERMS = _RESULT = None
-_UNIT_LANES = None
+_UNIT_LANES = _TURNED = _SAME = None
 
 
 def lane_result(lanes, l):
@@ -395,6 +404,7 @@ def point_functions():
     """Compile (once a process) this module's functions for the loops that call them, and
     :func:`.compiled.search_point`, which they fall back on."""
     global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD, _TERMS, _RESULT, _UNIT_LANES
+    global _TURNED, _SAME
     if _LANES is None:
         from . import compiled, compiled_finite_lanes  # noqa: PLC0415
 
@@ -404,6 +414,8 @@ def point_functions():
         _POINT = compiled._POINT
         # inlined where called: a call keeps a loop from vectorising
         _ROW = point_function(_row_value, inline=True)
+        _TURNED = point_function(turned_load, inline=True)
+        _SAME = point_function(same_sign, inline=True)
         _LOAD = point_function(slave_load, inline=True)
         _TERMS = point_function(normal_source_terms, inline=True)
         _RESULT = point_function(lane_result, inline=True)

@@ -20,7 +20,7 @@ from .compiled import _OPTIONS, frozen, point_function
 
 __all__ = ["CONSTANTS", "constants", "unit_point", "arctan", "point_functions"]
 
-_UNIT = _GAP = _polynomial = _ATAN = _TURNED = None  # compiled, by point_functions
+_UNIT = _GAP = _polynomial = _ATAN = _TURNED = _APART = None  # compiled, by point_functions
 
 #: The table's numbers the loop reads (``constants``), in this order.
 CONSTANTS = ("psi_start", "per_psi_step", "w_start", "per_w_step", "psi_nodes", "w_nodes",
@@ -134,13 +134,21 @@ def body_gap_point(mw, ml, fw, fl, rx, ry, c, s, parallel):
     aligned boxes when ``parallel``, else the turned rectangles of
     :func:`.compiled_geometry.gap_point` (the turn's cosine ``c`` and sine ``s``)."""
     if parallel:
-        out_x = abs(rx) - (mw + fw)
-        out_y = abs(ry) - (ml + fl)
-        separation = out_x if out_x >= out_y else out_y
+        out_x, out_y, separation = _APART(mw, ml, fw, fl, rx, ry)
         if separation > 0:
             return math.hypot(out_x if out_x > 0 else 0.0, out_y if out_y > 0 else 0.0)
         return separation
     return _TURNED(mw, ml, fw, fl, rx, ry, c, s)
+
+
+def aligned_apart(mw, ml, fw, fl, rx, ry):
+    """How far apart aligned boxes of half widths ``mw``, ``fw`` and half lengths ``ml``,
+    ``fl`` (m) are along each axis, their centres ``(rx, ry)`` (m) apart, and the larger of
+    the two: ``(out_x, out_y, separation)``, m; they touch where ``separation <= 0``
+    (:func:`body_gap_point`; docs/model.md, "Impossible geometry")."""
+    out_x = abs(rx) - (mw + fw)
+    out_y = abs(ry) - (ml + fl)
+    return out_x, out_y, out_x if out_x >= out_y else out_y
 
 
 def contracted(function):
@@ -176,12 +184,13 @@ def constants(model) -> np.ndarray:
 def point_functions():
     """Compile (once a process) the per-point functions the loops call (not cached on their
     own: :func:`.compiled.point_functions`); :func:`unit_point` is ``_UNIT``."""
-    global _UNIT, _GAP, _TURNED, _polynomial, _ATAN
+    global _UNIT, _GAP, _TURNED, _polynomial, _ATAN, _APART
     if _UNIT is None:
         from . import compiled_geometry  # noqa: PLC0415
 
         compiled_geometry.point_functions()
         _TURNED = compiled_geometry._POINT
+        _APART = point_function(aligned_apart, inline=True)
         _GAP = point_function(body_gap_point, inline=True)
         _polynomial = contracted(polynomial)
         _ATAN = point_function(arctan, inline=True)
