@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from compiled_checks import assert_close, assert_same
+from compiled_checks import assert_close, assert_same, travel_per_q
 
 import upsidedown as ud
 from upsidedown.conditions import Failure
@@ -153,8 +153,9 @@ def bent_both(monkeypatch, params, thickness, theta, radius, concave):
     monkeypatch.setenv(compiled.KERNEL_VARIABLE, "numba")
     got = solve_cylinder_compiled(params, thickness, theta, radius, concave)
     assert got is not None  # the compiled loop ran
-    assert_close(want, got)
-    assert_close(want, ud.solve_cylinder(params, thickness, theta, radius, concave))
+    per_q = travel_per_q(params, thickness, radius, concave)
+    assert_close(want, got, per_q)
+    assert_close(want, ud.solve_cylinder(params, thickness, theta, radius, concave), per_q)
     return want
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from compiled_checks import assert_close, assert_same
+from compiled_checks import assert_close, assert_same, travel_per_q
 
 import upsidedown as ud
 from upsidedown.conditions import Failure
@@ -107,7 +107,7 @@ def test_bent_sheets_agree_to_1e_12(monkeypatch, concave):
     reference, fast = both(
         monkeypatch, lambda: ud.solve_cylinder(params, t, theta, radius, concave)
     )
-    assert_close(reference, fast)
+    assert_close(reference, fast, travel_per_q(params, t, radius, concave))
     failures = np.asarray(reference.failures)
     assert (failures == 0).any()
     assert (failures & int(Failure.NO_SLAVE_EQUILIBRIUM)).any()
@@ -176,3 +176,22 @@ def test_the_compiled_gap_of_turned_rectangles_is_geometry_s_to_the_bit():
             (0.01, 0.01), (0.004, 0.006), rx[:, None, None], ry[:, None, None], phi[:, None, None]
         ),  # fmt: skip
     )
+
+
+def test_the_compiled_gap_keeps_numpy_s_nan_rules_and_ties():
+    from upsidedown.geometry import rectangle_gap
+    from upsidedown.statics.compiled_geometry import rectangle_gap as compiled_gap
+
+    rng = np.random.default_rng(12)
+    n = 2_000
+    values = np.array([np.nan, np.inf, -np.inf, 0.0, -0.0, 0.01, 0.005, -0.005])
+    # NaN and infinities anywhere, exact contact (the corners' projections tied) and zero sizes
+    first = (rng.choice(values, n), rng.choice(values, n))
+    second = (rng.choice(values, n), rng.choice(values, n))
+    rx, ry = rng.choice(values, n), rng.choice(values, n)
+    phi = rng.choice(np.array([np.pi, np.pi / 2, 0.0, 3.0, np.nan, np.inf]), n)
+    with np.errstate(all="ignore"):
+        want = rectangle_gap(first, second, rx, ry, phi)
+        got = compiled_gap(first, second, rx, ry, phi)
+    np.testing.assert_array_equal(got, want)
+    assert np.isnan(want).any() and np.isfinite(want).any()

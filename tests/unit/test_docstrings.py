@@ -64,6 +64,7 @@ NO_QUANTITY = {
     "upsidedown.statics.compiled_finite.point_functions": "compiles functions",
     "upsidedown.statics.compiled_finite_lanes.point_functions": "compiles functions",
     "upsidedown.statics.compiled_table.point_functions": "compiles functions",
+    "upsidedown.statics.compiled_trig.point_functions": "compiles functions",
 }
 
 #: Modules of magnetics/statics that implement no equation: the disk cache and a dependency.

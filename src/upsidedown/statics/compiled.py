@@ -5,9 +5,11 @@ The same algorithm as :func:`.roots.find_equilibrium` with :class:`.evaluators.D
 docs/model.md, "Numerical method"), written as one loop over the points, each point's
 arithmetic in the NumPy path's order. On a flat sheet that needs nothing but ``+ - * /`` and
 ``sqrt``, which are exact in IEEE arithmetic, so the results are the same to the last bit; on
-a cylinder the compiled ``sin`` and ``cos`` may round differently from NumPy's in the last
-bit, and the results agree to 1e-12 (``tests/consistency/test_compiled_kernel.py`` compares
-both on random batches, failures included). The loop stops the grid at the first bracket it
+a cylinder the turn's cosine and sine are :mod:`.compiled_trig`'s (vectorised, within 1 ulp of
+NumPy's libm, rounding differently in about 3 % of the angles), and the results agree within
+the search's tolerance (1e-12 m) and 1e-12 of each quantity's scale
+(``tests/consistency/test_compiled_kernel.py`` compares both on random batches, failures
+included). The loop stops the grid at the first bracket it
 meets, where the NumPy path evaluates a whole group of grid positions: the same bracket, one
 evaluation fewer when the slave rides near the aligned pose. The contact forces at the
 equilibrium found are compiled too (:mod:`.compiled_balance`), and so is the gap between
@@ -63,6 +65,7 @@ _KERNEL = None  # the compiled function, made on first use
 _LOADED = False  # whether a compiled loop is loaded in this process (compile_loop)
 _TERMS = None  # normal_source_terms, compiled: the loop calls it (set before compiling)
 _POINT = None  # search_point, compiled (set before compiling the loops that call it)
+_COS_SIN = None  # compiled_trig.cos_sin, compiled: search_point calls it
 
 
 def numba_available() -> bool:
@@ -149,7 +152,7 @@ def search_point(
             wx, wy, tg = p[9], p[10], p[11]
         else:
             beta = np.pi + (q if kind == CONCAVE else -q)
-            cb, sb = np.cos(beta), np.sin(beta)
+            cb, sb = _COS_SIN(beta)
             ox, oy = p[3], p[4]
             rx = p[1] + (cb * -ox - sb * -oy)
             ry = p[2] + (sb * -ox + cb * -oy)
@@ -304,8 +307,11 @@ def point_functions():
     """Compile (once a process) the per-point functions the loops call, not cached on their
     own: a loop compiled anew compiles them with it, and a loop read from the cache does not
     need them (:func:`compile_loop`)."""
-    global _TERMS, _POINT
+    global _TERMS, _POINT, _COS_SIN
     if _POINT is None:
+        from . import compiled_trig  # noqa: PLC0415 - it imports this module
+
+        _COS_SIN = compiled_trig.point_functions()[1]
         _TERMS = point_function(normal_source_terms)
         _POINT = point_function(search_point)
 

@@ -55,6 +55,7 @@ _TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before co
 _POINT = None  # balance_point, compiled (set before compiling the loops that call it)
 _CONTACTS = None  # contacts_point, compiled: balance_point calls it
 _POSED = _TURNED = None  # balance_posed and balance_turned, compiled: balance_point calls them
+_COS_SIN = None  # compiled_trig.cos_sin, compiled: balance_point calls it
 
 
 def balance_point(kind, p, slave, alts, master, patterns, mu0):
@@ -71,7 +72,8 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0):
         return _POSED(p, qx, qy, p[5], p[6], p[7], p[8], p[21], slave, alts, master, patterns,
                       mu0)  # fmt: skip
     phi = np.pi + (q if kind == CONCAVE else -q)
-    return _TURNED(kind, p, np.cos(phi), np.sin(phi), slave, alts, master, patterns, mu0)
+    cos_phi, sin_phi = _COS_SIN(phi)  # as the search's (compiled_trig)
+    return _TURNED(kind, p, cos_phi, sin_phi, slave, alts, master, patterns, mu0)
 
 
 def balance_turned(kind, p, cos_phi, sin_phi, slave, alts, master, patterns, mu0):
@@ -195,8 +197,11 @@ def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
 def point_functions():
     """Compile (once a process) the per-point functions the loops call (not cached on their
     own: :func:`.compiled.point_functions`)."""
-    global _TERMS, _CONTACTS, _POINT, _POSED, _TURNED
+    global _TERMS, _CONTACTS, _POINT, _POSED, _TURNED, _COS_SIN
     if _POINT is None:
+        from . import compiled_trig  # noqa: PLC0415
+
+        _COS_SIN = compiled_trig.point_functions()[1]
         _TERMS = point_function(planar_dipole_terms, inline=True)
         _CONTACTS = point_function(contacts_point, inline=True)
         _POSED = point_function(balance_posed, inline=True)

@@ -5,11 +5,11 @@ sheet's radius and thickness (the contacts sit on its circles), so the track and
 inverses are computed by NumPy, the NumPy path's own code (:func:`.tracks.cylinder_track`,
 :class:`.balances.Balances`), once per design, thickness and radius, not per point; the loop
 then does, per point, the search, the contact forces, the flags and the magnet gap with the
-same per-point functions as the other loops, and writes the result's arrays. The pose's sine
-and cosine are computed in the loop, so the results agree with the NumPy path's to 1e-12,
-as the bent loops' always have (``tests/consistency/test_compiled_kernel.py``; docs/model.md,
-"Numerical method").
-"""
+same per-point functions as the other loops, and writes the result's arrays. The pose's cosine
+and sine are computed in the loop, by :mod:`.compiled_trig` (within 1 ulp of libm's, which
+the NumPy path calls), so the results agree with the NumPy path's within the search's
+tolerance (1e-12 m of travel) and 1e-12 of each quantity's scale, the same flags
+(``tests/consistency/test_compiled_kernel.py``; docs/model.md, "Numerical method")."""
 
 from __future__ import annotations
 
@@ -21,10 +21,11 @@ from . import compiled_balance as balance
 from . import compiled_flat as flat
 from . import compiled_lanes as lockstep
 from . import compiled_points as points
+from . import compiled_trig
 from .balances import Balances
 from .clearance import bent_sheet_clearance
 from .compiled import CONCAVE, CONVEX, compile_loop, point_function
-from .compiled_lanes import FALLBACK, LANES, SOURCE_ROWS
+from .compiled_lanes import COS_BETA, FALLBACK, LANES, SIN_BETA, SOURCE_ROWS
 from .params import Params
 from .result import Equilibrium
 from .tracks import cylinder_track
@@ -88,9 +89,12 @@ def _solve(
             # the contact forces' inputs (compiled_balance.contact_forces on a bent sheet)
             p = (q_eval, dn[10], dn[11], dn[12], dn[13], 0.0, 1.0, 1.0, -0.0, mr, mf, w_slave,
                  dn[4], dn[5], gx, gy, dn[3], dn[6], dn[7], dn[8], dn[9], 0.0)  # fmt: skip
-            # the pose's turn, its sine and cosine once for the contact forces and the gap
-            phi = np.pi + (q_eval if kind == CONCAVE else -q_eval)
-            cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+            # the pose's turn, its sine and cosine once for the contact forces and the gap:
+            # the lanes' at their root (the same function of the same angle)
+            if state[FALLBACK + l] == 0:
+                cos_phi, sin_phi = lanes[COS_BETA + l], lanes[SIN_BETA + l]
+            else:
+                cos_phi, sin_phi = _COS_SIN(np.pi + (q_eval if kind == CONCAVE else -q_eval))
             (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
              r0_, r1_, rmu1, rmu0, margin, torque, phi) = _TURNED(
                 kind, p, cos_phi, sin_phi, dn[_SLAVE_ROWS:_MASTER_ROWS], slave_alts[r0],
@@ -114,12 +118,12 @@ def bent_inputs(dn, gx, gy):
 
 
 _SEARCH = _FLAGS = _GAPS = _STORE = _ADVANCE = None
-_INPUTS = _FILL = _PAD = _LANES = _RESULT = _TURNED = None
+_INPUTS = _FILL = _PAD = _LANES = _RESULT = _TURNED = _COS_SIN = None
 
 
 def _kernel():
     global _KERNEL, _SEARCH, _FLAGS, _GAPS, _STORE, _ADVANCE
-    global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _TURNED
+    global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _TURNED, _COS_SIN
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
@@ -129,6 +133,7 @@ def _kernel():
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
         _RESULT = lockstep._RESULT
         _TURNED = balance._TURNED
+        _COS_SIN = compiled_trig.point_functions()[1]
         _INPUTS = point_function(bent_inputs, inline=True)
         f8, i8 = types.float64, types.int64
 

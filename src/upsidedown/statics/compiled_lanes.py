@@ -25,6 +25,7 @@ import numpy as np
 
 from ..magnetics.dipole import normal_source_terms
 from .compiled import CONCAVE, CONVEX, FINITE, FLAT, point_function
+from .compiled_trig import REDUCED_MAX
 
 __all__ = ["LANES", "LANE_SIZE", "STATE_SIZE", "search_lanes", "search_blocks", "virtual_lanes",
            "slave_load", "fill_lane", "pad_lanes", "lane_result", "lane_scratch",
@@ -139,6 +140,22 @@ def _row_value(lanes, start, l, bx, by, torque):
     )  # fmt: skip
 
 
+def turns_lanes(kind, lanes):
+    """A bend's turn of the slave ``beta = pi +- q`` (rad) at each lane's :data:`Q`: its
+    cosine and sine into the rows :data:`COS_BETA`, :data:`SIN_BETA`, vectorised
+    (:mod:`.compiled_trig`), and by libm for a lane beyond its range (docs/model.md,
+    "Numerical method")."""
+    for l in range(LANES):
+        q = lanes[Q + l]
+        beta = np.pi + (q if kind == CONCAVE else -q)
+        lanes[COS_BETA + l], lanes[SIN_BETA + l] = _COS_SIN_REDUCED(beta)
+    for l in range(LANES):  # apart: a test in the loop above would keep it scalar
+        q = lanes[Q + l]
+        beta = np.pi + (q if kind == CONCAVE else -q)
+        if abs(beta) > REDUCED_MAX:
+            lanes[COS_BETA + l], lanes[SIN_BETA + l] = _COS_SIN(beta)
+
+
 def virtual_lanes(kind, lanes, patterns, k_force0, k_field0, planes, k):
     """The slave's virtual force F_eps_f (N) at each lane's ``q`` into its row :data:`F`
     (:func:`.compiled.search_point`'s ``virtual``; Eq. 1-3, 11-13; with finite magnets
@@ -151,20 +168,8 @@ def virtual_lanes(kind, lanes, patterns, k_force0, k_field0, planes, k):
         for l in range(LANES):  # a pose beyond the table, where the value is wanted
             if lanes[WANTED + l] != 0.0 and lanes[UNIT_OK + l] == 0.0:
                 lanes[INSIDE + l] = 0.0
-    if kind in (CONCAVE, CONVEX):
-        # a bend: the slave's turn beta, by libm (as the NumPy path's), only for the lanes
-        # whose value is wanted, and once for lanes at the same position (the grid's, for
-        # points of one thickness and radius)
-        last = np.nan
-        cos_last = sin_last = 0.0
-        for l in range(LANES):
-            if lanes[WANTED + l] == 0.0:
-                continue
-            q = lanes[Q + l]
-            if q != last:
-                beta = np.pi + (q if kind == CONCAVE else -q)
-                last, cos_last, sin_last = q, np.cos(beta), np.sin(beta)
-            lanes[COS_BETA + l], lanes[SIN_BETA + l] = cos_last, sin_last
+    if kind in (CONCAVE, CONVEX):  # a bend: the slave's turn at every lane
+        _TURNS(kind, lanes)
     for l in range(LANES):
         bx, by, torque = _LOAD(kind, lanes, l, k_force0, k_field0)
         lanes[F + l] = _ROW(lanes, ROWS + 6 * LANES, l, bx, by, torque)
@@ -198,7 +203,8 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
     :func:`.compiled_finite_lanes.unit_lanes` takes them; any arrays of those types for point
     dipoles) also the interaction of unit moments at the position (rows :data:`UNIT_LOW`, NaN
     where no Illinois step evaluated it) and :data:`INSIDE` 0 where a pose the search visited
-    is beyond the table."""
+    is beyond the table. On a bend also the turn's cosine and sine at the root (rows
+    :data:`COS_BETA`, :data:`SIN_BETA`, :func:`turns_lanes`), for the contact forces."""
     grid = offsets.shape[0]
     have[:] = False
     for l in range(LANES):
@@ -312,6 +318,10 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
         if kind == FINITE and not take_low:  # the root's interaction into UNIT_LOW
             for m in range(3):
                 lanes[UNIT_LOW + m * LANES + l] = lanes[UNIT_HIGH + m * LANES + l]
+    if kind in (CONCAVE, CONVEX):  # the turn at the root, for the contact forces
+        for l in range(LANES):
+            lanes[Q + l] = lanes[LOW + l]
+        _TURNS(kind, lanes)
 
 
 def fill_lane(lanes, state, l, p, design, rows, alts, aligned, half, length_per_q):
@@ -382,7 +392,7 @@ def search_blocks(
 
 
 _POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = _TERMS = _RESULT = None
-_UNIT_LANES = _TURNED = _SAME = None
+_UNIT_LANES = _TURNED = _SAME = _COS_SIN_REDUCED = _COS_SIN = _TURNS = None
 
 
 def lane_result(lanes, l):
@@ -404,9 +414,12 @@ def point_functions():
     """Compile (once a process) this module's functions for the loops that call them, and
     :func:`.compiled.search_point`, which they fall back on."""
     global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD, _TERMS, _RESULT, _UNIT_LANES
-    global _TURNED, _SAME
+    global _TURNED, _SAME, _COS_SIN_REDUCED, _COS_SIN, _TURNS
     if _LANES is None:
-        from . import compiled, compiled_finite_lanes  # noqa: PLC0415
+        from . import compiled, compiled_finite_lanes, compiled_trig  # noqa: PLC0415
+
+        _COS_SIN_REDUCED, _COS_SIN = compiled_trig.point_functions()
+        _TURNS = point_function(turns_lanes)  # a call: inlined, the first compile took longer
 
         _UNIT_LANES = compiled_finite_lanes.point_functions()
 
