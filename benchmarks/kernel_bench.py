@@ -7,7 +7,8 @@ Run by hand, not in the test suite::
 
 Every workload runs in this one process through both paths (``UPSIDEDOWN_KERNEL=numpy``, the
 baseline, and ``UPSIDEDOWN_KERNEL=numba``), timed as CPU time of this process
-(``time.process_time``, the best of a few repeats): on a shared machine CPU time shows the
+(``time.process_time``, the best of a few repeats; the rates of part 1 in rounds, every
+case once a round): on a shared machine CPU time shows the
 work, wall time the other jobs. Printed (and, with ``--write``, written as the Markdown that
 docs/explanation/performance.md includes):
 
@@ -85,13 +86,22 @@ def rates(rows: list[str]) -> None:
         params, args = random_batch(n)
         cases[f"{n:.0e} random points (designs, ramps)"] = (params, args, n)
     cases["201 x 1001 grid on a 0.3 m bend (concave)"] = (prototype, grid + (0.3,), 201 * 1001)
-    for label, (params, args, n) in cases.items():
-        got = {}
+    # every case and path in turn, round after round, each its best round: a slow spell of
+    # the machine (identical runs here differ up to 2x) then slows one round, not one case
+    solves = {}
+    for label, (params, args, _n) in cases.items():
         how = ud.solve_cylinder if "bend" in label else ud.solve_flat
         for kernel in PATHS:
             solve = lambda params=params, args=args, how=how: how(params, *args)  # noqa: E731
             with_kernel(kernel, solve)  # warm-up (and the compile cache)
-            got[kernel] = n / with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, REPEATS))
+            solves[label, kernel] = solve
+    best = dict.fromkeys(solves, math.inf)
+    for _ in range(REPEATS):
+        for (label, kernel), solve in solves.items():
+            cpu = with_kernel(kernel, lambda solve=solve: best_cpu_of(solve, 1))
+            best[label, kernel] = min(best[label, kernel], cpu)
+    for label, (_, _, n) in cases.items():
+        got = {kernel: n / best[label, kernel] for kernel in PATHS}
         ratio = got["numba"] / got["numpy"]
         print(f"   {label:<36} {got['numpy']:>12,.0f} /s {got['numba']:>12,.0f} /s {ratio:5.1f}x")
         rows.append(f"| {label} | {got['numpy']:,.0f} /s | {got['numba']:,.0f} /s | {ratio:.1f}x |")

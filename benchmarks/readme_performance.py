@@ -39,6 +39,11 @@ def rate(name: str, row: str, column: int) -> str:
     return cell(name, row, column).removesuffix("/s").strip()
 
 
+def per_second(row: str) -> float:
+    """The compiled rate (per second) of the kernel table's row ``row``."""
+    return float(rate("kernel", row, 2).replace(",", ""))
+
+
 def machine(name: str) -> str:
     text = (RESULTS / f"{name}.md").read_text(encoding="utf-8")
     found = re.search(r"machine: ([^;]+); Python ([^,]+), NumPy ([^;]+);", text)
@@ -102,7 +107,9 @@ def section() -> str:
         "(`pip install 'upsidedown[fast]'`: the whole flat solve is one compiled loop), "
         f"{rate('kernel', grid, 1)} on the NumPy path (the baseline); on a 0.3 m bend, where "
         "NumPy computes the track and the balance matrices per thickness and a compiled loop "
-        f"the rest, {rate('kernel', bend, 2)} ({rate('kernel', bend, 1)}).",
+        f"the rest, {rate('kernel', bend, 2)} ({rate('kernel', bend, 1)}): the compiled flat "
+        f"grid {per_second(grid) / per_second(bend):.2f} times as fast as the bend (target: "
+        "within 1.5x).",
         f"- **Against a plain loop**: the slave's equilibrium search alone runs at "
         f"{rate('kernel', lanes, 1)} points per second compiled, 16 points side by side "
         f"({cell('kernel', one_point, 2)} the same compiled search one point at a time, with "
