@@ -6,9 +6,9 @@ time on a big batch. :func:`rectangle_gap` here does the same arithmetic, term b
 same order, as one loop (the rotation's sine and cosine from NumPy), so the results are the
 same to the last bit (``tests/consistency/test_compiled_kernel.py``); docs/model.md,
 "Impossible geometry". Used where the compiled search is (:func:`.compiled.use_compiled`).
-Where no number is NaN (nearly always) :func:`numbers_gap` takes the plain comparisons, and
-the corners' distances only where the rectangles are apart; the NaN rules of NumPy's
-``minimum`` and ``maximum`` otherwise: the same bits, and :func:`rectangle_gap` on 2e6 turned
+Where no number is NaN (nearly always) :func:`corners_gap` takes plain comparisons, NumPy's
+rules for NaN (``minimum``, ``maximum``) otherwise, and the corners' distances only where the
+rectangles are apart: the same bits, and :func:`rectangle_gap` on 2e6 turned
 pairs in 55 instead of 83 ns a pair (NumPy's sine and cosine included).
 """
 
@@ -23,15 +23,15 @@ __all__ = ["rectangle_gap"]
 
 _KERNEL = None
 _POINT = None  # gap_point, compiled (set before compiling the loops that call it)
-_NUMBERS_GAP = None  # numbers_gap, compiled: gap_point calls it
+_CORNERS_GAP = None  # corners_gap, compiled: gap_point calls it
 
 
 def point_functions():
     """Compile (once a process) the per-point function the loops call (not cached on its
     own: :func:`.compiled.point_functions`)."""
-    global _POINT, _NUMBERS_GAP
+    global _POINT, _CORNERS_GAP
     if _POINT is None:
-        _NUMBERS_GAP = point_function(numbers_gap, inline=True)
+        _CORNERS_GAP = point_function(corners_gap, inline=True)
         _POINT = point_function(gap_point)
 
 
@@ -39,36 +39,6 @@ def gap_point(wa, la, wb, lb, xi, yi, ci, si):
     """One point's gap of :func:`upsidedown.geometry.rectangle_gap` (m): the rectangle of half
     sizes ``(wa, la)`` at the origin, the other ``(wb, lb)`` centred at ``(xi, yi)`` and turned
     by the angle of cosine ``ci`` and sine ``si``."""
-
-    def lowest(v0, v1, v2, v3):  # np.minimum's reduction: NaN wins
-        low = v0
-        for v in (v1, v2, v3):
-            low = v if (v < low or v != v) and low == low else low
-        return low
-
-    def highest(v0, v1, v2, v3):
-        high = v0
-        for v in (v1, v2, v3):
-            high = v if (v > high or v != v) and high == high else high
-        return high
-
-    def bigger(a, b):  # np.maximum
-        if a != a or b != b:
-            return a + b
-        return a if a >= b else b
-
-    def smaller(a, b):  # np.minimum
-        if a != a or b != b:
-            return a + b
-        return a if a <= b else b
-
-    def apart(v0, v1, v2, v3, half):
-        return bigger(lowest(v0, v1, v2, v3) - half, -half - highest(v0, v1, v2, v3))
-
-    def square_to_box(x, y, hw, hl):
-        ox = bigger(abs(x) - hw, 0.0)
-        oy = bigger(abs(y) - hl, 0.0)
-        return ox * ox + oy * oy
 
     # the second's corners in the first's frame (_corner_list)
     bx0, by0 = xi + ci * -wb - si * -lb, yi + si * -wb + ci * -lb
@@ -91,47 +61,51 @@ def gap_point(wa, la, wb, lb, xi, yi, ci, si):
     ax3 = ci * (corners[3][0] - xi) + si * (corners[3][1] - yi)
     ay3 = ci * (corners[3][1] - yi) - si * (corners[3][0] - xi)
     # where no number is NaN (their sum is a number) np.minimum and np.maximum are plain
-    # comparisons, ties to the first as above, and the corners' distances count only where
-    # the rectangles are apart: the same bits, without the tests for NaN
+    # comparisons, ties to the first: the same bits, without the tests for NaN
     total = (bx0 + bx1 + bx2 + bx3 + by0 + by1 + by2 + by3 + ax0 + ax1 + ax2 + ax3 + ay0 + ay1
              + ay2 + ay3 + wa + la + wb + lb)  # fmt: skip
-    if total == total:
-        return _NUMBERS_GAP(wa, la, wb, lb, bx0, by0, bx1, by1, bx2, by2, bx3, by3,
+    if total == total:  # each call its own copy: the compiler drops the tests for NaN here
+        return _CORNERS_GAP(False, wa, la, wb, lb, bx0, by0, bx1, by1, bx2, by2, bx3, by3,
                             ax0, ay0, ax1, ay1, ax2, ay2, ax3, ay3)  # fmt: skip
-    separation = bigger(
-        bigger(
-            bigger(apart(bx0, bx1, bx2, bx3, wa), apart(by0, by1, by2, by3, la)),
-            apart(ax0, ax1, ax2, ax3, wb),
-        ),
-        apart(ay0, ay1, ay2, ay3, lb),
-    )
-    to_a = lowest(square_to_box(bx0, by0, wa, la), square_to_box(bx1, by1, wa, la),
-                  square_to_box(bx2, by2, wa, la), square_to_box(bx3, by3, wa, la))  # fmt: skip
-    to_b = lowest(square_to_box(ax0, ay0, wb, lb), square_to_box(ax1, ay1, wb, lb),
-                  square_to_box(ax2, ay2, wb, lb), square_to_box(ax3, ay3, wb, lb))  # fmt: skip
-    dist = np.sqrt(smaller(to_a, to_b))
-    return dist if separation > 0 else separation
+    return _CORNERS_GAP(True, wa, la, wb, lb, bx0, by0, bx1, by1, bx2, by2, bx3, by3,
+                        ax0, ay0, ax1, ay1, ax2, ay2, ax3, ay3)  # fmt: skip
 
 
-def numbers_gap(wa, la, wb, lb, bx0, by0, bx1, by1, bx2, by2, bx3, by3,
+def corners_gap(nan_rules, wa, la, wb, lb, bx0, by0, bx1, by1, bx2, by2, bx3, by3,
                 ax0, ay0, ax1, ay1, ax2, ay2, ax3, ay3):  # fmt: skip
     """:func:`gap_point`'s gap (m) from the corners of each rectangle in the other's frame
-    (``b`` the second's in the first's, ``a`` the first's in the second's; m), none NaN."""
+    (``b`` the second's in the first's, ``a`` the first's in the second's; m): the
+    separating axes' depth, and where it is positive the nearest corner's distance.
+    ``nan_rules``: NumPy's rules for NaN (``minimum`` and ``maximum``: NaN wins); without,
+    plain comparisons, for numbers none of which is NaN."""
 
-    def lowest(v0, v1, v2, v3):
+    def lowest(v0, v1, v2, v3):  # np.minimum's reduction
         low = v0
-        low = v1 if v1 < low else low
-        low = v2 if v2 < low else low
-        return v3 if v3 < low else low
+        for v in (v1, v2, v3):
+            low = (
+                v if (v < low or (nan_rules and v != v)) and (not nan_rules or low == low) else low
+            )
+        return low
 
-    def highest(v0, v1, v2, v3):
+    def highest(v0, v1, v2, v3):  # np.maximum's
         high = v0
-        high = v1 if v1 > high else high
-        high = v2 if v2 > high else high
-        return v3 if v3 > high else high
+        for v in (v1, v2, v3):
+            high = (
+                v
+                if (v > high or (nan_rules and v != v)) and (not nan_rules or high == high)
+                else high
+            )
+        return high
 
-    def bigger(a, b):
+    def bigger(a, b):  # np.maximum
+        if nan_rules and (a != a or b != b):
+            return a + b
         return a if a >= b else b
+
+    def smaller(a, b):  # np.minimum
+        if nan_rules and (a != a or b != b):
+            return a + b
+        return a if a <= b else b
 
     def apart(v0, v1, v2, v3, half):
         return bigger(lowest(v0, v1, v2, v3) - half, -half - highest(v0, v1, v2, v3))
@@ -148,13 +122,13 @@ def numbers_gap(wa, la, wb, lb, bx0, by0, bx1, by1, bx2, by2, bx3, by3,
         ),
         apart(ay0, ay1, ay2, ay3, lb),
     )
-    if not separation > 0:
+    if not separation > 0:  # touching, overlapping (or NaN): the corners' distance unused
         return separation
     to_a = lowest(square_to_box(bx0, by0, wa, la), square_to_box(bx1, by1, wa, la),
                   square_to_box(bx2, by2, wa, la), square_to_box(bx3, by3, wa, la))  # fmt: skip
     to_b = lowest(square_to_box(ax0, ay0, wb, lb), square_to_box(ax1, ay1, wb, lb),
                   square_to_box(ax2, ay2, wb, lb), square_to_box(ax3, ay3, wb, lb))  # fmt: skip
-    return np.sqrt(to_a if to_a <= to_b else to_b)
+    return np.sqrt(smaller(to_a, to_b))
 
 
 def _gaps(hw_a, hl_a, hw_b, hl_b, rx, ry, c, s, out):
