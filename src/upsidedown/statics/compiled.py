@@ -26,9 +26,10 @@ every batch once it is loaded in the process (by such a batch, or by :func:`prep
 studies that solve many small batches call first: the design search and the Monte Carlo
 study). A single small solve never imports Numba: the import alone (about 0.3 s) takes longer
 than the solve. The machine code is cached on disk, so only the first use on a machine
-compiles (about 15 s for the three loops :func:`prepare` loads; reading them from the cache
-takes about 0.5 s). The environment variable :data:`KERNEL_VARIABLE` overrides the choice:
-``numpy`` never, ``numba`` always.
+compiles (about half a minute for the three loops :func:`prepare` loads: the cold row of
+``benchmarks/results/kernel.md``; reading them from the cache takes about 0.5 s). The
+environment variable :data:`KERNEL_VARIABLE` overrides the choice: ``numpy`` never,
+``numba`` always.
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ def prepare() -> bool:
     not say ``numpy``, so that every later batch of this process takes them; whether it did.
     For work that solves many small batches (a design search: hundreds of calls of a few
     thousand points), where loading them (about 0.5 s; a first compilation on a new machine,
-    about 15 s) pays for itself after a few calls (docs/model.md, "Numerical method")."""
+    about half a minute) pays for itself after a few calls (docs/model.md, "Numerical method")."""
     global _LOADED
     choice = _choice()
     if choice == "numpy" or not (choice == "numba" or numba_available()):
@@ -352,7 +353,7 @@ def point_function(function, inline: bool = False):
 def compile_loop(function, signature, what: str):
     """``function`` compiled by Numba for ``signature`` (machine code cached on disk), as a
     step of the progress (:mod:`upsidedown.progress`): read from the cache in a fraction of a
-    second, compiled on a machine's first use (seconds: about 15 s for those :func:`prepare`
+    second, compiled on a machine's first use (about half a minute for those :func:`prepare`
     loads)."""
     global _LOADED
     import numba  # noqa: PLC0415 - optional, and slow to import
