@@ -1,7 +1,9 @@
 """The whole flat solve in one compiled loop (``statics.compiled_flat``) against the NumPy
 path, field by field and to the last bit: random designs, ramps of every kind (diverging,
 converging, ending under the robot), magnet rows, a motor's torque limit, batches of every
-shape; and a design changed in place after a solve is solved anew, not from a kept plan.
+shape; and a design changed in place after a solve is solved anew, not from a kept plan. The
+bent solve's loop (``statics.compiled_bent``) against the NumPy path within the search's
+tolerance (``compiled_checks.assert_close``).
 
 Skipped where Numba is not installed (the ``fast`` extra).
 """
@@ -160,7 +162,7 @@ def bent_both(monkeypatch, params, thickness, theta, radius, concave):
 
 
 @pytest.mark.parametrize("concave", [True, False])
-def test_bent_solves_of_every_shape_agree_to_1e_12(monkeypatch, concave):
+def test_bent_solves_of_every_shape_agree_within_the_search_tolerance(monkeypatch, concave):
     params = ud.Params.from_robot(ud.prototype())
     theta = np.linspace(-np.pi, np.pi, 37)
     bent_both(monkeypatch, params, 0.003, 0.2, 0.3, concave)  # one point
@@ -177,7 +179,7 @@ def test_bent_solves_of_every_shape_agree_to_1e_12(monkeypatch, concave):
     bent_both(monkeypatch, designs, 0.004, theta[:, None, None], 0.2, concave)
 
 
-def test_magnet_rows_on_a_bend_agree_to_1e_12(monkeypatch):
+def test_magnet_rows_on_a_bend_agree_within_the_search_tolerance(monkeypatch):
     base = ud.prototype()
     robot = base.model_copy(update={
         "master": base.master.model_copy(update={"magnet_row": MagnetRow(count=3, pitch_m=0.012)}),

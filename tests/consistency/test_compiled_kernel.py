@@ -1,6 +1,7 @@
 """The compiled (Numba) equilibrium search against the NumPy path: on flat sheets the same
-results to the last bit, on bent sheets to 1e-12, on random batches that contain every kind of
-failure; and when each path runs.
+results to the last bit, on bent sheets within the search's tolerance and 1e-12 of each
+quantity's scale (``compiled_checks.assert_close``), on random batches that contain every
+kind of failure; and when each path runs.
 
 Skipped where Numba is not installed (the ``fast`` extra); the NumPy path is then the only one.
 """
@@ -94,7 +95,7 @@ def test_the_compiled_loop_finds_the_equilibrium_it_reports(monkeypatch):
 
 
 @pytest.mark.parametrize("concave", [True, False])
-def test_bent_sheets_agree_to_1e_12(monkeypatch, concave):
+def test_bent_sheets_agree_within_the_search_tolerance(monkeypatch, concave):
     rng = np.random.default_rng(7 + concave)
     n = 20_000
     params = ud.Params.from_robot(

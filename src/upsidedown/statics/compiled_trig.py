@@ -9,10 +9,11 @@ is exact, and the error of each subtraction carried in a tail) and fdlibm's poly
 ``[-pi/4, pi/4]`` (``__kernel_sin``, ``__kernel_cos``), the quadrant chosen without a branch.
 
 Its results are within 1 ulp of libm's (about 3 % of them differ in the last bit; tested on
-millions of angles in ``tests/unit/test_compiled_trig.py``) for ``|x| <=``
+millions of angles in ``tests/consistency/test_compiled_trig.py``) for ``|x| <=``
 :data:`REDUCED_MAX`; beyond that, :func:`cos_sin` calls libm, and the lanes do for the lanes
 beyond it. The bent loops' results agree with the NumPy path's (libm's ``sin`` and ``cos``)
-to 1e-12 (docs/model.md, "Numerical method").
+within the search's tolerance (1e-12 m of travel) and 1e-12 of each quantity's scale, with
+the same flags (docs/model.md, "Numerical method").
 """
 
 from __future__ import annotations
