@@ -66,7 +66,7 @@ _KERNEL = None  # the compiled function, made on first use
 _LOADED = False  # whether a compiled loop is loaded in this process (compile_loop)
 _TERMS = None  # normal_source_terms, compiled: the loop calls it (set before compiling)
 _POINT = None  # search_point, compiled (set before compiling the loops that call it)
-_COS_SIN = None  # compiled_trig.cos_sin, compiled: search_point calls it
+_TURN_COS_SIN = None  # compiled_trig.turn_cos_sin, compiled: search_point calls it
 
 
 def numba_available() -> bool:
@@ -152,8 +152,7 @@ def search_point(
             tx, ty, c, sn = p[5], p[6], p[7], p[8]
             wx, wy, tg = p[9], p[10], p[11]
         else:
-            beta = np.pi + (q if kind == CONCAVE else -q)
-            cb, sb = _COS_SIN(beta)
+            cb, sb = _TURN_COS_SIN(kind, q)
             ox, oy = p[3], p[4]
             rx = p[1] + (cb * -ox - sb * -oy)
             ry = p[2] + (sb * -ox + cb * -oy)
@@ -308,11 +307,12 @@ def point_functions():
     """Compile (once a process) the per-point functions the loops call, not cached on their
     own: a loop compiled anew compiles them with it, and a loop read from the cache does not
     need them (:func:`compile_loop`)."""
-    global _TERMS, _POINT, _COS_SIN
+    global _TERMS, _POINT, _TURN_COS_SIN
     if _POINT is None:
         from . import compiled_trig  # noqa: PLC0415 - it imports this module
 
-        _COS_SIN = compiled_trig.point_functions()[1]
+        compiled_trig.point_functions()
+        _TURN_COS_SIN = compiled_trig._TURN_COS_SIN
         _TERMS = point_function(normal_source_terms)
         _POINT = point_function(search_point)
 

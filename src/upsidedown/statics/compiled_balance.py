@@ -55,7 +55,7 @@ _TERMS = None  # planar_dipole_terms, compiled: the loop calls it (set before co
 _POINT = None  # balance_point, compiled (set before compiling the loops that call it)
 _CONTACTS = None  # contacts_point, compiled: balance_point calls it
 _POSED = _TURNED = None  # balance_posed and balance_turned, compiled: balance_point calls them
-_COS_SIN = None  # compiled_trig.cos_sin, compiled: balance_point calls it
+_TURN = _TURN_COS_SIN = None  # compiled_trig.turn and turn_cos_sin, compiled: called here
 
 
 def balance_point(kind, p, slave, alts, master, patterns, mu0):
@@ -71,8 +71,7 @@ def balance_point(kind, p, slave, alts, master, patterns, mu0):
         qy = p[2] - q * p[4]
         return _POSED(p, qx, qy, p[5], p[6], p[7], p[8], p[21], slave, alts, master, patterns,
                       mu0)  # fmt: skip
-    phi = np.pi + (q if kind == CONCAVE else -q)
-    cos_phi, sin_phi = _COS_SIN(phi)  # as the search's (compiled_trig)
+    cos_phi, sin_phi = _TURN_COS_SIN(kind, q)  # as the search's (compiled_trig)
     return _TURNED(kind, p, cos_phi, sin_phi, slave, alts, master, patterns, mu0)
 
 
@@ -80,8 +79,7 @@ def balance_turned(kind, p, cos_phi, sin_phi, slave, alts, master, patterns, mu0
     """:func:`balance_point` on a bend (``kind`` concave or convex) whose pose's cosine and
     sine (of its turn ``phi = pi +- q``, rad) the caller has computed: the 17 numbers of
     :data:`OUTPUTS` (Eq. 1-3, 4-13, 14-19; SI)."""
-    q = p[0]
-    phi = np.pi + (q if kind == CONCAVE else -q)
+    phi = _TURN(kind, p[0])
     ox, oy = p[3], p[4]  # cylinder_slave_pose: turned by beta about the axes
     qx = p[1] + (cos_phi * -ox - sin_phi * -oy)
     qy = p[2] + (sin_phi * -ox + cos_phi * -oy)
@@ -197,11 +195,12 @@ def _balances(kind, d, slave, alts, master, design, patterns, mu0, out):
 def point_functions():
     """Compile (once a process) the per-point functions the loops call (not cached on their
     own: :func:`.compiled.point_functions`)."""
-    global _TERMS, _CONTACTS, _POINT, _POSED, _TURNED, _COS_SIN
+    global _TERMS, _CONTACTS, _POINT, _POSED, _TURNED, _TURN, _TURN_COS_SIN
     if _POINT is None:
         from . import compiled_trig  # noqa: PLC0415
 
-        _COS_SIN = compiled_trig.point_functions()[1]
+        compiled_trig.point_functions()
+        _TURN, _TURN_COS_SIN = compiled_trig._TURN, compiled_trig._TURN_COS_SIN
         _TERMS = point_function(planar_dipole_terms, inline=True)
         _CONTACTS = point_function(contacts_point, inline=True)
         _POSED = point_function(balance_posed, inline=True)

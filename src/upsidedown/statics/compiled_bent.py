@@ -94,7 +94,7 @@ def _solve(
             if state[FALLBACK + l] == 0:
                 cos_phi, sin_phi = lanes[COS_BETA + l], lanes[SIN_BETA + l]
             else:
-                cos_phi, sin_phi = _COS_SIN(np.pi + (q_eval if kind == CONCAVE else -q_eval))
+                cos_phi, sin_phi = _TURN_COS_SIN(kind, q_eval)
             (n0, n1, fmu0, fmu1, f_eps, qx, qy, fx, fy, tau_r,
              r0_, r1_, rmu1, rmu0, margin, torque, phi) = _TURNED(
                 kind, p, cos_phi, sin_phi, dn[_SLAVE_ROWS:_MASTER_ROWS], slave_alts[r0],
@@ -118,12 +118,12 @@ def bent_inputs(dn, gx, gy):
 
 
 _SEARCH = _FLAGS = _GAPS = _STORE = _ADVANCE = None
-_INPUTS = _FILL = _PAD = _LANES = _RESULT = _TURNED = _COS_SIN = None
+_INPUTS = _FILL = _PAD = _LANES = _RESULT = _TURNED = _TURN_COS_SIN = None
 
 
 def _kernel():
     global _KERNEL, _SEARCH, _FLAGS, _GAPS, _STORE, _ADVANCE
-    global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _TURNED, _COS_SIN
+    global _INPUTS, _FILL, _PAD, _LANES, _RESULT, _TURNED, _TURN_COS_SIN
     if _KERNEL is None:
         from numba import types  # noqa: PLC0415 - optional, and slow to import
 
@@ -133,7 +133,8 @@ def _kernel():
         _FILL, _PAD, _LANES = lockstep._FILL, lockstep._PAD, lockstep._LANES
         _RESULT = lockstep._RESULT
         _TURNED = balance._TURNED
-        _COS_SIN = compiled_trig.point_functions()[1]
+        compiled_trig.point_functions()
+        _TURN_COS_SIN = compiled_trig._TURN_COS_SIN
         _INPUTS = point_function(bent_inputs, inline=True)
         f8, i8 = types.float64, types.int64
 

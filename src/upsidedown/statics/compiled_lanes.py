@@ -146,12 +146,9 @@ def turns_lanes(kind, lanes):
     (:mod:`.compiled_trig`), and by libm for a lane beyond its range (docs/model.md,
     "Numerical method")."""
     for l in range(LANES):
-        q = lanes[Q + l]
-        beta = np.pi + (q if kind == CONCAVE else -q)
-        lanes[COS_BETA + l], lanes[SIN_BETA + l] = _COS_SIN_REDUCED(beta)
+        lanes[COS_BETA + l], lanes[SIN_BETA + l] = _COS_SIN_REDUCED(_TURN(kind, lanes[Q + l]))
     for l in range(LANES):  # apart: a test in the loop above would keep it scalar
-        q = lanes[Q + l]
-        beta = np.pi + (q if kind == CONCAVE else -q)
+        beta = _TURN(kind, lanes[Q + l])
         if abs(beta) > REDUCED_MAX:
             lanes[COS_BETA + l], lanes[SIN_BETA + l] = _COS_SIN(beta)
 
@@ -392,7 +389,7 @@ def search_blocks(
 
 
 _POINT = _FILL = _PAD = _LANES = _VIRTUAL = _ROW = _LOAD = _TERMS = _RESULT = None
-_UNIT_LANES = _TURNED = _SAME = _COS_SIN_REDUCED = _COS_SIN = _TURNS = None
+_UNIT_LANES = _TURNED = _SAME = _COS_SIN_REDUCED = _COS_SIN = _TURNS = _TURN = None
 
 
 def lane_result(lanes, l):
@@ -414,11 +411,12 @@ def point_functions():
     """Compile (once a process) this module's functions for the loops that call them, and
     :func:`.compiled.search_point`, which they fall back on."""
     global _POINT, _FILL, _PAD, _LANES, _VIRTUAL, _ROW, _LOAD, _TERMS, _RESULT, _UNIT_LANES
-    global _TURNED, _SAME, _COS_SIN_REDUCED, _COS_SIN, _TURNS
+    global _TURNED, _SAME, _COS_SIN_REDUCED, _COS_SIN, _TURNS, _TURN
     if _LANES is None:
         from . import compiled, compiled_finite_lanes, compiled_trig  # noqa: PLC0415
 
         _COS_SIN_REDUCED, _COS_SIN = compiled_trig.point_functions()
+        _TURN = compiled_trig._TURN
         _TURNS = point_function(turns_lanes)  # a call: inlined, the first compile took longer
 
         _UNIT_LANES = compiled_finite_lanes.point_functions()

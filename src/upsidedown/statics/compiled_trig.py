@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["REDUCED_MAX", "cos_sin_reduced", "cos_sin", "point_functions"]
+from .compiled import CONCAVE
+
+__all__ = ["REDUCED_MAX", "cos_sin_reduced", "cos_sin", "turn", "turn_cos_sin", "point_functions"]
 
 #: The largest ``|x|`` (rad) :func:`cos_sin_reduced` reduces exactly: the quadrant's number
 #: ``n`` stays below 2**17, so that ``n`` times the first part of pi/2 (33 bits) is exact.
@@ -83,17 +85,33 @@ def cos_sin(x):
     return _REDUCED(x)
 
 
-_REDUCED = _COS_SIN = None
+def turn(kind, q):
+    """The slave's turn on a bend of ``kind`` at its position ``q`` (rad):
+    ``beta = pi + q`` on the concave face, ``pi - q`` on the convex one (Eq. 14-18;
+    docs/model.md, "Numerical method")."""
+    return np.pi + (q if kind == CONCAVE else -q)
+
+
+def turn_cos_sin(kind, q):
+    """``(cos beta, sin beta)`` of the slave's :func:`turn` at ``q`` (rad), by :func:`cos_sin`
+    (docs/model.md, "Numerical method")."""
+    return _COS_SIN(_TURN(kind, q))
+
+
+_REDUCED = _COS_SIN = _TURN = _TURN_COS_SIN = None
 
 
 def point_functions():
     """Compile (once a process) :func:`cos_sin_reduced` (inlined where called, so that the
-    lanes' loop vectorises) and :func:`cos_sin` (called: inlined at every point's turn, it
-    made the loops' first compile a quarter to a half longer); returns them."""
-    global _REDUCED, _COS_SIN
+    lanes' loop vectorises), :func:`cos_sin` (called: inlined at every point's turn, it made
+    the loops' first compile a quarter to a half longer), :func:`turn` and
+    :func:`turn_cos_sin` (inlined; ``_TURN``, ``_TURN_COS_SIN``); returns the first two."""
+    global _REDUCED, _COS_SIN, _TURN, _TURN_COS_SIN
     if _COS_SIN is None:
         from .compiled import point_function  # noqa: PLC0415
 
         _REDUCED = point_function(cos_sin_reduced, inline=True)
         _COS_SIN = point_function(cos_sin)
+        _TURN = point_function(turn, inline=True)
+        _TURN_COS_SIN = point_function(turn_cos_sin, inline=True)
     return _REDUCED, _COS_SIN
