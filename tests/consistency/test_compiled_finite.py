@@ -30,10 +30,8 @@ from upsidedown.magnetics.finite import TableCache, TableSpec, finite_model
 from upsidedown.statics import (
     compiled,
     compiled_finite,
-    compiled_finite_lanes,
     compiled_lanes,
     compiled_points,
-    compiled_table,
 )
 from upsidedown.statics import solve as solve_module
 from upsidedown.statics.tracks import flat_track
@@ -243,25 +241,3 @@ def test_batch_shapes(monkeypatch, cache, counted):
     assert_agree(solve(monkeypatch, "numpy", one, 0.002, 0.1),
                  solve(monkeypatch, "numba", one, 0.002, 0.1))  # fmt: skip
     assert counted["whole"] == 2
-
-
-def test_arctangent_within_one_unit_in_the_last_place():
-    """The compiled search's arctangent (the table's angle psi) against NumPy's, over the
-    range of poses and the ends of its range reduction."""
-    import numba
-
-    arctan = numba.njit(compiled_table.arctan)
-    rng = np.random.default_rng(0)
-    x = np.concatenate([
-        rng.uniform(-4.0, 4.0, 20_000),
-        rng.choice([-1.0, 1.0], 5_000) * 10.0 ** rng.uniform(-300, 300, 5_000),
-        [0.0, -0.0, 0.66, np.nextafter(0.66, 1.0), 2.41421356237309504880, np.inf, -np.inf],
-    ])  # fmt: skip
-    got = np.array([arctan(v) for v in x])
-    want = np.arctan(x)
-    np.testing.assert_array_less(np.abs(got - want), np.spacing(np.abs(want)) * 1.01 + 1e-300)
-    assert np.isnan(arctan(np.nan))
-    # the lanes' arctangent, without a branch, is this one to the last bit
-    branch_free = compiled.point_function(compiled_finite_lanes._arctan)  # as the lanes take it
-    lanes = np.array([branch_free(v) for v in x])
-    np.testing.assert_array_equal(lanes, got)

@@ -7,18 +7,21 @@ ran at a quarter of the point dipoles' rate). :func:`unit_lanes` computes it for
 :data:`.compiled_lanes.LANES` points of a block at their positions ``q``, for the lanes'
 search (:func:`.compiled_lanes.search_lanes` with the kind :data:`.compiled.FINITE`):
 
-1. the dipole terms, the table's coordinates and the arctangent for every lane, without a
-   branch, so that the loop vectorises;
-2. one lane at a time, for the lanes whose value is wanted: the logarithm (libm's, as
-   ``unit_point``'s), the arctangent of a slave above the master and the touching bodies;
-3. the spline's cell and powers for every lane;
+1. for every lane, without a branch, so that the loop vectorises: the dipole terms, the
+   table's coordinates with the arctangent of :mod:`.compiled_math` (one division), and
+   whether aligned boxes touch;
+2. one lane at a time, for the lanes whose value is wanted, what is rare: the arctangent of a
+   slave above the master (libm's) and the turned bodies that may touch;
+3. for every lane, the logarithm of :mod:`.compiled_math` and the spline's cell and powers;
 4. the spline's polynomials for the lanes whose value is wanted (:func:`polynomial_lanes`,
    compiled with its products and sums fused, as ``unit_point``'s polynomial is);
 5. the interaction, NaN where the bodies touch.
 
 Each lane's arithmetic is ``unit_point``'s, in its order, so the results are the same to the
 last bit (``tests/consistency/test_compiled_finite.py``); the rows it reads and writes are
-those of :mod:`.compiled_lanes` (docs/model.md, "Finite magnets").
+those of :mod:`.compiled_lanes` (docs/model.md, "Finite magnets"). The loops are bound by the
+divider (a division or a square root takes it 2-3 cycles a lane): hence one division for the
+arctangent, where the quotient ``rx / -ry`` and two more were.
 """
 
 from __future__ import annotations
@@ -26,7 +29,6 @@ from __future__ import annotations
 import numpy as np
 
 from .compiled_lanes import INPUTS, LANES, PLANE, UNIT, UNIT_OK, WANTED, WORK, WORK_ROWS, Q
-from .compiled_table import _ATAN_P, _ATAN_Q, _PI_2_LOW, _TAN_3PI_8
 
 __all__ = ["unit_lanes", "polynomial_lanes", "PARALLEL", "point_functions"]
 
@@ -35,30 +37,11 @@ __all__ = ["unit_lanes", "polynomial_lanes", "PARALLEL", "point_functions"]
 PARALLEL = 17
 
 # the scratch rows of unit_lanes, from WORK on
-(_RX, _RY, _DIST, _FX, _FY, _TF, _K_FIELD, _K_FORCE, _PSI, _XI, _ARG, _W, _TOUCH, _CELL,
+(_RX, _RY, _DIST, _FX, _FY, _TF, _K_FIELD, _K_FORCE, _PSI, _XI, _ARG, _TOUCH, _CELL,
  _A0, _A1, _A2, _B0, _B1, _B2, _P0, _P1, _P2) = (
     WORK + r * LANES for r in range(WORK_ROWS))  # fmt: skip
 
-_ARCTAN = _GAP = _APART = _POLYNOMIALS = _UNIT_LANES = None  # compiled, by point_functions
-
-
-def _arctan(x):
-    """:func:`.compiled_table.arctan` without a branch (both reductions computed, one kept:
-    the same operations on the value kept, so the same bits), for a loop that vectorises."""
-    sign = -1.0 if x < 0 else 1.0
-    x = abs(x)
-    big = x > _TAN_3PI_8
-    middle = (not big) & (x > 0.66)
-    base = np.pi / 2 if big else (np.pi / 4 if middle else 0.0)
-    low = _PI_2_LOW if big else (0.5 * _PI_2_LOW if middle else 0.0)
-    inverse = -1.0 / x
-    shifted = (x - 1.0) / (x + 1.0)
-    x = inverse if big else (shifted if middle else x)
-    z = x * x
-    p, q = _ATAN_P, _ATAN_Q
-    num = (((p[0] * z + p[1]) * z + p[2]) * z + p[3]) * z + p[4]
-    den = ((((z + q[0]) * z + q[1]) * z + q[2]) * z + q[3]) * z + q[4]
-    return sign * (base + ((x * (z * num / den) + x) + low))
+_DIRECTION = _LOGARITHM = _GAP = _POLYNOMIALS = _UNIT_LANES = None  # compiled, by point_functions
 
 
 def unit_lanes(lanes, planes, k):
@@ -72,6 +55,7 @@ def unit_lanes(lanes, planes, k):
     docs/model.md, "Finite magnets")."""
     k0, k1, k2, k3, k4, k5, k6, k7 = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
     k8, k9, k10, k11, k12 = k[8], k[9], k[10], k[11], k[12]
+    k13, k14, k15, k16 = k[13], k[14], k[15], k[16]
     # 1. the dipoles of unit moments, the table's coordinates (no branch: it vectorises)
     for l in range(LANES):
         q = lanes[Q + l]
@@ -92,7 +76,7 @@ def unit_lanes(lanes, planes, k):
         lanes[_FX + l] = s_u * tx + radial * ux
         lanes[_FY + l] = s_u * ty - t_u + radial * uy
         lanes[_TF + l] = tx * (3 * uy * s_u + 1) - ty * (3 * ux * s_u)
-        lanes[_PSI + l] = _ARCTAN(rx / -ry)  # a slave above the master: step 2
+        lanes[_PSI + l] = _DIRECTION(rx, -ry)  # a slave above the master: step 2
         sx = rx * k7
         sy = ry * k8
         sx, sy = sx * sx, sy * sy
@@ -101,29 +85,29 @@ def unit_lanes(lanes, planes, k):
         lanes[_XI + l] = xi
         lanes[_ARG + l] = 1.0 + min(max(1.0 - xi, 0.0), 1.0) * k9
         lanes[_RX + l], lanes[_RY + l], lanes[_DIST + l] = rx, ry, dist
-    # 2. what calls the C library or another function: one wanted lane at a time
+        # aligned boxes touch where the larger of their gaps along the axes is not positive
+        # (aligned_apart's separation: body_gap_point's sign without its length)
+        out_x = abs(rx) - (k13 + k15)
+        out_y = abs(ry) - (k14 + k16)
+        separation = out_x if out_x >= out_y else out_y
+        lanes[_TOUCH + l] = 1.0 if (dist < k12) & (separation <= 0) else 0.0
+    # 2. what calls the C library or another function: one wanted lane at a time, rare
     parallel = k[PARALLEL] != 0.0
     for l in range(LANES):
         if lanes[WANTED + l] == 0.0:
             continue
         rx, ry = lanes[_RX + l], lanes[_RY + l]
-        if not -ry > 0:
+        if not -ry > 0:  # a slave above the master (or beside it)
             lanes[_PSI + l] = np.arctan2(rx, -ry)
-        touch = 0.0
-        if lanes[_DIST + l] < k12 and parallel:  # aligned boxes (body_gap_point's)
-            # the gap's sign, without its length (no hypot)
-            separation = _APART(k[13], k[14], k[15], k[16], rx, ry)[2]
-            touch = 1.0 if separation <= 0 else 0.0
-        elif lanes[_DIST + l] < k12:  # within the circumscribed circles: they may touch
+        if lanes[_DIST + l] < k12 and not parallel:  # turned rectangles that may touch
             tx, ty = lanes[INPUTS + 5 * LANES + l], lanes[INPUTS + 6 * LANES + l]
-            gap = _GAP(k[13], k[14], k[15], k[16], rx, ry, ty, -tx, parallel)
-            touch = 1.0 if gap <= 0 else 0.0
-        lanes[_TOUCH + l] = touch
-        lanes[_W + l] = np.log(lanes[_ARG + l]) * k10
+            gap = _GAP(k13, k14, k15, k16, rx, ry, ty, -tx, parallel)
+            lanes[_TOUCH + l] = 1.0 if gap <= 0 else 0.0
     # 3. the spline's cell and its powers (UniformCubicSpline.__call__)
     cells = int(k5) - 1
     for l in range(LANES):
-        psi, w = lanes[_PSI + l], lanes[_W + l]
+        psi = lanes[_PSI + l]
+        w = _LOGARITHM(lanes[_ARG + l]) * k10  # below LOG_MAX (compiled_table.constants)
         s0 = (psi - k0) * k1
         j0 = min(max(np.floor(s0), 0.0), k4 - 2.0)
         u0 = s0 - j0
@@ -183,14 +167,15 @@ def polynomial_lanes(lanes, planes):
 def point_functions():
     """Compile (once a process) :func:`unit_lanes` and what it calls, for the lanes' search
     (not cached on their own: :func:`.compiled.point_functions`); returns ``unit_lanes``."""
-    global _ARCTAN, _GAP, _APART, _POLYNOMIALS, _UNIT_LANES
+    global _DIRECTION, _LOGARITHM, _GAP, _POLYNOMIALS, _UNIT_LANES
     if _UNIT_LANES is None:
         from . import compiled_table  # noqa: PLC0415
         from .compiled import point_function  # noqa: PLC0415
 
         compiled_table.point_functions()
-        _GAP, _APART = compiled_table._GAP, compiled_table._APART
-        _ARCTAN = point_function(_arctan, inline=True)  # inlined: the loop vectorises
+        _GAP = compiled_table._GAP
+        # inlined: the loops vectorise
+        _DIRECTION, _LOGARITHM = compiled_table._DIRECTION, compiled_table._LOGARITHM
         _POLYNOMIALS = compiled_table.contracted(polynomial_lanes)
         _UNIT_LANES = point_function(unit_lanes)
     return _UNIT_LANES

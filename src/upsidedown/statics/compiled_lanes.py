@@ -52,7 +52,7 @@ def _rows(*names_counts):
 
 
 #: The scratch rows of the finite magnets' interaction (:mod:`.compiled_finite_lanes`).
-WORK_ROWS = 23
+WORK_ROWS = 22
 
 # the lanes' float scratch: the 12 per-point inputs of :data:`.compiled.FLAT_KEYS`,
 # :data:`.compiled.BENT_KEYS` or :data:`FINITE_KEYS`, the design's 9 search entries and 3 x 9
@@ -272,16 +272,15 @@ def search_lanes(kind, count, lanes, state, values, have, patterns, offsets, ord
             lanes[WANTED + l] = lanes[ACTIVE + l]
         _VIRTUAL(kind, lanes, patterns, k_force0, k_field0, planes, k)
         if kind == FINITE:  # the interaction moves with the end it replaces
-            for l in range(LANES):
+            for l in range(LANES):  # selects, not branches: which end is a coin toss
                 same = _SAME(lanes[F + l], lanes[F_LOW + l])
                 to_low = (lanes[ACTIVE + l] != 0.0) & same
                 to_high = (lanes[ACTIVE + l] != 0.0) & (not same)
                 for m in range(3):
                     unit = lanes[UNIT + m * LANES + l]
-                    if to_low:
-                        lanes[UNIT_LOW + m * LANES + l] = unit
-                    if to_high:
-                        lanes[UNIT_HIGH + m * LANES + l] = unit
+                    low, high = UNIT_LOW + m * LANES + l, UNIT_HIGH + m * LANES + l
+                    lanes[low] = unit if to_low else lanes[low]
+                    lanes[high] = unit if to_high else lanes[high]
         # every lane a step, without a branch so that the loop vectorises: a lane that has
         # converged keeps its state
         for l in range(LANES):

@@ -5,8 +5,8 @@
 :class:`~upsidedown.magnetics.finite.FiniteMagnetModel` for one pose, term by term: the point
 dipoles of unit moments (Eq. 1-3), the table's coordinates, the cubic spline's correction at
 the slave's tilt (docs/model.md, "Finite magnets"), NaN where the bodies touch. Its
-arctangent (:func:`arctan`) and logarithm are not NumPy's, and its products and sums are
-fused, so it agrees with the NumPy model to rounding
+arctangent and logarithm are not NumPy's (:mod:`.compiled_math`, within one unit in the last
+place), and its products and sums are fused, so it agrees with the NumPy model to rounding
 (``tests/consistency/test_compiled_finite.py``).
 """
 
@@ -17,10 +17,12 @@ import math
 import numpy as np
 
 from .compiled import _OPTIONS, frozen, point_function
+from .compiled_math import LOG_MAX
 
-__all__ = ["CONSTANTS", "constants", "unit_point", "arctan", "point_functions"]
+__all__ = ["CONSTANTS", "constants", "unit_point", "point_functions"]
 
-_UNIT = _GAP = _polynomial = _ATAN = _TURNED = _APART = None  # compiled, by point_functions
+# compiled, by point_functions
+_UNIT = _GAP = _polynomial = _DIRECTION = _LOGARITHM = _TURNED = _APART = None
 
 #: The table's numbers the loop reads (``constants``), in this order.
 CONSTANTS = ("psi_start", "per_psi_step", "w_start", "per_w_step", "psi_nodes", "w_nodes",
@@ -57,7 +59,7 @@ def unit_point(rx, ry, tx, ty, plane, k, parallel):
         if gap <= 0:
             return np.nan, np.nan, np.nan, True
     # the table's coordinates (ForceTable.coordinates_at)
-    psi = _ATAN(rx / -ry) if -ry > 0 else np.arctan2(rx, -ry)  # the slave below, or not
+    psi = _DIRECTION(rx, -ry) if -ry > 0 else np.arctan2(rx, -ry)  # the slave below, or not
     # xi = r_in(psi) / r = ((rx / a)^8 + (ry / b)^8)^(-1/8): from the pose, not its direction
     # (the same number to rounding, off the chain through the distance)
     sx = rx * k[7]
@@ -67,7 +69,7 @@ def unit_point(rx, ry, tx, ty, plane, k, parallel):
     xi = 1.0 / np.sqrt(np.sqrt(np.sqrt(sx * sx + sy * sy))) if dist > 0 else np.inf
     if not (abs(psi) <= k[6] and dist < np.inf and xi <= 1.0):
         return fx, fy, tf, False
-    w = np.log(1.0 + min(max(1.0 - xi, 0.0), 1.0) * k[9]) * k[10]
+    w = _LOGARITHM(1.0 + min(max(1.0 - xi, 0.0), 1.0) * k[9]) * k[10]  # below LOG_MAX
     # the spline (UniformCubicSpline.__call__): the cell, then its polynomial in (u0, u1)
     s0 = (psi - k[0]) * k[1]
     j0 = min(max(np.floor(s0), 0.0), k[4] - 2.0)
@@ -82,39 +84,6 @@ def unit_point(rx, ry, tx, ty, plane, k, parallel):
     fy = (fy + _polynomial(row[1], a0, a1, a2, b0, b1, b2)) * k_force
     tf = (tf + _polynomial(row[2], a0, a1, a2, b0, b1, b2)) * k_field
     return fx, fy, tf, True
-
-
-#: The arctangent's rational approximation on ``|x| <= 0.66`` after its range reduction
-#: (S. L. Moshier's Cephes ``atan``; relative error below 2.2e-16): ``x + x z P(z) / Q(z)``,
-#: ``z = x^2``, ``P`` of degree 4, ``Q`` monic of degree 5 (the highest power first).
-_ATAN_P = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
-           -7.500855792314704667340e01, -1.228866684490136173410e02,
-           -6.485021904942025371773e01)  # fmt: skip
-_ATAN_Q = (2.485846490142306297962e01, 1.650270098316988542046e02,
-           4.328810604912902668951e02, 4.853903996359136964868e02,
-           1.945506571482613964425e02)  # fmt: skip
-_TAN_3PI_8 = 2.41421356237309504880
-_PI_2_LOW = 6.123233995736765886130e-17  # pi / 2 - float(pi / 2)
-
-
-def arctan(x):
-    """``arctan(x)`` (rad) within one unit in the last place of NumPy's, for the table's
-    direction ``psi`` (docs/model.md, "Finite magnets"): the C library's,
-    which the compiled code would call, takes twice as long
-    (``tests/consistency/test_compiled_finite.py`` compares them)."""
-    sign = -1.0 if x < 0 else 1.0
-    x = abs(x)
-    if x > _TAN_3PI_8:  # arctan x = pi / 2 - arctan(1 / x)
-        base, low, x = np.pi / 2, _PI_2_LOW, -1.0 / x
-    elif x > 0.66:  # arctan x = pi / 4 + arctan((x - 1) / (x + 1))
-        base, low, x = np.pi / 4, 0.5 * _PI_2_LOW, (x - 1.0) / (x + 1.0)
-    else:
-        base, low = 0.0, 0.0
-    z = x * x
-    p, q = _ATAN_P, _ATAN_Q
-    num = (((p[0] * z + p[1]) * z + p[2]) * z + p[3]) * z + p[4]
-    den = ((((z + q[0]) * z + q[1]) * z + q[2]) * z + q[3]) * z + q[4]
-    return sign * (base + ((x * (z * num / den) + x) + low))
 
 
 def polynomial(c, a0, a1, a2, b0, b1, b2):
@@ -178,20 +147,24 @@ def constants(model) -> np.ndarray:
         "master_half_width": master.width_m / 2, "master_half_length": master.length_m / 2,
         "slave_half_width": slave.width_m / 2, "slave_half_length": slave.length_m / 2,
     }  # fmt: skip
+    # the logarithm's argument 1 + (1 - xi) expm1(k) stays below e^k (compiled_math.logarithm)
+    if not 1.0 + values["stretch_expm1"] < LOG_MAX:
+        raise ValueError(f"the table's stretch {table.w_stretch} is beyond the compiled log's")
     return frozen(np.array([float(values[key]) for key in CONSTANTS]))
 
 
 def point_functions():
     """Compile (once a process) the per-point functions the loops call (not cached on their
     own: :func:`.compiled.point_functions`); :func:`unit_point` is ``_UNIT``."""
-    global _UNIT, _GAP, _TURNED, _polynomial, _ATAN, _APART
+    global _UNIT, _GAP, _TURNED, _polynomial, _DIRECTION, _LOGARITHM, _APART
     if _UNIT is None:
-        from . import compiled_geometry  # noqa: PLC0415
+        from . import compiled_geometry, compiled_math  # noqa: PLC0415
 
         compiled_geometry.point_functions()
         _TURNED = compiled_geometry._POINT
         _APART = point_function(aligned_apart, inline=True)
         _GAP = point_function(body_gap_point, inline=True)
         _polynomial = contracted(polynomial)
-        _ATAN = point_function(arctan, inline=True)
+        _DIRECTION = point_function(compiled_math.direction, inline=True)
+        _LOGARITHM = point_function(compiled_math.logarithm, inline=True)
         _UNIT = point_function(unit_point, inline=True)
