@@ -169,13 +169,14 @@ def point_functions():
     (not cached on their own: :func:`.compiled.point_functions`); returns ``unit_lanes``."""
     global _DIRECTION, _LOGARITHM, _GAP, _POLYNOMIALS, _UNIT_LANES
     if _UNIT_LANES is None:
-        from . import compiled_table  # noqa: PLC0415
+        from . import compiled_math, compiled_table  # noqa: PLC0415
         from .compiled import point_function  # noqa: PLC0415
 
         compiled_table.point_functions()
         _GAP = compiled_table._GAP
-        # inlined: the loops vectorise
-        _DIRECTION, _LOGARITHM = compiled_table._DIRECTION, compiled_table._LOGARITHM
+        # inlined: the loops vectorise (the same functions as the one-point search's calls)
+        _DIRECTION = point_function(compiled_math.direction, inline=True)
+        _LOGARITHM = point_function(compiled_math.logarithm, inline=True)
         _POLYNOMIALS = compiled_table.contracted(polynomial_lanes)
         _UNIT_LANES = point_function(unit_lanes)
     return _UNIT_LANES

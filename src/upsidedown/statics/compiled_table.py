@@ -165,6 +165,8 @@ def point_functions():
         _APART = point_function(aligned_apart, inline=True)
         _GAP = point_function(body_gap_point, inline=True)
         _polynomial = contracted(polynomial)
-        _DIRECTION = point_function(compiled_math.direction, inline=True)
-        _LOGARITHM = point_function(compiled_math.logarithm, inline=True)
+        # calls, not inlined: the one-point search evaluates in many places, and inlined
+        # there they made its first compile twice as long
+        _DIRECTION = point_function(compiled_math.direction)
+        _LOGARITHM = point_function(compiled_math.logarithm)
         _UNIT = point_function(unit_point, inline=True)
