@@ -34,6 +34,16 @@ def cell(name: str, row: str, column: int) -> str:
     raise KeyError(f"results/{name}.md has no row {row!r}")
 
 
+def within_2x(numpy_ratio: float, compiled_ratio: float) -> str:
+    """Whether the finite magnets' times over point dipoles' meet the target of 2x, per path."""
+    compiled_ok, numpy_ok = compiled_ratio <= 2.0, numpy_ratio <= 2.0
+    if compiled_ok and numpy_ok:
+        return "met on both paths"
+    if compiled_ok:
+        return "met compiled, not on the NumPy path"
+    return "met on the NumPy path, not compiled" if numpy_ok else "not met"
+
+
 def rate(name: str, row: str, column: int) -> str:
     """A rate cell without its ``/s``."""
     return cell(name, row, column).removesuffix("/s").strip()
@@ -93,6 +103,8 @@ def section() -> str:
     table_before = "before: `magpylib.getFT`, 7 field evaluations a cell"
     sweep, sweep_before = "today: point dipoles, NumPy path", "before: point dipoles, NumPy path"
     finite_compiled = "today: finite magnets, compiled search"
+    numpy_ratio = float(cell("finite", sweep, 3))
+    compiled_ratio = float(cell("finite", "today: point dipoles, compiled search", 4))
     run = "`upsidedown run` (fresh process)"  # benchmarks/run_bench.py's RUN_ROW
     lines = [
         START,
@@ -132,7 +144,7 @@ def section() -> str:
         f"with point dipoles on the NumPy path (before: {cell('finite', sweep_before, 3)}); "
         f"compiled (the `fast` extra), {cell('finite', finite_compiled, 1)} of CPU time, "
         f"{cell('finite', 'today: point dipoles, compiled search', 4)} times as long as point "
-        "dipoles compiled.",
+        f"dipoles compiled (target: within 2x; {within_2x(numpy_ratio, compiled_ratio)}).",
         f"- **Large sweeps**: 100 million points streamed to one NetCDF file in "
         f"{cell('scale', '1e+08', 2)} s of CPU time ({cell('scale', '1e+08', 3)} s of it in "
         f"the kernel, writing) at a peak of {cell('scale', '1e+08', 6)} MB "
