@@ -41,7 +41,8 @@ PARALLEL = 17
  _A0, _A1, _A2, _B0, _B1, _B2, _P0, _P1, _P2) = (
     WORK + r * LANES for r in range(WORK_ROWS))  # fmt: skip
 
-_DIRECTION = _LOGARITHM = _GAP = _POLYNOMIALS = _UNIT_LANES = None  # compiled, by point_functions
+# compiled, by point_functions
+_DIRECTION = _LOGARITHM = _GAP = _APART = _POLYNOMIALS = _UNIT_LANES = None
 
 
 def unit_lanes(lanes, planes, k):
@@ -86,10 +87,8 @@ def unit_lanes(lanes, planes, k):
         lanes[_ARG + l] = 1.0 + min(max(1.0 - xi, 0.0), 1.0) * k9
         lanes[_RX + l], lanes[_RY + l], lanes[_DIST + l] = rx, ry, dist
         # aligned boxes touch where the larger of their gaps along the axes is not positive
-        # (aligned_apart's separation: body_gap_point's sign without its length)
-        out_x = abs(rx) - (k13 + k15)
-        out_y = abs(ry) - (k14 + k16)
-        separation = out_x if out_x >= out_y else out_y
+        # (body_gap_point's sign, without its length)
+        separation = _APART(k13, k14, k15, k16, rx, ry)[2]
         lanes[_TOUCH + l] = 1.0 if (dist < k12) & (separation <= 0) else 0.0
     # 2. what calls the C library or another function: one wanted lane at a time, rare
     parallel = k[PARALLEL] != 0.0
@@ -167,13 +166,13 @@ def polynomial_lanes(lanes, planes):
 def point_functions():
     """Compile (once a process) :func:`unit_lanes` and what it calls, for the lanes' search
     (not cached on their own: :func:`.compiled.point_functions`); returns ``unit_lanes``."""
-    global _DIRECTION, _LOGARITHM, _GAP, _POLYNOMIALS, _UNIT_LANES
+    global _DIRECTION, _LOGARITHM, _GAP, _APART, _POLYNOMIALS, _UNIT_LANES
     if _UNIT_LANES is None:
         from . import compiled_math, compiled_table  # noqa: PLC0415
         from .compiled import point_function  # noqa: PLC0415
 
         compiled_table.point_functions()
-        _GAP = compiled_table._GAP
+        _GAP, _APART = compiled_table._GAP, compiled_table._APART
         # inlined: the loops vectorise (the same functions as the one-point search's calls)
         _DIRECTION = point_function(compiled_math.direction, inline=True)
         _LOGARITHM = point_function(compiled_math.logarithm, inline=True)

@@ -4,8 +4,9 @@ branch or a call, so that a loop over the lanes vectorises.
 The table's direction ``psi = arctan2(rx, -ry)`` of a slave below the master and its radial
 coordinate ``w = ln(1 + (1 - xi) expm1(k)) / k`` (docs/model.md, "Finite magnets") are
 computed at every evaluation of the interaction. The lanes' loop
-(:mod:`.compiled_finite_lanes`) is bound by the processor's divider: a square root or a
-division takes it some 2-3 cycles a lane, and libm's logarithm is a call for each lane.
+(:mod:`.compiled_finite_lanes`) is bound by the processor's divider (a square root or a
+division takes it some 2-3 cycles a lane), and libm's logarithm, which it called before, is a
+call for each lane.
 
 - :func:`direction` is fdlibm's ``atan`` (s_atan.c: its breakpoints, its ``atan`` values at
   0.5, 1, 1.5 and infinity in two parts, its polynomial of degree 11) with the reduced
@@ -16,9 +17,8 @@ division takes it some 2-3 cycles a lane, and libm's logarithm is a call for eac
   of two taken out by comparisons.
 
 Both are within one unit in the last place of libm's (``tests/consistency/
-test_compiled_math.py``, against NumPy and, for the arctangent, against mpmath); the
-compiled one-point search and the lanes call the same functions, so they agree to the last
-bit.
+test_compiled_math.py``, against NumPy's); the compiled one-point search and the lanes call
+the same functions, so they agree to the last bit.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ _LG = (6.666666666666735130e-01, 3.999999999940941908e-01, 2.857142874366239149e
        2.222219843214978396e-01, 1.818357216161805012e-01, 1.531383769920937332e-01,
        1.479819860511658591e-01)  # fmt: skip
 #: :func:`logarithm` is fdlibm's for ``1 <= x <`` this (the powers of two it takes out);
-#: its callers call libm elsewhere.
+#: :func:`.compiled_table.constants` refuses a table whose ``w`` would need more.
 LOG_MAX = 64.0
 _SQRT2 = 1.41421356237309504880
 
@@ -81,8 +81,8 @@ def logarithm(x):
     """``ln x`` for ``1 <= x <`` :data:`LOG_MAX` (the table's ``1 + (1 - xi) expm1(k)``)
     within one unit in the last place of libm's, without a branch or a call: fdlibm's
     ``log``, ``x = 2^k m`` with ``m`` in ``(sqrt(2)/2, sqrt(2)]`` by comparisons (exact), one
-    division. Wrong elsewhere, where the callers call libm (docs/model.md, "Finite
-    magnets")."""
+    division. Wrong elsewhere: the table's argument stays below ``e^k``, which
+    :func:`.compiled_table.constants` checks (docs/model.md, "Finite magnets")."""
     k = 0.0
     scale = 1.0
     for j in range(6):
