@@ -147,3 +147,35 @@ def test_both_faces_run_the_same_way(kw):
     assert np.dot(master[-1] - master[0], slave[-1] - slave[0]) > 0
     t = analysis.operating_point(prototype(), **kw).inputs["thickness_m"] * 1e3
     assert np.min(np.hypot(*(slave[:, None, :] - master[None, :, :]).T)) >= t * (1 - 1e-9) - 1e-9
+
+
+def test_each_magnet_of_a_row_or_an_array_is_drawn():
+    """A row of three master magnets and a slave array of two: each magnet drawn at its place in
+    its cart (the bodies the clearances use), to its size, all marked when the magnets touch."""
+    base = prototype()
+    h = base.slave.magnet.height_m
+    robot = base.replace(
+        **{
+            "master.magnet_row.count": 3,
+            "master.magnet_row.pitch_m": 0.02,
+            "slave.magnets": [{"x_m": -0.01, "y_m": h}, {"x_m": 0.012, "y_m": h + 0.001}],
+        }
+    )
+    op, scene = _scene(robot, theta_rad=-math.pi / 2)  # the floor: the frames are the world's
+    magnets = {
+        cart: [np.asarray(p["polygon"]) / 1e3 for p in scene["parts"] if p["id"] == cart]
+        for cart in ("master.magnet", "slave.magnet")
+    }
+    assert [len(v) for v in magnets.values()] == [3, 2]
+    centres = {cart: [poly.mean(axis=0) for poly in v] for cart, v in magnets.items()}
+    master_x = [c[0] for c in centres["master.magnet"]]
+    assert np.diff(master_x) == pytest.approx([0.02, 0.02], abs=1e-12)
+    width = base.master.magnet.diameter_m
+    for poly in magnets["master.magnet"]:
+        assert np.ptp(poly[:, 0]) == pytest.approx(width, abs=1e-12)
+    # the slave's frame is turned by pi: its x_m and its height above its face change sign
+    (ax, ay), (bx, by) = centres["slave.magnet"]
+    assert ax - bx == pytest.approx(0.022, abs=1e-9)
+    assert ay - by == pytest.approx(0.001, abs=1e-9)
+    touching = robot_scene(robot, op, ["magnets_touch"])
+    assert touching["failing"] == ["master.magnet", "slave.magnet"]

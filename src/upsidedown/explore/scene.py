@@ -25,7 +25,7 @@ import numpy as np
 
 from ..analysis import OperatingPoint
 from ..conditions import Failure
-from ..design import Cart, Robot, magnet_half_length_m
+from ..design import Cart, Robot
 from ..geometry import (
     aligned_slave_angle,
     cart_contacts,
@@ -34,6 +34,7 @@ from ..geometry import (
     planar_slave_pose,
     rotate,
 )
+from ..statics.params import cart_bodies
 
 __all__ = ["robot_scene", "FAILING_PARTS"]
 
@@ -65,13 +66,14 @@ def _vec(x, y) -> np.ndarray:
     return np.array([_f(x), _f(y)])
 
 
-def _magnet_box(cart: Cart, mu0: float) -> tuple[float, float]:
-    """Width (along x) and length (along y) of the magnet drawn, m: its dimensions, or the
-    smallest cube that holds its moment (:func:`upsidedown.design.magnet_half_length_m`)."""
-    magnet = cart.magnet
-    half, _ = magnet_half_length_m(magnet, mu0)
-    width = magnet.diameter_m if magnet.diameter_m is not None else magnet.width_m
-    return (width if width is not None else 2 * half), 2 * half
+def _magnet_boxes(cart: Cart, mu0: float) -> list[tuple[float, float, float, float]]:
+    """Each of the cart's magnets as drawn: ``(x, y, width, length)`` in its frame, m (centre,
+    width along x, length along y): the bodies the clearances use
+    (:func:`upsidedown.statics.params.cart_bodies`: the single magnet, a row along x, or each
+    magnet of an array, its dimensions or the smallest body that holds its moment)."""
+    bodies = cart_bodies(cart, mu0, cart.magnet.moment_Am2)
+    columns = np.broadcast_arrays(bodies.x, bodies.y, 2 * bodies.half_width, 2 * bodies.half_length)
+    return [tuple(float(v) for v in box) for box in zip(*map(np.ravel, columns), strict=True)]
 
 
 class _Frame:
@@ -91,20 +93,24 @@ def _cart_parts(name: str, cart: Cart, contacts, frame: _Frame, mu0: float) -> l
     """Outline of a cart (schematic body; contacts, wheel, magnet and centre of mass to scale)."""
     h, r = cart.magnet.height_m, cart.wheel_radius_m
     xs = sorted((cart.wheel_x_m, cart.skid_x_m))
-    top = max(cart.com_y_m + 0.3 * h, 0.6 * h, _magnet_box(cart, mu0)[1] / 2 + 0.2 * h)
+    boxes = _magnet_boxes(cart, mu0)
+    highest = max(y + length / 2 for _, y, _, length in boxes)
+    top = max(cart.com_y_m + 0.3 * h, 0.6 * h, highest + 0.2 * h)
     bottom = -h + 0.5 * min(r, h)
     body = [
         frame.point(x, y) for x, y in ((xs[0], bottom), (xs[1], bottom), (xs[1], top), (xs[0], top))
     ]
-    width, length = _magnet_box(cart, mu0)
-    magnet = [
-        frame.point(x, y)
-        for x, y in (
-            (-width / 2, -length / 2),
-            (width / 2, -length / 2),
-            (width / 2, length / 2),
-            (-width / 2, length / 2),
-        )
+    magnets = [
+        {
+            "id": f"{name}.magnet",
+            "kind": "magnet",
+            "index": k,
+            "polygon": [
+                frame.point(x + dx * width / 2, y + dy * length / 2)
+                for dx, dy in ((-1, -1), (1, -1), (1, 1), (-1, 1))
+            ],
+        }
+        for k, (x, y, width, length) in enumerate(boxes)
     ]
     axle = frame.point(cart.wheel_x_m, -h + r)
     wheel_contact = frame.point(*contacts.wheel)
@@ -115,7 +121,7 @@ def _cart_parts(name: str, cart: Cart, contacts, frame: _Frame, mu0: float) -> l
     )
     return [
         {"id": name, "kind": "body", "polygon": body},
-        {"id": f"{name}.magnet", "kind": "magnet", "polygon": magnet},
+        *magnets,
         {
             "id": f"{name}.wheel",
             "kind": "wheel",
