@@ -37,7 +37,7 @@ __all__ = ["unit_lanes", "polynomial_lanes", "PARALLEL", "point_functions"]
 PARALLEL = 17
 
 # the scratch rows of unit_lanes, from WORK on
-(_RX, _RY, _DIST, _FX, _FY, _TF, _K_FIELD, _K_FORCE, _PSI, _XI, _ARG, _TOUCH, _CELL,
+(_RX, _RY, _DIST, _FX, _FY, _TF, _K_FIELD, _K_FORCE, _PSI, _XI, _TOUCH, _CELL,
  _A0, _A1, _A2, _B0, _B1, _B2, _P0, _P1, _P2) = (
     WORK + r * LANES for r in range(WORK_ROWS))  # fmt: skip
 
@@ -84,7 +84,6 @@ def unit_lanes(lanes, planes, k):
         sx, sy = sx * sx, sy * sy
         xi = 1.0 / np.sqrt(np.sqrt(np.sqrt(sx * sx + sy * sy))) if dist > 0 else np.inf
         lanes[_XI + l] = xi
-        lanes[_ARG + l] = 1.0 + min(max(1.0 - xi, 0.0), 1.0) * k9
         lanes[_RX + l], lanes[_RY + l], lanes[_DIST + l] = rx, ry, dist
         # aligned boxes touch where the larger of their gaps along the axes is not positive
         # (body_gap_point's sign, without its length)
@@ -106,7 +105,8 @@ def unit_lanes(lanes, planes, k):
     cells = int(k5) - 1
     for l in range(LANES):
         psi = lanes[_PSI + l]
-        w = _LOGARITHM(lanes[_ARG + l]) * k10  # below LOG_MAX (compiled_table.constants)
+        # the radial coordinate (below LOG_MAX: compiled_table.constants)
+        w = _LOGARITHM(1.0 + min(max(1.0 - lanes[_XI + l], 0.0), 1.0) * k9) * k10
         s0 = (psi - k0) * k1
         j0 = min(max(np.floor(s0), 0.0), k4 - 2.0)
         u0 = s0 - j0

@@ -52,7 +52,7 @@ def _rows(*names_counts):
 
 
 #: The scratch rows of the finite magnets' interaction (:mod:`.compiled_finite_lanes`).
-WORK_ROWS = 22
+WORK_ROWS = 21
 
 # the lanes' float scratch: the 12 per-point inputs of :data:`.compiled.FLAT_KEYS`,
 # :data:`.compiled.BENT_KEYS` or :data:`FINITE_KEYS`, the design's 9 search entries and 3 x 9
