@@ -19,6 +19,14 @@ def _fields(want, got):
         yield field.name, a, b
 
 
+def ulps(got, want):
+    """``|got - want|`` in units in the last place of ``want`` (0 where both are NaN, NaN where
+    only one is)."""
+    with np.errstate(invalid="ignore"):
+        error = np.abs(got - want) / np.spacing(np.abs(want))
+    return np.where(np.isnan(got) & np.isnan(want), 0.0, error)
+
+
 def assert_same(want, got):
     """Every field the same to the last bit (NaN where NaN)."""
     for name, a, b in _fields(want, got):

@@ -14,21 +14,14 @@ import pytest
 pytest.importorskip("numba")
 
 import numba  # noqa: E402
+from compiled_checks import ulps  # noqa: E402
 
 from upsidedown.statics import compiled_math  # noqa: E402
+from upsidedown.statics.compiled import point_function  # noqa: E402
 
-
-def within_one_ulp(got, want):
-    """Every ``got`` within one unit in the last place of ``want`` (NaN where it is NaN)."""
-    assert np.array_equal(np.isnan(got), np.isnan(want))
-    ok = ~np.isnan(want)
-    np.testing.assert_array_less(
-        np.abs(got[ok] - want[ok]), np.spacing(np.abs(want[ok])) * 1.01 + 1e-300
-    )
-
-
-_direction = numba.njit(compiled_math.direction)
-_logarithm = numba.njit(compiled_math.logarithm)
+# compiled as the package compiles them (NumPy's error model: 1 / 0 is inf, not an error)
+_direction = point_function(compiled_math.direction)
+_logarithm = point_function(compiled_math.logarithm)
 
 
 @numba.njit
@@ -56,18 +49,18 @@ def test_direction_is_arctan2_within_one_ulp_for_a_slave_below_the_master():
     # the table's poses: a slave 0.1-60 mm below the master, at any angle short of beside it
     depth = 10.0 ** rng.uniform(-4, np.log10(0.06), 400_000)
     side = depth * np.tan(rng.uniform(-np.pi / 2, np.pi / 2, depth.size))
-    within_one_ulp(directions(side, depth), np.arctan2(side, depth))
+    assert ulps(directions(side, depth), np.arctan2(side, depth)).max() <= 1.0
     # the reductions' ends (|y / x| = 7/16, 11/16, 19/16, 39/16) and either side of them
     ends = np.array([0.4375, 0.6875, 1.1875, 2.4375])
     ratio = np.concatenate([ends, np.nextafter(ends, 0), np.nextafter(ends, 9)])
     ratio = np.concatenate([ratio, -ratio])
     x = 10.0 ** rng.uniform(-5, 0, (ratio.size, 50))
     y = ratio[:, None] * x
-    within_one_ulp(directions(y, x), np.arctan2(y, x))
+    assert ulps(directions(y, x), np.arctan2(y, x)).max() <= 1.0
     # far from the axis and next to it, and huge and tiny sides
     y = np.array([0.0, 1e-300, -1e-300, 5e-324, 1e-20, 1e20, -1e300, np.inf, -np.inf, np.nan])
     x = np.ones_like(y)
-    within_one_ulp(directions(y, x), np.arctan2(y, x))
+    assert ulps(directions(y, x), np.arctan2(y, x)).max() <= 1.0
     assert np.isnan(directions(1.0, np.nan))
 
 
@@ -82,5 +75,5 @@ def test_logarithm_within_one_ulp_over_its_range():
     ])  # fmt: skip
     got = np.empty_like(x)
     _logarithms(x, got)
-    within_one_ulp(got, np.log(x))
+    assert ulps(got, np.log(x)).max() <= 1.0
     assert got[x == 1.0][0] == 0.0

@@ -13,6 +13,7 @@ import pytest
 pytest.importorskip("numba")
 
 import numba  # noqa: E402
+from compiled_checks import ulps  # noqa: E402
 
 from upsidedown.statics import compiled_lanes, compiled_trig  # noqa: E402
 from upsidedown.statics.compiled import CONCAVE, CONVEX  # noqa: E402
@@ -34,13 +35,6 @@ def cos_sin():
         return cosines, sines
 
     return run
-
-
-def ulps(got, want):
-    """``|got - want|`` in units in the last place of ``want`` (0 where both are NaN)."""
-    with np.errstate(invalid="ignore"):
-        error = np.abs(got - want) / np.spacing(np.abs(want))
-    return np.where(np.isnan(got) & np.isnan(want), 0.0, error)
 
 
 def angles(rng):
